@@ -1,0 +1,32 @@
+# Every target sets up .venv on first use, so on a fresh machine `make test` alone is enough.
+PY      ?= python3
+VENV    := .venv
+BIN     := $(VENV)/bin
+STAMP   := $(VENV)/.installed
+
+.PHONY: all setup derive check verify test reproduce bench clean
+
+all: test
+
+$(STAMP): pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+derive: $(STAMP)
+	$(BIN)/sartmd derive
+
+check: $(STAMP)
+	$(BIN)/sartmd derive --check
+
+verify: $(STAMP)
+	$(BIN)/sartmd verify --json out/verification.json
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+clean:
+	rm -rf $(VENV) out .pytest_cache

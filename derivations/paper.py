@@ -1,0 +1,79 @@
+"""The paper's hand equations, typed as ``../shared/paper/reconstruction.md`` rebuilds them.
+
+These are the claims under test: :mod:`sartmd_sym.symbolic.verification` compares each one with
+what Lagrange's equations give from the energies in :mod:`derivations.energies`. Nothing here is
+used to simulate the device unless a user asks for the paper's own equations explicitly.
+
+Each name carries its equation number. β(t) = R2(t)/R1 is a function of time, so β̇ appears
+wherever the paper writes it. The "special case" of eqs 12-15 is M1 = M2 = M/2, M_case = 0.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from sartmd_sym.derivations.symbols import (
+    C, C_p, K, K_p, M, M1, M2, M_case, M_p, Mbar, P, R1, R2, beta, n_r, n_s, omega_p, r_g, t, u,
+    u0, w_c, w_r, w_s, x, y,
+)
+
+quarter5 = sp.Rational(5, 4)
+half = sp.Rational(1, 2)
+beta_dot = beta.diff(t)
+
+#: The special case the paper uses from eq 12 on.
+SPECIAL_CASE = {M1: M / 2, M2: M / 2, M_case: 0}
+
+# Section 2: rolling SDOF ------------------------------------------------------------------------
+EQ6 = sp.Eq(sp.Rational(3, 2) * M * u0.diff(t, 2) + C * u0.diff(t) + K * u0, P)
+EQ7_OMEGA_N = sp.sqrt(2 * K / (3 * M))
+
+# Section 3.1: the SARTMD alone ------------------------------------------------------------------
+EQ11 = sp.Eq(
+    (sp.Rational(3, 2) * M1 + M2 + M_case + M2 * r_g**2 * R2**2 / R1**2) * u.diff(t, 2)
+    + (C + 2 * M2 * r_g**2 * R2 * R2.diff(t) / R1**2) * u.diff(t) + K * u,
+    P,
+)
+EQ13_MBAR = M * (quarter5 + r_g**2 * beta**2 / 2)
+EQ14_CBAR = C + M * r_g**2 * beta * beta_dot
+EQ12 = sp.Eq(EQ13_MBAR * u.diff(t, 2) + EQ14_CBAR * u.diff(t) + K * u, P)
+EQ15_OMEGA_N = sp.sqrt(K / EQ13_MBAR)
+
+# Section 3.2: planetary gearbox -----------------------------------------------------------------
+EQ16_WILLIS = sp.Eq((w_s - w_c) / (w_r - w_c), -n_r / n_s)
+#: Table 1 as printed: fixed member, driver, driven, and the printed range of r_g.
+TABLE1 = {
+    "A": {"fixed": "ring", "driver": "sun", "driven": "carrier", "range": (2, sp.oo)},
+    "B": {"fixed": "carrier", "driver": "sun", "driven": "ring", "range": (-sp.oo, -1)},
+    "C": {"fixed": "sun", "driver": "ring", "driven": "carrier", "range": (1, 2)},
+    "D": {"fixed": None, "driver": "any", "driven": "any", "range": (1, 1)},
+}
+#: eq 17 as the text defines it: r_g = ω_driven / ω_driver.
+EQ17_CONVENTION = "driven/driver"
+
+# Section 4: parametric study --------------------------------------------------------------------
+EQ18_PHI = 1 / (quarter5 + r_g**2 * beta**2 / 2)
+EQ19_OMEGA_ND = 1 / sp.sqrt(quarter5 + r_g**2 * beta**2 / 2)
+
+# Section 6: tuning law --------------------------------------------------------------------------
+EQ31_MBAR = K / omega_p**2
+EQ32_BETA = sp.sqrt(2 * (Mbar / M - quarter5)) / r_g
+
+# Section 5: the paper's 2-DOF system, an equivalent TMD of mass M̄(t) in absolute coordinates
+# (x primary, y absorber), with C̄(t) the dashpot between them (eqs 13, 14 into eqs 20-25).
+PAPER_2DOF = (
+    sp.Eq(M_p * x.diff(t, 2) + (C_p + EQ14_CBAR) * x.diff(t) - EQ14_CBAR * y.diff(t)
+          + (K_p + K) * x - K * y, P),
+    sp.Eq(EQ13_MBAR * y.diff(t, 2) - EQ14_CBAR * x.diff(t) + EQ14_CBAR * y.diff(t) - K * x + K * y,
+          0),
+)
+#: The paper's coordinates in terms of the toolkit's: y = x + u.
+PAPER_2DOF_COORDINATES = {y: x + u}
+
+#: Table 2 as printed (the numbers the derived expressions are compared with; SI units).
+TABLE2_PRINTED = {
+    "primary_M": 100.0, "primary_K": 2467.42e3, "primary_C": 500.0, "primary_zeta": 0.05,
+    "tmd_M": 5.0, "tmd_K": 123.37e3, "tmd_C": 7.85, "tmd_zeta": 0.005,
+    "sartmd_M": 1.54, "sartmd_K": 123.37e3, "sartmd_C": (2.65, 4.82), "sartmd_zeta": 0.005,
+    "r_g": 4, "beta": (0.3, 0.7), "unlabelled": 0.1, "Mbar": (3.03, 7.95), "fn": (19.82, 32.11),
+}

@@ -1,0 +1,89 @@
+"""Every symbol the models use, with its unit: the project's glossary.
+
+Notation follows the paper: M̄ (``Mbar``) effective mass, β = R2/R1 radius ratio, r_g gear ratio
+(θ2/θ1), ω_p tuning frequency. All quantities are SI.
+
+Functions of time (``dynamicsymbols``) are generalized coordinates or inputs; plain symbols are
+parameters. ``GLOSSARY`` maps each symbol's name to ``(unit, description)``; code generation and the
+verification report read units from it, so a symbol missing here cannot be emitted.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+from sympy.physics.mechanics import dynamicsymbols
+
+t = dynamicsymbols._t
+
+# --- generalized coordinates and angles (functions of time) -------------------------------------
+u0, theta0 = dynamicsymbols("u0 theta0")  # rolling cylinder: centre displacement, rotation
+u, theta1, theta2 = dynamicsymbols("u theta1 theta2")  # absorber: box displacement, gear, flywheel
+x = dynamicsymbols("x")  # primary displacement (absolute)
+y = dynamicsymbols("y")  # absorber box displacement, absolute (= x + u); the paper's 2-DOF coordinate
+
+# --- inputs (specified functions of time) -------------------------------------------------------
+P = dynamicsymbols("P")  # external force
+R2 = dynamicsymbols("R2")  # flywheel radius, set by the umbrella mechanism
+beta = dynamicsymbols("beta")  # radius ratio R2/R1 (the paper's form of the same input)
+
+# --- parameters ---------------------------------------------------------------------------------
+pos = dict(positive=True)
+M, R, K, C = sp.symbols("M R K C", **pos)  # rolling SDOF; also the SARTMD's total mass M
+M1, M2, M_case, R1, r_g = sp.symbols("M1 M2 M_case R1 r_g", **pos)
+M_p, K_p, C_p = sp.symbols("M_p K_p C_p", **pos)  # primary structure
+m, k, c = sp.symbols("m k c", **pos)  # classical TMD
+Mbar, omega_p = sp.symbols("Mbar omega_p", **pos)  # effective mass, tuning frequency
+n_s, n_r = sp.symbols("n_s n_r", **pos)  # planetary gearbox: sun and ring tooth counts
+w_s, w_c, w_r = sp.symbols("omega_s omega_c omega_r", real=True)  # sun, carrier, ring speeds
+
+GLOSSARY: dict[str, tuple[str, str]] = {
+    "t": ("s", "time"),
+    "u0": ("m", "centre displacement of the rolling cylinder"),
+    "theta0": ("rad", "rotation of the rolling cylinder"),
+    "u": ("m", "absorber stroke: box displacement relative to the primary (absolute when alone)"),
+    "theta1": ("rad", "rotation of the rolling gear M1"),
+    "theta2": ("rad", "rotation of the flywheel M2"),
+    "x": ("m", "primary displacement"),
+    "y": ("m", "absorber box displacement, absolute (y = x + u)"),
+    "P": ("N", "external force on the primary (on the device when it stands alone)"),
+    "R2": ("m", "flywheel radius R2(t)"),
+    "beta": ("-", "radius ratio β = R2/R1"),
+    "M": ("kg", "mass of the rolling cylinder / total physical mass of the SARTMD"),
+    "R": ("m", "radius of the rolling cylinder"),
+    "K": ("N/m", "absorber (or rolling SDOF) spring stiffness"),
+    "C": ("N*s/m", "absorber (or rolling SDOF) damping coefficient"),
+    "M1": ("kg", "mass of the rolling gear (solid disk)"),
+    "M2": ("kg", "mass of the flywheel (on a rim of radius R2)"),
+    "M_case": ("kg", "mass of the box and gearbox casing (translation only)"),
+    "R1": ("m", "radius of the rolling gear"),
+    "r_g": ("-", "gear ratio θ2/θ1 of the planetary gearbox"),
+    "M_p": ("kg", "primary mass"),
+    "K_p": ("N/m", "primary stiffness"),
+    "C_p": ("N*s/m", "primary damping coefficient"),
+    "m": ("kg", "TMD mass"),
+    "k": ("N/m", "TMD stiffness"),
+    "c": ("N*s/m", "TMD damping coefficient"),
+    "Mbar": ("kg", "effective mass M̄ of the SARTMD"),
+    "omega_p": ("rad/s", "tuning frequency ω_p"),
+    "n_s": ("-", "number of teeth of the sun gear"),
+    "n_r": ("-", "number of teeth of the ring gear"),
+    "omega_s": ("rad/s", "sun gear speed"),
+    "omega_c": ("rad/s", "carrier speed"),
+    "omega_r": ("rad/s", "ring gear speed"),
+}
+
+
+def unit_of(name: str) -> str:
+    """SI unit of a glossary symbol; derivatives of a symbol add ``/s`` per time derivative."""
+    base = name
+    order = 0
+    while base.endswith("_dot"):
+        base = base[: -len("_dot")]
+        order += 1
+    if base not in GLOSSARY:
+        raise KeyError(f"symbol {name!r} has no glossary entry (unit unknown)")
+    unit = GLOSSARY[base][0]
+    if order == 0:
+        return unit
+    suffix = "/s" if order == 1 else f"/s^{order}"
+    return f"({unit}){suffix}" if "/" in unit or "*" in unit else f"{unit}{suffix}"

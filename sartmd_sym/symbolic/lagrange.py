@@ -1,0 +1,140 @@
+"""Energies → equations of motion, with Lagrange's equations (``LagrangesMethod``).
+
+For a model with generalized coordinates q (n of them), :func:`derive` returns
+
+    M(q, t) q̈ = F(q, q̇, t)            (mass matrix M: n × n, forcing F: n)
+
+and the power terms of the energy balance along the motion. Because T depends on time through
+R2(t), energy is *not* conserved: with E = T + U,
+
+    dE/dt = P_ext + P_diss + P_act,   P_act = −∂T/∂t |_(q, q̇)
+
+where P_act is the power the radius actuator puts into the mechanical system when R2 changes
+(it is −½ J̇2 θ̇2²: moving the masses outward while the flywheel spins takes energy out). The
+identity follows from Lagrange's equations with a quadratic T; :func:`derive` checks it
+symbolically for every model and refuses to return a model for which it does not close.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+from sympy.physics.mechanics import LagrangesMethod, dynamicsymbols, msubs
+
+from sartmd_sym.symbolic.model import EnergyModel
+
+t = dynamicsymbols._t
+
+
+@dataclass(frozen=True)
+class DerivedModel:
+    """Equations of motion and energy terms of one model.
+
+    Attributes
+    ----------
+    model : EnergyModel
+        What it was derived from.
+    mass_matrix : sympy.Matrix
+        M (n × n), in the units of the generalized coordinates' equations.
+    forcing : sympy.Matrix
+        F (n), everything but the q̈ terms, so that M q̈ = F.
+    T, U : sympy.Expr
+        Kinetic and potential energy (J).
+    P_ext, P_diss, P_act : sympy.Expr
+        Power of the external loads, of the dashpots, and of the radius actuator (W).
+    inputs : tuple
+        Specified functions in input order, each followed by its first time derivative when that
+        derivative appears in the equations (``P, R2, R2'``).
+    """
+
+    model: EnergyModel
+    mass_matrix: sp.Matrix
+    forcing: sp.Matrix
+    T: sp.Expr
+    U: sp.Expr
+    P_ext: sp.Expr
+    P_diss: sp.Expr
+    P_act: sp.Expr
+    inputs: tuple
+
+    @property
+    def q(self) -> tuple:
+        return self.model.q
+
+    @property
+    def qd(self) -> tuple:
+        return tuple(qi.diff(t) for qi in self.model.q)
+
+    @property
+    def name(self) -> str:
+        return self.model.name
+
+    def force_residual(self, qdd) -> sp.Matrix:
+        """M q̈ − F evaluated on the accelerations ``qdd`` of another equation set (N, or N·m).
+
+        Zero exactly when ``qdd`` are this model's accelerations (M is nonsingular).
+        """
+        return (self.mass_matrix * sp.Matrix(qdd) - self.forcing).applyfunc(sp.cancel)
+
+    def power_residual(self, qdd) -> sp.Expr:
+        """dE/dt − (P_ext + P_diss + P_act) along a motion with accelerations ``qdd`` (W).
+
+        :func:`derive` proves dE/dt − ΣP = q̇ᵀ (M q̈ − F) identically, so along the model's own
+        motion the balance closes; along the motion of another equation set (the paper's) this is
+        the power that set creates or destroys, measured with this model's energies.
+        """
+        qd = sp.Matrix(self.qd)
+        return sp.cancel((qd.T * self.force_residual(qdd))[0, 0])
+
+    def energy_balance_identity(self) -> sp.Expr:
+        """dE/dt − ΣP − q̇ᵀ(M q̈ − F), with q̈ left symbolic: identically zero for a sound model."""
+        qdd = sp.Matrix([qi.diff(t, 2) for qi in self.q])
+        qd = sp.Matrix(self.qd)
+        balance = (self.T + self.U).diff(t) - (self.P_ext + self.P_diss + self.P_act)
+        return sp.expand(balance - (qd.T * (self.mass_matrix * qdd - self.forcing))[0, 0])
+
+
+def actuator_power(T: sp.Expr, specified: tuple) -> sp.Expr:
+    """−∂T/∂t at fixed q, q̇: the power the specified motions (R2(t)) feed into the system."""
+    total = sp.S.Zero
+    for s in specified:
+        dummy = sp.Dummy(str(s.func))
+        dT = sp.diff(T.subs(s, dummy), dummy).subs(dummy, s)
+        total += -dT * s.diff(t)
+    return sp.expand(total)
+
+
+def derive(model: EnergyModel) -> DerivedModel:
+    """Apply Lagrange's equations to ``model``; verify the energy balance closes."""
+    T, U = model.T, sp.expand(model.U)
+    lm = LagrangesMethod(T - U, list(model.q), forcelist=model.forcelist, frame=model.frame)
+    lm.form_lagranges_equations()
+    mass = sp.Matrix(lm.mass_matrix).applyfunc(sp.expand)
+    forcing = sp.Matrix(lm.forcing).applyfunc(lambda e: sp.collect(sp.expand(e), [qi.diff(t) for qi in model.q]))
+
+    specified = tuple(s for s in model.inputs if T.has(s))
+    inputs = []
+    for s in model.inputs:
+        inputs.append(s)
+        if forcing.has(s.diff(t)) or mass.has(s.diff(t)):
+            inputs.append(s.diff(t))
+    derived = DerivedModel(
+        model=model,
+        mass_matrix=mass,
+        forcing=forcing,
+        T=T,
+        U=U,
+        P_ext=model.load_power("external"),
+        P_diss=model.load_power("dissipative"),
+        P_act=actuator_power(T, specified),
+        inputs=tuple(inputs),
+    )
+    residual = sp.simplify(derived.energy_balance_identity())
+    if residual != 0:
+        raise RuntimeError(f"{model.name}: the energy balance does not close: {residual}")
+    return derived
+
+
+def derive_all(models) -> dict[str, DerivedModel]:
+    return {mdl.name: derive(mdl) for mdl in models}
