@@ -1,0 +1,199 @@
+"""In-loop short-time Fourier frequency tracker (paper eqs 29-30).
+
+A sampled-data tracker with explicit state: a float64 ring buffer ``buf`` of
+length ``window`` holding the most recent samples of a measured signal, and the
+int ``count`` of samples pushed so far (``push`` returns the new count). At each
+tracker update the last ``window`` samples, oldest first, have their mean
+removed, are multiplied by a window ``win`` and zero-padded to ``nfft``; the DFT
+is evaluated only at the bins ``k_lo..k_hi`` (bin ``k`` is at
+``k * sample_rate / nfft`` Hz) and the strongest bin, optionally refined by
+parabolic interpolation of ``log|X|**2``, gives the dominant frequency (Hz).
+
+Times are in s, frequencies and sample rates in Hz; the signal may have any
+unit (|X|**2 is in that unit squared).
+"""
+
+import math
+
+import numba
+import numpy as np
+
+
+def hamming(window):
+    """Periodic Hamming window, equal to ``scipy.signal.get_window('hamming', window)``.
+
+    Parameters
+    ----------
+    window : int
+        Window length (samples), at least 2.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``0.54 - 0.46 cos(2 pi n / window)`` for ``n = 0..window-1`` (dimensionless).
+
+    Raises
+    ------
+    ValueError
+        If ``window < 2``.
+    """
+    if window < 2:
+        raise ValueError(f"window must be at least 2 samples, got {window!r}")
+    n = np.arange(window)
+    return 0.54 - 0.46 * np.cos(2.0 * np.pi * n / window)
+
+
+def _bin_index(x, round_up):
+    """Ceil (``round_up``) or floor of ``x``, snapping values within 1e-9 of an integer."""
+    k = round(x)
+    if abs(x - k) <= 1e-9 * max(1.0, abs(x)):
+        return int(k)
+    return int(math.ceil(x) if round_up else math.floor(x))
+
+
+def band_bins(sample_rate, nfft, f_lo, f_hi):
+    """Inclusive range of DFT bins whose frequencies lie in ``[f_lo, f_hi]``.
+
+    Parameters
+    ----------
+    sample_rate : float
+        Sample rate (Hz).
+    nfft : int
+        DFT length (samples); bin ``k`` is at ``k * sample_rate / nfft`` Hz.
+    f_lo, f_hi : float
+        Band edges (Hz), ``0 <= f_lo <= f_hi <= sample_rate / 2``.
+
+    Returns
+    -------
+    tuple of int
+        ``(k_lo, k_hi)``, the first and last bin inside the band.
+
+    Raises
+    ------
+    ValueError
+        If the band is outside ``[0, Nyquist]`` or contains no bin.
+    """
+    nyquist = 0.5 * sample_rate
+    if not (0.0 <= f_lo <= f_hi <= nyquist):
+        raise ValueError(f"band [{f_lo}, {f_hi}] Hz must satisfy 0 <= f_lo <= f_hi <= Nyquist = {nyquist} Hz")
+    k_lo = _bin_index(f_lo * nfft / sample_rate, round_up=True)
+    k_hi = _bin_index(f_hi * nfft / sample_rate, round_up=False)
+    if k_lo > k_hi:
+        raise ValueError(f"band [{f_lo}, {f_hi}] Hz contains no DFT bin (bin spacing {sample_rate / nfft} Hz)")
+    return k_lo, k_hi
+
+
+@numba.njit(cache=True)
+def push(buf, count, value):
+    """Append one sample to the ring buffer.
+
+    Parameters
+    ----------
+    buf : numpy.ndarray
+        Ring buffer of length ``window`` (signal units), modified in place.
+    count : int
+        Number of samples pushed so far.
+    value : float
+        New sample (signal units).
+
+    Returns
+    -------
+    int
+        ``count + 1``; the sample is stored at ``buf[count % window]``.
+    """
+    buf[count % buf.shape[0]] = value
+    return count + 1
+
+
+@numba.njit(cache=True)
+def spectrum(buf, count, win, sample_rate, nfft, k_lo, k_hi, out):
+    """Band-limited power spectrum ``|X_k|**2`` of the latest frame.
+
+    The frame is the last ``window`` samples (oldest first), mean removed,
+    multiplied by ``win`` and zero-padded to ``nfft``. ``X_k`` is computed by a
+    direct DFT with a phasor-rotation recurrence, cost O(window * bins).
+
+    Parameters
+    ----------
+    buf : numpy.ndarray
+        Ring buffer of length ``window`` (signal units).
+    count : int
+        Number of samples pushed so far.
+    win : numpy.ndarray
+        Window of length ``window`` (dimensionless).
+    sample_rate : float
+        Sample rate (Hz); accepted for symmetry with `dominant_frequency`, the
+        result does not depend on it.
+    nfft : int
+        DFT length (samples), ``nfft >= window``.
+    k_lo, k_hi : int
+        Inclusive bin range (see `band_bins`).
+    out : numpy.ndarray
+        Output of length ``k_hi - k_lo + 1``; receives ``|X_k|**2`` (signal
+        units squared), or NaN everywhere if ``count < window``.
+    """
+    window = buf.shape[0]
+    if count < window:
+        out[:] = math.nan
+        return
+    mean = 0.0
+    for j in range(window):
+        mean += buf[j]
+    mean /= window
+    start = count % window
+    for k in range(k_lo, k_hi + 1):
+        theta = 2.0 * math.pi * k / nfft
+        c, s = math.cos(theta), -math.sin(theta)
+        pr, pi_ = 1.0, 0.0  # phasor exp(-i theta j)
+        re, im = 0.0, 0.0
+        idx = start
+        for j in range(window):
+            x = (buf[idx] - mean) * win[j]
+            re += x * pr
+            im += x * pi_
+            pr, pi_ = pr * c - pi_ * s, pr * s + pi_ * c
+            idx += 1
+            if idx == window:
+                idx = 0
+        out[k - k_lo] = re * re + im * im
+
+
+@numba.njit(cache=True)
+def dominant_frequency(buf, count, win, sample_rate, nfft, k_lo, k_hi, interpolate):
+    """Dominant frequency of the latest frame within bins ``k_lo..k_hi``.
+
+    Parameters
+    ----------
+    buf, count, win, nfft, k_lo, k_hi
+        As in `spectrum`.
+    sample_rate : float
+        Sample rate (Hz).
+    interpolate : bool
+        Refine the peak bin by parabolic interpolation of ``log|X|**2`` over its
+        two neighbours (only if both lie in the band; offset clamped to
+        [-0.5, 0.5] bin).
+
+    Returns
+    -------
+    float
+        Frequency (Hz) of the strongest bin; NaN if ``count < window`` or the
+        band holds no power.
+    """
+    n_bins = k_hi - k_lo + 1
+    power = np.empty(n_bins)
+    spectrum(buf, count, win, sample_rate, nfft, k_lo, k_hi, power)
+    best = 0
+    for i in range(1, n_bins):
+        if power[i] > power[best]:
+            best = i
+    if not power[best] > 0.0:  # also catches NaN
+        return math.nan
+    offset = 0.0
+    if interpolate and 0 < best < n_bins - 1 and power[best - 1] > 0.0 and power[best + 1] > 0.0:
+        a = math.log(power[best - 1])
+        b = math.log(power[best])
+        c = math.log(power[best + 1])
+        denom = a - 2.0 * b + c
+        if denom < 0.0:
+            offset = min(0.5, max(-0.5, 0.5 * (a - c) / denom))
+    return (k_lo + best + offset) * sample_rate / nfft
