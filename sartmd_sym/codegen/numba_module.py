@@ -204,6 +204,9 @@ def module_source(derived: DerivedModel) -> str:
         "power_dissipation": ("Power of the dashpots P_diss (W, <= 0).", derived.P_diss),
         "power_actuator": ("Power the radius actuator feeds in, P_act = -dT/dt at fixed x (W).",
                            derived.P_act),
+        "effective_mass": ("Inertia coefficient of the last coordinate, M[n-1, n-1] (kg): the "
+                           "absorber's effective mass M̄ (the primary's mass for an SDOF model).",
+                           derived.mass_matrix[n - 1, n - 1]),
     }
     scalars = {k: (doc, _plain(e, lay, f"{derived.name}: {k}")) for k, (doc, e) in scalars.items()}
 

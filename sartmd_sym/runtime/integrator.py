@@ -1,0 +1,225 @@
+"""The compiled simulation loop: RK4 over a generated right-hand side, tuner and actuator in it.
+
+Why classical RK4 at a fixed step: the tuner is a sampled-data controller whose command changes
+only at sample instants, and the integrator's steps are aligned with those instants, so every
+discontinuity falls on a step boundary and RK4 keeps its fourth order; a fixed step also makes
+batch runs cost the same per row and gives bit-identical results for the same inputs. Step
+adaptivity buys nothing here (the excitation is smooth and the response near-harmonic) and an
+implicit method is unnecessary at the stiffness of these models (ω_max·dt ≪ 2.78 is checked
+before a run starts).
+
+State passed explicitly. The extended state is ``z = [x (2n), β]``: the radius ratio β is an ODE
+state of the actuator
+
+    β̇ = clip((β_cmd − β)/τ, −β̇_max, β̇_max),   R2 = β R1,   Ṙ2 = β̇ R1,
+
+so β̇ entering the equations of motion is always consistent with β. β_cmd is held (zero-order
+hold) between tuner updates and lies in [β_min, β_max], so β stays inside the range.
+
+Dimensions: n coordinates, 2n states, N = n_steps steps, H history rows, C = N_CHANNELS.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from sartmd_sym import generated
+from sartmd_sym.runtime import excitation as exc
+from sartmd_sym.runtime import stft
+
+# --- layout of the control-parameter vector ``cp`` (float64) -------------------------------------
+CP_MODEL, CP_N, CP_DT, CP_NSTEPS, CP_STRIDE = 0, 1, 2, 3, 4
+CP_HAS_BETA, CP_R1, CP_MBAR_A, CP_MBAR_B, CP_K, CP_C = 5, 6, 7, 8, 9, 10
+CP_BETA_LO, CP_BETA_HI, CP_BETA0, CP_TAU, CP_RATE = 11, 12, 13, 14, 15
+CP_TUNER, CP_BETA_FIXED, CP_SIGNAL, CP_SAMPLE_EVERY, CP_HOP = 16, 17, 18, 19, 20
+CP_NFFT, CP_KLO, CP_KHI, CP_INTERP, CP_EXC = 21, 22, 23, 24, 25
+CP_SIZE = 26
+
+TUNER_FIXED, TUNER_STFT, TUNER_IDEAL = 0, 1, 2
+SIGNAL_PRIMARY, SIGNAL_EXCITATION, SIGNAL_STROKE = 0, 1, 2
+
+# --- history channels ----------------------------------------------------------------------------
+CHANNELS = ("t", "x", "x_dot", "x_ddot", "u", "u_dot", "u_ddot", "beta", "f_d", "omega_p",
+            "Mbar", "Cbar", "P")
+CHANNEL_UNITS = ("s", "m", "m/s", "m/s^2", "m", "m/s", "m/s^2", "-", "Hz", "rad/s", "kg",
+                 "N*s/m", "N")
+N_CHANNELS = len(CHANNELS)
+#: stats: max |.| of the 6 responses then their RMS; responses = x, ẋ, ẍ, u, u̇, ü
+RESPONSES = ("x", "x_dot", "x_ddot", "u", "u_dot", "u_ddot")
+N_STATS = 12
+#: info: [stamp, blow-up step (-1 if none), tuner updates, time of blow-up]
+N_INFO = 4
+
+
+@njit(cache=True)
+def _deriv(t, z, bcmd, p, cp, e, rec, u, dz):
+    """dz/dt of the extended state; fills the inputs ``u`` = (P, R2, Ṙ2) as a side output."""
+    n2 = 2 * int(cp[CP_N])
+    beta = z[n2]
+    bdot = 0.0
+    if cp[CP_HAS_BETA] > 0.0:
+        bdot = (bcmd - beta) / cp[CP_TAU]
+        rate = cp[CP_RATE]
+        if bdot > rate:
+            bdot = rate
+        elif bdot < -rate:
+            bdot = -rate
+    u[0] = exc.force(t, int(cp[CP_EXC]), e, rec)
+    u[1] = beta * cp[CP_R1]
+    u[2] = bdot * cp[CP_R1]
+    generated.rhs_out(int(cp[CP_MODEL]), t, z[:n2], u, p, dz[:n2])
+    dz[n2] = bdot
+
+
+@njit(cache=True)
+def _beta_for_frequency(f_hz, cp):
+    """The tuning law (eqs 31-32, general form): β with K/M̄(β) = ω_p², M̄ clipped to the range."""
+    omega = 2.0 * math.pi * f_hz
+    a, b = cp[CP_MBAR_A], cp[CP_MBAR_B]
+    lo, hi = cp[CP_BETA_LO], cp[CP_BETA_HI]
+    mbar = cp[CP_K] / (omega * omega) if omega > 0.0 else math.inf
+    m_lo, m_hi = a + b * lo * lo, a + b * hi * hi
+    if mbar < m_lo:
+        mbar = m_lo
+    elif mbar > m_hi:
+        mbar = m_hi
+    beta = math.sqrt((mbar - a) / b)
+    return min(max(beta, lo), hi)  # guard rounding at the ends
+
+
+@njit(cache=True)
+def simulate_core(x0, p, cp, e, rec, win, noise, hist, stats, info):
+    """Run one simulation; write histories, running statistics and run information.
+
+    Parameters
+    ----------
+    x0 : float64[2n]      initial state (m, m/s)
+    p : float64[n_p]      model parameters, in the generated module's PARAMS order
+    cp : float64[CP_SIZE] control parameters (layout: the ``CP_*`` constants)
+    e : float64[9]        excitation parameters (``excitation.pack_excitation``)
+    rec : float64[R]      sampled excitation record (N), empty when unused
+    win : float64[W]      STFT window; W is the tuner's window length (empty when unused)
+    noise : float64[U]    off-tuning draws in [-1, 1], one per tuner update (off_tune folded in)
+    hist : float64[H, C]  history rows every ``stride`` steps (H may be 0: no histories)
+    stats : float64[12]   out: max |r| and RMS of x, ẋ, ẍ, u, u̇, ü over t = 0..t_end
+    info : float64[4]     out: generated-code stamp, blow-up step, tuner updates, blow-up time
+    """
+    n = int(cp[CP_N])
+    n2 = 2 * n
+    dt = cp[CP_DT]
+    n_steps = int(cp[CP_NSTEPS])
+    stride = int(cp[CP_STRIDE])
+    has_beta = cp[CP_HAS_BETA] > 0.0
+    tuner = int(cp[CP_TUNER])
+    signal = int(cp[CP_SIGNAL])
+    sample_every = int(cp[CP_SAMPLE_EVERY])
+    hop = int(cp[CP_HOP])
+    nfft, k_lo, k_hi = int(cp[CP_NFFT]), int(cp[CP_KLO]), int(cp[CP_KHI])
+    interpolate = cp[CP_INTERP] > 0.0
+    exc_kind = int(cp[CP_EXC])
+    fs = 1.0 / (sample_every * dt)
+
+    m = n2 + 1
+    z = np.empty(m)
+    z[:n2] = x0
+    z[n2] = cp[CP_BETA0]
+    k1, k2, k3, k4, zt = np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+    u = np.zeros(3)
+    buf = np.zeros(max(win.shape[0], 1))
+    count = 0
+    n_upd = 0
+    bcmd = cp[CP_BETA_FIXED] if tuner == TUNER_FIXED else cp[CP_BETA0]
+    f_d = math.nan
+    omega_p = math.nan
+    for i in range(N_STATS):
+        stats[i] = 0.0
+    info[0] = generated.stamp()
+    info[1] = -1.0
+    info[3] = math.nan
+    resp = np.zeros(6)
+    h_rows = hist.shape[0]
+
+    for step in range(n_steps + 1):
+        t = step * dt
+        # sampled-data tuner (zero-order hold between updates)
+        if has_beta and tuner != TUNER_FIXED and step % sample_every == 0:
+            if tuner == TUNER_STFT:
+                if signal == SIGNAL_PRIMARY:
+                    s = z[0]
+                elif signal == SIGNAL_STROKE:
+                    s = z[1] if n == 2 else z[0]
+                else:
+                    s = exc.force(t, exc_kind, e, rec)
+                count = stft.push(buf, count, s)
+                if count >= buf.shape[0] and (count - buf.shape[0]) % hop == 0:
+                    f = stft.dominant_frequency(buf, count, win, fs, nfft, k_lo, k_hi, interpolate)
+                    if f == f:  # not NaN
+                        f_d = f
+                        f_p = f * (1.0 + noise[n_upd % noise.shape[0]]) if noise.shape[0] else f
+                        omega_p = 2.0 * math.pi * f_p
+                        bcmd = _beta_for_frequency(f_p, cp)
+                        n_upd += 1
+            else:  # ideal: the true forcing frequency at every sample instant
+                f = exc.frequency_hz(t, exc_kind, e)
+                if f == f and f > 0.0:
+                    f_d = f
+                    f_p = f * (1.0 + noise[n_upd % noise.shape[0]]) if noise.shape[0] else f
+                    omega_p = 2.0 * math.pi * f_p
+                    bcmd = _beta_for_frequency(f_p, cp)
+                    n_upd += 1
+
+        _deriv(t, z, bcmd, p, cp, e, rec, u, k1)
+        # statistics at t (accelerations from k1: no extra evaluation)
+        finite = True
+        for j in range(m):
+            if not math.isfinite(z[j]) or not math.isfinite(k1[j]):
+                finite = False
+        if not finite:
+            info[1] = step
+            info[3] = t
+            break
+        resp[0], resp[1], resp[2] = z[0], z[n], k1[n]
+        if n == 2:
+            resp[3], resp[4], resp[5] = z[1], z[3], k1[3]
+        for j in range(6):
+            a = abs(resp[j])
+            if a > stats[j]:
+                stats[j] = a
+            stats[6 + j] += resp[j] * resp[j]
+        if step % stride == 0 and step // stride < h_rows:
+            r = step // stride
+            beta = z[n2]
+            mbar = cp[CP_MBAR_A] + cp[CP_MBAR_B] * beta * beta
+            hist[r, 0] = t
+            for j in range(6):
+                hist[r, 1 + j] = resp[j]
+            hist[r, 7] = beta if has_beta else math.nan
+            hist[r, 8] = f_d
+            hist[r, 9] = omega_p
+            hist[r, 10] = mbar if has_beta else math.nan
+            hist[r, 11] = cp[CP_C] + 2.0 * cp[CP_MBAR_B] * beta * k1[n2] if has_beta else math.nan
+            hist[r, 12] = u[0]
+        if step == n_steps:
+            break
+        # classical RK4
+        h2 = 0.5 * dt
+        for j in range(m):
+            zt[j] = z[j] + h2 * k1[j]
+        _deriv(t + h2, zt, bcmd, p, cp, e, rec, u, k2)
+        for j in range(m):
+            zt[j] = z[j] + h2 * k2[j]
+        _deriv(t + h2, zt, bcmd, p, cp, e, rec, u, k3)
+        for j in range(m):
+            zt[j] = z[j] + dt * k3[j]
+        _deriv(t + dt, zt, bcmd, p, cp, e, rec, u, k4)
+        for j in range(m):
+            z[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+
+    n_samples = n_steps + 1
+    for j in range(6):
+        stats[6 + j] = math.sqrt(stats[6 + j] / n_samples)
+    info[2] = n_upd
+    return z

@@ -1,0 +1,772 @@
+"""Tests for sartmd_sym.config: schema, validation catalogue, derived values, API, fuzzing."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import importlib.util
+import math
+import pickle
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from sartmd_sym import config as C
+from sartmd_sym.config import (
+    FIELD_DOCS,
+    AbsorberConfig,
+    ActuatorConfig,
+    Config,
+    ConfigError,
+    ExcitationConfig,
+    PrimaryConfig,
+    SimulationSettings,
+    TunerConfig,
+    check_time_step,
+    config_from_dict,
+    config_to_dict,
+    load_config,
+    paper_case_dict,
+    with_overrides,
+)
+
+SECTION_CLASSES = {
+    "primary": PrimaryConfig,
+    "absorber": AbsorberConfig,
+    "tuner": TunerConfig,
+    "actuator": ActuatorConfig,
+    "excitation": ExcitationConfig,
+    "simulation": SimulationSettings,
+}
+DELETE = object()
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def paper(**changes):
+    """paper_case_dict() with dotted changes applied (value DELETE removes the key/section)."""
+    d = paper_case_dict()
+    return apply(d, changes)
+
+
+def apply(d, changes):
+    for name, value in changes.items():
+        section, _, key = name.partition(".")
+        if not key:
+            if value is DELETE:
+                d.pop(section, None)
+            else:
+                d[section] = value
+            continue
+        table = d.setdefault(section, {})
+        if value is DELETE:
+            table.pop(key, None)
+        else:
+            table[key] = value
+    return d
+
+
+def tmd_dict(**changes):
+    d = paper_case_dict()
+    d["absorber"] = {"kind": "tmd", "mass": 1.54, "stiffness": 123370.0, "damping": 7.85}
+    del d["tuner"], d["actuator"]
+    return apply(d, changes)
+
+
+def record_dict(tmp_path, data, name="rec.npy", **changes):
+    path = tmp_path / name
+    if isinstance(data, str):
+        path.write_text(data)
+    else:
+        np.save(path, np.asarray(data))
+    d = paper_case_dict()
+    d["excitation"] = {"kind": "record", "file": name, "sample_rate": 500.0}
+    return apply(d, changes)
+
+
+def write(tmp_path, text, name="case.toml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+PAPER_TOML = """
+[primary]
+mass = 100.0
+stiffness = 2467.42e3
+damping_ratio = 0.05
+
+[absorber]
+kind = "sartmd"
+mass = 1.54
+stiffness = 123370.0
+damping_ratio = 0.005
+gear_ratio = 4.0
+r1 = 0.1
+beta_min = 0.3
+beta_max = 0.7
+coupling = "inertial"
+
+[tuner]
+kind = "stft"
+signal = "excitation"
+sample_rate = 1000.0
+window = 256
+hop = 25
+nfft = 1024
+band = [5.0, 45.0]
+interpolate = true
+
+[actuator]
+time_constant = 0.02
+beta_rate_max = 5.0
+
+[excitation]
+kind = "machine_startup"
+unbalance_mass = 0.1
+eccentricity = 0.2
+ramp_rate = 12.5
+f_max = 25.0
+t_acc = 2.0
+
+[simulation]
+t_end = 4.0
+dt = 2e-4
+"""
+
+
+# --------------------------------------------------------------------------- catalogue of bad inputs
+
+# (id, builder(tmp_path) -> dict | Path, expected field (or None: the file path), substring of message)
+BAD = [
+    ("primary-mass-zero", lambda t: paper(**{"primary.mass": 0}), "primary.mass", "must be > 0"),
+    ("primary-mass-negative", lambda t: paper(**{"primary.mass": -1.0}), "primary.mass", "must be > 0"),
+    ("primary-stiffness-zero", lambda t: paper(**{"primary.stiffness": 0.0}), "primary.stiffness", "> 0"),
+    ("primary-stiffness-neg", lambda t: paper(**{"primary.stiffness": -3}), "primary.stiffness", "> 0"),
+    ("absorber-mass-zero", lambda t: paper(**{"absorber.mass": 0.0}), "absorber.mass", "> 0"),
+    ("absorber-stiffness-neg", lambda t: paper(**{"absorber.stiffness": -1.0}), "absorber.stiffness", "> 0"),
+    ("tmd-mass-neg", lambda t: tmd_dict(**{"absorber.mass": -1.0}), "absorber.mass", "> 0"),
+    ("primary-mass-nan", lambda t: paper(**{"primary.mass": math.nan}), "primary.mass", "finite"),
+    ("primary-stiffness-inf", lambda t: paper(**{"primary.stiffness": math.inf}), "primary.stiffness", "finite"),
+    ("primary-mass-huge-int", lambda t: paper(**{"primary.mass": 10**400}), "primary.mass", "out of range"),
+    ("zeta-negative", lambda t: paper(**{"primary.damping_ratio": -0.01}), "primary.damping_ratio", "0 <="),
+    ("zeta-one", lambda t: paper(**{"primary.damping_ratio": 1.0}), "primary.damping_ratio", "< 1"),
+    ("absorber-zeta-big", lambda t: paper(**{"absorber.damping_ratio": 1.5}), "absorber.damping_ratio", "< 1"),
+    ("damping-negative", lambda t: paper(**{"primary.damping": -2.0}), "primary.damping", ">= 0"),
+    ("no-damping", lambda t: paper(**{"primary.damping_ratio": DELETE}), "primary.damping_ratio", "damping"),
+    (
+        "beta-min-ge-max",
+        lambda t: paper(**{"absorber.beta_min": 0.7, "absorber.beta_max": 0.3}),
+        "absorber.beta_min",
+        "must be < absorber.beta_max (got 0.7 >= 0.3)",
+    ),
+    (
+        "beta-min-eq-max",
+        lambda t: paper(**{"absorber.beta_min": 0.5, "absorber.beta_max": 0.5}),
+        "absorber.beta_min",
+        "must be < absorber.beta_max",
+    ),
+    ("beta-min-zero", lambda t: paper(**{"absorber.beta_min": 0.0}), "absorber.beta_min", "> 0"),
+    ("beta-min-negative", lambda t: paper(**{"absorber.beta_min": -0.2}), "absorber.beta_min", "> 0"),
+    ("beta-max-negative", lambda t: paper(**{"absorber.beta_max": -0.2}), "absorber.beta_max", "> 0"),
+    ("gear-ratio-zero", lambda t: paper(**{"absorber.gear_ratio": 0}), "absorber.gear_ratio", "nonzero"),
+    ("r1-zero", lambda t: paper(**{"absorber.r1": 0.0}), "absorber.r1", "> 0"),
+    ("r1-negative", lambda t: paper(**{"absorber.r1": -0.1}), "absorber.r1", "> 0"),
+    ("m-case-negative", lambda t: paper(**{"absorber.m_case": -0.1}), "absorber.m_case", ">= 0"),
+    ("m1-without-m2", lambda t: paper(**{"absorber.m1": 0.5}), "absorber.m2", "together"),
+    (
+        "mass-not-m1-plus-m2",
+        lambda t: paper(**{"absorber.m1": 0.5, "absorber.m2": 0.5}),
+        "absorber.mass",
+        "must equal absorber.m1 + absorber.m2",
+    ),
+    ("unknown-section", lambda t: paper(primray={"mass": 1.0}), "primray", "did you mean [primary]?"),
+    ("unknown-section-far", lambda t: paper(zzz={}), "zzz", "known sections"),
+    (
+        "unknown-key",
+        lambda t: paper(**{"primary.stifness": 1.0}),
+        "primary.stifness",
+        "unknown key 'stifness' in [primary] (did you mean 'stiffness'?)",
+    ),
+    (
+        "unknown-key-absorber-none",
+        lambda t: paper(**{"absorber.kind": "none", "absorber.gear_ration": 4.0}),
+        "absorber.gear_ration",
+        "did you mean 'gear_ratio'?",
+    ),
+    ("string-mass", lambda t: paper(**{"primary.mass": "100"}), "primary.mass", "must be a number (got string"),
+    ("bool-stiffness", lambda t: paper(**{"primary.stiffness": True}), "primary.stiffness", "got boolean true"),
+    ("list-for-scalar", lambda t: paper(**{"simulation.dt": [1e-4]}), "simulation.dt", "got array"),
+    ("table-for-scalar", lambda t: paper(**{"simulation.t_end": {"a": 1}}), "simulation.t_end", "got table"),
+    ("section-not-table", lambda t: paper(primary=5), "primary", "must be a table"),
+    ("missing-key", lambda t: paper(**{"primary.mass": DELETE}), "primary.mass", "missing required key 'mass'"),
+    ("missing-section", lambda t: paper(simulation=DELETE), "simulation", "missing required section"),
+    ("missing-tuner-sartmd", lambda t: paper(tuner=DELETE), "tuner", "required for absorber.kind = 'sartmd'"),
+    ("missing-actuator-sartmd", lambda t: paper(actuator=DELETE), "actuator", "required"),
+    ("malformed-toml", lambda t: write(t, "[primary]\nmass = = 3\n"), None, "line 2"),
+    ("malformed-toml-dup", lambda t: write(t, "[primary]\nmass = 1\nmass = 2\n"), None, "invalid TOML"),
+    ("missing-config-file", lambda t: t / "nope.toml", None, "cannot read config file"),
+    ("not-utf8-config", lambda t: (t / "b.toml").write_bytes(b"\xff\xfe[") and t / "b.toml", None, "UTF-8"),
+    ("dt-zero", lambda t: paper(**{"simulation.dt": 0.0}), "simulation.dt", "> 0"),
+    ("dt-negative", lambda t: paper(**{"simulation.dt": -1e-4}), "simulation.dt", "> 0"),
+    ("t-end-zero", lambda t: paper(**{"simulation.t_end": 0}), "simulation.t_end", "> 0"),
+    ("t-end-negative", lambda t: paper(**{"simulation.t_end": -4.0}), "simulation.t_end", "> 0"),
+    ("dt-above-t-end", lambda t: tmd_dict(**{"simulation.dt": 5.0}), "simulation.dt", "<= simulation.t_end"),
+    ("dt-above-sample-period", lambda t: paper(**{"simulation.dt": 2e-3}), "simulation.dt", "exceeds"),
+    ("dt-not-dividing", lambda t: paper(**{"simulation.dt": 3e-4}), "simulation.dt", "integer multiple"),
+    ("window-longer-than-run", lambda t: paper(**{"simulation.t_end": 0.2}), "tuner.window", "longer than the run"),
+    ("window-too-short", lambda t: paper(**{"tuner.window": 4}), "tuner.window", ">= 8"),
+    ("window-not-integer", lambda t: paper(**{"tuner.window": 256.5}), "tuner.window", "integer"),
+    ("window-huge", lambda t: paper(**{"tuner.window": 2**70}), "tuner.window", "out of range"),
+    ("hop-zero", lambda t: paper(**{"tuner.hop": 0}), "tuner.hop", ">= 1"),
+    ("hop-negative", lambda t: paper(**{"tuner.hop": -25}), "tuner.hop", ">= 1"),
+    ("hop-string", lambda t: paper(**{"tuner.hop": "25"}), "tuner.hop", "integer"),
+    ("nfft-below-window", lambda t: paper(**{"tuner.nfft": 128}), "tuner.nfft", ">= tuner.window"),
+    ("band-above-nyquist", lambda t: paper(**{"tuner.band": [5.0, 600.0]}), "tuner.band", "Nyquist"),
+    ("band-inverted", lambda t: paper(**{"tuner.band": [45.0, 5.0]}), "tuner.band", "f_lo < f_hi"),
+    ("band-negative", lambda t: paper(**{"tuner.band": [-1.0, 5.0]}), "tuner.band", ">= 0"),
+    ("band-wrong-length", lambda t: paper(**{"tuner.band": [5.0]}), "tuner.band", "2 numbers"),
+    ("band-string-element", lambda t: paper(**{"tuner.band": [5.0, "45"]}), "tuner.band", "element 1"),
+    ("band-no-dft-bin", lambda t: paper(**{"tuner.band": [5.1, 5.2]}), "tuner.band", "no DFT bin"),
+    ("sample-rate-zero", lambda t: paper(**{"tuner.sample_rate": 0.0}), "tuner.sample_rate", "> 0"),
+    ("off-tune-one", lambda t: paper(**{"tuner.off_tune": 1.0}), "tuner.off_tune", "< 1"),
+    ("off-tune-negative", lambda t: paper(**{"tuner.off_tune": -0.1}), "tuner.off_tune", "0 <="),
+    ("seed-negative", lambda t: paper(**{"tuner.seed": -1}), "tuner.seed", ">= 0"),
+    ("seed-float", lambda t: paper(**{"tuner.seed": 1.5}), "tuner.seed", "integer"),
+    ("interpolate-string", lambda t: paper(**{"tuner.interpolate": "yes"}), "tuner.interpolate", "boolean"),
+    ("interpolate-int", lambda t: paper(**{"tuner.interpolate": 1}), "tuner.interpolate", "boolean"),
+    ("bad-absorber-kind", lambda t: paper(**{"absorber.kind": "tdm"}), "absorber.kind", "did you mean 'tmd'?"),
+    ("absorber-kind-not-str", lambda t: paper(**{"absorber.kind": 3}), "absorber.kind", "must be a string"),
+    ("bad-tuner-kind", lambda t: paper(**{"tuner.kind": "sftf"}), "tuner.kind", "did you mean 'stft'?"),
+    (
+        "bad-excitation-kind",
+        lambda t: paper(**{"excitation.kind": "machine_start"}),
+        "excitation.kind",
+        "did you mean 'machine_startup'?",
+    ),
+    ("bad-coupling", lambda t: paper(**{"absorber.coupling": "rack"}), "absorber.coupling", "rack_on_primary"),
+    ("bad-signal", lambda t: paper(**{"tuner.signal": "excitaton"}), "tuner.signal", "did you mean 'excitation'?"),
+    ("tmd-given-beta-min", lambda t: tmd_dict(**{"absorber.beta_min": 0.3}), "absorber.beta_min", "only for kind = 'sartmd'"),
+    ("tmd-given-gear-ratio", lambda t: tmd_dict(**{"absorber.gear_ratio": 4.0}), "absorber.gear_ratio", "only for"),
+    ("tmd-given-r1", lambda t: tmd_dict(**{"absorber.r1": 0.1}), "absorber.r1", "only for kind = 'sartmd'"),
+    ("fixed-beta-out-of-range", lambda t: paper(tuner={"kind": "fixed", "beta": 0.9}), "tuner.beta", "[0.3, 0.7]"),
+    ("fixed-beta-zero", lambda t: paper(tuner={"kind": "fixed", "beta": 0.0}), "tuner.beta", "> 0"),
+    ("fixed-missing-beta", lambda t: paper(tuner={"kind": "fixed"}), "tuner.beta", "missing"),
+    (
+        "fixed-given-window",
+        lambda t: paper(tuner={"kind": "fixed", "beta": 0.5, "window": 256}),
+        "tuner.window",
+        "only for kind = 'stft'",
+    ),
+    ("ideal-with-record", lambda t: record_dict(t, [1.0, 2.0], tuner={"kind": "ideal"}), "tuner.kind", "record"),
+    ("time-constant-zero", lambda t: paper(**{"actuator.time_constant": 0.0}), "actuator.time_constant", "> 0"),
+    ("time-constant-below-dt", lambda t: paper(**{"actuator.time_constant": 1e-4}), "actuator.time_constant", ">= simulation.dt"),
+    ("rate-max-zero", lambda t: paper(**{"actuator.beta_rate_max": 0.0}), "actuator.beta_rate_max", "> 0"),
+    ("rate-max-minus-inf", lambda t: paper(**{"actuator.beta_rate_max": -math.inf}), "actuator.beta_rate_max", "finite"),
+    ("rate-max-nan", lambda t: paper(**{"actuator.beta_rate_max": math.nan}), "actuator.beta_rate_max", "nan"),
+    ("beta0-out-of-range", lambda t: paper(**{"actuator.beta0": 0.8}), "actuator.beta0", "[0.3, 0.7]"),
+    ("startup-given-amplitude", lambda t: paper(**{"excitation.amplitude": 1.0}), "excitation.amplitude", "harmonic"),
+    ("startup-unbalance-zero", lambda t: paper(**{"excitation.unbalance_mass": 0.0}), "excitation.unbalance_mass", "> 0"),
+    ("startup-eccentricity-neg", lambda t: paper(**{"excitation.eccentricity": -0.2}), "excitation.eccentricity", "> 0"),
+    ("startup-ramp-zero", lambda t: paper(**{"excitation.ramp_rate": 0.0}), "excitation.ramp_rate", "> 0"),
+    ("startup-f-max-neg", lambda t: paper(**{"excitation.f_max": -25.0}), "excitation.f_max", "> 0"),
+    ("startup-t-acc-zero", lambda t: paper(**{"excitation.t_acc": 0}), "excitation.t_acc", "> 0"),
+    ("startup-tangential-int", lambda t: paper(**{"excitation.tangential": 0}), "excitation.tangential", "boolean"),
+    (
+        "harmonic-frequency-zero",
+        lambda t: paper(excitation={"kind": "harmonic", "amplitude": 10.0, "frequency": 0.0}),
+        "excitation.frequency",
+        "> 0",
+    ),
+    (
+        "harmonic-amplitude-nan",
+        lambda t: paper(excitation={"kind": "harmonic", "amplitude": math.nan, "frequency": 25.0}),
+        "excitation.amplitude",
+        "finite",
+    ),
+    ("record-nan", lambda t: record_dict(t, [0.0, 1.0, math.nan, 2.0]), "excitation.file", "index 2"),
+    ("record-inf", lambda t: record_dict(t, [0.0, math.inf, 1.0]), "excitation.file", "index 1"),
+    ("record-nan-csv", lambda t: record_dict(t, "1.0\n2.0\nnan\n", "r.csv"), "excitation.file", "index 2"),
+    ("record-3-columns", lambda t: record_dict(t, np.zeros((10, 3))), "excitation.file", "shape (10, 3)"),
+    ("record-3-columns-csv", lambda t: record_dict(t, "1,2,3\n4,5,6\n", "r.csv"), "excitation.file", "(2, 3)"),
+    ("record-1-sample", lambda t: record_dict(t, [1.0]), "excitation.file", "at least 2 samples"),
+    ("record-empty-txt", lambda t: record_dict(t, "", "r.txt"), "excitation.file", "at least 2 samples"),
+    ("record-complex", lambda t: record_dict(t, np.array([1 + 1j, 2.0])), "excitation.file", "real numbers"),
+    ("record-garbage-csv", lambda t: record_dict(t, "a,b\nc\n", "r.csv"), "excitation.file", "cannot load"),
+    ("record-bad-suffix", lambda t: record_dict(t, "1\n2\n", "r.dat"), "excitation.file", "unsupported"),
+    (
+        "record-missing-file",
+        lambda t: paper(excitation={"kind": "record", "file": "missing.npy", "sample_rate": 100.0}),
+        "excitation.file",
+        "not found",
+    ),
+    ("record-file-not-str", lambda t: record_dict(t, [1.0, 2.0], **{"excitation.file": 3}), "excitation.file", "path"),
+    ("record-sample-rate-zero", lambda t: record_dict(t, [1.0, 2.0], **{"excitation.sample_rate": 0}), "excitation.sample_rate", "> 0"),
+    ("absorber-stroke-without-absorber", lambda t: paper(**{"absorber.kind": "none", "tuner.signal": "absorber_stroke"}), "tuner.signal", "needs an absorber"),
+    ("top-level-not-mapping", lambda t: [1, 2], "<config>", "mapping"),
+    ("non-string-key", lambda t: paper(**{"primary": {"mass": 1.0, 3: 2.0}}), "primary", "must be strings"),
+]
+
+
+@pytest.mark.parametrize("case_id, build, fld, text", BAD, ids=[b[0] for b in BAD])
+def test_bad_input_raises_config_error(tmp_path, case_id, build, fld, text):
+    src = build(tmp_path)
+    with pytest.raises(ConfigError) as info:
+        if isinstance(src, Path):
+            load_config(src)
+        else:
+            config_from_dict(src, base_dir=tmp_path)
+    err = info.value
+    expected = str(src) if fld is None else fld
+    assert err.field == expected
+    line = str(err)
+    assert "\n" not in line and "\r" not in line
+    assert line == f"{err.field}: {err.message}"
+    assert expected in line
+    assert text in err.message, line
+    assert isinstance(err, ValueError)
+
+
+def test_catalogue_is_large_enough():
+    assert len(BAD) >= 30
+
+
+def test_malformed_toml_keeps_line_and_column(tmp_path):
+    p = write(tmp_path, '[primary]\nmass = 1\n\n[absorber\nkind = "tmd"\n')
+    with pytest.raises(ConfigError) as info:
+        load_config(p)
+    assert info.value.field == str(p)
+    assert "line 4" in str(info.value) and "column" in str(info.value)
+
+
+def test_config_error_message_format_and_pickle():
+    err = ConfigError("absorber.beta_min", "must be < absorber.beta_max (got 0.7 >= 0.3)")
+    assert str(err) == "absorber.beta_min: must be < absorber.beta_max (got 0.7 >= 0.3)"
+    again = pickle.loads(pickle.dumps(err))
+    assert (again.field, again.message, str(again)) == (err.field, err.message, str(err))
+    assert "\n" not in str(ConfigError("a.b", "two\nlines"))
+
+
+def test_load_path_not_a_path_and_directory(tmp_path):
+    with pytest.raises(ConfigError):
+        load_config(12)  # type: ignore[arg-type]
+    with pytest.raises(ConfigError) as info:
+        load_config(tmp_path)
+    assert info.value.field == str(tmp_path)
+
+
+# --------------------------------------------------------------------------- the paper case
+
+
+def test_paper_case_loads_and_derived_values():
+    cfg = config_from_dict(paper_case_dict())
+    assert cfg.primary.c == pytest.approx(2 * 0.05 * math.sqrt(2467420 * 100), abs=1e-9)
+    assert cfg.primary.c == pytest.approx(1570.8, abs=0.1)
+    assert cfg.primary.f_n == pytest.approx(25.0, rel=1e-5)  # stiffness printed rounded
+    ab = cfg.absorber
+    assert ab.m1 == ab.m2 == pytest.approx(0.77)
+    assert ab.m_case == 0.0 and ab.coupling == "inertial"
+    assert ab.mean_mass_eff(0.3) == pytest.approx(3.034, abs=1e-3)
+    assert ab.mean_mass_eff(0.7) == pytest.approx(7.962, abs=1e-3)
+    assert ab.reference_mass == pytest.approx(ab.mean_mass_eff(0.5))
+    assert ab.c == pytest.approx(7.86, abs=0.005)
+    assert ab.c == pytest.approx(2 * 0.005 * math.sqrt(123370 * 5.005))
+    betas = np.array([0.3, 0.5, 0.7])
+    np.testing.assert_allclose(ab.mean_mass_eff(betas), [ab.mean_mass_eff(b) for b in betas])
+    tu = cfg.tuner
+    assert tu is not None and tu.kind == "stft" and tu.band == (5.0, 45.0) and tu.nfft == 1024
+    assert tu.interpolate is True and tu.off_tune == 0.0 and tu.seed == 0
+    assert cfg.actuator == ActuatorConfig(time_constant=0.02, beta_rate_max=5.0, beta0=None)
+    assert cfg.excitation.tangential is False and cfg.excitation.samples is None
+    assert cfg.simulation == SimulationSettings(t_end=4.0, dt=2e-4)
+    assert cfg.steps_per_sample == 5
+
+
+def test_paper_toml_file_equals_dict(tmp_path):
+    assert load_config(write(tmp_path, PAPER_TOML)) == config_from_dict(paper_case_dict())
+
+
+def test_paper_case_dict_is_fresh():
+    d = paper_case_dict()
+    d["primary"]["mass"] = -1
+    assert paper_case_dict()["primary"]["mass"] == 100.0
+
+
+def test_dataclasses_are_frozen():
+    cfg = config_from_dict(paper_case_dict())
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        cfg.primary.mass = 1.0  # type: ignore[misc]
+    hash(cfg)
+
+
+def test_tmd_and_none_derived_values():
+    cfg = config_from_dict(tmd_dict(**{"absorber.damping": DELETE, "absorber.damping_ratio": 0.005}))
+    assert cfg.tuner is None and cfg.actuator is None
+    assert cfg.absorber.mean_mass_eff(0.5) == 1.54
+    assert cfg.absorber.c == pytest.approx(2 * 0.005 * math.sqrt(123370 * 1.54))
+    none = config_from_dict(paper(**{"absorber.kind": "none"}))
+    assert none.absorber == AbsorberConfig(kind="none")
+    assert none.absorber.c == 0.0 and none.absorber.mean_mass_eff(0.5) == 0.0
+
+
+def test_damping_overrides_ratio_and_negative_gear_ratio():
+    cfg = config_from_dict(paper(**{"primary.damping": 12.0, "absorber.gear_ratio": -4.0}))
+    assert cfg.primary.c == 12.0 and cfg.primary.damping_ratio == 0.05
+    ref = config_from_dict(paper_case_dict())
+    assert cfg.absorber.mean_mass_eff(0.4) == ref.absorber.mean_mass_eff(0.4)
+
+
+def test_explicit_m1_m2_and_m_case():
+    cfg = config_from_dict(paper(**{"absorber.mass": DELETE, "absorber.m1": 0.5, "absorber.m2": 1.0, "absorber.m_case": 0.2}))
+    ab = cfg.absorber
+    assert ab.mass == 1.5 and (ab.m1, ab.m2) == (0.5, 1.0)
+    assert ab.mean_mass_eff(0.5) == pytest.approx(0.2 + 0.75 + 1.0 + 1.0 * 16 * 0.25)
+
+
+def test_ideal_and_fixed_tuners():
+    ideal = config_from_dict(paper(tuner={"kind": "ideal", "off_tune": 0.1, "seed": 3}))
+    assert ideal.tuner == TunerConfig(kind="ideal", sample_rate=None, off_tune=0.1, seed=3)
+    assert ideal.steps_per_sample == 1
+    fixed = config_from_dict(paper(tuner={"kind": "fixed", "beta": 0.5}, **{"actuator.beta0": 0.3}))
+    assert fixed.tuner == TunerConfig(kind="fixed", beta=0.5)
+    assert fixed.actuator is not None and fixed.actuator.beta0 == 0.3
+    inf_rate = config_from_dict(paper(**{"actuator.beta_rate_max": DELETE}))
+    assert inf_rate.actuator is not None and inf_rate.actuator.beta_rate_max == math.inf
+
+
+# --------------------------------------------------------------------------- records
+
+
+@pytest.mark.parametrize(
+    "name, content",
+    [("f.npy", None), ("f.csv", "1.0\n2.5\n-3\n"), ("f.txt", "# force in N\n1.0\n2.5\n-3\n"), ("g.npy", "col")],
+)
+def test_record_loads_read_only_float64(tmp_path, name, content):
+    sub = tmp_path / "cases"
+    sub.mkdir()
+    if content is None:
+        np.save(sub / name, np.array([1, 2, -3], dtype=np.int32))
+    elif content == "col":
+        np.save(sub / name, np.array([[1.0], [2.5], [-3.0]]))
+    else:
+        (sub / name).write_text(content)
+    d = paper(excitation={"kind": "record", "file": name, "sample_rate": 200.0})
+    toml = PAPER_TOML.split("[excitation]")[0] + (
+        f'[excitation]\nkind = "record"\nfile = "{name}"\nsample_rate = 200.0\n\n[simulation]\nt_end = 4.0\ndt = 2e-4\n'
+    )
+    cfg = load_config(write(sub, toml))  # relative to the config file, not the cwd
+    ex = cfg.excitation
+    assert ex.file == (sub / name).absolute()
+    assert ex.samples is not None and ex.samples.dtype == np.float64 and ex.samples.ndim == 1
+    assert not ex.samples.flags.writeable
+    with pytest.raises(ValueError):
+        ex.samples[0] = 5.0
+    np.testing.assert_array_equal(ex.samples, [1.0, 2.0 if name == "f.npy" else 2.5, -3.0])
+    assert config_from_dict(d, base_dir=sub) == cfg
+    assert config_from_dict(config_to_dict(cfg)) == cfg
+    hash(cfg)
+
+
+def test_record_equality_compares_samples(tmp_path):
+    np.save(tmp_path / "a.npy", np.array([1.0, 2.0]))
+    cfg_a = config_from_dict(record_dict(tmp_path, [1.0, 2.0], "a.npy"), base_dir=tmp_path)
+    np.save(tmp_path / "a.npy", np.array([1.0, 3.0]))
+    cfg_b = config_from_dict(record_dict(tmp_path, [1.0, 3.0], "a.npy"), base_dir=tmp_path)
+    assert cfg_a != cfg_b
+
+
+# --------------------------------------------------------------------------- round trip and overrides
+
+
+def _variants(tmp_path):
+    np.save(tmp_path / "rec.npy", np.linspace(-1.0, 1.0, 50))
+    return [
+        paper_case_dict(),
+        tmd_dict(),
+        tmd_dict(tuner={"kind": "fixed", "beta": 0.5}),
+        paper(**{"absorber.kind": "none"}),
+        paper(**{"tuner.nfft": DELETE, "tuner.off_tune": 0.2, "tuner.seed": 11, "tuner.interpolate": False}),
+        paper(**{"absorber.mass": DELETE, "absorber.m1": 0.5, "absorber.m2": 1.0, "absorber.coupling": "rack_on_primary"}),
+        paper(**{"primary.damping": 3.0, "absorber.damping": 7.85, "absorber.damping_ratio": DELETE}),
+        paper(tuner={"kind": "ideal", "sample_rate": 500.0}, actuator={"time_constant": 0.01, "beta0": 0.5}),
+        paper(excitation={"kind": "harmonic", "amplitude": -3.0, "frequency": 20.0}),
+        paper(excitation={"kind": "record", "file": str(tmp_path / "rec.npy"), "sample_rate": 100.0}),
+        paper(**{"excitation.tangential": True}),
+    ]
+
+
+def test_round_trip(tmp_path):
+    for d in _variants(tmp_path):
+        cfg = config_from_dict(d)
+        out = config_to_dict(cfg)
+        assert config_from_dict(out) == cfg
+        assert config_to_dict(config_from_dict(out)) == out
+        assert "samples" not in out["excitation"]
+
+
+def test_config_to_dict_is_plain_data():
+    out = config_to_dict(config_from_dict(paper_case_dict()))
+    assert out["tuner"]["band"] == [5.0, 45.0]
+    assert "m1" not in out["absorber"] and "m2" not in out["absorber"]
+    for table in out.values():
+        for value in table.values():
+            assert isinstance(value, (int, float, str, bool, list))
+
+
+def test_with_overrides():
+    cfg = config_from_dict(paper_case_dict())
+    new = with_overrides(cfg, {"absorber.gear_ratio": 3.0, "tuner.seed": 7})
+    assert new.absorber.gear_ratio == 3.0 and new.tuner is not None and new.tuner.seed == 7
+    assert new.absorber.mean_mass_eff(0.5) == pytest.approx(1.925 + 0.77 * 9 * 0.25)
+    assert cfg.absorber.gear_ratio == 4.0  # original untouched
+    assert with_overrides(cfg, {}) == cfg
+    # mass re-splits; m1/m2 override re-derives the mass
+    assert with_overrides(cfg, {"absorber.mass": 2.0}).absorber.m1 == 1.0
+    split = with_overrides(cfg, {"absorber.m1": 0.4, "absorber.m2": 0.6})
+    assert split.absorber.mass == pytest.approx(1.0)
+    # None deletes a key (nfft falls back to window), a whole section can be replaced
+    assert with_overrides(cfg, {"tuner.nfft": None}).tuner.nfft == 256  # type: ignore[union-attr]
+    fixed = with_overrides(cfg, {"tuner": {"kind": "fixed", "beta": 0.4}})
+    assert fixed.tuner == TunerConfig(kind="fixed", beta=0.4)
+    off = with_overrides(cfg, {"absorber.kind": "none"})
+    assert off.absorber.kind == "none"
+    # window can grow past the old default nfft because nfft is re-derived
+    tmdish = config_from_dict(paper(**{"tuner.nfft": DELETE}))
+    assert with_overrides(tmdish, {"tuner.window": 512}).tuner.nfft == 512  # type: ignore[union-attr]
+
+
+@pytest.mark.parametrize(
+    "overrides, fld, text",
+    [
+        ({"absorber.gear_ration": 3.0}, "absorber.gear_ration", "did you mean 'absorber.gear_ratio'?"),
+        ({"tuner.sed": 1}, "tuner.sed", "did you mean 'tuner.seed'?"),
+        ({"absorbr.mass": 1.0}, "absorbr.mass", "did you mean 'absorber.mass'?"),
+        ({"excitation.samples": [1.0, 2.0]}, "excitation.samples", "derived"),
+        ({"absorber.gear_ratio": 0.0}, "absorber.gear_ratio", "nonzero"),
+        ({"tuner.window": 2048}, "tuner.nfft", ">= tuner.window"),
+        ({"simulation.dt": 3e-4}, "simulation.dt", "integer multiple"),
+        ({"absorber.kind": "tmd"}, "absorber.gear_ratio", "only for kind = 'sartmd'"),
+        ({"tuner": 3}, "tuner", "table"),
+        ({"tuner": None}, "tuner", "missing required section"),
+    ],
+)
+def test_with_overrides_errors(overrides, fld, text):
+    cfg = config_from_dict(paper_case_dict())
+    with pytest.raises(ConfigError) as info:
+        with_overrides(cfg, overrides)
+    assert info.value.field == fld
+    assert text in info.value.message
+    assert "\n" not in str(info.value)
+
+
+# --------------------------------------------------------------------------- docs, hook, import hygiene
+
+
+def test_every_field_documented():
+    expected = {f"{s}.{f.name}" for s, cls in SECTION_CLASSES.items() for f in dataclasses.fields(cls)}
+    assert expected == set(FIELD_DOCS)
+    for name, doc in FIELD_DOCS.items():
+        assert doc and "\n" not in doc, name
+        assert "(" in doc and ")" in doc, f"{name}: no unit in {doc!r}"
+    units = {
+        "primary.mass": "(kg)",
+        "primary.stiffness": "(N/m)",
+        "primary.damping": "(N s/m)",
+        "absorber.r1": "(m)",
+        "tuner.sample_rate": "(Hz)",
+        "tuner.window": "(samples)",
+        "actuator.time_constant": "(s)",
+        "actuator.beta_rate_max": "(1/s)",
+        "excitation.ramp_rate": "(Hz/s)",
+        "excitation.amplitude": "(N)",
+    }
+    for name, unit in units.items():
+        assert unit in FIELD_DOCS[name], name
+    for cls in [*SECTION_CLASSES.values(), Config]:
+        assert "Attributes:" in (cls.__doc__ or ""), cls.__name__
+        for f in dataclasses.fields(cls):
+            assert f"    {f.name}: " in cls.__doc__, (cls.__name__, f.name)
+
+
+def test_field_docs_read_only():
+    with pytest.raises(TypeError):
+        FIELD_DOCS["primary.mass"] = "x"  # type: ignore[index]
+
+
+def test_check_time_step():
+    cfg = config_from_dict(paper_case_dict())
+    check_time_step(cfg, omega_max=2 * math.pi * 100.0)  # 0.126 < 2
+    check_time_step(cfg, omega_max=10_000.0)  # exactly 2.0 is allowed
+    with pytest.raises(ConfigError) as info:
+        check_time_step(cfg, omega_max=20_000.0)
+    err = info.value
+    assert err.field == "simulation.dt"
+    assert "dt <= 0.0001 s" in err.message and "2.785" in err.message and "\n" not in str(err)
+    check_time_step(cfg, omega_max=20_000.0, limit=C.RK4_REAL_AXIS_LIMIT * 2)
+    with pytest.raises(ValueError):
+        check_time_step(cfg, omega_max=math.nan)
+
+
+def test_module_imports_without_sympy_or_numba():
+    code = (
+        "import sys, importlib.util\n"
+        "sys.modules['sympy'] = None\nsys.modules['numba'] = None\n"
+        f"spec = importlib.util.spec_from_file_location('cfg_alone', {str(Path(C.__file__))!r})\n"
+        "m = importlib.util.module_from_spec(spec); sys.modules['cfg_alone'] = m\n"
+        "spec.loader.exec_module(m)\n"
+        "m.config_from_dict(m.paper_case_dict())\n"
+        "assert not [k for k in sys.modules if k.startswith(('sympy', 'numba', 'scipy')) and sys.modules[k]]\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
+    assert importlib.util.find_spec("sartmd_sym.config") is not None
+
+
+def test_module_has_no_mutable_globals():
+    import types as _types
+
+    for name, value in vars(C).items():
+        if name.startswith("__"):
+            continue
+        assert not isinstance(value, (list, dict, set, bytearray, np.ndarray)), name
+    assert isinstance(C.FIELD_DOCS, _types.MappingProxyType)
+
+
+# --------------------------------------------------------------------------- fuzzing
+
+ALL_KEYS = sorted({f.name for cls in SECTION_CLASSES.values() for f in dataclasses.fields(cls)})
+WORDS = [
+    "none", "tmd", "sartmd", "fixed", "stft", "ideal", "inertial", "rack_on_primary",
+    "primary_displacement", "excitation", "absorber_stroke", "machine_startup", "harmonic",
+    "record", "rec.npy", "rec.csv", "missing.npy", "", "\x00", "a" * 300, "..", "/",
+]
+
+scalars = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(min_value=-(2**70), max_value=2**70),
+    st.integers(min_value=-3, max_value=2000),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.floats(min_value=-1.0, max_value=2.0),
+    st.sampled_from([0.0, 1e-4, 2e-4, 0.3, 0.5, 0.7, 1000.0, 1e300, -0.0]),
+    st.text(max_size=8),
+    st.sampled_from(WORDS),
+    st.binary(max_size=4),
+    st.datetimes(),
+    st.complex_numbers(max_magnitude=10),
+)
+values = st.recursive(
+    scalars,
+    lambda inner: st.one_of(
+        st.lists(inner, max_size=4),
+        st.tuples(inner, inner),
+        st.dictionaries(st.one_of(st.sampled_from(ALL_KEYS), st.text(max_size=5)), inner, max_size=4),
+    ),
+    max_leaves=8,
+)
+section_names = st.one_of(st.sampled_from(list(SECTION_CLASSES)), st.text(max_size=8), st.integers())
+key_names = st.one_of(st.sampled_from(ALL_KEYS), st.text(max_size=8), st.integers())
+flat_values = st.one_of(
+    scalars,
+    st.lists(scalars, max_size=3),
+    st.dictionaries(st.sampled_from(ALL_KEYS), scalars, max_size=2),
+)
+tables = st.dictionaries(key_names, flat_values, max_size=8)
+documents = st.dictionaries(section_names, st.one_of(tables, flat_values), max_size=7)
+
+
+def _assert_only_config_error(doc, base_dir):
+    try:
+        cfg = config_from_dict(doc, base_dir=base_dir)
+    except ConfigError as err:
+        assert err.field and err.field != "<internal>", str(err)
+        assert "\n" not in str(err) and "\r" not in str(err)
+        return None
+    assert isinstance(cfg, Config)
+    assert config_from_dict(config_to_dict(cfg), base_dir=base_dir) == cfg
+    return cfg
+
+
+@pytest.fixture(scope="module")
+def fuzz_dir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("fuzz")
+    np.save(d / "rec.npy", np.sin(np.linspace(0.0, 10.0, 64)))
+    (d / "rec.csv").write_text("1\n2\n3\n")
+    return d
+
+
+@settings(max_examples=2000, deadline=None, suppress_health_check=list(HealthCheck))
+@given(doc=documents)
+def test_fuzz_random_documents_raise_only_config_error(fuzz_dir, doc):
+    _assert_only_config_error(doc, fuzz_dir)
+
+
+BASES = ["paper", "tmd", "none", "harmonic", "record", "fixed", "ideal"]
+
+
+def _base(name):
+    if name == "paper":
+        return paper_case_dict()
+    if name == "tmd":
+        return tmd_dict()
+    if name == "none":
+        return paper(**{"absorber.kind": "none"})
+    if name == "harmonic":
+        return paper(excitation={"kind": "harmonic", "amplitude": 10.0, "frequency": 25.0})
+    if name == "record":
+        return paper(excitation={"kind": "record", "file": "rec.npy", "sample_rate": 100.0})
+    if name == "fixed":
+        return paper(tuner={"kind": "fixed", "beta": 0.5})
+    return paper(tuner={"kind": "ideal", "sample_rate": 1000.0})
+
+
+mutation = st.tuples(
+    st.sampled_from(list(SECTION_CLASSES) * 3 + ["bogus"]),
+    st.one_of(st.sampled_from(ALL_KEYS), st.text(max_size=6), st.none()),
+    st.one_of(values, st.just(DELETE)),
+)
+
+
+@settings(max_examples=2000, deadline=None, suppress_health_check=list(HealthCheck))
+@given(base=st.sampled_from(BASES), mutations=st.lists(mutation, min_size=0, max_size=4))
+def test_fuzz_mutated_valid_documents(fuzz_dir, base, mutations):
+    doc = _base(base)
+    for section, key, value in mutations:
+        if key is None:
+            if value is DELETE:
+                doc.pop(section, None)
+            else:
+                doc[section] = value
+            continue
+        table = doc.get(section)
+        if not isinstance(table, dict):
+            table = doc[section] = {}
+        if value is DELETE:
+            table.pop(key, None)
+        else:
+            table[key] = value
+    _assert_only_config_error(copy.deepcopy(doc), fuzz_dir)
+
+
+TOML_FRAGMENTS = [
+    "[primary]", "[absorber]", "[tuner]", "[simulation]", "[excitation]", "[actuator]", "[[primary]]",
+    "mass = 1.0", "mass = -1", "kind = \"sartmd\"", "kind = 'tmd'", "band = [5, 45]", "band = [5,",
+    "dt = nan", "t_end = inf", "x = 1979-05-27T07:32:00Z", "window = 256", "= 3", "a.b.c = 1",
+    "\"quoted key\" = true", "interpolate = true", "mass = 1_0.0_", "mass = 0x10", "\t", "#", "\"\"\"",
+]
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=list(HealthCheck))
+@given(lines=st.lists(st.one_of(st.sampled_from(TOML_FRAGMENTS), st.text(max_size=10)), max_size=12))
+def test_fuzz_toml_text(fuzz_dir, lines):
+    p = fuzz_dir / "fuzz.toml"
+    p.write_text("\n".join(lines), encoding="utf-8", errors="surrogatepass")
+    try:
+        load_config(p)
+    except ConfigError as err:
+        assert err.field != "<internal>" and "\n" not in str(err)
