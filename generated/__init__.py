@@ -27,13 +27,13 @@ from . import sartmd_2dof_inertial
 
 MODELS = ('rolling_sdof', 'sartmd', 'primary_sdof', 'tmd_2dof', 'sartmd_2dof_rack_on_primary', 'sartmd_2dof_inertial')
 MODEL_IDS = {name: i for i, name in enumerate(MODELS)}
-STAMP = 248962747458477200
+STAMP = 60781920766229
 
 
 @njit(cache=True)
 def stamp():
     """The STAMP this code was compiled with."""
-    return 248962747458477200
+    return 60781920766229
 
 
 @njit(cache=True)

@@ -1258,7 +1258,13 @@ def check_time_step(cfg: Config, omega_max: float, limit: float = 2.0) -> None:
 
 
 def paper_case_dict() -> dict[str, Any]:
-    """A fresh dict describing the paper's case (primary 25 Hz, SARTMD, STFT tuner, machine start-up)."""
+    """A fresh dict describing the paper's case (primary 25 Hz, SARTMD, STFT tuner, machine start-up).
+
+    Table 2 gives the structure, the device and the excitation. The paper does not give the tuner's
+    sample rate, window, hop or band, nor the actuator's lag and rate limit: the values here are the
+    toolkit's choices (a 0.128 s window updated every 10 ms; a 20 ms lag), stated as such by
+    ``sartmd reproduce``, which also shows how the result depends on the window.
+    """
     return {
         "primary": {"mass": 100.0, "stiffness": 2467.42e3, "damping_ratio": 0.05},
         "absorber": {
@@ -1276,8 +1282,8 @@ def paper_case_dict() -> dict[str, Any]:
             "kind": "stft",
             "signal": "excitation",
             "sample_rate": 1000.0,
-            "window": 256,
-            "hop": 25,
+            "window": 128,
+            "hop": 10,
             "nfft": 1024,
             "band": [5.0, 45.0],
             "interpolate": True,

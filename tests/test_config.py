@@ -117,8 +117,8 @@ coupling = "inertial"
 kind = "stft"
 signal = "excitation"
 sample_rate = 1000.0
-window = 256
-hop = 25
+window = 128
+hop = 10
 nfft = 1024
 band = [5.0, 45.0]
 interpolate = true
@@ -220,14 +220,14 @@ BAD = [
     ("dt-above-t-end", lambda t: tmd_dict(**{"simulation.dt": 5.0}), "simulation.dt", "<= simulation.t_end"),
     ("dt-above-sample-period", lambda t: paper(**{"simulation.dt": 2e-3}), "simulation.dt", "exceeds"),
     ("dt-not-dividing", lambda t: paper(**{"simulation.dt": 3e-4}), "simulation.dt", "integer multiple"),
-    ("window-longer-than-run", lambda t: paper(**{"simulation.t_end": 0.2}), "tuner.window", "longer than the run"),
+    ("window-longer-than-run", lambda t: paper(**{"simulation.t_end": 0.1}), "tuner.window", "longer than the run"),
     ("window-too-short", lambda t: paper(**{"tuner.window": 4}), "tuner.window", ">= 8"),
     ("window-not-integer", lambda t: paper(**{"tuner.window": 256.5}), "tuner.window", "integer"),
     ("window-huge", lambda t: paper(**{"tuner.window": 2**70}), "tuner.window", "out of range"),
     ("hop-zero", lambda t: paper(**{"tuner.hop": 0}), "tuner.hop", ">= 1"),
     ("hop-negative", lambda t: paper(**{"tuner.hop": -25}), "tuner.hop", ">= 1"),
     ("hop-string", lambda t: paper(**{"tuner.hop": "25"}), "tuner.hop", "integer"),
-    ("nfft-below-window", lambda t: paper(**{"tuner.nfft": 128}), "tuner.nfft", ">= tuner.window"),
+    ("nfft-below-window", lambda t: paper(**{"tuner.nfft": 64}), "tuner.nfft", ">= tuner.window"),
     ("band-above-nyquist", lambda t: paper(**{"tuner.band": [5.0, 600.0]}), "tuner.band", "Nyquist"),
     ("band-inverted", lambda t: paper(**{"tuner.band": [45.0, 5.0]}), "tuner.band", "f_lo < f_hi"),
     ("band-negative", lambda t: paper(**{"tuner.band": [-1.0, 5.0]}), "tuner.band", ">= 0"),
@@ -531,7 +531,7 @@ def test_with_overrides():
     split = with_overrides(cfg, {"absorber.m1": 0.4, "absorber.m2": 0.6})
     assert split.absorber.mass == pytest.approx(1.0)
     # None deletes a key (nfft falls back to window), a whole section can be replaced
-    assert with_overrides(cfg, {"tuner.nfft": None}).tuner.nfft == 256  # type: ignore[union-attr]
+    assert with_overrides(cfg, {"tuner.nfft": None}).tuner.nfft == 128  # type: ignore[union-attr]
     fixed = with_overrides(cfg, {"tuner": {"kind": "fixed", "beta": 0.4}})
     assert fixed.tuner == TunerConfig(kind="fixed", beta=0.4)
     off = with_overrides(cfg, {"absorber.kind": "none"})

@@ -67,7 +67,7 @@ def init_source(sources: dict[str, str]) -> str:
         digest=combined, version=sp.__version__,
         digests="\n".join(f"    {n}: {d}" for n, d in digests.items()),
         imports="\n".join(f"from . import {n}" for n in names), models=names,
-        stamp=int(combined[:15], 16), dispatch=dispatch)
+        stamp=int(combined[:12], 16), dispatch=dispatch)
 
 
 def default_dir() -> Path:
