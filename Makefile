@@ -4,7 +4,7 @@ VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 
-.PHONY: all setup derive check verify test reproduce bench clean
+.PHONY: all setup derive check verify test reproduce readme clean
 
 all: test
 
@@ -27,6 +27,14 @@ verify: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# the main job: the paper's case from the generated equations, Tables 3-4 and figures in out/
+reproduce: $(STAMP)
+	$(BIN)/sartmd reproduce --json out/reproduce.json --figures out/
+
+# refresh the README's computed block (numbers in the README come from here, never typed)
+readme: $(STAMP)
+	$(BIN)/python -m sartmd_sym.experiments.readme README.md
 
 clean:
 	rm -rf $(VENV) out .pytest_cache

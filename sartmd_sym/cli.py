@@ -2,9 +2,12 @@
 
     sartmd derive [--check] [--out DIR]     energies → generated/ (Numba modules, verification.md)
     sartmd verify [--json PATH]             the paper's hand equations vs the derived ones
+    sartmd simulate CONFIG.toml [--json PATH] [--csv PATH] [--plot PATH]
+    sartmd reproduce [--json PATH] [--figures DIR]   the paper's case, Tables 3-4 side by side
 
 Exit codes: 0 success (a mismatch with the paper is a finding, not a failure); 1 something could
-not be checked, or ``derive --check`` found stale files; 2 bad input (one line naming the field).
+not be checked, ``derive --check`` found stale files, or a run blew up (non-finite state); 2 bad
+input (one line naming the field).
 """
 
 from __future__ import annotations
@@ -63,6 +66,73 @@ def _cmd_verify(args) -> int:
     return 0
 
 
+def _write_json(path: str, data) -> None:
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(data, indent=2, allow_nan=True) + "\n")
+    print(f"json: {out}")
+
+
+def _stats_table(summary: dict) -> str:
+    from sartmd_sym.experiments.paper_case import COLUMNS
+
+    rows = [f"{'':<10}" + "".join(f"{c:>14}" for c in COLUMNS)]
+    for block, values in summary.items():
+        rows.append(f"{block:<10}" + "".join(f"{values[c]:>14.5g}" for c in COLUMNS))
+    return "\n".join(rows)
+
+
+def _cmd_simulate(args) -> int:
+    from sartmd_sym.config import load_config
+    from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
+
+    cfg = load_config(args.config)
+    result = simulate(cfg, record=bool(args.csv or args.plot))
+    summary = result.summary()
+    data = {"primary": summary["primary"], "absorber": summary["absorber"]}
+    print(f"model: {result.model}")
+    print(_stats_table(summary))
+    reference = None
+    if cfg.absorber.kind != "none":
+        reference = simulate(uncontrolled(cfg), record=bool(args.plot))
+        data["pi"] = performance_indices(result, reference)
+        print("performance indices (controlled / uncontrolled): "
+              + ", ".join(f"{k} = {v:.4f}" for k, v in data["pi"].items()))
+    if args.json:
+        _write_json(args.json, data)
+    if args.csv:
+        import numpy as np
+
+        from sartmd_sym.runtime.integrator import CHANNEL_UNITS, CHANNELS
+
+        out = Path(args.csv)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        table = np.column_stack([result.history[c] for c in CHANNELS])
+        header = ",".join(f"{c} [{u}]" for c, u in zip(CHANNELS, CHANNEL_UNITS))
+        np.savetxt(out, table, delimiter=",", header=header, comments="", fmt="%.10g")
+        print(f"csv: {out}")
+    if args.plot:
+        from sartmd_sym.experiments.figures import plot_run
+
+        print(f"plot: {plot_run(result, reference, Path(args.plot))}")
+    return 0
+
+
+def _cmd_reproduce(args) -> int:
+    from sartmd_sym.experiments.paper_case import format_report, reproduce, tmd_frequency_hz
+
+    rep = reproduce(record=bool(args.figures))
+    print(format_report(rep))
+    if args.json:
+        _write_json(args.json, rep.as_json())
+    if args.figures:
+        from sartmd_sym.experiments.figures import make_figures
+
+        paths = make_figures(rep.results, Path(args.figures), tmd_frequency_hz=tmd_frequency_hz())
+        print(f"figures: {len(paths)} PNG files in {args.figures}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="sartmd", description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -76,17 +146,40 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     p.add_argument("--md-dir", metavar="DIR", help="where verification.md goes (default generated/)")
     p.set_defaults(func=_cmd_verify)
+
+    p = sub.add_parser("simulate", help="run one configuration (TOML)")
+    p.add_argument("config", metavar="CONFIG.toml")
+    p.add_argument("--json", metavar="PATH", help="write max/RMS (paper units) and PIs as JSON")
+    p.add_argument("--csv", metavar="PATH", help="write the time histories as CSV")
+    p.add_argument("--plot", metavar="PATH", help="write a PNG of the responses")
+    p.set_defaults(func=_cmd_simulate)
+
+    p = sub.add_parser("reproduce", help="the paper's case study beside Tables 3 and 4")
+    p.add_argument("--json", metavar="PATH", help="write every case and the paper's values as JSON")
+    p.add_argument("--figures", metavar="DIR", help="write figures like the paper's 9, 11-16")
+    p.set_defaults(func=_cmd_reproduce)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    from sartmd_sym.config import ConfigError
+
     try:
         return args.func(args)
-    except UsageError as err:
+    except (UsageError, ConfigError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
+    except _simulation_error() as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+
+
+def _simulation_error():
+    from sartmd_sym.runtime.simulate import SimulationError
+
+    return SimulationError
 
 
 if __name__ == "__main__":  # pragma: no cover
