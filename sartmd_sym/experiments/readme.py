@@ -1,0 +1,86 @@
+"""The README's computed block: findings and reproduction numbers, produced by code.
+
+``python -m sartmd_sym.experiments.readme README.md`` (``make readme``) rewrites the text between
+the markers; a test fails when the README's block differs from what the code produces now, so no
+number in the README can go stale or be typed in by hand.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+BEGIN = "<!-- BEGIN computed block: `make readme` writes this, do not edit -->"
+END = "<!-- END computed block -->"
+
+
+def _g(v: float) -> str:
+    return f"{v:.3g}"
+
+
+def render_block() -> str:
+    from sartmd_sym.derivations.energies import all_models
+    from sartmd_sym.experiments.paper_case import COLUMNS, TABLE3, TABLE4, reproduce
+    from sartmd_sym.symbolic.lagrange import derive_all
+    from sartmd_sym.symbolic.verification import run_checks
+
+    report = run_checks(derive_all(all_models()))
+    lines = ["**Verification** (`make verify`; details in "
+             "[generated/verification.md](generated/verification.md)):", "",
+             "| id | status | what |", "|---|---|---|"]
+    for c in report.checks:
+        lines.append(f"| {c.id} | {c.status} | {c.title} |")
+    lines += [""]
+    for f in report.findings:
+        lines.append(f"- **{f.title}.** {f.text}")
+
+    rep = reproduce(record=False)
+    v = rep.verdict()
+    unc = rep.results["uncontrolled"].summary()["primary"]
+    unc_dev = max(abs(100 * (unc[c] / p - 1)) for c, p in zip(COLUMNS, TABLE3["uncontrolled"]["primary"]))
+    tmd = rep.results["tmd"].summary()["absorber"]
+    tmd_dev = max(abs(100 * (tmd[c] / p - 1)) for c, p in zip(COLUMNS[1:], TABLE3["tmd"]["absorber"][1:]))
+    lines += ["", "**Reproduction** (`make reproduce`: Tables 3-4 side by side, figures in `out/`):", "",
+              f"- Uncontrolled primary: within {_g(unc_dev)} % of Table 3 (ζ = 5 %, not the printed "
+              "C = 500 N·s/m).",
+              f"- TMD absorber, RMS and velocity/acceleration columns: within {_g(tmd_dev)} %.",
+              f"- Criterion: {v['criterion']}. Reproducing: "
+              + (", ".join(f"`{n}`" for n in v["reproducing"]) or "none") + ".", ""]
+    rack = rep.pis["sartmd/rack_on_primary/excitation"]["d_max"]
+    inertial = rep.pis["sartmd/inertial/excitation"]["d_max"]
+    tmd_pi = rep.pis["tmd"]["d_max"]
+    lines += [f"The device as described — the rack fixed to the primary — gives PI_d,max = {rack:.3f} "
+              f"(the 5 kg TMD: {tmd_pi:.3f}); the paper's numbers need the inertial coupling "
+              f"(PI_d,max = {inertial:.3f}, printed {TABLE4['sartmd'][0]:.3f}), i.e. a rotating "
+              "inertia referenced to the ground, which a box riding on the primary does not have.", ""]
+    lines += ["| case | primary: largest deviation | absorber: largest deviation | PI_d,max |",
+              "|---|---|---|---|"]
+    for name, d in v["distance_pct"].items():
+        lines.append(f"| `{name}` | {_g(d['primary'])} % | {_g(d['absorber'])} % | "
+                     f"{rep.pis[name]['d_max']:.3f} |")
+    lines.append(f"| paper (Table 4, printed) | | | {TABLE4['sartmd'][0]:.3f} |")
+    return "\n".join(lines)
+
+
+def update(path: Path) -> bool:
+    """Rewrite the block in ``path``; return True if the file changed."""
+    text = path.read_text(encoding="utf-8")
+    if BEGIN not in text or END not in text:
+        raise SystemExit(f"{path}: markers for the computed block not found")
+    head, rest = text.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    new = f"{head}{BEGIN}\n{render_block()}\n{END}{tail}"
+    if new != text:
+        path.write_text(new, encoding="utf-8")
+        return True
+    return False
+
+
+def current_block(path: Path) -> str:
+    text = path.read_text(encoding="utf-8")
+    return text.split(BEGIN, 1)[1].split(END, 1)[0].strip("\n")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    target = Path(sys.argv[1] if len(sys.argv) > 1 else "README.md")
+    print(f"{target}: {'updated' if update(target) else 'up to date'}")
