@@ -419,6 +419,7 @@ def findings(derived, special: Equations, rack: Equations) -> list[Finding]:
         f"{plain(sp.factor(rack.M[1, 1] - row[1]))} couples only the stroke u. (Reconstruction guess confirmed "
         "symbolically; whether Table 3 is reproduced by the inertial coupling only is checked by "
         "`sartmd reproduce`.)"))
+    out.append(steady_state_finding(derived))
     # gearbox
     a_text = gearbox.speed_ratio("A", "driven/driver")
     rg4 = sp.solve(sp.Eq(gearbox.speed_ratio("A", "driver/driven"), 4), n_r)
@@ -436,6 +437,55 @@ def findings(derived, special: Equations, rack: Equations) -> list[Finding]:
         "Where ω_nd(β) is steepest",
         f"|dω_nd/dβ| is largest at β* = {crit[0] if crit else '?'}: {', '.join(f'r_g = {g}: β* = {float(crit[0].subs(r_g, g)):.3f}' for g in (2, 3, 4, 5)) if crit else ''}."))
     return out
+
+
+def _linear_matrices(M, F, q):
+    """M, C, K, f of M q̈ = F = −C q̇ − K q + f P at Ṙ2 = 0."""
+    F = F.subs(R2.diff(t), 0)
+    qd = [qi.diff(t) for qi in q]
+    Cm = -F.jacobian(qd)
+    Km = -F.jacobian(list(q))
+    fv = F.diff(paper.P)
+    return M, Cm, Km, fv
+
+
+def steady_state_finding(derived) -> Finding:
+    """Steady-state primary amplitude at the 25 Hz forcing, absorber tuned to it (β fixed)."""
+    from sartmd_sym.derivations.paper import TABLE2_PRINTED as T2
+    from sartmd_sym.derivations.symbols import C_p, K_p, M_p
+
+    omega = 2 * math.pi * 25.0
+    mbar = T2["sartmd_K"] / omega**2
+    beta_t = math.sqrt(2 * (mbar / T2["sartmd_M"] - 1.25)) / T2["r_g"]
+    r1 = T2["unlabelled"]
+    zeta = T2["sartmd_zeta"]
+    values = {M_p: T2["primary_M"], K_p: T2["primary_K"],
+              C_p: 2 * T2["primary_zeta"] * math.sqrt(T2["primary_K"] * T2["primary_M"]),
+              M: T2["sartmd_M"], K: T2["sartmd_K"], C: 2 * zeta * math.sqrt(T2["sartmd_K"] * mbar),
+              r_g: T2["r_g"], R1: r1}
+    amp = {}
+    inertial = Equations.from_derived(derived["sartmd_2dof_inertial"], paper.SPECIAL_CASE)
+    rack = Equations.from_derived(derived["sartmd_2dof_rack_on_primary"], paper.SPECIAL_CASE)
+    _, Mh, Fh = hand_accelerations(list(paper.PAPER_2DOF), (x, u), paper.PAPER_2DOF_COORDINATES)
+    sets = {"paper's 2-DOF": (Mh, Fh), "inertial": (inertial.M, inertial.F),
+            "rack on primary": (rack.M, rack.F)}
+    for label, (Mq, Fq) in sets.items():
+        Mq, Cq, Kq, fq = _linear_matrices(sp.Matrix(Mq), sp.Matrix(Fq), (x, u))
+        num = lambda A: np.array(to_r2_form(A).subs(R2, beta_t * r1).subs(values), dtype=complex)  # noqa: E731
+        Z = num(Kq) - omega**2 * num(Mq) + 1j * omega * num(Cq)
+        X = np.linalg.solve(Z, num(fq).ravel())
+        amp[label] = abs(X[0])
+    bare = abs(1.0 / (values[K_p] - omega**2 * values[M_p] + 1j * omega * values[C_p]))
+    ratios = ", ".join(f"{k}: {v / bare:.4f}" for k, v in amp.items())
+    return Finding(
+        "Steady state at the 25 Hz forcing, absorber tuned (β fixed): which coupling is the paper's",
+        f"With β = {beta_t:.4f} (M̄ = K/ω² = {mbar:.3f} kg) the primary's amplitude relative to the "
+        f"bare primary is {ratios}. At constant β the paper's equations are the inertial coupling "
+        "exactly; with the rack on the primary the same device suppresses far less. Table 3's "
+        "time-domain numbers (STFT tuner in the loop) are compared by `sartmd reproduce` (the "
+        "README's computed block; tests/test_reproduce.py asserts that the inertial coupling alone "
+        "reproduces them, that the absorber columns are the stroke — the TMD's RMS — and that "
+        "Table 3's TMD x_max = 0.064 cm is a dropped digit).")
 
 
 # --- output -------------------------------------------------------------------------------------
