@@ -57,3 +57,16 @@ def test_dt_beyond_stability_limit_is_refused(tmp_path):
                           capture_output=True, text=True)
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "simulation.dt" in proc.stderr and "2.785" in proc.stderr
+
+
+def test_simulate_plot_and_reproduce_figures(tmp_path):
+    png = tmp_path / "run.png"
+    assert main(["simulate", str(PAPER_TOML), "--plot", str(png)]) == 0
+    assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 20_000
+    out = tmp_path / "rep.json"
+    assert main(["reproduce", "--json", str(out), "--figures", str(tmp_path / "fig")]) == 0
+    names = {p.name for p in (tmp_path / "fig").glob("*.png")}
+    assert {"fig09_excitation.png", "fig11_tuning_frequency.png", "fig12_displacement.png",
+            "fig13_velocity.png", "fig14_acceleration.png", "fig15_squared_response.png",
+            "fig16_beta_mass_damping.png"} <= names
+    assert json.loads(out.read_text())["verdict"]["reproducing"] == ["sartmd/inertial/excitation"]
