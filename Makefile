@@ -4,14 +4,14 @@ VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 
-.PHONY: all setup derive check verify test reproduce readme clean
+.PHONY: all setup derive check verify test reproduce readme bench notebooks clean
 
 all: test
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[dev]'
+	$(BIN)/pip install --quiet -e '.[dev,dask]'
 	touch $(STAMP)
 
 setup: $(STAMP)
@@ -31,6 +31,14 @@ test: $(STAMP)
 # the main job: the paper's case from the generated equations, Tables 3-4 and figures in out/
 reproduce: $(STAMP)
 	$(BIN)/sartmd reproduce --json out/reproduce.json --figures out/
+
+# speed claims live here: a table with the baseline measured in the same run
+bench: $(STAMP)
+	$(BIN)/python -m sartmd_sym.experiments.bench
+
+# execute every notebook at full size (the tests run them in small mode)
+notebooks: $(STAMP)
+	SARTMD_NOTEBOOK_SIZE=full $(BIN)/python -m sartmd_sym.experiments.notebooks
 
 # refresh the README's computed block (numbers in the README come from here, never typed)
 readme: $(STAMP)
