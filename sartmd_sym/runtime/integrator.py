@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import literally, njit
 
 from sartmd_sym import generated
 from sartmd_sym.runtime import excitation as exc
@@ -54,9 +54,20 @@ N_STATS = 12
 N_INFO = 4
 
 
-@njit(cache=True)
-def _deriv(t, z, bcmd, p, cp, e, rec, u, dz):
-    """dz/dt of the extended state; fills the inputs ``u`` = (P, R2, Ṙ2) as a side output."""
+#: The models the runtime integrates (their ids are compile-time constants of the loop).
+ID_PRIMARY = generated.MODEL_IDS["primary_sdof"]
+ID_TMD = generated.MODEL_IDS["tmd_2dof"]
+ID_RACK = generated.MODEL_IDS["sartmd_2dof_rack_on_primary"]
+ID_INERTIAL = generated.MODEL_IDS["sartmd_2dof_inertial"]
+
+
+@njit(cache=True, inline="always")
+def _deriv(model_id, t, z, force, bcmd, p, cp, u, dz):
+    """dz/dt of the extended state for the external force ``force`` (N) at time ``t``.
+
+    Fills the inputs ``u`` = (P, R2, Ṙ2) as a side output. The generated right-hand side reads
+    the first 2n entries of ``z`` and writes the first 2n of ``dz``.
+    """
     n2 = 2 * int(cp[CP_N])
     beta = z[n2]
     bdot = 0.0
@@ -67,10 +78,10 @@ def _deriv(t, z, bcmd, p, cp, e, rec, u, dz):
             bdot = rate
         elif bdot < -rate:
             bdot = -rate
-    u[0] = exc.force(t, int(cp[CP_EXC]), e, rec)
+    u[0] = force
     u[1] = beta * cp[CP_R1]
     u[2] = bdot * cp[CP_R1]
-    generated.rhs_out(int(cp[CP_MODEL]), t, z[:n2], u, p, dz[:n2])
+    generated.rhs_out(model_id, t, z, u, p, dz)
     dz[n2] = bdot
 
 
@@ -94,6 +105,9 @@ def _beta_for_frequency(f_hz, cp):
 def simulate_core(x0, p, cp, e, rec, win, noise, hist, stats, info):
     """Run one simulation; write histories, running statistics and run information.
 
+    The model, ``cp[CP_MODEL]``, is dispatched once here to a loop specialized for it (its id
+    is a compile-time literal there, so the generated right-hand side is called directly).
+
     Parameters
     ----------
     x0 : float64[2n]      initial state (m, m/s)
@@ -107,6 +121,22 @@ def simulate_core(x0, p, cp, e, rec, win, noise, hist, stats, info):
     stats : float64[12]   out: max |r| and RMS of x, ẋ, ẍ, u, u̇, ü over t = 0..t_end
     info : float64[4]     out: generated-code stamp, blow-up step, tuner updates, blow-up time
     """
+    mid = int(cp[CP_MODEL])
+    if mid == ID_INERTIAL:
+        return _simulate(ID_INERTIAL, x0, p, cp, e, rec, win, noise, hist, stats, info)
+    if mid == ID_RACK:
+        return _simulate(ID_RACK, x0, p, cp, e, rec, win, noise, hist, stats, info)
+    if mid == ID_TMD:
+        return _simulate(ID_TMD, x0, p, cp, e, rec, win, noise, hist, stats, info)
+    if mid == ID_PRIMARY:
+        return _simulate(ID_PRIMARY, x0, p, cp, e, rec, win, noise, hist, stats, info)
+    raise ValueError("simulate_core: cp[CP_MODEL] is not a model the runtime integrates")
+
+
+@njit(cache=True)
+def _simulate(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
+    """The loop of :func:`simulate_core` for one model (``model_id`` a literal)."""
+    model_id = literally(model_id)
     n = int(cp[CP_N])
     n2 = 2 * n
     dt = cp[CP_DT]
@@ -142,6 +172,8 @@ def simulate_core(x0, p, cp, e, rec, win, noise, hist, stats, info):
     resp = np.zeros(6)
     h_rows = hist.shape[0]
 
+    h2 = 0.5 * dt
+    f0 = exc.force(0.0, exc_kind, e, rec)  # P at the start of the step; carried between steps
     for step in range(n_steps + 1):
         t = step * dt
         # sampled-data tuner (zero-order hold between updates)
@@ -152,7 +184,7 @@ def simulate_core(x0, p, cp, e, rec, win, noise, hist, stats, info):
                 elif signal == SIGNAL_STROKE:
                     s = z[1] if n == 2 else z[0]
                 else:
-                    s = exc.force(t, exc_kind, e, rec)
+                    s = f0
                 count = stft.push(buf, count, s)
                 if count >= buf.shape[0] and (count - buf.shape[0]) % hop == 0:
                     f = stft.dominant_frequency(buf, count, win, fs, nfft, k_lo, k_hi, interpolate)
@@ -171,7 +203,7 @@ def simulate_core(x0, p, cp, e, rec, win, noise, hist, stats, info):
                     bcmd = _beta_for_frequency(f_p, cp)
                     n_upd += 1
 
-        _deriv(t, z, bcmd, p, cp, e, rec, u, k1)
+        _deriv(model_id, t, z, f0, bcmd, p, cp, u, k1)
         # statistics at t (accelerations from k1: no extra evaluation)
         finite = True
         for j in range(m):
@@ -204,17 +236,19 @@ def simulate_core(x0, p, cp, e, rec, win, noise, hist, stats, info):
             hist[r, 12] = u[0]
         if step == n_steps:
             break
-        # classical RK4
-        h2 = 0.5 * dt
+        # classical RK4 (the force at t + h/2 serves two stages, the one at t + h the next step)
+        fh = exc.force(t + h2, exc_kind, e, rec)
+        f1 = exc.force(t + dt, exc_kind, e, rec)
         for j in range(m):
             zt[j] = z[j] + h2 * k1[j]
-        _deriv(t + h2, zt, bcmd, p, cp, e, rec, u, k2)
+        _deriv(model_id, t + h2, zt, fh, bcmd, p, cp, u, k2)
         for j in range(m):
             zt[j] = z[j] + h2 * k2[j]
-        _deriv(t + h2, zt, bcmd, p, cp, e, rec, u, k3)
+        _deriv(model_id, t + h2, zt, fh, bcmd, p, cp, u, k3)
         for j in range(m):
             zt[j] = z[j] + dt * k3[j]
-        _deriv(t + dt, zt, bcmd, p, cp, e, rec, u, k4)
+        _deriv(model_id, t + dt, zt, f1, bcmd, p, cp, u, k4)
+        f0 = f1
         for j in range(m):
             z[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
