@@ -4,6 +4,9 @@
     sartmd verify [--json PATH]             the paper's hand equations vs the derived ones
     sartmd simulate CONFIG.toml [--json PATH] [--csv PATH] [--plot PATH]
     sartmd reproduce [--json PATH] [--figures DIR]   the paper's case, Tables 3-4 side by side
+    sartmd design --primary-mass M --primary-frequency F --primary-damping-ratio Z --band LO HI
+                  --mass-budget B [--json PATH] [--toml PATH]   a SARTMD proposal (Fig 7 as code)
+    sartmd sweep SWEEP.toml --out DIR [--workers N] [--scheduler ADDRESS|local]
 
 Exit codes: 0 success (a mismatch with the paper is a finding, not a failure); 1 something could
 not be checked, ``derive --check`` found stale files, or a run blew up (non-finite state); 2 bad
@@ -158,6 +161,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", metavar="PATH", help="write every case and the paper's values as JSON")
     p.add_argument("--figures", metavar="DIR", help="write figures like the paper's 9, 11-16")
     p.set_defaults(func=_cmd_reproduce)
+
+    from sartmd_sym.experiments.design import add_parser as add_design_parser
+
+    add_design_parser(sub)
+    try:
+        from sartmd_sym.sweep import add_parser as add_sweep_parser
+    except ImportError:  # pragma: no cover - while the sweep module is being written
+        pass
+    else:
+        add_sweep_parser(sub)
     return parser
 
 
