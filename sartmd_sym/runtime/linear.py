@@ -1,0 +1,251 @@
+"""Linear analysis at a fixed radius ratio β: state space (eq 26), receptances and modes.
+
+At a constant flywheel radius (Ṙ2 = 0) every model is a linear time-invariant system
+``ż = A z + B P`` with ``z = [q; q̇]`` (the paper's eq 26). The matrices are read off the
+*generated* right-hand sides, never typed in: column j of A is ``rhs`` at the unit state e_j with
+P = 0, and B is ``rhs`` at z = 0 with P = 1 (inputs R2 = β R1, Ṙ2 = 0). The equations are linear
+in (z, P), which `state_space` checks at one more point before returning, so a model that is not
+is refused instead of being analysed wrongly.
+
+No SymPy: this module needs the generated Numba modules and NumPy only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sartmd_sym import generated
+from sartmd_sym.config import Config
+from sartmd_sym.runtime.simulate import model_name, model_params
+
+__all__ = ["StateSpace", "Mode", "state_space", "frf", "modes", "default_beta"]
+
+#: Relative tolerance of the linearity check made by `state_space`.
+_LINEARITY_RTOL = 1e-9
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, copy=True)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class StateSpace:
+    """A linear model ``ż = A z + B P`` at fixed β (the paper's eq 26).
+
+    Attributes
+    ----------
+    model : str
+        Name of the generated model the matrices come from (``sartmd_sym.generated.<model>``).
+    states : tuple of str
+        State names in order, ``[q; q̇]``: displacements (m) then velocities (m/s).
+    A : ndarray, float64[2n, 2n]
+        State matrix (1/s and 1/s², by block: ``[[0, I], [-M⁻¹K, -M⁻¹C]]``); read-only.
+    B : ndarray, float64[2n, 1]
+        Input matrix for the force P on the primary (``[0; M⁻¹ e]``, in m/(N s) and m/(N s²));
+        read-only.
+    beta : float or None
+        Radius ratio β = R2/R1 (-) the matrices hold for; None for models without a flywheel.
+    """
+
+    model: str
+    states: tuple
+    A: np.ndarray
+    B: np.ndarray
+    beta: float | None
+
+    @property
+    def n(self) -> int:
+        """Number of generalized coordinates n (-); the state has 2n entries."""
+        return len(self.states) // 2
+
+    def index(self, name: str) -> int:
+        """Position of the state ``name`` in ``states`` (raises ValueError if absent)."""
+        return self.states.index(name)
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One vibration mode of a `StateSpace` (one eigenvalue of each complex-conjugate pair).
+
+    Attributes
+    ----------
+    frequency_hz : float
+        Undamped natural frequency |λ| / 2π (Hz).
+    damping_ratio : float
+        Damping ratio −Re λ / |λ| (-); 1 for a real (overdamped) eigenvalue.
+    eigenvalue : complex
+        The eigenvalue λ of A (1/s), with Im λ ≥ 0.
+    shape : ndarray, complex128[n]
+        Displacement part of the eigenvector (the first n states, m), scaled so that its
+        largest-magnitude entry is 1; read-only.
+    """
+
+    frequency_hz: float
+    damping_ratio: float
+    eigenvalue: complex
+    shape: np.ndarray
+
+
+def default_beta(cfg: Config) -> float | None:
+    """The β a linear analysis of ``cfg`` uses when none is given (-).
+
+    Parameters
+    ----------
+    cfg : Config
+        A validated configuration.
+
+    Returns
+    -------
+    float or None
+        ``tuner.beta`` for a fixed tuner, else the mid-range ``(beta_min + beta_max) / 2``;
+        None unless ``absorber.kind == "sartmd"``.
+    """
+    if cfg.absorber.kind != "sartmd":
+        return None
+    if cfg.tuner is not None and cfg.tuner.kind == "fixed" and cfg.tuner.beta is not None:
+        return float(cfg.tuner.beta)
+    return float(cfg.absorber.beta_mid)
+
+
+def state_space(cfg: Config, beta: float | None = None) -> StateSpace:
+    """The state-space matrices of ``cfg``'s model at a fixed radius ratio.
+
+    Parameters
+    ----------
+    cfg : Config
+        A validated configuration; its absorber kind and coupling select the generated model
+        (`sartmd_sym.runtime.simulate.model_name`) and its parameters fill ``p``.
+    beta : float, optional
+        Radius ratio β = R2/R1 (-) at which the SARTMD is frozen; must lie in
+        ``[absorber.beta_min, absorber.beta_max]``. Default: `default_beta` (the fixed tuner's
+        β, else the mid-range). Must be None for models without a flywheel.
+
+    Returns
+    -------
+    StateSpace
+
+    Raises
+    ------
+    ValueError
+        If ``beta`` is given for a model without a flywheel, is not finite or lies outside the
+        device's range, or if the generated equations are not linear in (z, P) at fixed β.
+    """
+    name = model_name(cfg)
+    module = getattr(generated, name)
+    p = np.ascontiguousarray(model_params(cfg, module), dtype=float)
+    inputs = tuple(module.INPUTS)
+    u0 = np.zeros(len(inputs))
+    ab = cfg.absorber
+    if ab.kind == "sartmd":
+        if beta is None:
+            beta = default_beta(cfg)
+        beta = float(beta)
+        lo, hi = ab.beta_min, ab.beta_max
+        if not math.isfinite(beta) or not (lo - 1e-12 <= beta <= hi + 1e-12):
+            raise ValueError(f"beta must lie in [absorber.beta_min, absorber.beta_max] = "
+                             f"[{lo:g}, {hi:g}] (got {beta!r})")
+        u0[inputs.index("R2")] = beta * ab.r1
+        # R2_dot stays 0: a frozen radius
+    elif beta is not None:
+        raise ValueError(f"beta applies to a SARTMD only (absorber.kind is {ab.kind!r})")
+    n2 = len(module.STATES)
+    eye = np.eye(n2)
+    zero = np.zeros(n2)
+    A = np.column_stack([module.rhs(0.0, np.ascontiguousarray(eye[j]), u0, p) for j in range(n2)])
+    u_p = u0.copy()
+    u_p[inputs.index("P")] = 1.0
+    b = np.asarray(module.rhs(0.0, zero, u_p, p), dtype=float)
+    free = np.asarray(module.rhs(0.0, zero, u0, p), dtype=float)
+    b = b - free
+    # linearity: rhs(z, P) = A z + B P at a point that is neither a unit vector nor zero
+    z = np.linspace(0.7, -1.3, n2)
+    u_t = u0.copy()
+    u_t[inputs.index("P")] = 0.37
+    got = np.asarray(module.rhs(0.0, z, u_t, p), dtype=float)
+    want = A @ z + 0.37 * b
+    scale = np.abs(A) @ np.abs(z) + 0.37 * np.abs(b) + 1e-300
+    if np.any(np.abs(free) > _LINEARITY_RTOL * scale) or np.any(np.abs(got - want) > _LINEARITY_RTOL * scale):
+        raise ValueError(f"{name}: the generated equations are not linear in (z, P) at fixed beta")
+    return StateSpace(model=name, states=tuple(module.STATES), A=_frozen(A),
+                      B=_frozen(b.reshape(n2, 1)), beta=beta if ab.kind == "sartmd" else None)
+
+
+def frf(ss: StateSpace, freqs_hz) -> dict:
+    """Receptances of the primary displacement and of the absorber stroke per unit force.
+
+    ``H(ω) = (iω I − A)⁻¹ B``, read at the states ``x`` and (when present) ``u``.
+
+    Parameters
+    ----------
+    ss : StateSpace
+        The linear model (`state_space`).
+    freqs_hz : array_like of float
+        Frequencies f (Hz), finite and >= 0; ω = 2π f.
+
+    Returns
+    -------
+    dict of str to ndarray (complex128, shape of ``freqs_hz``)
+        ``"x"``: primary displacement per unit force on the primary (m/N); ``"u"``: absorber
+        stroke (box displacement relative to the primary) per unit force (m/N), absent for a
+        model without an absorber.
+
+    Raises
+    ------
+    ValueError
+        If a frequency is negative or not finite.
+    """
+    f = np.asarray(freqs_hz, dtype=float)
+    if not np.all(np.isfinite(f)) or np.any(f < 0):
+        raise ValueError("freqs_hz must be finite and >= 0 Hz")
+    flat = f.reshape(-1)
+    n2 = ss.A.shape[0]
+    s = 2j * np.pi * flat
+    lhs = s[:, None, None] * np.eye(n2)[None, :, :] - ss.A[None, :, :]
+    rhs = np.broadcast_to(ss.B.astype(complex), (flat.size, n2, 1))
+    h = np.linalg.solve(lhs, rhs)[:, :, 0]
+    out = {"x": h[:, ss.index("x")].reshape(f.shape)}
+    if "u" in ss.states:
+        out["u"] = h[:, ss.index("u")].reshape(f.shape)
+    return out
+
+
+def modes(ss: StateSpace) -> list[Mode]:
+    """The modes of ``ss``, sorted by natural frequency.
+
+    Complex eigenvalues come in conjugate pairs; each pair is one mode (the member with
+    Im λ > 0 is kept). A real eigenvalue (an overdamped branch) is a mode of its own with
+    damping ratio 1.
+
+    Parameters
+    ----------
+    ss : StateSpace
+        The linear model (`state_space`).
+
+    Returns
+    -------
+    list of Mode
+        Natural frequency |λ|/2π (Hz) and damping ratio −Re λ/|λ| (-) of each mode, ascending in
+        frequency.
+    """
+    lam, vec = np.linalg.eig(ss.A)
+    n = ss.n
+    out = []
+    for k, value in enumerate(lam):
+        mag = abs(value)
+        if value.imag < -1e-9 * max(mag, 1e-300):
+            continue  # the conjugate of a kept eigenvalue
+        if abs(value.imag) <= 1e-9 * max(mag, 1e-300):
+            value = complex(value.real, 0.0)
+        zeta = -value.real / mag if mag > 0 else 0.0
+        shape = vec[:n, k]
+        big = shape[np.argmax(np.abs(shape))]
+        shape = shape / big if abs(big) > 0 else shape
+        out.append(Mode(frequency_hz=float(mag) / (2.0 * math.pi), damping_ratio=float(zeta),
+                        eigenvalue=complex(value), shape=_frozen(shape)))
+    out.sort(key=lambda m: m.frequency_hz)
+    return out

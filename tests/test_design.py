@@ -1,0 +1,272 @@
+"""The design flowchart: Table 2 from the primary and the band alone, warnings for every rule
+broken, the band covered whenever no warning says otherwise, and the command line."""
+
+import argparse
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from sartmd_sym.config import config_from_dict, load_config, paper_case_dict
+from sartmd_sym.experiments.design import (
+    GEAR_RATIO_CAP,
+    Design,
+    DesignError,
+    add_parser,
+    design,
+    main_design,
+    run_design_command,
+    toml_text,
+)
+
+BAND = (19.82, 32.11)  # Table 2's f_n range of the SARTMD
+
+
+def table2(**kw):
+    return design(100.0, 25.0, 0.05, BAND, kw.pop("budget", 2.0), **kw)
+
+
+def has(d: Design, text: str) -> bool:
+    return any(text in w for w in d.warnings)
+
+
+def test_table2_is_reproduced_from_the_primary_and_the_band():
+    d = table2()
+    assert d.stiffness == pytest.approx(123.37e3, rel=1e-4)  # K = μ M_p ω_p²
+    assert d.tmd_mass == pytest.approx(5.0)
+    assert d.mass == pytest.approx(1.54, rel=0.02)
+    assert d.gear_ratio == 4
+    assert d.beta_min == pytest.approx(0.3, abs=0.01) and d.beta_max == pytest.approx(0.7, abs=0.01)
+    assert d.effective_mass_range == pytest.approx((3.03, 7.95), rel=5e-3)
+    assert d.r2_range == pytest.approx((0.03, 0.07))
+    assert d.mass_saving == pytest.approx(0.31, abs=0.01)  # "about 30 % of the TMD's mass"
+    assert d.mass_ratio == pytest.approx(0.0154, rel=0.01)  # Table 2's μ = 1.54 %
+    assert d.band_hz == pytest.approx(BAND, rel=1e-3) and d.covers_band
+    assert d.warnings == ()
+    # the paper's M is φ(r_g = 4, β = 0.5) m_TMD = 5 / 3.25 kg: the same device
+    assert d.mass == pytest.approx(5.0 / 3.25, rel=1e-3)
+
+
+def test_design_agrees_with_the_configs_effective_mass():
+    d = table2()
+    ab = config_from_dict(d.simulate_config()).absorber
+    assert ab.mean_mass_eff(d.beta_min) == pytest.approx(d.effective_mass_range[0], rel=1e-12)
+    assert ab.mean_mass_eff(d.beta_max) == pytest.approx(d.effective_mass_range[1], rel=1e-12)
+    assert d.effective_mass(np.array(d.beta_range)) == pytest.approx(d.effective_mass_range)
+    assert d.frequency_hz(d.beta_max) == pytest.approx(d.band_hz[0], rel=1e-12)
+    assert ab.c == pytest.approx(d.absorber_damping, rel=1e-12)
+
+
+def test_too_small_budget_is_reported_with_the_lightest_design():
+    d = table2(budget=0.5)
+    assert has(d, "exceeds the mass budget")
+    assert d.mass > 0.5 and d.gear_ratio == 5 and d.beta_max == pytest.approx(0.8)
+    assert d.covers_band
+    lighter = [table2(budget=math.inf, gear_ratio_range=(r, r)) for r in (2, 3, 4, 5)]
+    assert d.mass <= min(x.mass for x in lighter if x.covers_band) * (1 + 1e-12)
+
+
+def test_a_budget_met_only_without_margin_says_so():
+    d = table2(budget=1.0)
+    assert d.mass <= 1.0 and d.gear_ratio == 5
+    assert has(d, "no margin") and not has(d, "budget")
+
+
+def test_smallest_gear_ratio_meeting_the_budget_is_preferred():
+    assert table2(budget=1.5).gear_ratio == 5  # r_g = 4 needs 1.54 kg
+    assert table2(budget=10.0).gear_ratio == 4  # r_g = 2, 3 cannot span the band inside 0.3-0.7
+
+
+def test_band_forcing_a_gear_ratio_above_the_range():
+    d = design(100.0, 25.0, 0.05, (14.0, 35.0), 2.0)  # (35/14)² = 6.25 > 5.29 reachable at r_g = 5
+    assert 5 < d.gear_ratio <= GEAR_RATIO_CAP
+    assert has(d, "outside the recommended 2–5") and has(d, "outside gear_ratio_range")
+    assert d.covers_band and not has(d, "cannot be covered")
+    assert design(100.0, 25.0, 0.05, (14.0, 35.0), 2.0, gear_ratio_range=(2, 8)).gear_ratio \
+        == d.gear_ratio  # the same device, but now inside the range asked for
+    assert not has(design(100.0, 25.0, 0.05, (14.0, 35.0), 2.0, gear_ratio_range=(2, 8)),
+                   "outside gear_ratio_range")
+
+
+def test_impossible_band_is_reported_and_centred():
+    d = design(100.0, 25.0, 0.05, (8.0, 40.0), 2.0)  # needs M̄ to vary 25-fold
+    assert not d.covers_band and has(d, "cannot be covered")
+    assert d.gear_ratio == 5 and d.beta_range == pytest.approx((0.2, 0.8))
+    assert math.sqrt(d.band_hz[0] * d.band_hz[1]) == pytest.approx(math.sqrt(8.0 * 40.0), rel=1e-9)
+
+
+def test_narrow_band_inside_a_passive_tmds_reach_is_flagged():
+    d = design(100.0, 25.0, 0.05, (24.0, 26.0), 2.0)
+    assert has(d, "passive TMD") and d.covers_band
+
+
+def test_primary_outside_the_band_is_flagged():
+    assert has(design(100.0, 25.0, 0.05, (30.0, 40.0), 2.0), "outside the target band")
+
+
+def test_ranges_beyond_the_recommended_ones_are_flagged_when_used():
+    d = table2(beta_range=(0.1, 1.0))
+    assert d.beta_max > 0.8 and has(d, "leaves the recommended 0.2–0.8")
+    d = table2(budget=0.5, gear_ratio_range=(2, 8))
+    assert d.gear_ratio > 5 and d.mass <= 0.5 and has(d, "outside the recommended 2–5")
+    assert not has(d, "budget")
+
+
+def test_every_result_covers_the_band_unless_a_warning_says_otherwise(rng):
+    for _ in range(300):
+        fp = 10 ** rng.uniform(-0.5, 2.5)
+        lo = fp * rng.uniform(0.4, 1.0)
+        hi = fp * rng.uniform(1.0, 2.5)
+        if hi / lo < 1.001:
+            continue
+        kw = dict(tmd_mass_ratio=rng.uniform(0.01, 0.1), case_mass=rng.choice([0.0, 0.05]),
+                  beta_margin=rng.choice([0.0, 0.1]))
+        mp = 10 ** rng.uniform(0, 4)
+        d = design(mp, fp, 0.02, (lo, hi), mp * rng.uniform(0.002, 0.05), **kw)
+        if not has(d, "cannot be covered"):
+            tol = d.band_tolerance
+            assert d.covers_band
+            assert d.band_hz[0] <= lo * (1 + tol) and d.band_hz[1] >= hi * (1 - tol), d
+        else:
+            assert not d.covers_band
+        assert d.beta_min < d.beta_max and d.mass > 0
+        assert (d.mass + d.case_mass <= d.mass_budget * (1 + 1e-12)) or has(d, "budget")
+        rec = 2 <= d.gear_ratio <= 5
+        assert rec or has(d, "outside the recommended 2–5")
+        assert (0.2 - 1e-9 <= d.beta_min and d.beta_max <= 0.8 + 1e-9) or has(d, "0.2–0.8")
+        # the frequencies follow from M̄(β) = M_case + M (5/4 + r_g² β²/2)
+        for beta, f in zip(d.beta_range[::-1], d.band_hz):
+            mbar = d.case_mass + d.mass * (1.25 + 0.5 * d.gear_ratio ** 2 * beta ** 2)
+            assert f == pytest.approx(math.sqrt(d.stiffness / mbar) / (2 * math.pi), rel=1e-12)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"primary_mass": -1.0}, "primary_mass"),
+    ({"primary_mass": float("nan")}, "primary_mass"),
+    ({"primary_frequency_hz": 0.0}, "primary_frequency_hz"),
+    ({"primary_damping_ratio": 1.0}, "primary_damping_ratio"),
+    ({"band_hz": (32.0, 19.0)}, "band_hz"),
+    ({"band_hz": (0.0, 19.0)}, "band_hz[0]"),
+    ({"band_hz": 20.0}, "band_hz"),
+    ({"mass_budget": 0.0}, "mass_budget"),
+    ({"mass_budget": "two"}, "mass_budget"),
+    ({"tmd_mass_ratio": True}, "tmd_mass_ratio"),
+    ({"gear_ratio_range": (2.2, 2.8)}, "gear_ratio_range"),
+    ({"gear_ratio_range": (0.5, 3)}, "gear_ratio_range[0]"),
+    ({"beta_range": (0.8, 0.2)}, "beta_range"),
+    ({"beta_margin": 0.3}, "beta_margin"),
+    ({"r1": -0.1}, "r1"),
+    ({"case_mass": -1.0}, "case_mass"),
+    ({"band_tolerance": 0.5}, "band_tolerance"),
+])
+def test_bad_numbers_raise_one_line_naming_the_field(kwargs, field):
+    args = {"primary_mass": 100.0, "primary_frequency_hz": 25.0, "primary_damping_ratio": 0.05,
+            "band_hz": BAND, "mass_budget": 2.0}
+    args.update(kwargs)
+    with pytest.raises(DesignError) as err:
+        design(**args)
+    assert str(err.value).startswith(f"{field}: ") and "\n" not in str(err.value)
+
+
+def test_design_is_frozen():
+    d = table2()
+    with pytest.raises(Exception):
+        d.mass = 1.0  # type: ignore[misc]
+    assert isinstance(d.warnings, tuple)
+
+
+def test_toml_text_round_trips_through_tomllib():
+    import tomllib
+
+    doc = {"a": {"x": 1.5, "n": 3, "s": 'q"uote', "b": True, "l": [1.0, 2e-05], "i": math.inf}}
+    back = tomllib.loads(toml_text(doc, ["comment"]))
+    assert back == doc
+
+
+ARGS = ["--primary-mass", "100", "--primary-frequency", "25", "--primary-damping-ratio", "0.05",
+        "--band", "19.82", "32.11", "--mass-budget", "2"]
+
+
+def test_cli_writes_json_and_a_runnable_toml(tmp_path, capsys):
+    from sartmd_sym.runtime.simulate import simulate, uncontrolled
+
+    out_json, out_toml = tmp_path / "d.json", tmp_path / "sub" / "d.toml"
+    assert main_design(ARGS + ["--json", str(out_json), "--toml", str(out_toml)]) == 0
+    text = capsys.readouterr().out
+    assert "r_g = 4" in text and "warning" not in text
+    data = json.loads(out_json.read_text())
+    assert data["gear_ratio"] == 4 and data["beta_range"] == pytest.approx([0.3, 0.7])
+    cfg = load_config(out_toml)
+    paper = config_from_dict(paper_case_dict())
+    # the proposal of Table 2 is the paper's case (its simulation settings are the paper's)
+    assert cfg.absorber.mass == pytest.approx(paper.absorber.mass, rel=0.005)
+    for name in ("gear_ratio", "beta_min", "beta_max", "r1", "damping_ratio", "coupling"):
+        assert getattr(cfg.absorber, name) == pytest.approx(getattr(paper.absorber, name))
+    assert cfg.excitation == paper.excitation and cfg.simulation == paper.simulation
+    assert cfg.actuator == paper.actuator
+    controlled = simulate(cfg, record=False)
+    reference = simulate(uncontrolled(cfg), record=False)
+    assert 0 < controlled.stats["x_max"] < 0.5 * reference.stats["x_max"]
+
+
+def test_cli_prints_each_warning(capsys):
+    args = ARGS[:-1] + ["0.5"]
+    assert main_design(args) == 0
+    out = capsys.readouterr().out
+    assert sum(line.startswith("warning: ") for line in out.splitlines()) == len(
+        table2(budget=0.5).warnings) >= 1
+
+
+def test_run_design_command_with_a_namespace(capsys):
+    ns = argparse.Namespace(primary_mass=100.0, primary_frequency=25.0, primary_damping_ratio=0.05,
+                            band=[19.82, 32.11], mass_budget=2.0, json=None, toml=None)
+    assert run_design_command(ns) == 0
+    assert "r_g = 4" in capsys.readouterr().out
+
+
+FLAGS = {"--primary-mass": ["100"], "--primary-frequency": ["25"],
+         "--primary-damping-ratio": ["0.05"], "--band": ["19.82", "32.11"], "--mass-budget": ["2"]}
+
+
+@pytest.mark.parametrize("edit, field", [
+    ({"--primary-mass": ["-1"]}, "primary_mass"),
+    ({"--primary-frequency": ["abc"]}, "primary_frequency_hz"),
+    ({"--band": ["32", "19"]}, "band_hz"),
+    ({"--mass-budget": ["nan"]}, "mass_budget"),
+    ({"--beta-range": ["0.5", "0.4"]}, "beta_range"),
+    ({"--gear-ratio-range": ["2.2", "2.8"]}, "gear_ratio_range"),
+])
+def test_cli_bad_numbers_one_line_exit_2(capsys, edit, field):
+    flags = {**FLAGS, **edit}
+    argv = [item for flag, values in flags.items() for item in (flag, *values)]
+    assert main_design(argv) == 2
+    captured = capsys.readouterr()
+    err = captured.err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"error: {field}: ")
+    assert captured.out == ""
+
+
+def test_cli_unwritable_output_is_exit_2(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    assert main_design(ARGS + ["--toml", str(blocker / "x.toml")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: --toml: ")
+
+
+def test_add_parser_registers_design_with_its_handler():
+    parser = argparse.ArgumentParser()
+    add_parser(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["design", *ARGS, "--toml", "x.toml"])
+    assert args.func is run_design_command and args.band == ["19.82", "32.11"]
+    assert args.toml == "x.toml" and args.json is None
+
+
+def test_module_import_is_light():
+    code = ("import sys, sartmd_sym.experiments.design; "
+            "print(sorted(m for m in ('numba', 'scipy', 'sympy', 'matplotlib') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
