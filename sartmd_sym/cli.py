@@ -165,12 +165,9 @@ def build_parser() -> argparse.ArgumentParser:
     from sartmd_sym.experiments.design import add_parser as add_design_parser
 
     add_design_parser(sub)
-    try:
-        from sartmd_sym.sweep import add_parser as add_sweep_parser
-    except ImportError:  # pragma: no cover - while the sweep module is being written
-        pass
-    else:
-        add_sweep_parser(sub)
+    from sartmd_sym.sweep import add_parser as add_sweep_parser
+
+    add_sweep_parser(sub)
     return parser
 
 

@@ -1,0 +1,591 @@
+"""``sartmd sweep SWEEP.toml --out PATH [--workers N] [--scheduler ADDRESS|local]``: resumable sweeps.
+
+A sweep file names a base configuration and the axes of a design grid::
+
+    base = "paper_case.toml"            # relative to this file; or a [base] table with the
+                                        # sections of a simulate config
+    [axes]                              # dotted field = list | {start, stop, num} | random
+    "absorber.gear_ratio" = [2, 3, 4]
+    "absorber.mass" = {start = 1.0, stop = 2.0, num = 50}
+    "tuner.seed" = [0, 1, 2]
+    # "absorber.damping_ratio" = {dist = "uniform", low = 0.001, high = 0.01, n = 100, seed = 1}
+    [sweep]
+    chunk_rows = 256                    # designs per chunk file (default 256)
+
+The design table (`batch.designs_from_axes`) is cut into chunks of ``chunk_rows`` designs; each
+chunk is simulated with `batch.simulate_batch` and written to ``--out`` atomically (temporary file
+in the same directory, fsync, ``os.replace``), so an interrupted sweep (Ctrl-C, crash,
+``kill -9``) rerun with the same command skips the finished chunks and ends with exactly one row
+per design, identical to an uninterrupted run. Layout of ``--out``::
+
+    sweep.json                          manifest: sweep hash, rows, chunks, columns, status
+    chunk-<hash12>-<index:06d>.csv      one per chunk, design_id + axes + results, in design order
+    results.csv                         every chunk concatenated in design order (written last)
+    .sweep.lock                         flock'ed while a run writes (a second run is refused)
+    .tmp-*                              files being written; left by a kill, removed on rerun
+
+The sweep hash is the sha256 of the canonical JSON of the resolved base configuration, the axes,
+the chunk size, the package version and the generated-code stamp; a different sweep into the same
+directory is refused. Floats are written with 17 significant digits (exact round trip).
+
+Exit codes: 0 success; 2 any error (one line on stderr, ``error: ...``).
+
+This module imports only the standard library at top level (``sartmd --help`` stays fast);
+pandas, Numba and dask are imported when a sweep runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import difflib
+import hashlib
+import json
+import logging
+import math
+import os
+import sys
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+__all__ = ["add_parser", "run_sweep_command", "main_sweep", "load_sweep", "run_sweep",
+           "compute_chunk", "Sweep", "SweepError", "MANIFEST", "RESULTS", "DEFAULT_CHUNK_ROWS"]
+
+MANIFEST = "sweep.json"
+RESULTS = "results.csv"
+LOCK = ".sweep.lock"
+DEFAULT_CHUNK_ROWS = 256
+FORMAT = "sartmd-sweep/1"
+FLOAT_FORMAT = "%.17g"
+_TOP_KEYS = ("base", "axes", "sweep")
+_SWEEP_KEYS = ("chunk_rows",)
+_TMP_PREFIX = ".tmp-"
+
+
+class SweepError(Exception):
+    """Bad sweep input or output directory: reported as one line, exit code 2."""
+
+    def __str__(self) -> str:
+        return " ".join(str(self.args[0] if self.args else "").split())
+
+
+# --------------------------------------------------------------------------- the sweep file
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A parsed, validated sweep.
+
+    Attributes
+    ----------
+    path : Path
+        The sweep file.
+    base : Config
+        Resolved base configuration.
+    axes : dict
+        The ``[axes]`` table as written (dotted field -> spec).
+    chunk_rows : int
+        Designs per chunk file.
+    designs : pandas.DataFrame
+        The full design table (RangeIndex = design_id).
+    sweep_hash : str
+        sha256 (hex) identifying the sweep's results.
+    """
+
+    path: Path
+    base: Any
+    axes: dict
+    chunk_rows: int
+    designs: Any
+    sweep_hash: str
+
+    @property
+    def n_rows(self) -> int:
+        return len(self.designs)
+
+    @property
+    def n_chunks(self) -> int:
+        return math.ceil(self.n_rows / self.chunk_rows)
+
+    @property
+    def short_hash(self) -> str:
+        return self.sweep_hash[:12]
+
+    def chunk_name(self, index: int) -> str:
+        """File name of chunk ``index`` (0-based)."""
+        return f"chunk-{self.short_hash}-{index:06d}.csv"
+
+    def chunk_rows_range(self, index: int) -> range:
+        """design_ids of chunk ``index``."""
+        start = index * self.chunk_rows
+        return range(start, min(start + self.chunk_rows, self.n_rows))
+
+
+def _hint(word: str, known: tuple[str, ...]) -> str:
+    match = difflib.get_close_matches(word, list(known), n=1, cutoff=0.6)
+    return f" (did you mean '{match[0]}'?)" if match else f" (expected one of {', '.join(known)})"
+
+
+def _package_version() -> str:
+    from importlib import metadata
+
+    try:
+        return metadata.version("sartmd_sym")
+    except metadata.PackageNotFoundError:  # pragma: no cover - running from a bare checkout
+        return "0+unknown"
+
+
+def _canonical_json(obj) -> str:
+    def reject(value):
+        raise SweepError(f"value {value!r} of type {type(value).__name__} is not supported in a sweep")
+
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), ensure_ascii=True,
+                      allow_nan=True, default=reject)
+
+
+def sweep_hash(base, axes: dict, chunk_rows: int) -> str:
+    """sha256 (hex) of the canonical JSON of the resolved base config, axes, chunk size, package
+    version and generated-code stamp (plus the record's samples, if any)."""
+    from sartmd_sym import generated
+    from sartmd_sym.config import config_to_dict
+
+    payload = {"format": FORMAT, "base": config_to_dict(base), "axes": axes,
+               "chunk_rows": chunk_rows, "version": _package_version(),
+               "generated_stamp": generated.STAMP}
+    samples = base.excitation.samples
+    if samples is not None:
+        import numpy as np
+
+        payload["record_sha256"] = hashlib.sha256(np.ascontiguousarray(samples, "<f8").tobytes()).hexdigest()
+    return hashlib.sha256(_canonical_json(payload).encode()).hexdigest()
+
+
+def load_sweep(path: str | os.PathLike) -> Sweep:
+    """Read and validate a sweep file (see the module docstring).
+
+    Parameters
+    ----------
+    path : str or PathLike
+        The SWEEP.toml file; a string ``base`` is resolved against its directory.
+
+    Raises
+    ------
+    SweepError, ConfigError
+        One line naming the problem (the key, field or axis).
+    """
+    from sartmd_sym.batch import designs_from_axes, validate_designs
+    from sartmd_sym.config import config_from_dict, load_config
+
+    p = Path(path)
+    try:
+        with open(p, "rb") as fh:
+            doc = tomllib.load(fh)
+    except tomllib.TOMLDecodeError as err:
+        raise SweepError(f"{p}: invalid TOML: {err}") from None
+    except (OSError, UnicodeDecodeError) as err:
+        reason = err.strerror if isinstance(err, OSError) and err.strerror else str(err)
+        raise SweepError(f"{p}: cannot read sweep file: {reason}") from None
+    for key in doc:
+        if key not in _TOP_KEYS:
+            raise SweepError(f"{p}: unknown key '{key}'{_hint(key, _TOP_KEYS)}")
+    here = Path(os.path.abspath(p)).parent
+    if "base" not in doc:
+        raise SweepError(f"{p}: missing 'base' (a config file path, or a [base] table)")
+    base_spec = doc["base"]
+    if isinstance(base_spec, str):
+        base = load_config(here / base_spec)
+    elif isinstance(base_spec, dict):
+        base = config_from_dict(base_spec, base_dir=here)
+    else:
+        raise SweepError(f"{p}: 'base' must be a config file path or a [base] table "
+                         f"(got {type(base_spec).__name__})")
+    sweep_tab = doc.get("sweep", {})
+    if not isinstance(sweep_tab, dict):
+        raise SweepError(f"{p}: [sweep] must be a table")
+    for key in sweep_tab:
+        if key not in _SWEEP_KEYS:
+            raise SweepError(f"{p}: sweep.{key}: unknown key{_hint(key, _SWEEP_KEYS)}")
+    chunk_rows = sweep_tab.get("chunk_rows", DEFAULT_CHUNK_ROWS)
+    if isinstance(chunk_rows, bool) or not isinstance(chunk_rows, int) or chunk_rows < 1:
+        raise SweepError(f"{p}: sweep.chunk_rows: must be an integer >= 1 (got {chunk_rows!r})")
+    axes = doc.get("axes")
+    if axes is None or (isinstance(axes, dict) and not axes):
+        raise SweepError(f"{p}: empty sweep: give at least one axis in [axes]")
+    if not isinstance(axes, dict):
+        raise SweepError(f"{p}: [axes] must be a table")
+    designs = designs_from_axes(axes)
+    if len(designs) == 0:  # pragma: no cover - designs_from_axes refuses empty axes
+        raise SweepError(f"{p}: empty sweep: the axes give no designs")
+    validate_designs(designs, base)
+    return Sweep(p, base, axes, chunk_rows, designs, sweep_hash(base, axes, chunk_rows))
+
+
+# --------------------------------------------------------------------------- compute
+
+
+def compute_chunk(designs, base, start: int, numba_threads: int | None = None):
+    """Simulate one chunk of designs; the unit of work in-process and on dask workers.
+
+    Parameters
+    ----------
+    designs : pandas.DataFrame
+        The chunk's rows of the design table (index = design_id).
+    base : Config
+        Base configuration of the sweep.
+    start : int
+        design_id of the chunk's first row.
+    numba_threads : int or None
+        Threads for the parallel kernel in this call (None: leave Numba's setting).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``design_id`` then `batch.simulate_batch`'s columns, one row per design.
+    """
+    import numpy as np
+
+    from sartmd_sym.batch import simulate_batch
+
+    if numba_threads:
+        import numba
+
+        numba.set_num_threads(int(numba_threads))
+    out = simulate_batch(designs, base, progress=False, chunk_rows=max(len(designs), 1))
+    out.insert(0, "design_id", np.arange(start, start + len(designs), dtype=np.int64))
+    out.attrs = {}
+    return out.reset_index(drop=True)
+
+
+# --------------------------------------------------------------------------- files
+
+
+def _fsync_dir(directory: Path) -> None:
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:  # pragma: no cover - e.g. platforms without directory fds
+        return
+    try:
+        os.fsync(fd)
+    except OSError:  # pragma: no cover
+        pass
+    finally:
+        os.close(fd)
+
+
+@contextlib.contextmanager
+def _atomic_writer(path: Path):
+    """Text file handle whose content replaces ``path`` only once complete and fsync'ed."""
+    tmp = path.with_name(f"{_TMP_PREFIX}{path.name}.{os.getpid()}")
+    try:
+        with open(tmp, "w", encoding="utf-8", newline="") as fh:
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise
+    _fsync_dir(path.parent)
+
+
+def _write_chunk(path: Path, df) -> None:
+    with _atomic_writer(path) as fh:
+        df.to_csv(fh, index=False, float_format=FLOAT_FORMAT, lineterminator="\n")
+
+
+def _write_manifest(out: Path, sweep: Sweep, status: str, columns: list[str] | None) -> None:
+    data = {"format": FORMAT, "sweep_hash": sweep.sweep_hash, "version": _package_version(),
+            "sweep_file": str(Path(os.path.abspath(sweep.path))), "n_rows": sweep.n_rows,
+            "n_chunks": sweep.n_chunks, "chunk_rows": sweep.chunk_rows,
+            "chunk_files": f"chunk-{sweep.short_hash}-<index:06d>.csv", "results": RESULTS,
+            "columns": columns, "status": status}
+    with _atomic_writer(out / MANIFEST) as fh:
+        fh.write(json.dumps(data, indent=2) + "\n")
+
+
+def _read_manifest(out: Path) -> dict | None:
+    path = out / MANIFEST
+    if not path.exists():
+        return None
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as err:
+        raise SweepError(f"{path}: unreadable sweep manifest ({err}); use another --out") from None
+    if not isinstance(data, dict) or "sweep_hash" not in data:
+        raise SweepError(f"{path}: not a sweep manifest; use another --out")
+    return data
+
+
+def _chunk_ok(path: Path, ids: range) -> bool:
+    """A finished chunk file holds exactly the design_ids of its chunk, in order."""
+    import pandas as pd
+
+    try:
+        got = pd.read_csv(path, usecols=["design_id"])["design_id"].tolist()
+    except Exception:  # noqa: BLE001 - any unreadable file is recomputed
+        return False
+    return got == list(ids)
+
+
+def _lock(out: Path):
+    """Exclusive lock on the output directory, released when the process ends (even kill -9)."""
+    fh = open(out / LOCK, "a+")
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX: no locking
+        return fh
+    try:
+        fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        fh.close()
+        raise SweepError(f"{out}: another sweep is writing into this directory") from None
+    return fh
+
+
+def _prepare_out(out: Path, sweep: Sweep) -> None:
+    """Refuse a directory that holds another sweep; clear temporary files of killed runs."""
+    manifest = _read_manifest(out)
+    if manifest is not None and manifest["sweep_hash"] != sweep.sweep_hash:
+        raise SweepError(f"{out} holds a different sweep (hash {str(manifest['sweep_hash'])[:12]}, "
+                         f"this one {sweep.short_hash}); use another --out")
+    for path in out.glob("chunk-*.csv"):
+        if not path.name.startswith(f"chunk-{sweep.short_hash}-"):
+            raise SweepError(f"{out} holds chunks of a different sweep ({path.name}); use another --out")
+    for path in out.glob(f"{_TMP_PREFIX}*"):
+        with contextlib.suppress(OSError):
+            path.unlink()
+
+
+def _concatenate(out: Path, sweep: Sweep) -> list[str]:
+    """Write results.csv from the chunk files (text, so values are copied exactly); return the
+    header's columns."""
+    header = None
+    with _atomic_writer(out / RESULTS) as dst:
+        for i in range(sweep.n_chunks):
+            text = (out / sweep.chunk_name(i)).read_text(encoding="utf-8")
+            first, _, body = text.partition("\n")
+            if header is None:
+                header = first
+                dst.write(first + "\n")
+            elif first != header:
+                raise SweepError(f"{out / sweep.chunk_name(i)}: columns differ from chunk 0; "
+                                 "delete the chunk files and rerun")
+            dst.write(body)
+    return header.split(",") if header else []
+
+
+# --------------------------------------------------------------------------- drivers
+
+
+def _progress(total: int, initial: int):
+    if not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=initial, unit="chunk", desc="sweep", file=sys.stderr)
+
+
+def _run_in_process(sweep: Sweep, todo: list[int], write, threads: int | None) -> None:
+    if threads:
+        import numba
+
+        numba.set_num_threads(threads)
+    for i in todo:
+        ids = sweep.chunk_rows_range(i)
+        write(i, compute_chunk(sweep.designs.iloc[ids.start:ids.stop], sweep.base, ids.start))
+
+
+def _run_dask(sweep: Sweep, todo: list[int], write, scheduler: str, workers: int | None) -> None:
+    try:
+        import distributed
+    except ImportError:
+        raise SweepError("--scheduler needs dask.distributed, which is not installed: install the "
+                         "'dask' extra (pip install 'sartmd_sym[dask]')") from None
+    with contextlib.ExitStack() as stack:
+        if scheduler == "local":
+            n_workers = workers or 2
+            cluster = stack.enter_context(distributed.LocalCluster(
+                n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                # no dashboard; its HTTP server on a free port (not 8787, maybe taken)
+                dashboard_address=None, scheduler_kwargs={"dashboard_address": ":0"},
+                silence_logs=logging.ERROR))
+            client = stack.enter_context(distributed.Client(cluster))
+            threads = 1  # one process per core: no Numba threads on top
+        else:
+            try:
+                client = stack.enter_context(distributed.Client(scheduler, timeout="20s"))
+            except (OSError, TimeoutError, ValueError) as err:
+                raise SweepError(f"--scheduler: cannot connect to {scheduler!r} ({err})") from None
+            n_workers = max(len(client.scheduler_info().get("workers", {})), 1)
+            threads = workers
+        base = client.scatter(sweep.base, broadcast=True)
+
+        def submit(i):
+            ids = sweep.chunk_rows_range(i)
+            chunk = sweep.designs.iloc[ids.start:ids.stop]
+            return client.submit(compute_chunk, chunk, base, ids.start, threads, pure=False,
+                                 key=f"sartmd-sweep-{sweep.short_hash}-{i:06d}")
+
+        pending = iter(todo)
+        index_of = {}
+        queue = distributed.as_completed()
+        for i in pending:
+            fut = submit(i)
+            index_of[fut.key] = i
+            queue.add(fut)
+            if len(index_of) >= 2 * n_workers:
+                break
+        for fut in queue:
+            df = fut.result()  # re-raises a worker's BatchError / ConfigError as is
+            write(index_of.pop(fut.key), df)
+            fut.release()
+            nxt = next(pending, None)
+            if nxt is not None:
+                new = submit(nxt)
+                index_of[new.key] = nxt
+                queue.add(new)
+
+
+def run_sweep(sweep: Sweep, out: str | os.PathLike, *, workers: int | None = None,
+              scheduler: str | None = None, log=print) -> Path:
+    """Run (or resume) ``sweep`` into directory ``out``; return the path of results.csv.
+
+    Parameters
+    ----------
+    sweep : Sweep
+        From `load_sweep`.
+    out : str or PathLike
+        Output directory (created if needed); see the module docstring for its layout.
+    workers : int or None
+        In-process: Numba threads (default: Numba's, all cores). ``scheduler="local"``: worker
+        processes of the LocalCluster (default 2), one thread each. A scheduler address: Numba
+        threads per task (default: the worker's setting).
+    scheduler : str or None
+        None: compute in this process; ``"local"``: a ``distributed.LocalCluster``; otherwise the
+        address of a dask scheduler (``tcp://host:8786``).
+    log : callable
+        Receives one-line progress messages.
+
+    Raises
+    ------
+    SweepError, ConfigError, BatchError
+        Bad input, a directory holding another sweep, or a design that cannot be run.
+    """
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise SweepError(f"--out {out}: exists and is not a directory")
+    out.mkdir(parents=True, exist_ok=True)
+    lock = _lock(out)
+    try:
+        _prepare_out(out, sweep)
+        manifest = _read_manifest(out)
+        if manifest is None:
+            _write_manifest(out, sweep, "running", None)
+        todo = []
+        for i in range(sweep.n_chunks):
+            path = out / sweep.chunk_name(i)
+            if not (path.exists() and _chunk_ok(path, sweep.chunk_rows_range(i))):
+                todo.append(i)
+        done = sweep.n_chunks - len(todo)
+        where = "in-process" if scheduler is None else f"dask scheduler {scheduler}"
+        log(f"sweep {sweep.short_hash}: {sweep.n_rows} designs in {sweep.n_chunks} chunks "
+            f"({done} already done), {where} -> {out}")
+        bar = _progress(sweep.n_chunks, done) if todo else None
+
+        def write(i, df):
+            _write_chunk(out / sweep.chunk_name(i), df)
+            if bar is not None:
+                bar.update(1)
+
+        try:
+            if todo and scheduler is None:
+                _run_in_process(sweep, todo, write, workers)
+            elif todo:
+                _run_dask(sweep, todo, write, scheduler, workers)
+        finally:
+            if bar is not None:
+                bar.close()
+        columns = _concatenate(out, sweep)
+        _write_manifest(out, sweep, "done", columns)
+    finally:
+        lock.close()
+    result = out / RESULTS
+    log(f"results: {result} ({sweep.n_rows} rows)")
+    return result
+
+
+# --------------------------------------------------------------------------- command line
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Register the ``sweep`` subcommand on an ``argparse`` subparsers object."""
+    p = subparsers.add_parser(
+        "sweep", help="run a design sweep (TOML) in resumable chunks",
+        description="Simulate every design of SWEEP.toml's axes; results in --out (resumable).")
+    p.add_argument("sweep", metavar="SWEEP.toml", help="sweep file: base config, [axes], [sweep]")
+    p.add_argument("--out", metavar="PATH", required=True,
+                   help="output directory (chunk files, sweep.json, results.csv)")
+    p.add_argument("--workers", metavar="N",
+                   help="Numba threads in-process; worker processes with --scheduler local")
+    p.add_argument("--scheduler", metavar="ADDRESS|local",
+                   help="run chunks as dask tasks: 'local' starts a LocalCluster, else connect")
+    p.set_defaults(func=run_sweep_command)
+    return p
+
+
+def _parse_workers(text) -> int | None:
+    if text is None:
+        return None
+    try:
+        n = int(str(text))
+    except ValueError:
+        raise SweepError(f"--workers: must be an integer >= 1 (got {text!r})") from None
+    if n < 1:
+        raise SweepError(f"--workers: must be an integer >= 1 (got {n})")
+    return n
+
+
+def run_sweep_command(args: argparse.Namespace) -> int:
+    """Entry point of ``sartmd sweep``: 0 on success, 2 (one ``error:`` line) on any error.
+
+    ``args`` has ``sweep`` (path), ``out`` (path), ``workers`` (str/int or None) and
+    ``scheduler`` (None, ``"local"`` or an address).
+    """
+    from sartmd_sym.batch import BatchError
+    from sartmd_sym.config import ConfigError
+
+    try:
+        workers = _parse_workers(getattr(args, "workers", None))
+        scheduler = getattr(args, "scheduler", None) or None
+        if workers and scheduler is None:
+            import numba
+
+            if workers > numba.config.NUMBA_NUM_THREADS:
+                raise SweepError(f"--workers: at most {numba.config.NUMBA_NUM_THREADS} Numba "
+                                 f"threads here (got {workers}; set NUMBA_NUM_THREADS to raise)")
+        sweep = load_sweep(args.sweep)
+        run_sweep(sweep, args.out, workers=workers, scheduler=scheduler)
+    except (SweepError, ConfigError, BatchError, OSError) as err:
+        print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"interrupted: finished chunks are kept in {args.out}; rerun the same command to "
+              "resume", file=sys.stderr)
+        return 130
+    return 0
+
+
+def main_sweep(argv: list[str] | None = None) -> int:
+    """``sartmd sweep`` without the rest of the CLI: ``main_sweep(["s.toml", "--out", "d"])``."""
+    parser = argparse.ArgumentParser(prog="sartmd")
+    sub = parser.add_subparsers(dest="command", required=True)
+    add_parser(sub)
+    args = parser.parse_args(["sweep", *(sys.argv[1:] if argv is None else argv)])
+    return args.func(args)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main_sweep())

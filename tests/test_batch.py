@@ -1,0 +1,285 @@
+"""Batch simulation (sartmd_sym.batch): identical to single runs, per-row, validated, flat memory."""
+
+from __future__ import annotations
+
+import tracemalloc
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sartmd_sym import batch, generated
+from sartmd_sym.batch import BatchError, designs_from_axes, result_columns, simulate_batch
+from sartmd_sym.config import ConfigError, config_from_dict, paper_case_dict, with_overrides
+from sartmd_sym.runtime import integrator as core
+from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
+
+
+def short_base(t_end=0.5, **over):
+    """The paper case, shortened (the 0.128 s STFT window fits in 0.5 s)."""
+    return with_overrides(config_from_dict(paper_case_dict()),
+                          {"simulation.t_end": t_end, **over})
+
+
+@pytest.fixture(scope="module")
+def base():
+    # a faster run-up reaches the tuning range (20-31 Hz) within 0.5 s, and off-tuning is on, so
+    # the tuner's random draws (tuner.seed) matter
+    return short_base(**{"tuner.off_tune": 0.1, "excitation.ramp_rate": 50.0,
+                         "excitation.t_acc": 0.5})
+
+
+@pytest.fixture(scope="module")
+def designs():
+    d = designs_from_axes({"absorber.coupling": ["inertial", "rack_on_primary"],
+                           "absorber.gear_ratio": [2.0, 4.0],
+                           "tuner.seed": [0, 7],
+                           "primary.mass": [100.0, 120.0]})
+    d.index = pd.Index(np.arange(len(d)) * 10 + 3, name="case")  # labels, not positions
+    return d
+
+
+@pytest.fixture(scope="module")
+def batch_out(designs, base):
+    return simulate_batch(designs, base, chunk_rows=5)
+
+
+def row_config(base, designs, k):
+    return with_overrides(base, {c: designs[c].iloc[k] for c in designs.columns})
+
+
+def expected_row(cfg):
+    res = simulate(cfg, record=False)
+    ref = simulate(uncontrolled(cfg), record=False)
+    out = {f"{b}.{k}": v for b, vals in res.summary().items() for k, v in vals.items()}
+    out.update({f"pi.{k}": v for k, v in performance_indices(res, ref).items()})
+    out["tuner_updates"] = res.tuner_updates
+    return out
+
+
+def test_columns_and_index(batch_out, designs):
+    assert list(batch_out.columns) == list(designs.columns) + result_columns()
+    assert batch_out.index.equals(designs.index)
+    pd.testing.assert_frame_equal(batch_out[designs.columns], designs)
+    assert result_columns()[:2] == ["primary.x_max_cm", "primary.x_rms_cm"]
+    assert result_columns()[-8:] == ["absorber.a_rms_cm_s2", "pi.d_max", "pi.v_max", "pi.a_max",
+                                     "pi.d_rms", "pi.v_rms", "pi.a_rms", "tuner_updates"]
+    assert batch_out["tuner_updates"].dtype == np.int64
+
+
+def test_batch_equals_simulate_row_by_row(batch_out, designs, base):
+    for k in range(len(designs)):
+        want = expected_row(row_config(base, designs, k))
+        got = batch_out.iloc[k]
+        for name, value in want.items():
+            assert got[name] == value, (k, name)  # bit-identical, not approximately
+
+
+def test_seed_and_design_change_results(batch_out):
+    # off_tune > 0: the seed changes the tuner's draws, hence the response
+    a, b = batch_out.iloc[4], batch_out.iloc[6]  # r_g = 4 (in tune), tuner.seed 0 vs 7
+    assert a["tuner.seed"] != b["tuner.seed"] and a["primary.x_max_cm"] != b["primary.x_max_cm"]
+    assert (batch_out["pi.d_rms"] > 0).all() and np.isfinite(batch_out[result_columns()]).all().all()
+
+
+@pytest.mark.parametrize("k", [0, 5, 15])
+def test_row_rerun_alone_is_identical(batch_out, designs, base, k):
+    alone = simulate_batch(designs.iloc[[k]], base)
+    pd.testing.assert_frame_equal(alone, batch_out.iloc[[k]], check_exact=True)
+
+
+def test_chunk_size_does_not_change_results(batch_out, designs, base):
+    pd.testing.assert_frame_equal(simulate_batch(designs, base, chunk_rows=1), batch_out,
+                                  check_exact=True)
+
+
+def test_uncontrolled_once_per_distinct_primary(designs, base, monkeypatch):
+    calls = []
+    real = batch.uncontrolled
+
+    def counting(cfg):
+        calls.append(cfg.primary)
+        return real(cfg)
+
+    monkeypatch.setattr(batch, "uncontrolled", counting)
+    for chunk_rows in (1, 4, 100):
+        calls.clear()
+        out = simulate_batch(designs, base, chunk_rows=chunk_rows)
+        assert out.attrs["uncontrolled_runs"] == 2  # primary.mass 100 and 120 kg
+        assert len(calls) == 2 and calls[0] != calls[1]
+
+
+def test_bad_row_names_index_and_field(base, monkeypatch):
+    d = pd.DataFrame({"absorber.beta_min": [0.3, 0.8, 0.2]}, index=[10, 17, 30])
+    runs = []
+    monkeypatch.setattr(batch, "_run_packed", lambda pk: runs.append(pk))
+    with pytest.raises(BatchError) as info:
+        simulate_batch(d, base)
+    err = info.value
+    assert str(err) == "row 17: absorber.beta_min: must be < absorber.beta_max (got 0.8 >= 0.7)"
+    assert err.row == 17 and err.field == "absorber.beta_min"
+    assert isinstance(err.__cause__, ConfigError) and isinstance(err, ValueError)
+    assert runs == []  # refused before any simulation
+
+
+def test_bad_time_step_is_a_batch_error(base):
+    # a 1e11 N/m primary: omega*dt = 6.3 > RK4's limit, refused by prepare's time-step check
+    d = pd.DataFrame({"primary.stiffness": [2467420.0, 1e11]}, index=["ok", "stiff"])
+    with pytest.raises(BatchError) as info:
+        simulate_batch(d, base)
+    assert info.value.row == "stiff" and info.value.field == "simulation.dt"
+    assert str(info.value).startswith("row stiff: simulation.dt: dt = 0.0002 s is too large")
+    assert "\n" not in str(info.value)
+
+
+def test_unknown_column(base):
+    with pytest.raises(BatchError, match=r"^row 0: absorber.gear_ration: not a configuration "
+                                         r"field \(did you mean 'absorber.gear_ratio'\?\)$"):
+        simulate_batch(pd.DataFrame({"absorber.gear_ration": [3.0]}), base)
+
+
+def test_blow_up_names_row_and_time(designs, base, monkeypatch):
+    real = batch._run_packed
+
+    def blow(pk):
+        stats, info = real(pk)
+        info[1, 1], info[1, 3] = 1234, 0.2468  # row 1 (label 13) blew up
+        return stats, info
+
+    monkeypatch.setattr(batch, "_run_packed", blow)
+    with pytest.raises(BatchError) as info:
+        simulate_batch(designs.iloc[:6], base)
+    assert str(info.value) == "row 13: non-finite state at t = 0.2468 s (step 1234)"
+    assert info.value.time == 0.2468 and info.value.field is None
+
+
+def test_stale_stamp_recompiles_once(designs, base, monkeypatch):
+    recompiles = []
+    monkeypatch.setattr(generated, "STAMP", generated.STAMP + 1)  # as if generated/ changed
+    monkeypatch.setattr(batch, "_recompile_kernels", lambda: recompiles.append(1))
+    with pytest.raises(RuntimeError, match="even after recompiling"):
+        simulate_batch(designs.iloc[:3], base, chunk_rows=1)
+    assert recompiles == [1]
+    # a recompile that brings the code up to date: the batch then succeeds
+    recompiles.clear()
+    stamp = generated.STAMP - 1
+    monkeypatch.setattr(batch, "_recompile_kernels",
+                        lambda: (recompiles.append(1), monkeypatch.setattr(generated, "STAMP", stamp)))
+    out = simulate_batch(designs.iloc[:3], base, chunk_rows=1)
+    assert recompiles == [1] and len(out) == 3
+
+
+def test_batch_error_pickles():  # dask sends worker errors back pickled
+    import pickle
+
+    err = pickle.loads(pickle.dumps(BatchError(17, "absorber.mass", "must be > 0", 0.5)))
+    assert (err.row, err.field, err.message, err.time) == (17, "absorber.mass", "must be > 0", 0.5)
+    assert str(err) == "row 17: absorber.mass: must be > 0"
+
+
+def test_empty_batch(base):
+    out = simulate_batch(pd.DataFrame({"absorber.mass": []}), base)
+    assert len(out) == 0 and list(out.columns) == ["absorber.mass"] + result_columns()
+
+
+def test_argument_checks(base):
+    with pytest.raises(ValueError, match="chunk_rows"):
+        simulate_batch(pd.DataFrame({"absorber.mass": [1.0]}), base, chunk_rows=0)
+    with pytest.raises(TypeError, match="DataFrame"):
+        simulate_batch({"absorber.mass": [1.0]}, base)
+
+
+def test_progress_bar(base, capsys):
+    simulate_batch(pd.DataFrame({"absorber.mass": [1.0, 1.2]}), base, progress=True, chunk_rows=1)
+    assert "2/2" in capsys.readouterr().err
+    simulate_batch(pd.DataFrame({"absorber.mass": [1.0, 1.2]}), base)  # default: off (2 rows)
+    assert capsys.readouterr().err == ""
+
+
+def test_memory_flat_and_no_histories(monkeypatch):
+    """4000 rows in chunks of 256: the kernel gets a 0-row hist and O(chunk) arrays.
+
+    Bound: histories of a 0.1 s run are 501 rows x 13 channels x 8 B = 52 kB per design, so one
+    chunk's worth would be 13 MB and the batch's 208 MB. What must remain is O(rows) output
+    (4000 x 20 columns x 8 B = 0.64 MB, held a few times while the frame is assembled) plus
+    O(chunk) working arrays; 8 MB is below a single chunk of histories.
+    """
+    base = short_base(0.1, **{"tuner.window": 64})
+    designs = designs_from_axes({"absorber.gear_ratio": {"start": 2.0, "stop": 5.0, "num": 40},
+                                 "absorber.mass": {"start": 1.0, "stop": 2.0, "num": 100}})
+    assert len(designs) == 4000
+    simulate_batch(designs.iloc[:2], base)  # load the compiled kernel outside the measurement
+    calls = []
+    real = batch._batch_kernel
+
+    def spy(X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS, INFO):
+        calls.append((X0.shape[0], hist.shape, max(a.nbytes for a in (X0, P, CP, E, REC, WIN, NOISE))))
+        return real(X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS, INFO)
+
+    monkeypatch.setattr(batch, "_batch_kernel", spy)
+    tracemalloc.start()
+    try:
+        out = simulate_batch(designs, base, chunk_rows=256)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert len(out) == 4000 and out["pi.d_max"].notna().all()
+    assert len(calls) == 16  # ceil(4000 / 256)
+    assert all(h == (0, core.N_CHANNELS) for _, h, _ in calls)
+    assert max(rows for rows, _, _ in calls) <= 256 + 1  # a chunk plus its new reference
+    assert max(nbytes for _, _, nbytes in calls) <= 257 * 64 * 8  # the padded 64-sample windows
+    assert peak < 8e6, f"peak traced memory {peak / 1e6:.1f} MB"
+
+
+# --------------------------------------------------------------------------- designs_from_axes
+
+
+def test_axes_grid_product_order():
+    d = designs_from_axes({"absorber.gear_ratio": [2, 3, 4],
+                           "absorber.mass": {"start": 1.0, "stop": 2.0, "num": 4}})
+    assert d.shape == (12, 2) and isinstance(d.index, pd.RangeIndex)
+    assert d["absorber.gear_ratio"].tolist() == [2] * 4 + [3] * 4 + [4] * 4  # first slowest
+    assert d["absorber.mass"].tolist()[:4] == np.linspace(1.0, 2.0, 4).tolist()
+    assert d["absorber.gear_ratio"].dtype == np.int64
+
+
+def test_axes_random_block_zipped_then_crossed():
+    axes = {"absorber.coupling": ["inertial", "rack_on_primary"],
+            "absorber.mass": {"dist": "uniform", "low": 1.0, "high": 2.0, "n": 5, "seed": 1},
+            "tuner.off_tune": {"dist": "uniform", "low": 0.0, "high": 0.1, "n": 5, "seed": 2}}
+    d = designs_from_axes(axes)
+    assert d.shape == (10, 3) and list(d.columns) == list(axes)
+    masses = np.random.default_rng(1).uniform(1.0, 2.0, 5).tolist()
+    assert d["absorber.mass"].tolist() == masses * 2
+    assert d["tuner.off_tune"].tolist() == np.random.default_rng(2).uniform(0.0, 0.1, 5).tolist() * 2
+    assert d["absorber.coupling"].tolist() == ["inertial"] * 5 + ["rack_on_primary"] * 5
+    pd.testing.assert_frame_equal(designs_from_axes(axes), d)  # seeded: reproducible
+    assert len(designs_from_axes({"absorber.mass": {"start": 1, "stop": 1, "num": 1}})) == 1
+
+
+@pytest.mark.parametrize("axes, field, text", [
+    ({}, "axes", "no axes"),
+    ({"absorber.gear_ration": [1, 2]}, "axes.absorber.gear_ration",
+     "not a configuration field (did you mean 'absorber.gear_ratio'?)"),
+    ({"absorber.mass": []}, "axes.absorber.mass", "empty list"),
+    ({"absorber.mass": {"start": 1, "stop": 2, "num": 0}}, "axes.absorber.mass", "'num' must be >= 1"),
+    ({"absorber.mass": {"start": 1, "stop": 2, "nun": 3}}, "axes.absorber.mass",
+     "unknown key 'nun' in the axis spec (expected start, stop, num) (did you mean 'num'?)"),
+    ({"absorber.mass": {"start": 1, "stop": 2}}, "axes.absorber.mass", "missing key 'num'"),
+    ({"absorber.mass": {"start": 1, "stop": float("nan"), "num": 2}}, "axes.absorber.mass",
+     "'stop' must be a finite number"),
+    ({"absorber.mass": {"dist": "normal", "low": 1, "high": 2, "n": 3}}, "axes.absorber.mass",
+     "unknown dist 'normal'"),
+    ({"absorber.mass": {"dist": "uniform", "low": 1, "high": 2, "n": 3, "sed": 1}},
+     "axes.absorber.mass", "unknown key 'sed'"),
+    ({"absorber.mass": {"dist": "uniform", "low": 1, "high": 2, "n": 3},
+      "tuner.seed": {"dist": "uniform", "low": 0, "high": 9, "n": 4}}, "axes.tuner.seed",
+     "need the same n (got n = 4, but absorber.mass has n = 3)"),
+    ({"absorber.mass": 1.5}, "axes.absorber.mass", "axis spec must be"),
+    ({"excitation.samples": [1.0]}, "axes.excitation.samples", "not settable"),
+])
+def test_axes_validation(axes, field, text):
+    with pytest.raises(ConfigError) as info:
+        designs_from_axes(axes)
+    assert info.value.field == field and text in info.value.message
+    assert "\n" not in str(info.value)
