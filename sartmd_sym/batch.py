@@ -102,7 +102,7 @@ def _batch_kernel(X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise,
 
 def _recompile_kernels() -> None:
     """Drop the Numba caches compiled against older generated code and recompile."""
-    core.simulate_core.recompile()
+    core.recompile_stale()
     _batch_kernel.recompile()
 
 

@@ -119,7 +119,7 @@ signal = "excitation"
 sample_rate = 1000.0
 window = 128
 hop = 10
-nfft = 1024
+nfft = 256
 band = [5.0, 45.0]
 interpolate = true
 
@@ -380,7 +380,7 @@ def test_paper_case_loads_and_derived_values():
     betas = np.array([0.3, 0.5, 0.7])
     np.testing.assert_allclose(ab.mean_mass_eff(betas), [ab.mean_mass_eff(b) for b in betas])
     tu = cfg.tuner
-    assert tu is not None and tu.kind == "stft" and tu.band == (5.0, 45.0) and tu.nfft == 1024
+    assert tu is not None and tu.kind == "stft" and tu.band == (5.0, 45.0) and tu.nfft == 256
     assert tu.interpolate is True and tu.off_tune == 0.0 and tu.seed == 0
     assert cfg.actuator == ActuatorConfig(time_constant=0.02, beta_rate_max=5.0, beta0=None)
     assert cfg.excitation.tangential is False and cfg.excitation.samples is None

@@ -28,8 +28,11 @@ from sartmd_sym.symbolic.lagrange import DerivedModel
 t = dynamicsymbols._t
 
 #: Codegen options; they are part of the hash.
-OPTIONS = {"numba": "njit(cache=True)", "cse": "per function", "solve": "closed-form on M, F",
-           "template": 1}
+OPTIONS = {"numba": "njit(cache=True)", "rhs_out": "inline always", "cse": "per function",
+           "solve": "closed-form on M, F", "template": 2}
+#: rhs_out is inlined into its callers at Numba IR level: the integrator calls it four times a
+#: step, and an out-of-line call with array arguments costs more than the arithmetic.
+RHS_DECORATOR = '@njit(cache=True, inline="always")'
 
 
 class CodegenError(ValueError):
@@ -180,12 +183,13 @@ def _doc_rows(names, units) -> str:
 _LOCAL = re.compile(r"\b[sip]_\w+")
 
 
-def _function(name: str, doc: str, lay: Layout, body: list[str], ret: str, extra_args: str = "") -> str:
+def _function(name: str, doc: str, lay: Layout, body: list[str], ret: str, extra_args: str = "",
+              decorator: str = "@njit(cache=True)") -> str:
     """One njit function; only the arguments the body uses are unpacked."""
     used = set(_LOCAL.findall("\n".join(body + [ret])))
     unpack = [line for line in lay.unpack if line.split("=")[0].strip() in used]
     return "\n".join(
-        ["", "", "@njit(cache=True)", f"def {name}(t, x, u, p{extra_args}):", f'    """{doc}"""']
+        ["", "", decorator, f"def {name}(t, x, u, p{extra_args}):", f'    """{doc}"""']
         + unpack + body + [f"    return {ret}"]
     )
 
@@ -234,6 +238,7 @@ def module_source(derived: DerivedModel) -> str:
         "rhs_out", "Write dx/dt into ``out`` (float64[2n]) and return it.", lay,
         mf_lines + solve + [f"    out[{i}] = s_{lay.states[n + i]}" for i in range(n)]
         + [f"    out[{n + i}] = a{i}" for i in range(n)], "out", extra_args=", out",
+        decorator=RHS_DECORATOR,
     ))
     parts.append("\n".join([
         "", "", "@njit(cache=True)", "def rhs(t, x, u, p):", '    """dx/dt (float64[2n]), a new array."""',

@@ -47,7 +47,7 @@ def stamp():
     return {stamp}
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs_out(model_id, t, x, u, p, out):
     """dx/dt of model ``MODELS[model_id]`` into ``out``."""
 {dispatch}

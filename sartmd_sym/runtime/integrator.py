@@ -257,3 +257,16 @@ def _simulate(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
         stats[6 + j] = math.sqrt(stats[6 + j] / n_samples)
     info[2] = n_upd
     return z
+
+
+def recompile_stale() -> None:
+    """Drop Numba caches compiled against older generated code, and recompile.
+
+    Numba invalidates a cached function only when its own source file changes, not when a callee
+    does; every compiled loop therefore reports the ``generated.STAMP`` it was built with, and a
+    caller seeing a different stamp calls this. Callees first: the specialized loops, then the
+    dispatcher (each ``recompile`` flushes that function's cache).
+    """
+    _simulate.recompile()
+    simulate_core.recompile()
+

@@ -250,7 +250,7 @@ def run_plan(plan: Plan, record: bool = True) -> Result:
     z = core.simulate_core(plan.x0, plan.p, plan.cp, plan.e, plan.rec, plan.win, plan.noise,
                            hist, stats, info)
     if int(info[0]) != generated.STAMP:  # a Numba cache compiled against older generated code
-        core.simulate_core.recompile()
+        core.recompile_stale()
         z = core.simulate_core(plan.x0, plan.p, plan.cp, plan.e, plan.rec, plan.win, plan.noise,
                                hist, stats, info)
     if info[1] >= 0:
