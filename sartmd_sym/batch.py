@@ -282,9 +282,10 @@ def simulate_batch(designs: pd.DataFrame, base: Config, *, progress: bool | None
     ------
     BatchError
         A row fails validation (``__cause__`` is the `ConfigError`; ``.row`` is its index label,
-        ``.field`` the dotted field) or its run becomes non-finite (``.time``, s). Every row's
-        configuration is checked before any simulation starts; the time-step check (which
-        needs the equations) is made as each chunk is prepared.
+        ``.field`` the dotted field) or its run becomes non-finite (``.time``, s). Rows are
+        validated (configuration and time step) as their chunk is prepared, before it runs, so
+        each row's configuration is built once; `validate_designs` checks a whole table up
+        front (``sartmd sweep`` does).
     """
     if not isinstance(designs, pd.DataFrame):
         raise TypeError(f"designs must be a pandas DataFrame (got {type(designs).__name__})")
@@ -294,8 +295,6 @@ def simulate_batch(designs: pd.DataFrame, base: Config, *, progress: bool | None
         raise ValueError(f"chunk_rows must be an integer >= 1 (got {chunk_rows!r})")
     chunk_rows = int(chunk_rows)
     n_rows = len(designs)
-
-    validate_designs(designs, base)  # cheap, so a bad row is reported before any run
 
     cols = result_columns()
     out_values = np.zeros((n_rows, len(cols) - 1))

@@ -110,8 +110,11 @@ def spectrum(buf, count, win, sample_rate, nfft, k_lo, k_hi, out):
     """Band-limited power spectrum ``|X_k|**2`` of the latest frame.
 
     The frame is the last ``window`` samples (oldest first), mean removed,
-    multiplied by ``win`` and zero-padded to ``nfft``. ``X_k`` is computed by a
-    direct DFT with a phasor-rotation recurrence, cost O(window * bins).
+    multiplied by ``win`` and zero-padded to ``nfft``. ``|X_k|**2`` is computed with
+    the Goertzel recurrence, s_j = y_j + 2 cos(θ_k) s_(j-1) - s_(j-2) with θ_k = 2π k / nfft,
+    and ``|X_k|**2 = s1² + s2² - 2 cos(θ_k) s1 s2`` (the trailing zeros of the padding
+    change only the phase of X_k, not its modulus): 3 flops per sample and bin, the bins
+    advanced together so the loop has no long dependency chain.
 
     Parameters
     ----------
@@ -133,6 +136,7 @@ def spectrum(buf, count, win, sample_rate, nfft, k_lo, k_hi, out):
         units squared), or NaN everywhere if ``count < window``.
     """
     window = buf.shape[0]
+    n_bins = k_hi - k_lo + 1
     if count < window:
         out[:] = math.nan
         return
@@ -140,22 +144,23 @@ def spectrum(buf, count, win, sample_rate, nfft, k_lo, k_hi, out):
     for j in range(window):
         mean += buf[j]
     mean /= window
-    start = count % window
-    for k in range(k_lo, k_hi + 1):
-        theta = 2.0 * math.pi * k / nfft
-        c, s = math.cos(theta), -math.sin(theta)
-        pr, pi_ = 1.0, 0.0  # phasor exp(-i theta j)
-        re, im = 0.0, 0.0
-        idx = start
-        for j in range(window):
-            x = (buf[idx] - mean) * win[j]
-            re += x * pr
-            im += x * pi_
-            pr, pi_ = pr * c - pi_ * s, pr * s + pi_ * c
-            idx += 1
-            if idx == window:
-                idx = 0
-        out[k - k_lo] = re * re + im * im
+    coef = np.empty(n_bins)
+    s1 = np.zeros(n_bins)
+    s2 = np.zeros(n_bins)
+    for b in range(n_bins):
+        coef[b] = 2.0 * math.cos(2.0 * math.pi * (k_lo + b) / nfft)
+    idx = count % window
+    for j in range(window):
+        y = (buf[idx] - mean) * win[j]
+        idx += 1
+        if idx == window:
+            idx = 0
+        for b in range(n_bins):
+            s0 = y + coef[b] * s1[b] - s2[b]
+            s2[b] = s1[b]
+            s1[b] = s0
+    for b in range(n_bins):
+        out[b] = s1[b] * s1[b] + s2[b] * s2[b] - coef[b] * s1[b] * s2[b]
 
 
 @numba.njit(cache=True)
