@@ -30,7 +30,6 @@ import numpy as np
 import pandas as pd
 
 from sartmd_sym import config as _config
-from sartmd_sym import generated
 from sartmd_sym.config import Config, ConfigError, with_overrides
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime.simulate import (
@@ -101,7 +100,7 @@ def _batch_kernel(X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise,
 
 
 def _recompile_kernels() -> None:
-    """Drop the Numba caches compiled against older generated code and recompile."""
+    """Drop the Numba caches compiled from older sources and recompile."""
     core.recompile_stale()
     _batch_kernel.recompile()
 
@@ -343,15 +342,18 @@ def _run_chunk(chunk: pd.DataFrame, base: Config, references: dict, state: dict)
             new_refs[key] = (_row_plan(uncontrolled(cfg), label), label)
     ref_keys = list(new_refs)
     all_plans = plans + [new_refs[k][0] for k in ref_keys]
+    if not state["recompiled"] and core.is_stale():  # rebuild a cache older than its sources
+        _recompile_kernels()
+        state["recompiled"] = True
     stats, info = _run_packed(_pack(all_plans))
-    if (info[:, 0] != float(generated.STAMP)).any():  # a Numba cache from older generated code
+    if (info[:, 0] != float(core.SOURCE_STAMP)).any():  # the kernel was built from older sources
         if not state["recompiled"]:
             _recompile_kernels()
             state["recompiled"] = True
             stats, info = _run_packed(_pack(all_plans))
-        if (info[:, 0] != float(generated.STAMP)).any():
-            raise RuntimeError("the compiled batch kernel does not match sartmd_sym.generated "
-                               f"(stamp {generated.STAMP}) even after recompiling")
+        if (info[:, 0] != float(core.SOURCE_STAMP)).any():
+            raise RuntimeError("the compiled batch kernel does not match its sources "
+                               f"(stamp {core.SOURCE_STAMP}) even after recompiling")
     n = len(plans)
     for i, label in enumerate(labels):
         _check_blowup(info[i], label)

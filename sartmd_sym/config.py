@@ -23,6 +23,17 @@ Rules that depend on the kinds:
 
 The controller samples on integrator steps, so ``simulation.dt`` must divide
 the tuner's sample period ``1 / tuner.sample_rate`` (to within 1e-9 relative).
+Likewise ``simulation.t_end`` must be an integer multiple of ``simulation.dt``
+(else the run would end at ``round(t_end / dt) * dt``, not at ``t_end``), a run
+has at most ``10**9`` steps, and every forcing frequency reached (harmonic
+``frequency``; start-up ``ramp_rate * min(t_acc, t_end)`` and ``f_max``) must
+not exceed the step grid's Nyquist frequency ``1 / (2 dt)`` (else the sampled
+force aliases). Derived quantities the runtime divides by or squares (``K/M``,
+``c``, ``M2 r_g**2 / r1**2``, ``Mbar(beta)``) must be finite, and the absorber's
+effective mass at most ``1e9`` times the primary mass (beyond that the 2-DOF
+mass matrix, written in the stroke coordinate, loses its determinant to rounding).
+A force record shorter than the run is allowed: the force is 0 after its last
+sample (free vibration for the rest of the run).
 The integrator-stability check of ``dt`` against the stiffest mode needs the
 equations of motion and is provided as the hook `check_time_step`.
 
@@ -81,6 +92,8 @@ _EXCITATION_KINDS = ("machine_startup", "harmonic", "record")
 _RECORD_SUFFIXES = (".npy", ".csv", ".txt")
 _INT_MAX = 2**63 - 1
 _REL_TOL = 1e-9
+_MAX_STEPS = 10**9  # integrator steps per run
+_MAX_MASS_RATIO = 1e9  # absorber effective mass / primary mass
 
 
 # --------------------------------------------------------------------------- errors
@@ -362,19 +375,21 @@ class ExcitationConfig:
     ``machine_startup``: rotating unbalance whose frequency ramps as
     ``f = ramp_rate t`` for ``t < t_acc`` and ``f = f_max`` afterwards.
     ``harmonic``: ``amplitude sin(2 pi frequency t)``. ``record``: a sampled
-    force read from ``file`` when the configuration is loaded.
+    force read from ``file`` when the configuration is loaded, linearly
+    interpolated between samples; a record shorter than the run is allowed and
+    the force is 0 after its last sample (the rest of the run is free vibration).
 
     Attributes:
         kind: Excitation type, one of 'machine_startup', 'harmonic', 'record' (-).
         unbalance_mass: Unbalanced rotating mass m of the machine (kg), > 0.
         eccentricity: Eccentricity r of the unbalanced mass (m), > 0.
-        ramp_rate: Rate of the frequency run-up (Hz/s), > 0.
-        f_max: Rotation frequency after the run-up (Hz), > 0.
+        ramp_rate: Rate of the frequency run-up (Hz/s), > 0; ramp_rate * min(t_acc, t_end) <= 1 / (2 simulation.dt).
+        f_max: Rotation frequency after the run-up (Hz), > 0; <= 1 / (2 simulation.dt) if reached (t_acc < t_end).
         t_acc: Duration of the run-up (s), > 0.
         tangential: Include the tangential force term -m r domega/dt cos(phi) (bool); default false.
         amplitude: Amplitude of the harmonic force (N), finite.
-        frequency: Frequency of the harmonic force (Hz), > 0.
-        file: Absolute path of the force record (path): .npy or a one-column .csv/.txt, in N.
+        frequency: Frequency of the harmonic force (Hz), 0 < frequency <= 1 / (2 simulation.dt).
+        file: Absolute path of the force record (path): .npy or a one-column .csv/.txt, in N; may be shorter than the run (force 0 after the last sample).
         sample_rate: Sample rate of the force record (Hz), > 0.
         samples: Force record samples (N), read-only float64 array loaded from file.
     """
@@ -414,8 +429,8 @@ class SimulationSettings:
     """Time integration (section ``[simulation]``).
 
     Attributes:
-        t_end: Duration of the simulated run (s), > 0.
-        dt: Integrator time step (s), 0 < dt <= t_end; must divide 1 / tuner.sample_rate.
+        t_end: Duration of the simulated run (s), > 0; an integer multiple of dt (to within 1e-9 relative).
+        dt: Integrator time step (s), 0 < dt <= t_end, at most 10**9 steps per run; must divide t_end and 1 / tuner.sample_rate.
     """
 
     t_end: float
@@ -950,6 +965,12 @@ def _parse_simulation(s: _Section) -> SimulationSettings:
     dt = _positive(s, "dt")
     assert t_end is not None and dt is not None
     _require(dt <= t_end, s.f("dt"), f"must be <= simulation.t_end = {_num(t_end)} s (got {_num(dt)})")
+    steps = t_end / dt
+    _require(
+        steps <= _MAX_STEPS,
+        s.f("dt"),
+        f"too small: t_end / dt = {steps:.6g} steps, more than the {_MAX_STEPS} steps a run may have (got {_num(dt)})",
+    )
     return SimulationSettings(t_end=t_end, dt=dt)
 
 
@@ -1014,6 +1035,97 @@ def _cross_checks(cfg: Config) -> None:
                 f"must lie in [absorber.beta_min, absorber.beta_max] = [{_num(ab.beta_min)}, {_num(ab.beta_max)}] "
                 f"(got {_num(ac.beta0)})",
             )
+    _check_time_grid(cfg)
+    _check_derived(cfg)
+
+
+def _check_time_grid(cfg: Config) -> None:
+    """The run ends on a step, and every forcing frequency is resolved by the step grid."""
+    sim, ex = cfg.simulation, cfg.excitation
+    dt, t_end = sim.dt, sim.t_end
+    ratio = t_end / dt  # >= 1 and <= _MAX_STEPS (checked in _parse_simulation)
+    n = round(ratio)
+    _require(
+        abs(ratio - n) <= _REL_TOL * ratio,
+        "simulation.t_end",
+        f"must be an integer multiple of simulation.dt = {_num(dt)} s (t_end / dt = {_num(ratio)}); "
+        f"the run would end at t = {_num(n * dt)} s instead",
+    )
+    nyquist = 0.5 / dt
+    reached: list[tuple[str, float, str]] = []
+    if ex.kind == "harmonic":
+        assert ex.frequency is not None
+        reached.append(("excitation.frequency", ex.frequency, "the harmonic frequency"))
+    elif ex.kind == "machine_startup":
+        assert ex.ramp_rate is not None and ex.t_acc is not None and ex.f_max is not None
+        f_ramp = ex.ramp_rate * min(ex.t_acc, t_end)
+        reached.append(("excitation.ramp_rate", f_ramp, "the run-up reaches ramp_rate * min(t_acc, t_end) ="))
+        if ex.t_acc < t_end:
+            reached.append(("excitation.f_max", ex.f_max, "f_max"))
+    for fld, f, what in reached:
+        _require(
+            f <= nyquist,
+            fld,
+            f"{what} {_num(f)} Hz exceeds the Nyquist frequency 1 / (2 simulation.dt) = {_num(nyquist)} Hz "
+            "of the integrator's step grid (the sampled force would alias); reduce simulation.dt",
+        )
+
+
+def _finite(compute: Any) -> float:
+    """``compute()`` as a float, inf if it overflows (Python's float ``**`` raises instead)."""
+    try:
+        return float(compute())
+    except (OverflowError, ZeroDivisionError):
+        return math.inf
+
+
+def _check_derived(cfg: Config) -> None:
+    """Quantities the runtime squares or divides by must be finite (else ZeroDivision/overflow/NaN)."""
+    pr, ab = cfg.primary, cfg.absorber
+    _require(
+        math.isfinite(_finite(lambda: pr.stiffness / pr.mass)),
+        "primary.stiffness",
+        f"primary.stiffness / primary.mass = {_num(pr.stiffness)} / {_num(pr.mass)} overflows",
+    )
+    _require(
+        math.isfinite(_finite(lambda: pr.c)),
+        "primary.damping_ratio",
+        "the damping coefficient 2 zeta sqrt(K M) is not finite (K M overflows); give primary.damping",
+    )
+    if ab.kind == "none":
+        return
+    if ab.kind == "sartmd":
+        assert ab.r1 is not None and ab.m2 is not None and ab.gear_ratio is not None
+        assert ab.beta_min is not None and ab.beta_max is not None
+        rg2 = _finite(lambda: ab.m2 * ab.gear_ratio**2)
+        _require(math.isfinite(rg2), "absorber.gear_ratio", f"m2 r_g**2 overflows (r_g = {_num(ab.gear_ratio)})")
+        _require(
+            math.isfinite(_finite(lambda: rg2 / ab.r1**2)),
+            "absorber.r1",
+            f"m2 r_g**2 / r1**2 is not a finite number (r1 = {_num(ab.r1)} m)",
+        )
+    m_lo = _finite(lambda: ab.mean_mass_eff(ab.beta_min if ab.kind == "sartmd" else 0.0))
+    m_hi = _finite(lambda: ab.mean_mass_eff(ab.beta_max if ab.kind == "sartmd" else 0.0))
+    what = "the effective mass Mbar(beta_max)" if ab.kind == "sartmd" else "absorber.mass"
+    _require(math.isfinite(m_hi), "absorber.gear_ratio" if ab.kind == "sartmd" else "absorber.mass",
+             f"{what} overflows")
+    assert ab.stiffness is not None
+    _require(
+        math.isfinite(_finite(lambda: ab.stiffness / m_lo)),
+        "absorber.stiffness",
+        f"absorber.stiffness / effective mass = {_num(ab.stiffness)} / {_num(m_lo)} overflows",
+    )
+    _require(
+        math.isfinite(_finite(lambda: ab.c)),
+        "absorber.damping_ratio",
+        "the damping coefficient 2 zeta sqrt(k Mbar_ref) is not finite; give absorber.damping",
+    )
+    _require(
+        m_hi <= _MAX_MASS_RATIO * pr.mass,
+        "absorber.mass",
+        f"{what} = {_num(m_hi)} kg is more than {_MAX_MASS_RATIO:.0e} times primary.mass = {_num(pr.mass)} kg "
+        "(the mass matrix's determinant would be lost to rounding)",
+    )
 
 
 # --------------------------------------------------------------------------- public API
@@ -1284,7 +1396,7 @@ def paper_case_dict() -> dict[str, Any]:
             "sample_rate": 1000.0,
             "window": 128,
             "hop": 10,
-            "nfft": 1024,
+            "nfft": 256,
             "band": [5.0, 45.0],
             "interpolate": True,
         },

@@ -147,13 +147,14 @@ def _canonical_json(obj) -> str:
 
 def sweep_hash(base, axes: dict, chunk_rows: int) -> str:
     """sha256 (hex) of the canonical JSON of the resolved base config, axes, chunk size, package
-    version and generated-code stamp (plus the record's samples, if any)."""
-    from sartmd_sym import generated
+    version and the stamp of the compiled sources — generated equations, integrator, excitation,
+    STFT — (plus the record's samples, if any)."""
     from sartmd_sym.config import config_to_dict
+    from sartmd_sym.runtime.integrator import SOURCE_STAMP
 
     payload = {"format": FORMAT, "base": config_to_dict(base), "axes": axes,
                "chunk_rows": chunk_rows, "version": _package_version(),
-               "generated_stamp": generated.STAMP}
+               "source_stamp": SOURCE_STAMP}
     samples = base.excitation.samples
     if samples is not None:
         import numpy as np

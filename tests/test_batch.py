@@ -155,16 +155,17 @@ def test_blow_up_names_row_and_time(designs, base, monkeypatch):
 
 def test_stale_stamp_recompiles_once(designs, base, monkeypatch):
     recompiles = []
-    monkeypatch.setattr(generated, "STAMP", generated.STAMP + 1)  # as if generated/ changed
+    monkeypatch.setattr(core, "SOURCE_STAMP", core.SOURCE_STAMP + 1)  # as if a source changed
+    monkeypatch.setattr(core, "is_stale", lambda: False)  # caught by the kernel's own report
     monkeypatch.setattr(batch, "_recompile_kernels", lambda: recompiles.append(1))
     with pytest.raises(RuntimeError, match="even after recompiling"):
         simulate_batch(designs.iloc[:3], base, chunk_rows=1)
     assert recompiles == [1]
     # a recompile that brings the code up to date: the batch then succeeds
     recompiles.clear()
-    stamp = generated.STAMP - 1
+    stamp = core.SOURCE_STAMP - 1
     monkeypatch.setattr(batch, "_recompile_kernels",
-                        lambda: (recompiles.append(1), monkeypatch.setattr(generated, "STAMP", stamp)))
+                        lambda: (recompiles.append(1), monkeypatch.setattr(core, "SOURCE_STAMP", stamp)))
     out = simulate_batch(designs.iloc[:3], base, chunk_rows=1)
     assert recompiles == [1] and len(out) == 3
 

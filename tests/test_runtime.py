@@ -454,7 +454,8 @@ def test_stale_numba_cache_is_recompiled_once(monkeypatch):
     monkeypatch.setattr(core.simulate_core, "recompile", counting)
     before = run_plan(plan)
     assert calls == []  # the stamp matches: no recompilation
-    monkeypatch.setattr(generated, "STAMP", generated.STAMP + 1)
+    monkeypatch.setattr(core, "SOURCE_STAMP", core.SOURCE_STAMP + 1)  # as if a source changed
+    monkeypatch.setattr(core, "is_stale", lambda: False)  # caught by the loop's own report
     after = run_plan(plan)
     assert len(calls) == 1
     assert after.stats == before.stats

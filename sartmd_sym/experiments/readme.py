@@ -62,8 +62,32 @@ def render_block() -> str:
     return "\n".join(lines)
 
 
+FIGURE = Path("notebooks") / "figures" / "reproduction_displacement.png"
+
+
+def write_figure(repo: Path) -> Path:
+    """The README's figure: the paper case's displacements (Fig 12 style), from a fresh run."""
+    import shutil
+    import tempfile
+
+    from sartmd_sym.experiments.figures import make_figures
+    from sartmd_sym.experiments.paper_case import reproduce, tmd_frequency_hz
+
+    rep = reproduce(record=True)
+    keep = {k: rep.results[k] for k in ("uncontrolled", "tmd", "sartmd/inertial/excitation",
+                                         "sartmd/rack_on_primary/excitation")}
+    target = repo / FIGURE
+    target.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        paths = make_figures(keep, Path(tmp), tmd_frequency_hz=tmd_frequency_hz())
+        src = next(p for p in paths if p.name == "fig_couplings.png")
+        shutil.copyfile(src, target)
+    return target
+
+
 def update(path: Path) -> bool:
-    """Rewrite the block in ``path``; return True if the file changed."""
+    """Rewrite the block in ``path`` (and the README figure); return True if the text changed."""
+    write_figure(path.resolve().parent)
     text = path.read_text(encoding="utf-8")
     if BEGIN not in text or END not in text:
         raise SystemExit(f"{path}: markers for the computed block not found")

@@ -21,7 +21,10 @@ Dimensions: n coordinates, 2n states, N = n_steps steps, H history rows, C = N_C
 
 from __future__ import annotations
 
+import hashlib
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 from numba import literally, njit
@@ -52,6 +55,33 @@ RESPONSES = ("x", "x_dot", "x_ddot", "u", "u_dot", "u_ddot")
 N_STATS = 12
 #: info: [stamp, blow-up step (-1 if none), tuner updates, time of blow-up]
 N_INFO = 4
+
+
+def _source_stamp() -> int:
+    """48-bit digest of every source the compiled loop is built from (exact in a float64).
+
+    Numba invalidates a cached function only when its own file changes, not when a callee's
+    does; the loop therefore reports this digest, frozen into it at compile time, and a caller
+    that sees another value recompiles (:func:`recompile_stale`).
+    """
+    digest = hashlib.sha256(str(generated.STAMP).encode())
+    for module in (sys.modules[__name__], exc, stft):
+        digest.update(Path(module.__file__).read_bytes())
+    return int(digest.hexdigest()[:12], 16)
+
+
+SOURCE_STAMP = _source_stamp()
+
+
+@njit(cache=True)
+def compiled_stamp():
+    """The SOURCE_STAMP the cached code of this module was compiled with."""
+    return SOURCE_STAMP
+
+
+def is_stale() -> bool:
+    """True when the Numba cache of this module predates its sources (check before running)."""
+    return compiled_stamp() != SOURCE_STAMP
 
 
 #: The models the runtime integrates (their ids are compile-time constants of the loop).
@@ -119,7 +149,7 @@ def simulate_core(x0, p, cp, e, rec, win, noise, hist, stats, info):
     noise : float64[U]    off-tuning draws in [-1, 1], one per tuner update (off_tune folded in)
     hist : float64[H, C]  history rows every ``stride`` steps (H may be 0: no histories)
     stats : float64[12]   out: max |r| and RMS of x, ẋ, ẍ, u, u̇, ü over t = 0..t_end
-    info : float64[4]     out: generated-code stamp, blow-up step, tuner updates, blow-up time
+    info : float64[4]     out: SOURCE_STAMP compiled in, blow-up step, tuner updates, blow-up time
     """
     mid = int(cp[CP_MODEL])
     if mid == ID_INERTIAL:
@@ -166,7 +196,7 @@ def _simulate(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     omega_p = math.nan
     for i in range(N_STATS):
         stats[i] = 0.0
-    info[0] = generated.stamp()
+    info[0] = SOURCE_STAMP
     info[1] = -1.0
     info[3] = math.nan
     resp = np.zeros(6)
@@ -263,10 +293,11 @@ def recompile_stale() -> None:
     """Drop Numba caches compiled against older generated code, and recompile.
 
     Numba invalidates a cached function only when its own source file changes, not when a callee
-    does; every compiled loop therefore reports the ``generated.STAMP`` it was built with, and a
+    does; every compiled loop therefore reports the ``SOURCE_STAMP`` it was built with, and a
     caller seeing a different stamp calls this. Callees first: the specialized loops, then the
-    dispatcher (each ``recompile`` flushes that function's cache).
+    dispatcher, then the stamp itself (each ``recompile`` flushes that function's cache).
     """
     _simulate.recompile()
     simulate_core.recompile()
+    compiled_stamp.recompile()
 

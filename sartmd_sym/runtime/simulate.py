@@ -247,9 +247,11 @@ def run_plan(plan: Plan, record: bool = True) -> Result:
     hist = np.full((rows, core.N_CHANNELS), np.nan)
     stats = np.zeros(core.N_STATS)
     info = np.zeros(core.N_INFO)
+    if core.is_stale():  # a Numba cache compiled from older sources: rebuild before running
+        core.recompile_stale()
     z = core.simulate_core(plan.x0, plan.p, plan.cp, plan.e, plan.rec, plan.win, plan.noise,
                            hist, stats, info)
-    if int(info[0]) != generated.STAMP:  # a Numba cache compiled against older generated code
+    if int(info[0]) != core.SOURCE_STAMP:  # the loop itself was built from older sources
         core.recompile_stale()
         z = core.simulate_core(plan.x0, plan.p, plan.cp, plan.e, plan.rec, plan.win, plan.noise,
                                hist, stats, info)
@@ -279,6 +281,10 @@ PI_KEYS = ("d_max", "v_max", "a_max", "d_rms", "v_rms", "a_rms")
 
 
 def performance_indices(controlled: Result, reference: Result) -> dict:
-    """Eqs 34-39: controlled / uncontrolled max and RMS of the primary's x, ẋ, ẍ."""
+    """Eqs 34-39: controlled / uncontrolled max and RMS of the primary's x, ẋ, ẍ.
+
+    An index whose uncontrolled response is exactly zero (no excitation) is undefined: NaN.
+    """
     pairs = zip(PI_KEYS, ("x_max", "x_dot_max", "x_ddot_max", "x_rms", "x_dot_rms", "x_ddot_rms"))
-    return {k: controlled.stats[s] / reference.stats[s] for k, s in pairs}
+    return {k: controlled.stats[s] / reference.stats[s] if reference.stats[s] != 0.0 else math.nan
+            for k, s in pairs}
