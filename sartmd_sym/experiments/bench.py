@@ -153,12 +153,33 @@ def flops_per_simulation(cfg) -> dict:
     nfft = tun.nfft or tun.window
     k_lo, k_hi = stft.band_bins(tun.sample_rate, nfft, *tun.band)
     updates = (int(round(cfg.simulation.t_end * tun.sample_rate)) - tun.window) // tun.hop + 1
-    per_update = tun.window * (k_hi - k_lo + 1) * 10 + tun.window * 3
+    per_update = tun.window * (k_hi - k_lo + 1) * 3 + tun.window * 3  # Goertzel: 3 per sample, bin
     return {"ode": n_steps * per_step, "stft": updates * per_update,
             "total": n_steps * per_step + updates * per_update, "rhs_flops": rhs}
 
 
 # --- measurements --------------------------------------------------------------------------------
+
+def attainable_gflops() -> float:
+    """A scalar floating-point rate this machine sustains in Numba (4 independent FMA chains):
+    the yardstick for 'how close to the flop count the code runs'."""
+    import numba
+
+    @numba.njit
+    def kernel(n):
+        a = b = c = d = 1.0
+        for _ in range(n):
+            a = a * 0.999999 + 1e-7
+            b = b * 0.999998 + 2e-7
+            c = c * 0.999997 + 3e-7
+            d = d * 0.999996 + 4e-7
+        return a + b + c + d
+
+    kernel(10)
+    n = 50_000_000
+    t = _time(lambda: kernel(n), 3)
+    return 8 * n / t / 1e9
+
 
 def _rel_errors(stats: dict, ref: dict) -> float:
     return max(abs(stats[k] / ref[k] - 1.0) for k in ref if ref[k] > 0)
@@ -241,10 +262,9 @@ def main() -> int:
         "tuner.seed": np.arange(BATCH_ROWS),
     })
     simulate_batch(designs.iloc[:8], cfg)  # compile
-    tracemalloc.start()
-    t0 = time.perf_counter()
+    t_batch = _time(lambda: simulate_batch(designs, cfg, progress=False), 2)
+    tracemalloc.start()  # memory in a separate run: tracing slows every Python allocation
     simulate_batch(designs, cfg, progress=False)
-    t_batch = time.perf_counter() - t0
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -265,9 +285,15 @@ def main() -> int:
     print(f"| import + first simulation, warm Numba cache (subprocess) | {_import_and_first_sim():.2f} s |")
     print(f"| flops per simulation (ODE {fl['ode'] / 1e6:.2f} M + STFT {fl['stft'] / 1e6:.2f} M) | "
           f"{fl['total'] / 1e6:.2f} M |")
-    print(f"| achieved, single run / batch | {fl['total'] / t_single / 1e9:.2f} / "
-          f"{fl['total'] * sims_batch / 1e9:.2f} GFLOP/s |")
-    print("\nTargets: >= 300 sims/s in batch, >= 300x the baseline per simulation.")
+    peak = attainable_gflops()
+    single_rate = fl["total"] / t_single / 1e9
+    batch_rate = fl["total"] * sims_batch / 1e9
+    print(f"| achieved, single run / batch (all threads) | {single_rate:.2f} / {batch_rate:.2f} GFLOP/s |")
+    print(f"| attainable scalar rate, one thread (4 FMA chains, measured now) | {peak:.2f} GFLOP/s |")
+    print(f"| single run as a fraction of that | {100 * single_rate / peak:.0f} % |")
+    ratio = t_base * sims_batch
+    print(f"\nTargets: >= 300 sims/s in batch: {sims_batch:.0f} ({'met' if sims_batch >= 300 else 'NOT met'}); "
+          f">= 300x the baseline per simulation: {ratio:.0f}x ({'met' if ratio >= 300 else 'NOT met'}).")
     return 0
 
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from sartmd_sym import generated
 from sartmd_sym.config import Config
-from sartmd_sym.runtime.simulate import model_name, model_params
+from sartmd_sym.runtime.simulate import model_name, model_params, state_matrix
 
 __all__ = ["StateSpace", "Mode", "state_space", "frf", "modes", "default_beta"]
 
@@ -154,9 +154,8 @@ def state_space(cfg: Config, beta: float | None = None) -> StateSpace:
     elif beta is not None:
         raise ValueError(f"beta applies to a SARTMD only (absorber.kind is {ab.kind!r})")
     n2 = len(module.STATES)
-    eye = np.eye(n2)
     zero = np.zeros(n2)
-    A = np.column_stack([module.rhs(0.0, np.ascontiguousarray(eye[j]), u0, p) for j in range(n2)])
+    A = state_matrix(module, p, u0)
     u_p = u0.copy()
     u_p[inputs.index("P")] = 1.0
     b = np.asarray(module.rhs(0.0, zero, u_p, p), dtype=float)

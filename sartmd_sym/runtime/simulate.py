@@ -70,13 +70,21 @@ def effective_mass_coefficients(module, p: np.ndarray, r1: float) -> tuple[float
     return a, b
 
 
+def state_matrix(module, p: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """A (2n × 2n) of the generated equations at inputs ``u`` (P = 0, Ṙ2 = 0: linear in x).
+
+    Column j is ``rhs`` at the unit state e_j: the equations are linear in the state at fixed
+    radius, and ``sartmd_sym.runtime.linear.state_space`` checks that they are.
+    """
+    eye = np.eye(len(module.STATES))
+    return np.column_stack([module.rhs(0.0, np.ascontiguousarray(col), u, p) for col in eye])
+
+
 def stiffest_mode(module, p: np.ndarray, radii) -> float:
     """Largest |λ| (rad/s) of the linearized state matrix over the radii R2 given (Ṙ2 = 0)."""
-    n2 = len(module.STATES)
     worst = 0.0
     for r2 in radii:
-        u = np.array([0.0, r2, 0.0])
-        A = np.column_stack([module.rhs(0.0, np.eye(n2)[j], u, p) for j in range(n2)])
+        A = state_matrix(module, p, np.array([0.0, r2, 0.0])[: len(module.INPUTS)])
         worst = max(worst, float(np.max(np.abs(np.linalg.eigvals(A)))))
     return worst
 
