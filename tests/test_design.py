@@ -270,3 +270,13 @@ def test_module_import_is_light():
             "print(sorted(m for m in ('numba', 'scipy', 'sympy', 'matplotlib') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_den_hartog_tmd_table():
+    from sartmd_sym.experiments.design import den_hartog_tmd
+
+    t = den_hartog_tmd(100.0, 25.0, 5.0)
+    mu = 0.05
+    assert t["kind"] == "tmd" and t["mass"] == 5.0
+    assert np.sqrt(t["stiffness"] / 5.0) / (2 * np.pi) == pytest.approx(25.0 / (1 + mu), rel=1e-12)
+    assert t["damping_ratio"] == pytest.approx(np.sqrt(3 * mu / (8 * (1 + mu) ** 3)), rel=1e-12)

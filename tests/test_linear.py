@@ -228,3 +228,14 @@ def test_damped_modes_are_sorted_with_ratios_from_the_eigenvalues():
         assert abs(nearest - md.eigenvalue) < 1e-9 * abs(nearest)
         assert md.damping_ratio == pytest.approx(-nearest.real / abs(nearest), rel=1e-9)
         assert 0 < md.damping_ratio < 0.1
+
+
+def test_tuned_beta_inverts_the_derived_effective_mass():
+    from sartmd_sym.config import config_from_dict, paper_case_dict
+    from sartmd_sym.runtime.linear import tuned_beta
+
+    cfg = config_from_dict(paper_case_dict())
+    ab = cfg.absorber
+    beta = tuned_beta(cfg, 25.0)
+    assert ab.mean_mass_eff(beta) == pytest.approx(ab.stiffness / (2 * np.pi * 25.0) ** 2, rel=1e-12)
+    assert tuned_beta(cfg, 100.0) == ab.beta_min and tuned_beta(cfg, 5.0) == ab.beta_max

@@ -780,3 +780,16 @@ def main_design(argv: list[str] | None = None) -> int:
 
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main_design())
+
+
+def den_hartog_tmd(primary_mass: float, primary_frequency_hz: float, mass: float) -> dict:
+    """An ``[absorber]`` table for the Den Hartog-optimal TMD of ``mass`` (kg) on a primary of
+    ``primary_mass`` (kg) and ``primary_frequency_hz`` (Hz): μ = m/M_p, f = f_p/(1 + μ),
+    ζ = √(3μ / (8 (1 + μ)³)) (optimal for harmonic force on an undamped primary)."""
+    m_p = _number("primary_mass", primary_mass, lo=0.0, lo_open=True)
+    f_p = _number("primary_frequency_hz", primary_frequency_hz, lo=0.0, lo_open=True)
+    m = _number("mass", mass, lo=0.0, lo_open=True)
+    mu = m / m_p
+    f = f_p / (1.0 + mu)
+    zeta = math.sqrt(3.0 * mu / (8.0 * (1.0 + mu) ** 3))
+    return {"kind": "tmd", "mass": m, "stiffness": m * (2.0 * math.pi * f) ** 2, "damping_ratio": zeta}

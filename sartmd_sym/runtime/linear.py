@@ -248,3 +248,20 @@ def modes(ss: StateSpace) -> list[Mode]:
                         eigenvalue=complex(value), shape=_frozen(shape)))
     out.sort(key=lambda m: m.frequency_hz)
     return out
+
+
+def tuned_beta(cfg: Config, frequency_hz: float) -> float:
+    """The radius ratio β that tunes the SARTMD's frozen frequency √(K/M̄(β)) to
+    ``frequency_hz`` (Hz), clipped to [β_min, β_max] — the tuning law of eqs 31-32, from the
+    generated effective mass."""
+    from sartmd_sym import generated
+    from sartmd_sym.runtime.simulate import effective_mass_coefficients
+
+    ab = cfg.absorber
+    if ab.kind != "sartmd":
+        raise ValueError(f"tuned_beta applies to a SARTMD only (absorber.kind is {ab.kind!r})")
+    module = getattr(generated, model_name(cfg))
+    a, b = effective_mass_coefficients(module, model_params(cfg, module), ab.r1)
+    mbar = ab.stiffness / (2.0 * math.pi * float(frequency_hz)) ** 2
+    beta = math.sqrt(max(mbar - a, 0.0) / b)
+    return min(max(beta, ab.beta_min), ab.beta_max)
