@@ -360,7 +360,7 @@ class ActuatorConfig:
     Attributes:
         time_constant: Time constant of the first-order actuator lag (s), > 0 and >= simulation.dt.
         beta_rate_max: Maximum rate of change of beta (1/s), > 0; default inf (no rate limit).
-        beta0: Initial radius ratio beta at t = 0 (-), within [beta_min, beta_max]; None means the tuner's first command.
+        beta0: Initial radius ratio beta at t = 0 (-), within [beta_min, beta_max]; None means the tuner's first command (fixed: its beta; ideal: the command for the forcing frequency at t = 0; stft: beta_max, the lowest frequency, held until the first window is full).
     """
 
     time_constant: float
