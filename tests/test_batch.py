@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sartmd_sym import batch, generated
+from sartmd_sym import batch
 from sartmd_sym.batch import BatchError, designs_from_axes, result_columns, simulate_batch
 from sartmd_sym.config import ConfigError, config_from_dict, paper_case_dict, with_overrides
 from sartmd_sym.runtime import integrator as core

@@ -7,6 +7,8 @@ import math
 import subprocess
 import sys
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -173,7 +175,7 @@ def test_bad_numbers_raise_one_line_naming_the_field(kwargs, field):
 
 def test_design_is_frozen():
     d = table2()
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         d.mass = 1.0  # type: ignore[misc]
     assert isinstance(d.warnings, tuple)
 

@@ -61,7 +61,7 @@ def test_agrees_with_scipy_short_time_fft():
     fs, window, nfft, hop, n = 1000.0, 256, 512, 32, 4000
     t = np.arange(n) / fs
     rng = np.random.default_rng(0)
-    f_inst = 40.0 + 30.0 * t  # chirp 40 -> 160 Hz over 4 s
+    # a chirp, instantaneous frequency 40 + 30 t Hz (40 -> 160 Hz over 4 s)
     x = (np.sin(2 * np.pi * (40.0 * t + 15.0 * t**2)) + 0.3 * np.sin(2 * np.pi * 210.0 * t)
          + 0.2 * rng.standard_normal(n) + 0.5)
     win = st.hamming(window)

@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass
 
 from sartmd_sym.config import Config, config_from_dict, paper_case_dict, with_overrides
-from sartmd_sym.runtime.simulate import PI_KEYS, Result, performance_indices, simulate, uncontrolled
+from sartmd_sym.runtime.simulate import PI_KEYS, performance_indices, simulate, uncontrolled
 
 #: Table 3 as printed: [x_max, x_rms, v_max, v_rms, a_max, a_rms] in cm, cm/s, cm/s².
 TABLE3 = {

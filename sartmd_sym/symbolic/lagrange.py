@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import sympy as sp
-from sympy.physics.mechanics import LagrangesMethod, dynamicsymbols, msubs
+from sympy.physics.mechanics import LagrangesMethod, dynamicsymbols
 
 from sartmd_sym.symbolic.model import EnergyModel
 

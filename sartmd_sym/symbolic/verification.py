@@ -25,7 +25,7 @@ from sympy.physics.mechanics import dynamicsymbols, msubs
 
 from sartmd_sym.derivations import paper
 from sartmd_sym.derivations.symbols import (
-    C, K, M, Mbar, R1, R2, beta, n_r, n_s, omega_p, r_g, u, x,
+    C, K, M, Mbar, R1, R2, beta, n_r, omega_p, r_g, u, x,
 )
 from sartmd_sym.symbolic import gearbox
 from sartmd_sym.symbolic.lagrange import DerivedModel
