@@ -2,12 +2,11 @@
 broken, the band covered whenever no warning says otherwise, and the command line."""
 
 import argparse
+import dataclasses
 import json
 import math
 import subprocess
 import sys
-
-import dataclasses
 
 import numpy as np
 import pytest
