@@ -1343,8 +1343,8 @@ def with_overrides(
 def check_time_step(cfg: Config, omega_max: float, limit: float = 2.0) -> None:
     """Hook for the integrator-stability check of ``simulation.dt``.
 
-    The caller (who knows the equations of motion) passes the largest modal
-    circular frequency ``omega_max`` (rad/s) over the beta range. Raises
+    The caller (who knows the equations of motion) passes, for the run ``cfg``, the
+    largest modal circular frequency ``omega_max`` (rad/s) over the beta range. Raises
     `ConfigError` on ``"simulation.dt"`` if ``omega_max * dt > limit``. The
     default ``limit = 2.0`` keeps a margin below RK4's real-axis stability limit
     of 2.785 (`RK4_REAL_AXIS_LIMIT`).

@@ -590,7 +590,7 @@ def _den_hartog_fixed_points_hz(fp: float, mu: float) -> tuple[float, float]:
 
 
 def format_design(d: Design) -> str:
-    """A few lines describing the proposal (paper units: kN/m, %), warnings excluded."""
+    """A few lines describing the proposal ``d`` (paper units: kN/m, %), warnings excluded."""
     lines = [
         f"primary: M = {d.primary_mass:g} kg, f = {d.primary_frequency_hz:g} Hz, "
         f"K = {d.primary_stiffness / 1e3:.6g} kN/m, zeta = {100 * d.primary_damping_ratio:g} %",

@@ -55,7 +55,7 @@ def paper_config() -> Config:
 
 
 def case_configs(base: Config | None = None) -> dict[str, Config]:
-    """Every case of the reproduction, by name."""
+    """Every case of the reproduction, by name, derived from ``base`` (default: the paper's)."""
     base = base or paper_config()
     cases = {"uncontrolled": uncontrolled(base),
              "tmd": with_overrides(base, {"absorber": TMD, "tuner": None, "actuator": None})}
@@ -129,7 +129,8 @@ class Reproduction:
 
 
 def reproduce(record: bool = False, base: Config | None = None) -> Reproduction:
-    """Run every case (histories kept when ``record``)."""
+    """Run every case built from ``base`` (default: the paper's case); histories are kept when
+    ``record``."""
     base = base or paper_config()
     configs = case_configs(base)
     results = {name: simulate(cfg, record=record) for name, cfg in configs.items()}
@@ -156,7 +157,8 @@ def reproduce(record: bool = False, base: Config | None = None) -> Reproduction:
 
 
 def format_report(rep: Reproduction) -> str:
-    """Tables 3 and 4 with the paper's values and the % difference, then the verdict."""
+    """Tables 3 and 4 of the reproduction ``rep`` with the paper's values and the % difference,
+    then the verdict and the STFT-window sensitivity (terminal text)."""
     lines = ["Corrections and choices:"]
     lines += [f"  - {c}" for c in rep.corrections]
     head = f"{'case':<44} {'row':<9}" + "".join(f"{c + ' ours|paper|diff':>29}" for c in COLUMNS)
@@ -198,4 +200,5 @@ def format_report(rep: Reproduction) -> str:
 
 
 def tmd_frequency_hz() -> float:
+    """The paper's TMD tuning frequency √(k/m)/2π (Hz)."""
     return math.sqrt(TMD["stiffness"] / TMD["mass"]) / (2 * math.pi)

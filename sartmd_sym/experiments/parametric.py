@@ -32,7 +32,8 @@ def _derived_mbar_over_m():
 
 
 def mass_ratio_curves(gear_ratios=(1, 2, 3, 4, 5, 6, 8, 10), betas=None):
-    """DataFrame with columns r_g, beta, phi (-): the SARTMD-to-TMD mass ratio (Fig 5)."""
+    """DataFrame with columns r_g, beta, phi (-): the SARTMD-to-TMD mass ratio (Fig 5), for the
+    ``gear_ratios`` r_g (-) and radius ratios ``betas`` (-; default 0.05-2.0)."""
     import pandas as pd
 
     betas = np.linspace(0.05, 2.0, 196) if betas is None else np.asarray(betas, dtype=float)
@@ -43,7 +44,8 @@ def mass_ratio_curves(gear_ratios=(1, 2, 3, 4, 5, 6, 8, 10), betas=None):
 
 
 def frequency_curves(gear_ratios=(1, 2, 3, 4, 5), betas=None):
-    """DataFrame with columns r_g, beta, omega_nd (-): ω_n/√(K/M) (Fig 6)."""
+    """DataFrame with columns r_g, beta, omega_nd (-): ω_n/√(K/M) (Fig 6), for the
+    ``gear_ratios`` (-) and ``betas`` (-) as in :func:`mass_ratio_curves`."""
     df = mass_ratio_curves(gear_ratios, betas)
     df["omega_nd"] = np.sqrt(df.pop("phi"))
     return df
@@ -69,13 +71,13 @@ def _curve_plot(df, ycol, ylabel, title, path: Path) -> Path:
 
 
 def plot_mass_ratio(df, path: Path) -> Path:
-    """Fig 5 from :func:`mass_ratio_curves`."""
+    """Fig 5: plot the DataFrame ``df`` of :func:`mass_ratio_curves` into the PNG ``path``."""
     return _curve_plot(df, "phi", "mass ratio φ = M_SARTMD / M_TMD (-)",
                        "Fig 5: SARTMD mass needed for the TMD's frequency and stiffness", path)
 
 
 def plot_frequency(df, path: Path) -> Path:
-    """Fig 6 from :func:`frequency_curves`."""
+    """Fig 6: plot the DataFrame ``df`` of :func:`frequency_curves` into the PNG ``path``."""
     return _curve_plot(df, "omega_nd", "ω_nd = ω_n / √(K/M) (-)",
                        "Fig 6: dimensionless frequency against β", path)
 
@@ -110,7 +112,8 @@ def performance_map(base, gear_ratios=(2, 3, 4, 5), beta_ranges=((0.2, 0.6), (0.
 
 
 def plot_performance_map(df, path: Path) -> Path:
-    """PI_d,max and absorber stroke against r_g, one panel per coupling and β range."""
+    """PI_d,max and absorber stroke against r_g, one panel per coupling and β range: the
+    DataFrame ``df`` of :func:`performance_map` into the PNG ``path``."""
     from matplotlib.figure import Figure
 
     couplings = list(dict.fromkeys(df["absorber.coupling"]))

@@ -251,9 +251,9 @@ def modes(ss: StateSpace) -> list[Mode]:
 
 
 def tuned_beta(cfg: Config, frequency_hz: float) -> float:
-    """The radius ratio β that tunes the SARTMD's frozen frequency √(K/M̄(β)) to
-    ``frequency_hz`` (Hz), clipped to [β_min, β_max] — the tuning law of eqs 31-32, from the
-    generated effective mass."""
+    """The radius ratio β (-) that tunes the SARTMD of ``cfg`` — its frozen frequency
+    √(K/M̄(β)) — to ``frequency_hz`` (Hz), clipped to [β_min, β_max]: the tuning law of eqs
+    31-32, from the generated effective mass."""
     from sartmd_sym import generated
     from sartmd_sym.runtime.simulate import effective_mass_coefficients
 

@@ -34,7 +34,7 @@ class SimulationError(RuntimeError):
 
 
 def model_name(cfg: Config) -> str:
-    """The generated model a config runs on."""
+    """The generated model the configuration ``cfg`` runs on (``"sartmd_2dof_inertial"``...)."""
     kind = cfg.absorber.kind
     if kind == "none":
         return "primary_sdof"
@@ -44,7 +44,7 @@ def model_name(cfg: Config) -> str:
 
 
 def model_params(cfg: Config, module) -> np.ndarray:
-    """The parameter vector in ``module.PARAMS`` order (SI units)."""
+    """The parameter vector of ``cfg`` in the generated ``module``'s PARAMS order (SI units)."""
     pr, ab = cfg.primary, cfg.absorber
     values = {"M_p": pr.mass, "K_p": pr.stiffness, "C_p": pr.c}
     if ab.kind == "tmd":
@@ -56,8 +56,9 @@ def model_params(cfg: Config, module) -> np.ndarray:
 
 
 def effective_mass_coefficients(module, p: np.ndarray, r1: float) -> tuple[float, float]:
-    """(a, b) with M̄(β) = a + b β², read off the generated ``effective_mass``; the quadratic form
-    is checked at a third point, so a model for which it does not hold is refused."""
+    """(a, b) in kg with M̄(β) = a + b β², read off the generated ``module.effective_mass`` at
+    parameters ``p`` with R2 = β ``r1`` (m); the quadratic form is checked at a third point, so a
+    model for which it does not hold is refused."""
     x = np.zeros(len(module.STATES))
 
     def mbar(beta):
@@ -71,7 +72,8 @@ def effective_mass_coefficients(module, p: np.ndarray, r1: float) -> tuple[float
 
 
 def state_matrix(module, p: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """A (2n × 2n) of the generated equations at inputs ``u`` (P = 0, Ṙ2 = 0: linear in x).
+    """A (2n × 2n) of the generated ``module`` at parameters ``p`` and inputs ``u`` (P = 0,
+    Ṙ2 = 0, so the equations are linear in the state x).
 
     Column j is ``rhs`` at the unit state e_j: the equations are linear in the state at fixed
     radius, and ``sartmd_sym.runtime.linear.state_space`` checks that they are.
@@ -81,7 +83,8 @@ def state_matrix(module, p: np.ndarray, u: np.ndarray) -> np.ndarray:
 
 
 def stiffest_mode(module, p: np.ndarray, radii) -> float:
-    """Largest |λ| (rad/s) of the linearized state matrix over the radii R2 given (Ṙ2 = 0)."""
+    """Largest |λ| (rad/s) of the generated ``module``'s state matrix at parameters ``p``, over
+    the flywheel ``radii`` R2 (m) given, with Ṙ2 = 0."""
     worst = 0.0
     for r2 in radii:
         A = state_matrix(module, p, np.array([0.0, r2, 0.0])[: len(module.INPUTS)])
@@ -128,7 +131,21 @@ class Plan:
 
 
 def prepare(cfg: Config, stride: int = 1) -> Plan:
-    """Validate what needs the equations (the time step) and build the run's arrays."""
+    """Validate what needs the equations (the time step) and build the run's arrays.
+
+    Parameters
+    ----------
+    cfg : Config
+        A validated configuration.
+    stride : int
+        Integrator steps between recorded history rows (>= 1).
+
+    Raises
+    ------
+    ConfigError
+        ``simulation.dt`` beyond RK4's stability limit for the design's stiffest mode, or a
+        tuner band without a DFT bin.
+    """
     name = model_name(cfg)
     module = getattr(generated, name)
     p = model_params(cfg, module)
@@ -250,7 +267,14 @@ class Result:
 
 
 def run_plan(plan: Plan, record: bool = True) -> Result:
-    """Run a prepared plan in compiled code."""
+    """Run a prepared ``plan`` in compiled code; ``record`` keeps histories (every
+    ``plan.stride`` steps).
+
+    Raises
+    ------
+    SimulationError
+        The state became non-finite (the message gives the time and the state).
+    """
     rows = plan.n_steps // plan.stride + 1 if record else 0
     hist = np.full((rows, core.N_CHANNELS), np.nan)
     stats = np.zeros(core.N_STATS)
@@ -275,12 +299,16 @@ def run_plan(plan: Plan, record: bool = True) -> Result:
 
 
 def simulate(cfg: Config, record: bool = True, stride: int = 1) -> Result:
-    """Simulate ``cfg``; ``record`` keeps histories every ``stride`` steps."""
+    """Simulate the configuration ``cfg``; ``record`` keeps histories every ``stride`` steps.
+
+    Raises ``ConfigError`` (a time step beyond the stability limit) and ``SimulationError``
+    (a non-finite state), as :func:`prepare` and :func:`run_plan`.
+    """
     return run_plan(prepare(cfg, stride), record)
 
 
 def uncontrolled(cfg: Config) -> Config:
-    """The same run without the absorber."""
+    """The same run as ``cfg`` without the absorber (the reference of the PIs)."""
     return dataclasses.replace(cfg, absorber=type(cfg.absorber)(kind="none"), tuner=None,
                                actuator=None)
 
@@ -289,7 +317,8 @@ PI_KEYS = ("d_max", "v_max", "a_max", "d_rms", "v_rms", "a_rms")
 
 
 def performance_indices(controlled: Result, reference: Result) -> dict:
-    """Eqs 34-39: controlled / uncontrolled max and RMS of the primary's x, ẋ, ẍ.
+    """Eqs 34-39: max and RMS of the primary's x, ẋ, ẍ in the ``controlled`` run over those of
+    the uncontrolled ``reference`` run (dimensionless).
 
     An index whose uncontrolled response is exactly zero (no excitation) is undefined: NaN.
     """
