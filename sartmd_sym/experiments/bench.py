@@ -27,7 +27,7 @@ import numpy as np
 
 from sartmd_sym.config import config_from_dict, paper_case_dict, with_overrides
 from sartmd_sym.runtime import stft
-from sartmd_sym.runtime.integrator import RESPONSES
+from sartmd_sym.runtime.integrator import CP_MBAR_A, CP_MBAR_B, RESPONSES
 from sartmd_sym.runtime.simulate import prepare, run_plan
 
 REL_TOL = 1e-3  # every peak/RMS within 0.1 % of the reference
@@ -73,7 +73,7 @@ def baseline_run(cfg, rtol: float, grid_dt: float, fM=None, fF=None) -> dict:
             phi = math.pi * a_t * t_acc**2 + omega * (t - t_acc)
         return m * r * omega**2 * math.sin(phi)
 
-    mbar_a, mbar_b = plan.cp[7], plan.cp[8]
+    mbar_a, mbar_b = plan.cp[CP_MBAR_A], plan.cp[CP_MBAR_B]
 
     def beta_for(f):
         mbar = ab.stiffness / (2 * math.pi * f) ** 2

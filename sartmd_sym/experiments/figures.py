@@ -468,7 +468,7 @@ def plot_run(result, reference, path: Path) -> Path:
         _plot(axes[0], ref["t"], xr, color=_REFERENCE_COLORS["uncontrolled"], lw=0.8,
               label=f"uncontrolled (peak {_fmt(_peak(xr))} cm)")
     _plot(axes[0], t, x, color="tab:red", lw=0.8,
-          label=f"{_label(result.model.replace('_2dof', '').replace('sartmd_', 'sartmd/'))} "
+          label=f"{result.model} "
                 f"(peak {_fmt(_peak(x))} cm)")
     axes[0].set_ylabel("x (cm)")
     _panel_title(axes[0], 0, "Primary displacement")

@@ -160,6 +160,14 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
     cp[core.CP_SAMPLE_EVERY] = 1
     cp[core.CP_HOP] = 1
     cp[core.CP_BETA0] = 0.0
+    ex = cfg.excitation
+    kind = EXCITATION_KINDS[ex.kind]
+    e = exc.pack_excitation(
+        kind, unbalance_mass=ex.unbalance_mass or 0.0, eccentricity=ex.eccentricity or 0.0,
+        ramp_rate=ex.ramp_rate or 0.0, f_max=ex.f_max or 0.0, t_acc=ex.t_acc or 0.0,
+        tangential=bool(ex.tangential), amplitude=ex.amplitude or 0.0,
+        frequency=ex.frequency or 0.0, record_sample_rate=ex.sample_rate or 0.0)
+    cp[core.CP_EXC] = kind
     win = np.zeros(0)
     noise = np.zeros(0)
     radii = [0.0]
@@ -179,7 +187,8 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
             cp[core.CP_BETA_FIXED] = tuner.beta
             beta0 = tuner.beta
         elif tuner.kind == "ideal":
-            beta0 = _ideal_first_command(cfg, cp)
+            f0 = exc.frequency_hz(0.0, kind, e)
+            beta0 = float(core._beta_for_frequency(f0 if f0 == f0 and f0 > 0 else 0.0, cp))
         else:
             beta0 = ab.beta_max  # no estimate before the first window fills: lowest frequency
         if act.beta0 is not None:
@@ -204,27 +213,9 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
         radii = [ab.beta_min * ab.r1, ab.beta_max * ab.r1]
     check_time_step(cfg, stiffest_mode(module, p, radii), RK4_STABILITY_LIMIT)
 
-    ex = cfg.excitation
-    kind = EXCITATION_KINDS[ex.kind]
-    e = exc.pack_excitation(
-        kind, unbalance_mass=ex.unbalance_mass or 0.0, eccentricity=ex.eccentricity or 0.0,
-        ramp_rate=ex.ramp_rate or 0.0, f_max=ex.f_max or 0.0, t_acc=ex.t_acc or 0.0,
-        tangential=bool(ex.tangential), amplitude=ex.amplitude or 0.0,
-        frequency=ex.frequency or 0.0, record_sample_rate=ex.sample_rate or 0.0)
-    cp[core.CP_EXC] = kind
     rec = np.ascontiguousarray(ex.samples, dtype=float) if ex.samples is not None else np.zeros(0)
     x0 = np.zeros(len(module.STATES))
     return Plan(name, x0, p, cp, e, rec, win, noise, n_steps, stride)
-
-
-def _ideal_first_command(cfg: Config, cp: np.ndarray) -> float:
-    f0 = exc.frequency_hz(0.0, EXCITATION_KINDS[cfg.excitation.kind],
-                          exc.pack_excitation(EXCITATION_KINDS[cfg.excitation.kind],
-                                              ramp_rate=cfg.excitation.ramp_rate or 0.0,
-                                              f_max=cfg.excitation.f_max or 0.0,
-                                              t_acc=cfg.excitation.t_acc or 0.0,
-                                              frequency=cfg.excitation.frequency or 0.0))
-    return float(core._beta_for_frequency(f0 if f0 == f0 and f0 > 0 else 0.0, cp))
 
 
 @dataclass(frozen=True)
