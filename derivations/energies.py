@@ -5,7 +5,9 @@ never written here: :func:`sartmd_sym.symbolic.lagrange.derive` obtains them wit
 ``sympy.physics.mechanics.LagrangesMethod``. The flywheel radius R2(t) is a specified function of
 time, so every Ṙ2 term in the equations is produced by the derivation.
 
-Models (paper section in brackets):
+Devices live one module each in ``derivations/devices/`` (energies and declaration together);
+this module holds the host models and the helpers devices attach with. Models (paper section in
+brackets):
 
 - ``rolling_sdof``   a solid cylinder rolling without slip on a spring and dashpot [eqs 1-7]
 - ``sartmd``         the SARTMD on its own, general M1, M2, M_case, R1, R2(t), r_g [eqs 8-11]
@@ -25,10 +27,7 @@ from __future__ import annotations
 import sympy as sp
 from sympy.physics.mechanics import Point, ReferenceFrame
 
-from sartmd_sym.derivations.symbols import (
-    C, C_p, K, K_p, M, M1, M2, M_case, M_p, P, R, R1, R2, c, k, m, r_g, theta0, theta1, theta2,
-    u, u0, x,
-)
+from sartmd_sym.derivations.symbols import C, C_p, K, K_p, M, M_p, P, R, theta0, u, u0, x
 from sartmd_sym.symbolic.model import EnergyModel, Load
 
 half = sp.Rational(1, 2)
@@ -63,41 +62,6 @@ def rolling_sdof() -> EnergyModel:
     )
 
 
-def _sartmd_kinetic(v_box, theta1_of) -> tuple[sp.Expr, tuple]:
-    """T of the device: box + gear + flywheel translate at v_box; J1 = ½ M1 R1², J2 = M2 R2(t)²."""
-    J1 = half * M1 * R1**2
-    J2 = M2 * R2**2  # the expanding masses sit on a rim of radius R2 ("hollow disk")
-    T = (half * (M1 + M2 + M_case) * v_box**2
-         + half * J1 * theta1.diff() ** 2 + half * J2 * theta2.diff() ** 2)
-    constraints = ((theta2, r_g * theta1), (theta1, theta1_of))
-    return T, constraints
-
-
-SARTMD_PARAMS = (M1, M2, M_case, R1, r_g, K, C)
-
-
-def sartmd() -> EnergyModel:
-    """The SARTMD alone: box on rails, gear M1 rolling on a fixed rack, flywheel M2 via r_g."""
-    frame, box = _frame_and_point("B", u.diff())
-    T, constraints = _sartmd_kinetic(u.diff(), u / R1)
-    return EnergyModel(
-        name="sartmd",
-        title="SARTMD on its own (general M1, M2, M_case, R2(t))",
-        source="eqs 8-11",
-        q=(u,),
-        T_raw=T,
-        constraints=constraints,
-        U=half * K * u**2,
-        loads=(
-            Load("P", "external", box, P * frame.x),
-            Load("damper C", "dissipative", box, -C * u.diff() * frame.x),
-        ),
-        frame=frame,
-        inputs=(P, R2),
-        params=SARTMD_PARAMS,
-    )
-
-
 def primary_sdof() -> EnergyModel:
     """The primary structure alone (translational SDOF): the uncontrolled reference."""
     frame, primary = _frame_and_point("S", x.diff())
@@ -116,6 +80,7 @@ def primary_sdof() -> EnergyModel:
         frame=frame,
         inputs=(P,),
         params=(M_p, K_p, C_p),
+        host=x,
     )
 
 
@@ -134,70 +99,63 @@ def _two_dof_loads(frame, spring_damper_c):
     )
 
 
-def tmd_2dof() -> EnergyModel:
-    """Primary + classical TMD of mass m, spring k, dashpot c."""
+def on_sdof_host(name: str, title: str, source: str, *, T_dev, constraints, U_dev, damper,
+                 inputs: tuple, params: tuple, notes: tuple = ()) -> EnergyModel:
+    """A device on the SDOF primary: q = (x, u), x the primary's absolute displacement, u the
+    device's stroke relative to it.
+
+    ``T_dev`` and ``U_dev`` are the device's energies written with the box velocity ẋ + u̇;
+    ``damper`` is the coefficient of the dashpot across the stroke; the primary brings
+    ½ M_p ẋ², ½ K_p x², its dashpot C_p and the force P.
+    """
     frame = ReferenceFrame("N")
     return EnergyModel(
-        name="tmd_2dof",
-        title="primary + classical TMD",
-        source="Section 5 (TMD case)",
-        q=(x, u),
-        T_raw=half * M_p * x.diff() ** 2 + half * m * (x.diff() + u.diff()) ** 2,
-        constraints=(),
-        U=half * K_p * x**2 + half * k * u**2,
-        loads=_two_dof_loads(frame, c),
-        frame=frame,
-        inputs=(P,),
-        params=(M_p, K_p, C_p, m, k, c),
+        name=name, title=title, source=source, q=(x, u),
+        T_raw=half * M_p * x.diff() ** 2 + T_dev, constraints=constraints,
+        U=half * K_p * x**2 + U_dev, loads=_two_dof_loads(frame, damper), frame=frame,
+        inputs=inputs, params=(M_p, K_p, C_p) + tuple(params), notes=notes, host=x, stroke=u,
     )
 
 
-def _sartmd_2dof(name: str, title: str, theta1_of, notes: tuple) -> EnergyModel:
-    frame = ReferenceFrame("N")
-    T_dev, constraints = _sartmd_kinetic(x.diff() + u.diff(), theta1_of)
-    return EnergyModel(
-        name=name,
-        title=title,
-        source="Section 5, eqs 20-26",
-        q=(x, u),
-        T_raw=half * M_p * x.diff() ** 2 + T_dev,
-        constraints=constraints,
-        U=half * K_p * x**2 + half * K * u**2,
-        loads=_two_dof_loads(frame, C),
-        frame=frame,
-        inputs=(P, R2),
-        params=(M_p, K_p, C_p) + SARTMD_PARAMS,
-        notes=notes,
-    )
+def base_models() -> tuple[EnergyModel, ...]:
+    """The models that are not devices: the rolling SDOF and the bare primary."""
+    return (rolling_sdof(), primary_sdof())
 
 
-def sartmd_2dof_rack_on_primary() -> EnergyModel:
-    """Primary + SARTMD; the rack is fixed to the primary, so the gear turns with the stroke."""
-    return _sartmd_2dof(
-        "sartmd_2dof_rack_on_primary",
-        "primary + SARTMD, gear rolling on a rack fixed to the primary",
-        u / R1,
-        ("θ1 = u/R1: the gear rolls on the primary, so its rotation follows the stroke u.",),
-    )
+def device_models() -> tuple[EnergyModel, ...]:
+    """Every device's models (``derivations/devices/``, in name order)."""
+    from sartmd_sym.derivations import devices
 
-
-def sartmd_2dof_inertial() -> EnergyModel:
-    """Primary + SARTMD with the rotation referenced to an inertial frame (rack on the ground)."""
-    return _sartmd_2dof(
-        "sartmd_2dof_inertial",
-        "primary + SARTMD, rotation referenced to an inertial frame",
-        (x + u) / R1,
-        ("θ1 = (x + u)/R1: the gear's rotation follows the box's absolute displacement.",),
-    )
+    return tuple(mdl for module in devices.modules() for mdl in module.models())
 
 
 def all_models() -> tuple[EnergyModel, ...]:
     """Every model, in the order ``make derive`` writes them."""
-    return (
-        rolling_sdof(),
-        sartmd(),
-        primary_sdof(),
-        tmd_2dof(),
-        sartmd_2dof_rack_on_primary(),
-        sartmd_2dof_inertial(),
-    )
+    return base_models() + device_models()
+
+
+def _device_model(name: str) -> EnergyModel:
+    for mdl in device_models():
+        if mdl.name == name:
+            return mdl
+    raise KeyError(name)
+
+
+def sartmd() -> EnergyModel:
+    """The SARTMD alone (``derivations/devices/sartmd.py``)."""
+    return _device_model("sartmd")
+
+
+def tmd_2dof() -> EnergyModel:
+    """Primary + classical TMD (``derivations/devices/tmd.py``)."""
+    return _device_model("tmd_2dof")
+
+
+def sartmd_2dof_rack_on_primary() -> EnergyModel:
+    """Primary + SARTMD with the rack fixed to the primary (``derivations/devices/sartmd.py``)."""
+    return _device_model("sartmd_2dof_rack_on_primary")
+
+
+def sartmd_2dof_inertial() -> EnergyModel:
+    """Primary + SARTMD referenced to an inertial frame (``derivations/devices/sartmd.py``)."""
+    return _device_model("sartmd_2dof_inertial")

@@ -73,6 +73,19 @@ GLOSSARY: dict[str, tuple[str, str]] = {
 }
 
 
+def glossary() -> dict[str, tuple[str, str]]:
+    """``GLOSSARY`` with the entries every device module declares in its ``SYMBOLS``."""
+    from sartmd_sym.derivations import devices
+
+    merged = dict(GLOSSARY)
+    for module in devices.modules():
+        for name, entry in getattr(module, "SYMBOLS", {}).items():
+            if name in merged and merged[name] != entry:
+                raise ValueError(f"{module.__name__}: symbol {name!r} is already in the glossary as {merged[name]}")
+            merged[name] = entry
+    return merged
+
+
 def unit_of(name: str) -> str:
     """SI unit of a glossary symbol; derivatives of a symbol add ``/s`` per time derivative."""
     base = name
@@ -80,9 +93,10 @@ def unit_of(name: str) -> str:
     while base.endswith("_dot"):
         base = base[: -len("_dot")]
         order += 1
-    if base not in GLOSSARY:
+    entries = glossary()
+    if base not in entries:
         raise KeyError(f"symbol {name!r} has no glossary entry (unit unknown)")
-    unit = GLOSSARY[base][0]
+    unit = entries[base][0]
     if order == 0:
         return unit
     suffix = "/s" if order == 1 else f"/s^{order}"

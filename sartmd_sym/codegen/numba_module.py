@@ -22,14 +22,14 @@ import sympy as sp
 from sympy.physics.mechanics import dynamicsymbols, msubs
 from sympy.printing.pycode import PythonCodePrinter
 
-from sartmd_sym.derivations.symbols import GLOSSARY, unit_of
+from sartmd_sym.derivations.symbols import glossary, unit_of
 from sartmd_sym.symbolic.lagrange import DerivedModel
 
 t = dynamicsymbols._t
 
 #: Codegen options; they are part of the hash.
 OPTIONS = {"numba": "njit(cache=True)", "rhs_out": "inline always", "cse": "per function",
-           "solve": "closed-form on M, F", "template": 2}
+           "solve": "closed-form on M, F (n <= 2), else Gaussian elimination", "template": 3}
 #: rhs_out is inlined into its callers at Numba IR level: the integrator calls it four times a
 #: step, and an out-of-line call with array arguments costs more than the arithmetic.
 RHS_DECORATOR = '@njit(cache=True, inline="always")'
@@ -121,14 +121,52 @@ def _emit(outputs: list[tuple[str, sp.Expr]], indent: str = "    ") -> list[str]
 
 
 def _solve_lines(n: int) -> list[str]:
-    """Closed-form solution a = M⁻¹ F of the small systems of these models (n = 1 or 2)."""
+    """a = M⁻¹ F: closed form for n = 1 or 2; for n > 2 Gaussian elimination with partial
+    pivoting on local arrays (``_gauss_solve`` below, emitted into the module)."""
     if n == 1:
         return ["    a0 = F0 / M00"]
     if n == 2:
         return ["    det = M00 * M11 - M01 * M10",
                 "    a0 = (M11 * F0 - M01 * F1) / det",
                 "    a1 = (M00 * F1 - M10 * F0) / det"]
-    raise CodegenError(f"closed-form solve is written for n <= 2 coordinates, got n = {n}")
+    lines = [f"    Mw = np.empty(({n}, {n}))", f"    Fw = np.empty({n})"]
+    lines += [f"    Mw[{i}, {j}] = M{i}{j}" for i in range(n) for j in range(n)]
+    lines += [f"    Fw[{i}] = F{i}" for i in range(n)]
+    lines += ["    _gauss_solve(Mw, Fw)"]
+    lines += [f"    a{i} = Fw[{i}]" for i in range(n)]
+    return lines
+
+
+GAUSS_SOLVE = '''
+
+@njit(cache=True, inline="always")
+def _gauss_solve(A, b):
+    """Solve A y = b in place (b becomes y); partial pivoting. A is destroyed."""
+    n = b.shape[0]
+    for col in range(n):
+        piv = col
+        best = abs(A[col, col])
+        for r in range(col + 1, n):
+            if abs(A[r, col]) > best:
+                best = abs(A[r, col])
+                piv = r
+        if piv != col:
+            for c in range(n):
+                A[col, c], A[piv, c] = A[piv, c], A[col, c]
+            b[col], b[piv] = b[piv], b[col]
+        inv = 1.0 / A[col, col]
+        for r in range(col + 1, n):
+            f = A[r, col] * inv
+            if f != 0.0:
+                for c in range(col, n):
+                    A[r, c] -= f * A[col, c]
+                b[r] -= f * b[col]
+    for r in range(n - 1, -1, -1):
+        acc = b[r]
+        for c in range(r + 1, n):
+            acc -= A[r, c] * b[c]
+        b[r] = acc / A[r, r]
+'''
 
 
 HEADER = '''\
@@ -174,7 +212,7 @@ def _doc_rows(names, units) -> str:
     rows = []
     for i, (name, unit) in enumerate(zip(names, units)):
         base = name.replace("_dot", "")
-        desc = GLOSSARY[base][1]
+        desc = glossary()[base][1]
         rate = " (rate of)" if name.endswith("_dot") else ""
         rows.append(f"    [{i}] {name:<8} {unit:<10} {desc}{rate}")
     return "\n".join(rows)
@@ -194,8 +232,120 @@ def _function(name: str, doc: str, lay: Layout, body: list[str], ret: str, extra
     )
 
 
-def module_source(derived: DerivedModel) -> str:
-    """The full text of ``generated/<model>.py``."""
+def _index(names, name) -> int:
+    return names.index(name) if name in names else -1
+
+
+def _law_subs(law, params: tuple[str, ...], prefix: str = "p_") -> dict:
+    """The law's symbols -> plain locals: parameters by name, s, ṡ and ω."""
+    from sartmd_sym.symbolic.tuning import OMEGA, S, SDOT
+
+    subs = {S: sp.Symbol("s"), SDOT: sp.Symbol("sdot"), OMEGA: sp.Symbol("omega")}
+    for prm in law.params:
+        if prm.name not in params:
+            raise CodegenError(f"{law.device}: the tuning law's parameter {prm.name} is not a model parameter")
+        subs[prm] = sp.Symbol(prefix + prm.name)
+    return subs
+
+
+def _law_expr(expr, subs: dict, what: str) -> sp.Expr:
+    out = expr.xreplace(subs)
+    leftover = out.free_symbols - set(subs.values())
+    if leftover:
+        raise CodegenError(f"{what}: symbols not mapped to an argument: {sorted(map(str, leftover))}")
+    return out
+
+
+def _law_function(name: str, args: str, doc: str, expr, subs, params, what: str,
+                  decorator: str = "@njit(cache=True)", lookup=lambda i, n: f"p[{i}]") -> str:
+    body = _emit([("value", _law_expr(expr, subs, what))])
+    used = set(re.findall(r"\bp_\w+", "\n".join(body)))
+    unpack = [f"    p_{n} = {lookup(i, n)}" for i, n in enumerate(params) if f"p_{n}" in used]
+    head = ["", "", decorator] if decorator else ["", ""]
+    return "\n".join(head + [f"def {name}({args}):", f'    """{doc}"""'] + unpack + body
+                     + ["    return value"])
+
+
+BISECT = '''
+
+@njit(cache=True)
+def tunable_for_frequency(omega, p, s_lo, s_hi):
+    """s in [s_lo, s_hi] with natural_frequency(s) = omega (rad/s), by bisection (monotone law)."""
+    f_lo = natural_frequency(s_lo, p) - omega
+    f_hi = natural_frequency(s_hi, p) - omega
+    if f_lo == 0.0:
+        return s_lo
+    if f_hi == 0.0:
+        return s_hi
+    if (f_lo > 0.0) == (f_hi > 0.0):
+        return math.nan
+    a, b = s_lo, s_hi
+    for _ in range(200):
+        m = 0.5 * (a + b)
+        fm = natural_frequency(m, p) - omega
+        if fm == 0.0 or b - a <= 4e-16 * abs(m):
+            return m
+        if (fm > 0.0) == (f_lo > 0.0):
+            a, f_lo = m, fm
+        else:
+            b = m
+    return 0.5 * (a + b)
+'''
+
+
+def device_law_source(law, params: tuple[str, ...]) -> str:
+    """Numba functions of a device's tuning law in a model's PARAMS layout ``p``."""
+    subs = _law_subs(law, params)
+    what = f"{law.device} tuning law"
+    parts = [
+        _law_function("device_mass", "s, p", "The device's effective mass M̄(s) at a frozen tunable "
+                      "input s (kg), from its derivation on a rigid host.", law.mass, subs, params, what),
+        _law_function("device_stiffness", "s, p", "The device's effective stiffness K̄(s) (N/m).",
+                      law.stiffness, subs, params, what),
+        _law_function("device_damping", "s, sdot, p", "The device's effective damping C̄(s, ṡ) = "
+                      "-dF/du' (N s/m), with the terms of a moving tunable input.", law.damping, subs,
+                      params, what),
+        _law_function("natural_frequency", "s, p", "The device's natural frequency sqrt(K̄/M̄) at a "
+                      "frozen tunable input s (rad/s).", law.frequency, subs, params, what),
+    ]
+    if law.inverse is not None:
+        parts.append(_law_function(
+            "tunable_for_frequency", "omega, p, s_lo, s_hi", "The tunable input s with "
+            "natural_frequency(s) = omega (rad/s), in closed form (SymPy's root; s_lo, s_hi unused); "
+            "NaN where no real s exists.", law.inverse, subs, params, what))
+    elif law.tunable:
+        parts.append(BISECT.rstrip("\n"))
+    else:
+        parts.append("\n".join(["", "", "@njit(cache=True)", "def tunable_for_frequency(omega, p, s_lo, s_hi):",
+                                 '    """A passive device has no tunable input: NaN."""', "    return math.nan"]))
+    return "\n".join(parts)
+
+
+def model_roles(derived: DerivedModel, device=None) -> dict:
+    """Constants the runtime reads: coordinates, host and stroke, which inputs are what."""
+    lay = layout(derived)
+    n = len(derived.q)
+    coords = lay.states[:n]
+    tun = device.tunable if device is not None else None
+    roles = {
+        "COORDS": coords,
+        "HOST": _index(coords, _name(derived.model.host)) if derived.model.host is not None else -1,
+        "STROKE": _index(coords, _name(derived.model.stroke)) if derived.model.stroke is not None else -1,
+        "FORCE_INPUT": _index(lay.inputs, "P"),
+        "DEVICE": device.kind if device is not None else None,
+        "TUNABLE": tun.name if tun is not None else None,
+        "TUNABLE_INPUT": _index(lay.inputs, tun.input) if tun is not None else -1,
+        "TUNABLE_RATE_INPUT": _index(lay.inputs, tun.input + "_dot") if tun is not None else -1,
+        "TUNABLE_SCALE": _index(lay.params, tun.scale) if tun is not None and tun.scale else -1,
+    }
+    if tun is not None and roles["TUNABLE_INPUT"] < 0:
+        raise CodegenError(f"{derived.name}: tunable input {tun.input!r} is not an input of the model")
+    return roles
+
+
+def module_source(derived: DerivedModel, device=None, law=None) -> str:
+    """The full text of ``generated/<model>.py``; with ``device`` (a DeviceSpec) and its tuning
+    ``law``, the device's law in this model's parameter layout and the role constants."""
     lay = layout(derived)
     n = len(derived.q)
     Mp = [[_plain(derived.mass_matrix[i, j], lay, f"{derived.name}: M[{i},{j}]") for j in range(n)]
@@ -215,9 +365,11 @@ def module_source(derived: DerivedModel) -> str:
     scalars = {k: (doc, _plain(e, lay, f"{derived.name}: {k}")) for k, (doc, e) in scalars.items()}
 
     mf = [(f"M{i}{j}", Mp[i][j]) for i in range(n) for j in range(n)] + [(f"F{i}", Fp[i]) for i in range(n)]
+    roles = model_roles(derived, device)
+    law_text = device_law_source(law, lay.params) if law is not None else ""
     digest_src = repr((derived.name, [sp.srepr(e) for _, e in mf],
                        [(k, sp.srepr(e)) for k, (_, e) in scalars.items()], sorted(OPTIONS.items()),
-                       sp.__version__))
+                       sp.__version__, sorted(roles.items()), law_text))
     digest = hashlib.sha256(digest_src.encode()).hexdigest()
 
     state_units = tuple(unit_of(s) for s in lay.states)
@@ -233,7 +385,10 @@ def module_source(derived: DerivedModel) -> str:
     mf_lines = _emit(mf)
     solve = _solve_lines(n)
     accs = ", ".join(f"a{i}" for i in range(n))
+    text += "".join(f"{key} = {value!r}\n" for key, value in roles.items())
     parts = [text.rstrip("\n")]
+    if n > 2:
+        parts.append(GAUSS_SOLVE.rstrip("\n"))
     parts.append(_function(
         "rhs_out", "Write dx/dt into ``out`` (float64[2n]) and return it.", lay,
         mf_lines + solve + [f"    out[{i}] = s_{lay.states[n + i]}" for i in range(n)]
@@ -259,4 +414,6 @@ def module_source(derived: DerivedModel) -> str:
     ))
     for fname, (doc, expr) in scalars.items():
         parts.append(_function(fname, doc, lay, _emit([("value", expr)]), "value"))
+    if law_text:
+        parts.append(law_text)
     return "\n".join(parts) + "\n"

@@ -72,6 +72,12 @@ class EnergyModel:
         time derivative of any input that appears in the equations becomes an input too.
     params : tuple[sympy.Symbol, ...]
         Parameters in parameter order.
+    notes : tuple of str
+        Remarks carried into the verification report.
+    host : dynamicsymbol or None
+        The coordinate of the host structure the device is on (the "primary"), if any.
+    stroke : dynamicsymbol or None
+        The coordinate of the device's stroke relative to its host, if any.
     """
 
     name: str
@@ -86,6 +92,8 @@ class EnergyModel:
     inputs: tuple
     params: tuple
     notes: tuple = field(default=())
+    host: object = None
+    stroke: object = None
 
     @property
     def T(self) -> sp.Expr:

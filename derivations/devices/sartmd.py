@@ -1,0 +1,120 @@
+"""The semiactive rolling TMD: box on rails, gear M1 rolling on a rack, flywheel M2 of radius R2(t).
+
+Energies (the derivation does the rest): the box, gear and flywheel translate with the box; the
+gear (a solid disk, J1 = ½ M1 R1²) rolls without slip, θ1 = (rack-relative travel)/R1; the
+planetary gearbox turns the flywheel at θ2 = r_g θ1; the flywheel's masses sit on a rim of radius
+R2(t) = β(t) R1 (J2 = M2 R2²), set by the umbrella mechanism. Two couplings to a host:
+
+- ``inertial``: the rotation is referenced to an inertial frame (rack on the ground),
+  θ1 = (x + u)/R1: the paper's "equivalent TMD of mass M̄";
+- ``rack_on_primary``: the rack is fixed to the host, θ1 = u/R1 (the device as described).
+"""
+
+from __future__ import annotations
+
+from sympy.physics.mechanics import Point, ReferenceFrame
+
+from sartmd_sym.derivations.energies import half, on_sdof_host
+from sartmd_sym.derivations.symbols import (
+    C, K, M1, M2, M_case, P, R1, R2, r_g, theta1, theta2, u, x,
+)
+from sartmd_sym.schema import (
+    REQUIRED, Coupling, DampingRule, DeviceSpec, Field, MassSplit, Tunable,
+)
+from sartmd_sym.symbolic.model import EnergyModel, Load
+
+SYMBOLS: dict = {}  # every SARTMD symbol is in the base glossary (derivations/symbols.py)
+
+_POS = dict(lo=0.0, lo_open=True)
+
+DEVICE = DeviceSpec(
+    kind="sartmd",
+    title="semiactive rolling tuned mass damper (variable-radius flywheel)",
+    fields=(
+        Field("absorber", "mass", "float", "kg",
+              "Total mass M = M1 + M2 of the SARTMD (kg), > 0 (m_case is extra); may be omitted "
+              "if m1 and m2 are given.", **_POS),
+        Field("absorber", "stiffness", "float", "N/m", "Stiffness K of the absorber spring (N/m), > 0.",
+              default=REQUIRED, symbol="K", **_POS),
+        Field("absorber", "damping_ratio", "float", "-",
+              "Damping ratio zeta of the absorber, 0 <= zeta < 1 (-); c = 2 zeta sqrt(K Mbar(beta_mid)) "
+              "with beta_mid the middle of [beta_min, beta_max].", lo=0.0, hi=1.0, hi_open=True),
+        Field("absorber", "damping", "float", "N*s/m",
+              "Damping coefficient C of the absorber (N s/m), >= 0; overrides damping_ratio.", lo=0.0),
+        Field("absorber", "gear_ratio", "float", "-",
+              "Gear ratio r_g of the SARTMD, nonzero; negative allowed (planetary configuration B) "
+              "since only r_g**2 enters (-).", default=REQUIRED, symbol="r_g"),
+        Field("absorber", "r1", "float", "m", "Radius R1 of the SARTMD's rolling gear (m), > 0.",
+              default=REQUIRED, symbol="R1", **_POS),
+        Field("absorber", "beta_min", "float", "-",
+              "Smallest radius ratio beta = R2/R1 of the SARTMD, > 0 (-).", default=REQUIRED, **_POS),
+        Field("absorber", "beta_max", "float", "-",
+              "Largest radius ratio beta = R2/R1 of the SARTMD, > beta_min (-).", default=REQUIRED, **_POS),
+        Field("absorber", "m1", "float", "kg",
+              "Mass M1 of the rolling gear, a solid disk (kg), > 0; give with m2, else mass / 2.",
+              symbol="M1", **_POS),
+        Field("absorber", "m2", "float", "kg",
+              "Mass M2 of the flywheel, on a rim of radius R2 = beta R1 (kg), > 0; give with m1, else mass / 2.",
+              symbol="M2", **_POS),
+        Field("absorber", "m_case", "float", "kg",
+              "Mass M_case of the box and gearbox casing, translation only (kg), >= 0; default 0.",
+              lo=0.0, default=0.0, symbol="M_case"),
+    ),
+    couplings=(
+        Coupling("inertial", "sartmd_2dof_inertial",
+                 "rotation referenced to an inertial frame (rack on the ground): theta1 = (x + u)/R1"),
+        Coupling("rack_on_primary", "sartmd_2dof_rack_on_primary",
+                 "gear rolling on a rack fixed to the host: theta1 = u/R1"),
+    ),
+    alone_model="sartmd",
+    stroke="u",
+    tunable=Tunable("beta", "-", input="R2", scale="R1", range_keys=("beta_min", "beta_max"),
+                    doc="radius ratio beta = R2/R1 of the flywheel"),
+    damping=DampingRule(symbol="C"),
+    mass_split=MassSplit("mass", ("m1", "m2"), (0.5, 0.5)),
+)
+
+PARAMS = (M1, M2, M_case, R1, r_g, K, C)
+
+
+def _kinetic(v_box, theta1_of):
+    """T of the device: box + gear + flywheel translate at v_box; J1 = ½ M1 R1², J2 = M2 R2(t)²."""
+    J1 = half * M1 * R1**2
+    J2 = M2 * R2**2  # the expanding masses sit on a rim of radius R2 ("hollow disk")
+    T = (half * (M1 + M2 + M_case) * v_box**2
+         + half * J1 * theta1.diff() ** 2 + half * J2 * theta2.diff() ** 2)
+    return T, ((theta2, r_g * theta1), (theta1, theta1_of))
+
+
+def alone() -> EnergyModel:
+    """The SARTMD alone: box on rails, gear M1 rolling on a fixed rack, flywheel M2 via r_g."""
+    frame = ReferenceFrame("N")
+    box = Point("B")
+    box.set_vel(frame, u.diff() * frame.x)
+    T, constraints = _kinetic(u.diff(), u / R1)
+    return EnergyModel(
+        name="sartmd", title="SARTMD on its own (general M1, M2, M_case, R2(t))", source="eqs 8-11",
+        q=(u,), T_raw=T, constraints=constraints, U=half * K * u**2,
+        loads=(Load("P", "external", box, P * frame.x),
+               Load("damper C", "dissipative", box, -C * u.diff() * frame.x)),
+        frame=frame, inputs=(P, R2), params=PARAMS, stroke=u,
+    )
+
+
+def _coupled(name: str, title: str, theta1_of, note: str) -> EnergyModel:
+    T_dev, constraints = _kinetic(x.diff() + u.diff(), theta1_of)
+    return on_sdof_host(name, title, "Section 5, eqs 20-26", T_dev=T_dev, constraints=constraints,
+                        U_dev=half * K * u**2, damper=C, inputs=(P, R2), params=PARAMS, notes=(note,))
+
+
+def models() -> tuple:
+    """The SARTMD alone, then with the rack on the host, then referenced to an inertial frame."""
+    return (
+        alone(),
+        _coupled("sartmd_2dof_rack_on_primary",
+                 "primary + SARTMD, gear rolling on a rack fixed to the primary", u / R1,
+                 "θ1 = u/R1: the gear rolls on the primary, so its rotation follows the stroke u."),
+        _coupled("sartmd_2dof_inertial",
+                 "primary + SARTMD, rotation referenced to an inertial frame", (x + u) / R1,
+                 "θ1 = (x + u)/R1: the gear's rotation follows the box's absolute displacement."),
+    )

@@ -1,0 +1,292 @@
+"""Declarations the whole toolkit reads: configuration fields, kinds, devices (standard library only).
+
+Each fact is declared once, here or in a device's module under ``derivations/devices/``:
+
+- :class:`Field` is one TOML key: section, name, type, unit, bounds, the kinds of its section it
+  applies to, default and doc. The parser, the validation, ``config.FIELD_DOCS``, the did-you-mean
+  hints and the README's field reference all read these declarations.
+- :class:`Kind` enums are named after their TOML strings (``TunerKind.STFT.toml == "stft"``); the
+  runtime uses their integer values inside compiled code.
+- :class:`DeviceSpec` is what a device declares besides its energies: its TOML fields (each naming
+  the model parameter it sets), its couplings to a host, its tunable input and range. ``make
+  derive`` copies every device's spec into ``generated/registry.py`` together with pure-Python
+  functions derived from its energies (mass, stiffness, natural frequency, their inverse), so the
+  configuration layer validates a device without SymPy or Numba.
+
+Glossary of dimension letters used in docstrings: n coordinates, 2n states, n_u inputs, n_p
+parameters, N steps, H history rows, C history channels, B batch rows.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from typing import Any
+
+__all__ = ["REQUIRED", "Field", "Kind", "TunerKind", "SignalKind", "ExcitationKind", "Tunable",
+           "MassSplit", "DampingRule", "Coupling", "DeviceSpec"]
+
+
+class _Required:
+    """Sentinel default of a required field."""
+
+    _instance = None
+
+    def __new__(cls):
+        if cls._instance is None:
+            cls._instance = super().__new__(cls)
+        return cls._instance
+
+    def __repr__(self) -> str:
+        return "REQUIRED"
+
+    def __reduce__(self):
+        return (_Required, ())
+
+
+REQUIRED: Any = _Required()
+
+#: Field types and what a TOML value must be for each.
+FIELD_TYPES = ("float", "int", "bool", "str", "pair", "path", "list")
+
+
+@dataclass(frozen=True)
+class Field:
+    """One configuration key.
+
+    Attributes
+    ----------
+    section : str
+        TOML section (``"absorber"``).
+    name : str
+        TOML key (``"gear_ratio"``).
+    type : str
+        One of ``FIELD_TYPES``; ``"str"`` with ``choices`` is an enumeration.
+    unit : str
+        SI unit (``"kg"``, ``"N/m"``, ``"-"``).
+    doc : str
+        One line: what the key is, its bounds and default in words.
+    lo, hi : float or None
+        Bounds; ``lo_open``/``hi_open`` make them strict.
+    choices : tuple of str
+        Allowed strings of an enumeration.
+    default : object
+        ``REQUIRED``, ``None`` (optional, no default) or the default value.
+    kinds : tuple of str
+        Kinds of the section's ``kind`` the key applies to; empty means all.
+    symbol : str or None
+        Model parameter (glossary name) the key sets, for device fields (``"r_g"``).
+    allow_inf : bool
+        ``+inf`` is a valid value (a rate limit that does not limit).
+    aliases : tuple of str
+        Other accepted names of the key (an older spelling).
+    """
+
+    section: str
+    name: str
+    type: str
+    unit: str
+    doc: str
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    hi_open: bool = False
+    choices: tuple = ()
+    default: Any = None
+    kinds: tuple = ()
+    symbol: str | None = None
+    allow_inf: bool = False
+    aliases: tuple = ()
+
+    def __post_init__(self) -> None:
+        if self.type not in FIELD_TYPES:
+            raise ValueError(f"Field {self.section}.{self.name}: type {self.type!r} not in {FIELD_TYPES}")
+        if self.lo is not None and self.hi is not None and self.lo > self.hi:
+            raise ValueError(f"Field {self.section}.{self.name}: lo > hi")
+        if self.choices and self.type != "str":
+            raise ValueError(f"Field {self.section}.{self.name}: choices need type 'str'")
+
+    @property
+    def dotted(self) -> str:
+        return f"{self.section}.{self.name}"
+
+    @property
+    def required(self) -> bool:
+        return self.default is REQUIRED
+
+    def applies_to(self, kind: str | None) -> bool:
+        return not self.kinds or kind in self.kinds
+
+    def bounds_text(self) -> str:
+        """The bounds in words (``"> 0"``, ``"0 <= . < 1"``), empty when unbounded."""
+        lo = None if self.lo is None else f"{_fmt(self.lo)} {'<' if self.lo_open else '<='}"
+        hi = None if self.hi is None else f"{'<' if self.hi_open else '<='} {_fmt(self.hi)}"
+        if lo and hi:
+            return f"{lo} {self.name} {hi}"
+        if lo:
+            return f"{'>' if self.lo_open else '>='} {_fmt(self.lo)}"
+        if hi:
+            return hi
+        return ""
+
+
+def _fmt(x: float) -> str:
+    return f"{x:g}"
+
+
+class Kind(enum.IntEnum):
+    """An enumeration whose members are named after their TOML strings (upper case)."""
+
+    @property
+    def toml(self) -> str:
+        return self.name.lower()
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        return tuple(m.toml for m in cls)
+
+    @classmethod
+    def from_toml(cls, text: str) -> "Kind":
+        return cls[text.upper()]
+
+
+class TunerKind(Kind):
+    """How the tunable input is commanded: held, from an STFT estimate, or from the true frequency."""
+
+    FIXED = 0
+    STFT = 1
+    IDEAL = 2
+
+
+class SignalKind(Kind):
+    """The signal the STFT tuner analyses."""
+
+    PRIMARY_DISPLACEMENT = 0
+    EXCITATION = 1
+    ABSORBER_STROKE = 2
+
+
+class ExcitationKind(Kind):
+    """External force kinds (values are ``runtime.excitation``'s codes)."""
+
+    MACHINE_STARTUP = 0
+    HARMONIC = 1
+    RECORD = 2
+
+
+@dataclass(frozen=True)
+class Tunable:
+    """The input a semi-active device retunes.
+
+    Attributes
+    ----------
+    name : str
+        Its name and TOML spelling (``"beta"``); history channel and ``tuner.<name>`` use it.
+    unit : str
+        Its unit (``"-"``); the actuator's rate limit is in ``unit``/s.
+    input : str
+        The model input (a specified function of time in the energies, ``"R2"``) it drives; the
+        derivation produces that input's derivative terms.
+    scale : str or None
+        A parameter (``"R1"``) with input = tunable × scale (R2 = β R1); None: input = tunable.
+    range_keys : tuple of str
+        The device's TOML keys of its smallest and largest value (``("beta_min", "beta_max")``).
+    doc : str
+        One line: what it is physically.
+    """
+
+    name: str
+    unit: str
+    input: str
+    scale: str | None
+    range_keys: tuple
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class MassSplit:
+    """A total mass key and the part keys that make it up (``mass = m1 + m2``).
+
+    When the parts are not given they are ``fractions`` of the total; when they are, the total may
+    be omitted (it is their sum) or must equal it.
+    """
+
+    total: str
+    parts: tuple
+    fractions: tuple
+
+
+@dataclass(frozen=True)
+class DampingRule:
+    """A damping coefficient given as a coefficient or a ratio.
+
+    ``coefficient`` (N·s/m) wins; else ``c = 2 ζ √(k m_ref)`` with ``ratio`` ζ, ``stiffness`` the
+    key of k, and m_ref the device's derived mass at the middle of its tunable range (its mass,
+    for a passive device).
+    """
+
+    symbol: str
+    ratio: str = "damping_ratio"
+    coefficient: str = "damping"
+    stiffness: str = "stiffness"
+
+
+@dataclass(frozen=True)
+class Coupling:
+    """One way a device attaches to its host; ``model`` is the generated model's name."""
+
+    name: str
+    model: str
+    doc: str
+
+
+@dataclass(frozen=True)
+class DeviceSpec:
+    """What a device declares next to its energies.
+
+    Attributes
+    ----------
+    kind : str
+        ``absorber.kind`` of the device (``"sartmd"``).
+    title : str
+        One line.
+    fields : tuple of Field
+        The device's ``[absorber]`` keys (``kind`` and ``coupling`` are common to all devices).
+    couplings : tuple of Coupling
+        Its couplings to a host, the first the default.
+    tunable : Tunable or None
+        The retunable input of a semi-active device; None for a passive one.
+    damping : DampingRule or None
+        How its damping coefficient is given.
+    mass_split : MassSplit or None
+        A total mass made of parts.
+    alone_model : str
+        The generated model of the device on a rigid host (its tuning law comes from it).
+    stroke : str
+        The coordinate of the device's stroke (relative to its host) in its models.
+    """
+
+    kind: str
+    title: str
+    fields: tuple
+    couplings: tuple
+    alone_model: str
+    stroke: str
+    tunable: Tunable | None = None
+    damping: DampingRule | None = None
+    mass_split: MassSplit | None = None
+    notes: tuple = field(default=())
+
+    def coupling(self, name: str | None) -> Coupling:
+        if name is None:
+            return self.couplings[0]
+        for c in self.couplings:
+            if c.name == name:
+                return c
+        raise KeyError(name)
+
+    def field(self, name: str) -> Field:
+        for f in self.fields:
+            if f.name == name:
+                return f
+        raise KeyError(name)

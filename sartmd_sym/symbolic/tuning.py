@@ -1,0 +1,122 @@
+"""A device's tuning law, from its derivation on a rigid host (never typed by hand).
+
+For the device alone (one coordinate, the stroke u, host held fixed) Lagrange gives
+M_d(s) ü = F_d. At a frozen tunable input s (ṡ = 0):
+
+    M̄(s) = M_d(s)                      effective mass (kg)
+    K̄(s) = ∂²U/∂u²                     effective stiffness (N/m)
+    C̄(s, ṡ) = −∂F_d/∂u̇                 effective damping, with the ṡ terms (N·s/m)
+    ω_d(s) = √(K̄ / M̄)                  natural frequency (rad/s)
+
+and its inverse s(ω) solves ω² M̄(s) = K̄(s): in closed form when SymPy finds a single root that
+checks numerically, else the generated code bisects ω_d over the range (a monotone law).
+"""
+
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass
+
+import sympy as sp
+from sympy.physics.mechanics import dynamicsymbols
+
+from sartmd_sym.symbolic.lagrange import DerivedModel
+
+t = dynamicsymbols._t
+
+#: The plain symbols the law is written in: the tunable input s, its rate ṡ, a frequency ω.
+S = sp.Symbol("s_tunable")
+SDOT = sp.Symbol("s_tunable_dot")
+OMEGA = sp.Symbol("omega_target", positive=True)
+
+
+@dataclass(frozen=True)
+class TuningLaw:
+    """The device's M̄(s), K̄(s), C̄(s, ṡ), ω_d(s) and, when found, s(ω) (in ``OMEGA``).
+
+    Written in ``params``: the device's parameters as symbols of the sign its fields allow (so
+    |r_g| stays |r_g|), matched to a model's parameters by name; S and SDOT are s and ṡ.
+    """
+
+    device: str
+    mass: sp.Expr
+    stiffness: sp.Expr
+    damping: sp.Expr
+    frequency: sp.Expr
+    inverse: sp.Expr | None
+    params: tuple
+    tunable: bool = True
+
+
+def _real_params(alone: DerivedModel, spec) -> dict:
+    """Parameters as symbols with the sign the device's fields allow (r_g may be negative)."""
+    fields = {f.symbol: f for f in spec.fields if f.symbol}
+    out = {}
+    for prm in alone.model.params:
+        fld = fields.get(prm.name)
+        positive = fld is None or (fld.lo is not None and fld.lo >= 0.0)
+        out[prm] = sp.Symbol(prm.name, positive=True) if positive else sp.Symbol(prm.name, real=True)
+    return out
+
+
+def _find_input(alone: DerivedModel, name: str):
+    for s in alone.model.inputs:
+        if getattr(s, "func", None) is not None and s.func.__name__ == name:
+            return s
+    raise ValueError(f"{alone.name}: the tunable input {name!r} is not an input of the model")
+
+
+def derive_tuning(spec, alone: DerivedModel) -> TuningLaw:
+    """The tuning law of device ``spec`` from its derived model alone on a rigid host."""
+    if len(alone.q) != 1:
+        raise ValueError(f"{alone.name}: a device's alone model has one coordinate (its stroke)")
+    q, qd = alone.q[0], alone.qd[0]
+    to_real = _real_params(alone, spec)
+    subs = {}
+    if spec.tunable is not None:
+        inp = _find_input(alone, spec.tunable.input)
+        scale = sp.S.One
+        if spec.tunable.scale:
+            scale = next(p for p in alone.model.params if p.name == spec.tunable.scale)
+        subs = {inp.diff(t): SDOT * scale, inp: S * scale}
+
+    def frozen(expr):
+        out = expr
+        for old, new in subs.items():  # the rate first: it contains the input
+            out = out.subs(old, new)
+        return sp.simplify(out.xreplace(to_real))
+
+    mass = frozen(alone.mass_matrix[0, 0])
+    stiffness = frozen(sp.diff(alone.U, q, 2))
+    damping = frozen(-sp.diff(alone.forcing[0], qd))
+    frequency = sp.sqrt(stiffness / mass)
+    inverse = None
+    if spec.tunable is not None:
+        # a parameter of either sign that enters only evenly (r_g: only r_g² does) is solved for
+        # as positive and enters the root as |p|
+        even = {p: sp.Symbol(p.name, positive=True) for p in to_real.values()
+                if not p.is_positive and all(sp.simplify(e - e.subs(p, -p)) == 0 for e in (mass, stiffness))}
+        s_pos = sp.Symbol("s_tunable", positive=True)
+        eq = sp.Eq(OMEGA**2 * mass.subs(S, s_pos).xreplace(even), stiffness.subs(S, s_pos).xreplace(even))
+        roots = sp.solve(eq, s_pos)
+        if len(roots) == 1:
+            root = roots[0].subs(s_pos, S).xreplace({v: sp.Abs(k) for k, v in even.items()})
+            if _checks(root, frequency, to_real.values()):
+                inverse = root
+    # kept in the sign-aware symbols: mapped back to the positive ones, |r_g| would become r_g
+    return TuningLaw(device=spec.kind, mass=mass, stiffness=stiffness, damping=damping,
+                     frequency=frequency, inverse=inverse, params=tuple(to_real.values()),
+                     tunable=spec.tunable is not None)
+
+
+def _checks(inverse, frequency, params) -> bool:
+    """s(ω_d(s0)) = s0 at seeded points (else the root is not the law)."""
+    rng = random.Random(1729)
+    for _ in range(12):
+        point = {p: rng.uniform(0.5, 2.0) * (1 if p.is_positive else rng.choice((-1, 1))) for p in params}
+        s0 = rng.uniform(0.1, 3.0)
+        omega = float(frequency.subs(point).subs(S, s0))
+        s_val = complex(inverse.subs(point).subs(OMEGA, omega).evalf())
+        if abs(s_val.imag) > 1e-12 * abs(s0) or abs(s_val.real - s0) > 1e-9 * s0:
+            return False
+    return True
