@@ -14,80 +14,78 @@ from dataclasses import dataclass
 import numpy as np
 
 from sartmd_sym import generated
-from sartmd_sym.config import Config, ConfigError, check_time_step
+from sartmd_sym.config import Config, ConfigError, NoAbsorber, check_time_step
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import stft
+from sartmd_sym.schema import ExcitationKind, SignalKind, TunerKind
 
-#: RK4's stability limit on the negative real axis, |λ| dt (the region reaches 2.83 on the
-#: imaginary axis); a run whose stiffest mode exceeds it is refused before it starts.
-RK4_STABILITY_LIMIT = 2.785
-
-EXCITATION_KINDS = {"machine_startup": exc.STARTUP, "harmonic": exc.HARMONIC, "record": exc.RECORD}
-TUNER_KINDS = {"fixed": core.TUNER_FIXED, "stft": core.TUNER_STFT, "ideal": core.TUNER_IDEAL}
-SIGNALS = {"primary_displacement": core.SIGNAL_PRIMARY, "excitation": core.SIGNAL_EXCITATION,
-           "absorber_stroke": core.SIGNAL_STROKE}
+EXCITATION_KINDS = {k.toml: int(k) for k in ExcitationKind}
+TUNER_KINDS = {k.toml: int(k) for k in TunerKind}
 
 
 class SimulationError(RuntimeError):
-    """A run that could not finish (a non-finite state), with the time and state."""
+    """A run that could not finish (a non-finite state or statistic), with the time and state."""
+
+
+def _has_device(cfg: Config) -> bool:
+    return cfg.absorber.kind != "none"
 
 
 def model_name(cfg: Config) -> str:
-    """The generated model the configuration ``cfg`` runs on (``"sartmd_2dof_inertial"``...)."""
-    kind = cfg.absorber.kind
-    if kind == "none":
-        return "primary_sdof"
-    if kind == "tmd":
-        return "tmd_2dof"
-    return f"sartmd_2dof_{cfg.absorber.coupling or 'inertial'}"
+    """The generated model ``cfg`` runs on: the device's coupling model, or the bare primary."""
+    return cfg.absorber.model if _has_device(cfg) else "primary_sdof"
+
+
+def model_info(name: str) -> dict:
+    """The generated registry's entry of model ``name`` (layout and roles)."""
+    return generated.registry.MODELS[name]
+
+
+def host_params(cfg: Config) -> dict:
+    """The SDOF host's parameters by glossary name (SI)."""
+    pr = cfg.primary
+    return {"M_p": pr.mass, "K_p": pr.stiffness, "C_p": pr.c}
 
 
 def model_params(cfg: Config, module) -> np.ndarray:
-    """The parameter vector of ``cfg`` in the generated ``module``'s PARAMS order (SI units)."""
-    pr, ab = cfg.primary, cfg.absorber
-    values = {"M_p": pr.mass, "K_p": pr.stiffness, "C_p": pr.c}
-    if ab.kind == "tmd":
-        values.update(m=ab.mass, k=ab.stiffness, c=ab.c)
-    elif ab.kind == "sartmd":
-        values.update(M1=ab.m1, M2=ab.m2, M_case=ab.m_case or 0.0, R1=ab.r1, r_g=ab.gear_ratio,
-                      K=ab.stiffness, C=ab.c)
+    """The parameter vector of ``cfg`` in the generated ``module``'s PARAMS order (SI units):
+    the host's and the device's parameters, matched by name."""
+    values = host_params(cfg)
+    if _has_device(cfg):
+        values.update(cfg.absorber.params)
+    missing = [name for name in module.PARAMS if name not in values]
+    if missing:
+        raise ValueError(f"{module.MODEL}: no configuration value for parameter(s) {', '.join(missing)}")
     return np.array([float(values[name]) for name in module.PARAMS])
 
 
-def effective_mass_coefficients(module, p: np.ndarray, r1: float) -> tuple[float, float]:
-    """(a, b) in kg with M̄(β) = a + b β², read off the generated ``module.effective_mass`` at
-    parameters ``p`` with R2 = β ``r1`` (m); the quadratic form is checked at a third point, so a
-    model for which it does not hold is refused."""
-    x = np.zeros(len(module.STATES))
-
-    def mbar(beta):
-        return module.effective_mass(0.0, x, np.array([0.0, beta * r1, 0.0]), p)
-
-    a = mbar(0.0)
-    b = mbar(1.0) - a
-    if not math.isclose(mbar(0.5), a + 0.25 * b, rel_tol=1e-12):
-        raise ValueError(f"{module.MODEL}: M̄(β) is not of the form a + b β²; the tuning law needs it")
-    return a, b
+def frozen_inputs(module, p: np.ndarray, s: float | None) -> np.ndarray:
+    """The model's inputs with P = 0 and the tunable frozen at ``s`` (its rate 0)."""
+    u = np.zeros(len(module.INPUTS))
+    if s is not None and module.TUNABLE_INPUT >= 0:
+        scale = p[module.TUNABLE_SCALE] if module.TUNABLE_SCALE >= 0 else 1.0
+        u[module.TUNABLE_INPUT] = s * scale
+    return u
 
 
 def state_matrix(module, p: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """A (2n × 2n) of the generated ``module`` at parameters ``p`` and inputs ``u`` (P = 0,
-    Ṙ2 = 0, so the equations are linear in the state x).
+    """A (2n × 2n) of the generated ``module`` at parameters ``p`` and inputs ``u`` (P = 0, the
+    tunable's rate 0, so the equations are linear in the state x).
 
-    Column j is ``rhs`` at the unit state e_j: the equations are linear in the state at fixed
-    radius, and ``sartmd_sym.runtime.linear.state_space`` checks that they are.
+    Column j is ``rhs`` at the unit state e_j: the equations are linear in the state at a frozen
+    tunable input, and ``sartmd_sym.runtime.linear.state_space`` checks that they are.
     """
     eye = np.eye(len(module.STATES))
     return np.column_stack([module.rhs(0.0, np.ascontiguousarray(col), u, p) for col in eye])
 
 
-def stiffest_mode(module, p: np.ndarray, radii) -> float:
+def stiffest_mode(module, p: np.ndarray, tunables) -> float:
     """Largest |λ| (rad/s) of the generated ``module``'s state matrix at parameters ``p``, over
-    the flywheel ``radii`` R2 (m) given, with Ṙ2 = 0."""
+    the frozen tunable values ``tunables`` given (None: a model without one)."""
     worst = 0.0
-    for r2 in radii:
-        A = state_matrix(module, p, np.array([0.0, r2, 0.0])[: len(module.INPUTS)])
+    for s in tunables:
+        A = state_matrix(module, p, frozen_inputs(module, p, s))
         worst = max(worst, float(np.max(np.abs(np.linalg.eigvals(A)))))
     return worst
 
@@ -104,8 +102,8 @@ class Plan:
         Initial state (m, m/s).
     p : ndarray, float64[n_p]
         Model parameters (SI, module PARAMS order).
-    cp : ndarray, float64[CP_SIZE]
-        Control parameters.
+    cp : ndarray, 0-d of ``integrator.CONTROL_DTYPE``
+        Control record (named fields, ``integrator.CONTROL_FIELDS``).
     e : ndarray, float64[9]
         Excitation parameters.
     rec : ndarray
@@ -130,6 +128,15 @@ class Plan:
     stride: int
 
 
+def _signal_coord(info: dict, signal: str) -> int:
+    kind = SignalKind.from_toml(signal)
+    if kind == SignalKind.EXCITATION:
+        return -1
+    if kind == SignalKind.PRIMARY_DISPLACEMENT:
+        return info["HOST"] if info["HOST"] >= 0 else 0
+    return info["STROKE"] if info["STROKE"] >= 0 else 0
+
+
 def prepare(cfg: Config, stride: int = 1) -> Plan:
     """Validate what needs the equations (the time step) and build the run's arrays.
 
@@ -148,18 +155,18 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
     """
     name = model_name(cfg)
     module = getattr(generated, name)
+    info = model_info(name)
     p = model_params(cfg, module)
-    sim, ab = cfg.simulation, cfg.absorber
+    sim = cfg.simulation
     n_steps = int(round(sim.t_end / sim.dt))
-    cp = np.zeros(core.CP_SIZE)
-    cp[core.CP_MODEL] = generated.MODEL_IDS[name]
-    cp[core.CP_N] = len(module.STATES) // 2
-    cp[core.CP_DT] = sim.dt
-    cp[core.CP_NSTEPS] = n_steps
-    cp[core.CP_STRIDE] = stride
-    cp[core.CP_SAMPLE_EVERY] = 1
-    cp[core.CP_HOP] = 1
-    cp[core.CP_BETA0] = 0.0
+    cp = core.new_control()
+    cp["model"] = generated.MODEL_IDS[name]
+    cp["n"] = len(info["COORDS"])
+    cp["n_inputs"] = len(info["inputs"])
+    cp["force_input"] = info["FORCE_INPUT"]
+    cp["dt"] = sim.dt
+    cp["n_steps"] = n_steps
+    cp["stride"] = stride
     ex = cfg.excitation
     kind = EXCITATION_KINDS[ex.kind]
     e = exc.pack_excitation(
@@ -167,55 +174,63 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
         ramp_rate=ex.ramp_rate or 0.0, f_max=ex.f_max or 0.0, t_acc=ex.t_acc or 0.0,
         tangential=bool(ex.tangential), amplitude=ex.amplitude or 0.0,
         frequency=ex.frequency or 0.0, record_sample_rate=ex.sample_rate or 0.0)
-    cp[core.CP_EXC] = kind
+    cp["exc"] = kind
     win = np.zeros(0)
     noise = np.zeros(0)
-    radii = [0.0]
-    if ab.kind == "sartmd":
-        a, b = effective_mass_coefficients(module, p, ab.r1)
+    tunables: list = [None]
+    rng_ = cfg.absorber.tunable_range if _has_device(cfg) else None
+    if rng_ is not None:
+        lo, hi = rng_
         tuner, act = cfg.tuner, cfg.actuator
-        cp[core.CP_HAS_BETA] = 1.0
-        cp[core.CP_R1] = ab.r1
-        cp[core.CP_MBAR_A], cp[core.CP_MBAR_B] = a, b
-        cp[core.CP_K], cp[core.CP_C] = ab.stiffness, ab.c
-        cp[core.CP_BETA_LO], cp[core.CP_BETA_HI] = ab.beta_min, ab.beta_max
-        cp[core.CP_TAU] = act.time_constant
-        cp[core.CP_RATE] = act.beta_rate_max if math.isfinite(act.beta_rate_max) else 1e300
-        cp[core.CP_TUNER] = TUNER_KINDS[tuner.kind]
-        cp[core.CP_SAMPLE_EVERY] = cfg.steps_per_sample or 1
+        cp["has_tunable"] = 1
+        cp["tunable_input"] = info["TUNABLE_INPUT"]
+        cp["tunable_rate_input"] = info["TUNABLE_RATE_INPUT"]
+        cp["scale"] = p[info["TUNABLE_SCALE"]] if info["TUNABLE_SCALE"] >= 0 else 1.0
+        cp["s_lo"], cp["s_hi"] = lo, hi
+        cp["w_at_lo"] = module.natural_frequency(lo, p)
+        cp["w_at_hi"] = module.natural_frequency(hi, p)
+        cp["tau"] = act.time_constant
+        cp["rate"] = act.rate_max if math.isfinite(act.rate_max) else 1e300
+        cp["tuner"] = TUNER_KINDS[tuner.kind]
+        cp["sample_every"] = cfg.steps_per_sample or 1
         if tuner.kind == "fixed":
-            cp[core.CP_BETA_FIXED] = tuner.beta
-            beta0 = tuner.beta
+            cp["s_fixed"] = tuner.value
+            s0 = tuner.value
         elif tuner.kind == "ideal":
             f0 = exc.frequency_hz(0.0, kind, e)
-            beta0 = float(core._beta_for_frequency(f0 if f0 == f0 and f0 > 0 else 0.0, cp))
+            s0 = float(core.tune(cp["model"][()], f0 if f0 == f0 and f0 > 0 else 0.0, p, cp[()]))
         else:
-            beta0 = ab.beta_max  # no estimate before the first window fills: lowest frequency
-        if act.beta0 is not None:
-            beta0 = act.beta0
-        cp[core.CP_BETA0] = beta0
+            s0 = lo if cp["w_at_lo"] <= cp["w_at_hi"] else hi  # no estimate yet: lowest frequency
+        if act.initial is not None:
+            s0 = act.initial
+        cp["s0"] = s0
         if tuner.kind == "stft":
             window = tuner.window
-            nfft = tuner.nfft or window
+            nfft = tuner.nfft
             win = stft.hamming(window)
             try:
                 k_lo, k_hi = stft.band_bins(tuner.sample_rate, nfft, *tuner.band)
             except ValueError as err:
                 raise ConfigError("tuner.band", str(err)) from None
-            cp[core.CP_SIGNAL] = SIGNALS[tuner.signal]
-            cp[core.CP_HOP] = tuner.hop
-            cp[core.CP_NFFT], cp[core.CP_KLO], cp[core.CP_KHI] = nfft, k_lo, k_hi
-            cp[core.CP_INTERP] = 1.0 if tuner.interpolate in (None, True) else 0.0
+            cp["signal_coord"] = _signal_coord(info, tuner.signal)
+            cp["hop"] = tuner.hop
+            cp["nfft"], cp["k_lo"], cp["k_hi"] = nfft, k_lo, k_hi
+            cp["interpolate"] = 1 if tuner.interpolate else 0
         if tuner.kind != "fixed" and tuner.off_tune:
-            n_updates = n_steps // int(cp[core.CP_SAMPLE_EVERY]) + 2
-            rng = np.random.default_rng(tuner.seed or 0)
+            n_updates = n_steps // int(cp["sample_every"]) + 2
+            rng = np.random.default_rng(tuner.seed)
             noise = tuner.off_tune * rng.uniform(-1.0, 1.0, n_updates)
-        radii = [ab.beta_min * ab.r1, ab.beta_max * ab.r1]
-    check_time_step(cfg, stiffest_mode(module, p, radii), RK4_STABILITY_LIMIT)
+        tunables = [lo, hi]
+    check_time_step(cfg, stiffest_mode(module, p, tunables))
 
     rec = np.ascontiguousarray(ex.samples, dtype=float) if ex.samples is not None else np.zeros(0)
     x0 = np.zeros(len(module.STATES))
     return Plan(name, x0, p, cp, e, rec, win, noise, n_steps, stride)
+
+
+#: Result.summary() blocks: the host ("primary") and the device's stroke ("absorber").
+SUMMARY_BLOCKS = (("primary", "HOST"), ("absorber", "STROKE"))
+_SUMMARY_KEYS = (("x", "", "cm"), ("v", "_dot", "cm_s"), ("a", "_ddot", "cm_s2"))
 
 
 @dataclass(frozen=True)
@@ -227,14 +242,14 @@ class Result:
     model : str
         Generated model used.
     stats : dict[str, float]
-        ``<r>_max`` and ``<r>_rms`` for r in x, x_dot, x_ddot (primary) and u, u_dot, u_ddot
-        (absorber stroke), SI units (m, m/s, m/s²).
+        ``<r>_max`` and ``<r>_rms`` for r each coordinate, its rate and its acceleration
+        (``x``, ``x_dot``, ``x_ddot``, ``u``, ...), SI units (m, m/s, m/s²).
     history : dict[str, ndarray] or None
-        Channels ``integrator.CHANNELS`` (units ``CHANNEL_UNITS``) when recorded.
+        Channels ``integrator.channel_names(model)`` (units ``channel_units``) when recorded.
     tuner_updates : int
         Number of tuning-law updates made.
     final_state : ndarray
-        Extended state at t_end: [x (2n), β].
+        Extended state at t_end: [x (2n), tunable].
     """
 
     model: str
@@ -244,17 +259,33 @@ class Result:
     final_state: np.ndarray
 
     def summary(self) -> dict:
-        """``{"primary": S, "absorber": S}`` in the paper's units (cm, cm/s, cm/s²)."""
-        def block(prefix):
-            names = (("x", prefix), ("v", prefix + "_dot"), ("a", prefix + "_ddot"))
-            out = {}
-            for short, key in names:
-                unit = {"x": "cm", "v": "cm_s", "a": "cm_s2"}[short]
-                out[f"{short}_max_{unit}"] = 100.0 * self.stats[f"{key}_max"]
-                out[f"{short}_rms_{unit}"] = 100.0 * self.stats[f"{key}_rms"]
-            return out
+        """``{"primary": S, "absorber": S}`` in the paper's units (cm, cm/s, cm/s²): the host's
+        coordinate and the device's stroke (zeros for a model without one)."""
+        info = model_info(self.model) if self.model else {"COORDS": ("x", "u"), "HOST": 0, "STROKE": 1}
+        out = {}
+        for block, role in SUMMARY_BLOCKS:
+            index = info[role]
+            q = info["COORDS"][index] if index >= 0 else None
+            values = {}
+            for short, kind, unit in _SUMMARY_KEYS:
+                for stat in ("max", "rms"):
+                    key = f"{q}{kind}_{stat}"
+                    values[f"{short}_{stat}_{unit}"] = 100.0 * self.stats[key] if q and key in self.stats else 0.0
+            out[block] = values
+        return out
 
-        return {"primary": block("x"), "absorber": block("u")}
+
+def _call_core(plan: Plan, hist, stats, info):
+    return core.simulate_core(int(plan.cp["model"]), plan.x0, plan.p, plan.cp[()], plan.e, plan.rec,
+                              plan.win, plan.noise, hist, stats, info)
+
+
+def blowup_message(info: np.ndarray) -> str:
+    """The one-line reason a run stopped (``info`` from the compiled loop)."""
+    if info[4] == core.INFO_STATISTICS:
+        return ("a response statistic overflowed (the squares of the responses exceed the float64 "
+                f"range by t = {info[3]:.6g} s): the excitation or the design is out of scale")
+    return f"non-finite state at t = {info[3]:.6g} s (step {int(info[1])})"
 
 
 def run_plan(plan: Plan, record: bool = True) -> Result:
@@ -264,28 +295,25 @@ def run_plan(plan: Plan, record: bool = True) -> Result:
     Raises
     ------
     SimulationError
-        The state became non-finite (the message gives the time and the state).
+        The state or a statistic became non-finite (the message gives the time and the state).
     """
+    names = core.channel_names(plan.model)
     rows = plan.n_steps // plan.stride + 1 if record else 0
-    hist = np.full((rows, core.N_CHANNELS), np.nan)
-    stats = np.zeros(core.N_STATS)
+    hist = np.full((rows, len(names)), np.nan)
+    keys = core.stat_names(plan.model)
+    stats = np.zeros(len(keys))
     info = np.zeros(core.N_INFO)
     if core.is_stale():  # a Numba cache compiled from older sources: rebuild before running
         core.recompile_stale()
-    z = core.simulate_core(plan.x0, plan.p, plan.cp, plan.e, plan.rec, plan.win, plan.noise,
-                           hist, stats, info)
+    z = _call_core(plan, hist, stats, info)
     if int(info[0]) != core.SOURCE_STAMP:  # the loop itself was built from older sources
         core.recompile_stale()
-        z = core.simulate_core(plan.x0, plan.p, plan.cp, plan.e, plan.rec, plan.win, plan.noise,
-                               hist, stats, info)
+        z = _call_core(plan, hist, stats, info)
     if info[1] >= 0:
-        raise SimulationError(
-            f"non-finite state at t = {info[3]:.6g} s (step {int(info[1])}): "
-            f"state = {np.array2string(z, precision=4)}")
-    keys = [f"{r}_max" for r in core.RESPONSES] + [f"{r}_rms" for r in core.RESPONSES]
+        raise SimulationError(f"{blowup_message(info)}: state = {np.array2string(z, precision=4)}")
     history = None
     if record:
-        history = {name: hist[:, j].copy() for j, name in enumerate(core.CHANNELS)}
+        history = {name: hist[:, j].copy() for j, name in enumerate(names)}
     return Result(plan.model, dict(zip(keys, map(float, stats))), history, int(info[2]), z)
 
 
@@ -300,8 +328,7 @@ def simulate(cfg: Config, record: bool = True, stride: int = 1) -> Result:
 
 def uncontrolled(cfg: Config) -> Config:
     """The same run as ``cfg`` without the absorber (the reference of the PIs)."""
-    return dataclasses.replace(cfg, absorber=type(cfg.absorber)(kind="none"), tuner=None,
-                               actuator=None)
+    return dataclasses.replace(cfg, absorber=NoAbsorber(), tuner=None, actuator=None)
 
 
 PI_KEYS = ("d_max", "v_max", "a_max", "d_rms", "v_rms", "a_rms")
@@ -313,6 +340,11 @@ def performance_indices(controlled: Result, reference: Result) -> dict:
 
     An index whose uncontrolled response is exactly zero (no excitation) is undefined: NaN.
     """
-    pairs = zip(PI_KEYS, ("x_max", "x_dot_max", "x_ddot_max", "x_rms", "x_dot_rms", "x_ddot_rms"))
-    return {k: controlled.stats[s] / reference.stats[s] if reference.stats[s] != 0.0 else math.nan
-            for k, s in pairs}
+    host = model_info(controlled.model)["COORDS"][model_info(controlled.model)["HOST"]]
+    ref_host = model_info(reference.model)["COORDS"][model_info(reference.model)["HOST"]]
+    out = {}
+    for key, (kind, stat) in zip(PI_KEYS, (("", "max"), ("_dot", "max"), ("_ddot", "max"),
+                                           ("", "rms"), ("_dot", "rms"), ("_ddot", "rms"))):
+        num, den = controlled.stats[f"{host}{kind}_{stat}"], reference.stats[f"{ref_host}{kind}_{stat}"]
+        out[key] = num / den if den != 0.0 else math.nan
+    return out
