@@ -36,6 +36,7 @@ from sartmd_sym.runtime.simulate import (
     PI_KEYS,
     Plan,
     Result,
+    blowup_message,
     performance_indices,
     prepare,
     uncontrolled,
@@ -46,9 +47,6 @@ __all__ = ["BatchError", "simulate_batch", "validate_designs", "designs_from_axe
 
 #: Default ``progress=None`` shows a progress bar only above this many rows (and on a TTY).
 PROGRESS_MIN_ROWS = 2000
-
-_STAT_KEYS = tuple(f"{r}_max" for r in core.RESPONSES) + tuple(f"{r}_rms" for r in core.RESPONSES)
-
 
 class BatchError(ValueError):
     """A design row that cannot be run: invalid, or its run blew up.
@@ -86,17 +84,20 @@ class BatchError(ValueError):
 
 
 @numba.njit(parallel=True, cache=True, nogil=True)
-def _batch_kernel(X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS,
-                  INFO):  # pragma: no cover - compiled
-    """Run ``simulate_core`` on every row of padded 2-D arrays, rows in parallel.
+def _batch_kernel(model_id, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist,
+                  STATS, n_stats, INFO):  # pragma: no cover - compiled
+    """Run ``simulate_core`` on every row of padded 2-D arrays of one model, rows in parallel.
 
-    Row ``i`` uses ``X0[i, :nx[i]]``, ``P[i, :n_p[i]]``, ``CP[i]``, ``E[i]``,
-    ``REC[i, :n_rec[i]]``, ``WIN[i, :n_win[i]]``, ``NOISE[i, :n_noise[i]]`` and writes
-    ``STATS[i]`` (12) and ``INFO[i]`` (4); ``hist`` is shared and has 0 rows (no histories).
+    Compiled once per model (``model_id`` is a literal). Row ``i`` uses ``X0[i, :nx[i]]``,
+    ``P[i, :n_p[i]]``, the control record ``CP[i]``, ``E[i]``, ``REC[i, :n_rec[i]]``,
+    ``WIN[i, :n_win[i]]``, ``NOISE[i, :n_noise[i]]`` and writes ``STATS[i, :n_stats]`` and
+    ``INFO[i]``; ``hist`` is shared and has 0 rows (no histories).
     """
+    model_id = numba.literally(model_id)
     for i in numba.prange(X0.shape[0]):
-        core.simulate_core(X0[i, :nx[i]], P[i, :n_p[i]], CP[i], E[i], REC[i, :n_rec[i]],
-                           WIN[i, :n_win[i]], NOISE[i, :n_noise[i]], hist, STATS[i], INFO[i])
+        core.simulate_core(model_id, X0[i, :nx[i]], P[i, :n_p[i]], CP[i], E[i], REC[i, :n_rec[i]],
+                           WIN[i, :n_win[i]], NOISE[i, :n_noise[i]], hist, STATS[i, :n_stats],
+                           INFO[i])
 
 
 def _recompile_kernels() -> None:
@@ -107,8 +108,9 @@ def _recompile_kernels() -> None:
 
 @dataclass
 class _Packed:
-    """The padded arrays of one kernel call (rows = design rows of a chunk + references)."""
+    """The padded arrays of one kernel call (rows of one model: design rows and references)."""
 
+    model: str
     X0: np.ndarray
     nx: np.ndarray
     P: np.ndarray
@@ -139,17 +141,33 @@ def _pack(plans: list[Plan]) -> _Packed:
     NOISE, n_noise = _ragged([pl.noise for pl in plans])
     CP = np.ascontiguousarray(np.stack([pl.cp for pl in plans]))
     E = np.ascontiguousarray(np.stack([pl.e for pl in plans]))
-    return _Packed(X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise)
+    return _Packed(plans[0].model, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise)
 
 
 def _run_packed(pk: _Packed) -> tuple[np.ndarray, np.ndarray]:
     """Call the kernel; return (STATS, INFO) with one row per packed row."""
     rows = pk.X0.shape[0]
-    stats = np.zeros((rows, core.N_STATS))
+    n_stats = len(core.stat_names(pk.model))
+    stats = np.zeros((rows, n_stats))
     info = np.zeros((rows, core.N_INFO))
-    hist = np.empty((0, core.N_CHANNELS))
-    _batch_kernel(pk.X0, pk.nx, pk.P, pk.n_p, pk.CP, pk.E, pk.REC, pk.n_rec, pk.WIN, pk.n_win,
-                  pk.NOISE, pk.n_noise, hist, stats, info)
+    hist = np.empty((0, len(core.channel_names(pk.model))))
+    _batch_kernel(int(pk.CP[0]["model"]), pk.X0, pk.nx, pk.P, pk.n_p, pk.CP, pk.E, pk.REC, pk.n_rec,
+                  pk.WIN, pk.n_win, pk.NOISE, pk.n_noise, hist, stats, n_stats, info)
+    return stats, info
+
+
+def _run_plans(plans: list[Plan]) -> tuple[list[np.ndarray], np.ndarray]:
+    """Run plans of any models, one kernel call per model; stats rows and info in plan order."""
+    stats: list = [None] * len(plans)
+    info = np.zeros((len(plans), core.N_INFO))
+    groups: dict[str, list[int]] = {}
+    for i, pl in enumerate(plans):
+        groups.setdefault(pl.model, []).append(i)
+    for idx in groups.values():
+        st, inf = _run_packed(_pack([plans[i] for i in idx]))
+        for j, i in enumerate(idx):
+            stats[i] = st[j]
+            info[i] = inf[j]
     return stats, info
 
 
@@ -190,9 +208,9 @@ def _reference_key(cfg: Config) -> tuple:
     return (cfg.primary, cfg.excitation, cfg.simulation)
 
 
-def _result(stats_row: np.ndarray, updates: float) -> Result:
-    return Result("", dict(zip(_STAT_KEYS, map(float, stats_row))), None, int(updates),
-                  np.zeros(0))
+def _result(model: str, stats_row: np.ndarray, updates: float) -> Result:
+    return Result(model, dict(zip(core.stat_names(model), map(float, stats_row))), None,
+                  int(updates), np.zeros(0))
 
 
 def result_columns() -> list[str]:
@@ -202,17 +220,14 @@ def result_columns() -> list[str]:
     cm, cm/s, cm/s²), ``pi.<k>`` for each performance index in ``PI_KEYS`` (-), then
     ``tuner_updates`` (-).
     """
-    summary = _result(np.zeros(core.N_STATS), 0).summary()
+    summary = Result("", {}, None, 0, np.zeros(0)).summary()
     cols = [f"{block}.{key}" for block, values in summary.items() for key in values]
     return cols + [f"pi.{k}" for k in PI_KEYS] + ["tuner_updates"]
 
 
 def _check_blowup(info_row: np.ndarray, label, what: str = "") -> None:
     if info_row[1] >= 0:
-        t = float(info_row[3])
-        raise BatchError(label, None,
-                         f"{what}non-finite state at t = {t:.6g} s (step {int(info_row[1])})",
-                         time=t)
+        raise BatchError(label, None, f"{what}{blowup_message(info_row)}", time=float(info_row[3]))
 
 
 def _want_progress(progress: bool | None, n_rows: int) -> bool:
@@ -345,12 +360,12 @@ def _run_chunk(chunk: pd.DataFrame, base: Config, references: dict, state: dict)
     if not state["recompiled"] and core.is_stale():  # rebuild a cache older than its sources
         _recompile_kernels()
         state["recompiled"] = True
-    stats, info = _run_packed(_pack(all_plans))
+    stats, info = _run_plans(all_plans)
     if (info[:, 0] != float(core.SOURCE_STAMP)).any():  # the kernel was built from older sources
         if not state["recompiled"]:
             _recompile_kernels()
             state["recompiled"] = True
-            stats, info = _run_packed(_pack(all_plans))
+            stats, info = _run_plans(all_plans)
         if (info[:, 0] != float(core.SOURCE_STAMP)).any():
             raise RuntimeError("the compiled batch kernel does not match its sources "
                                f"(stamp {core.SOURCE_STAMP}) even after recompiling")
@@ -359,10 +374,10 @@ def _run_chunk(chunk: pd.DataFrame, base: Config, references: dict, state: dict)
         _check_blowup(info[i], label)
     for j, key in enumerate(ref_keys):
         _check_blowup(info[n + j], new_refs[key][1], "uncontrolled reference: ")
-        references[key] = _result(stats[n + j], info[n + j, 2])
+        references[key] = _result(all_plans[n + j].model, stats[n + j], info[n + j, 2])
     values = np.empty((n, len(result_columns()) - 1))
     for i in range(n):
-        res = _result(stats[i], info[i, 2])
+        res = _result(plans[i].model, stats[i], info[i, 2])
         summary = res.summary()
         row = [v for block in summary.values() for v in block.values()]
         pis = performance_indices(res, references[keys[i]])

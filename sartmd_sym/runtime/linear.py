@@ -19,7 +19,8 @@ import numpy as np
 
 from sartmd_sym import generated
 from sartmd_sym.config import Config
-from sartmd_sym.runtime.simulate import model_name, model_params, state_matrix
+from sartmd_sym.runtime import integrator as core
+from sartmd_sym.runtime.simulate import frozen_inputs, model_name, model_params, state_matrix
 
 __all__ = ["StateSpace", "Mode", "state_space", "frf", "modes", "default_beta"]
 
@@ -92,28 +93,21 @@ class Mode:
 
 
 def default_beta(cfg: Config) -> float | None:
-    """The β a linear analysis of ``cfg`` uses when none is given (-).
+    """The tunable value a linear analysis of ``cfg`` freezes when none is given (its unit).
 
-    Parameters
-    ----------
-    cfg : Config
-        A validated configuration.
-
-    Returns
-    -------
-    float or None
-        ``tuner.beta`` for a fixed tuner, else the mid-range ``(beta_min + beta_max) / 2``;
-        None unless ``absorber.kind == "sartmd"``.
+    The fixed tuner's value, else the middle of the device's range; None for a configuration
+    without a tunable device (the name keeps the SARTMD's β; any device's tunable works).
     """
-    if cfg.absorber.kind != "sartmd":
+    rng = cfg.absorber.tunable_range if cfg.absorber.kind != "none" else None
+    if rng is None:
         return None
-    if cfg.tuner is not None and cfg.tuner.kind == "fixed" and cfg.tuner.beta is not None:
-        return float(cfg.tuner.beta)
-    return float(cfg.absorber.beta_mid)
+    if cfg.tuner is not None and cfg.tuner.kind == "fixed":
+        return float(cfg.tuner.value)
+    return 0.5 * (rng[0] + rng[1])
 
 
 def state_space(cfg: Config, beta: float | None = None) -> StateSpace:
-    """The state-space matrices of ``cfg``'s model at a fixed radius ratio.
+    """The state-space matrices of ``cfg``'s model at a frozen tunable input.
 
     Parameters
     ----------
@@ -121,9 +115,9 @@ def state_space(cfg: Config, beta: float | None = None) -> StateSpace:
         A validated configuration; its absorber kind and coupling select the generated model
         (`sartmd_sym.runtime.simulate.model_name`) and its parameters fill ``p``.
     beta : float, optional
-        Radius ratio β = R2/R1 (-) at which the SARTMD is frozen; must lie in
-        ``[absorber.beta_min, absorber.beta_max]``. Default: `default_beta` (the fixed tuner's
-        β, else the mid-range). Must be None for models without a flywheel.
+        Value of the device's tunable input (β = R2/R1 for the SARTMD; its unit) at which it is
+        frozen; must lie in the device's range. Default: `default_beta` (the fixed tuner's
+        value, else the mid-range). Must be None for models without a tunable input.
 
     Returns
     -------
@@ -132,46 +126,47 @@ def state_space(cfg: Config, beta: float | None = None) -> StateSpace:
     Raises
     ------
     ValueError
-        If ``beta`` is given for a model without a flywheel, is not finite or lies outside the
-        device's range, or if the generated equations are not linear in (z, P) at fixed β.
+        If ``beta`` is given for a model without a tunable input, is not finite or lies outside
+        the device's range, or if the generated equations are not linear in (z, P) there.
     """
     name = model_name(cfg)
     module = getattr(generated, name)
     p = np.ascontiguousarray(model_params(cfg, module), dtype=float)
     inputs = tuple(module.INPUTS)
-    u0 = np.zeros(len(inputs))
-    ab = cfg.absorber
-    if ab.kind == "sartmd":
+    rng = cfg.absorber.tunable_range if cfg.absorber.kind != "none" else None
+    if rng is not None:
         if beta is None:
             beta = default_beta(cfg)
         beta = float(beta)
-        lo, hi = ab.beta_min, ab.beta_max
+        lo, hi = rng
         if not math.isfinite(beta) or not (lo - 1e-12 <= beta <= hi + 1e-12):
-            raise ValueError(f"beta must lie in [absorber.beta_min, absorber.beta_max] = "
+            keys = cfg.absorber.spec.tunable.range_keys
+            raise ValueError(f"{module.TUNABLE} must lie in [absorber.{keys[0]}, absorber.{keys[1]}] = "
                              f"[{lo:g}, {hi:g}] (got {beta!r})")
-        u0[inputs.index("R2")] = beta * ab.r1
-        # R2_dot stays 0: a frozen radius
     elif beta is not None:
-        raise ValueError(f"beta applies to a SARTMD only (absorber.kind is {ab.kind!r})")
+        raise ValueError(f"a frozen tunable value applies to a tunable device only "
+                         f"(absorber.kind is {cfg.absorber.kind!r})")
+    u0 = frozen_inputs(module, p, beta)
     n2 = len(module.STATES)
     zero = np.zeros(n2)
     A = state_matrix(module, p, u0)
+    force = module.FORCE_INPUT
     u_p = u0.copy()
-    u_p[inputs.index("P")] = 1.0
+    u_p[force] = 1.0
     b = np.asarray(module.rhs(0.0, zero, u_p, p), dtype=float)
     free = np.asarray(module.rhs(0.0, zero, u0, p), dtype=float)
     b = b - free
     # linearity: rhs(z, P) = A z + B P at a point that is neither a unit vector nor zero
     z = np.linspace(0.7, -1.3, n2)
     u_t = u0.copy()
-    u_t[inputs.index("P")] = 0.37
+    u_t[force] = 0.37
     got = np.asarray(module.rhs(0.0, z, u_t, p), dtype=float)
     want = A @ z + 0.37 * b
     scale = np.abs(A) @ np.abs(z) + 0.37 * np.abs(b) + 1e-300
     if np.any(np.abs(free) > _LINEARITY_RTOL * scale) or np.any(np.abs(got - want) > _LINEARITY_RTOL * scale):
-        raise ValueError(f"{name}: the generated equations are not linear in (z, P) at fixed beta")
+        raise ValueError(f"{name}: the generated equations are not linear in (z, P) at a frozen tunable input")
     return StateSpace(model=name, states=tuple(module.STATES), A=_frozen(A),
-                      B=_frozen(b.reshape(n2, 1)), beta=beta if ab.kind == "sartmd" else None)
+                      B=_frozen(b.reshape(n2, 1)), beta=beta)
 
 
 def frf(ss: StateSpace, freqs_hz) -> dict:
@@ -189,9 +184,9 @@ def frf(ss: StateSpace, freqs_hz) -> dict:
     Returns
     -------
     dict of str to ndarray (complex128, shape of ``freqs_hz``)
-        ``"x"``: primary displacement per unit force on the primary (m/N); ``"u"``: absorber
-        stroke (box displacement relative to the primary) per unit force (m/N), absent for a
-        model without an absorber.
+        Every coordinate's receptance per unit force, by coordinate name: for the SDOF host
+        ``"x"`` the primary displacement (m/N) and ``"u"`` the absorber stroke (box displacement
+        relative to the primary, m/N), absent for a model without an absorber.
 
     Raises
     ------
@@ -207,10 +202,8 @@ def frf(ss: StateSpace, freqs_hz) -> dict:
     lhs = s[:, None, None] * np.eye(n2)[None, :, :] - ss.A[None, :, :]
     rhs = np.broadcast_to(ss.B.astype(complex), (flat.size, n2, 1))
     h = np.linalg.solve(lhs, rhs)[:, :, 0]
-    out = {"x": h[:, ss.index("x")].reshape(f.shape)}
-    if "u" in ss.states:
-        out["u"] = h[:, ss.index("u")].reshape(f.shape)
-    return out
+    n = ss.n
+    return {q: h[:, i].reshape(f.shape) for i, q in enumerate(ss.states[:n])}
 
 
 def modes(ss: StateSpace) -> list[Mode]:
@@ -251,17 +244,13 @@ def modes(ss: StateSpace) -> list[Mode]:
 
 
 def tuned_beta(cfg: Config, frequency_hz: float) -> float:
-    """The radius ratio β (-) that tunes the SARTMD of ``cfg`` — its frozen frequency
-    √(K/M̄(β)) — to ``frequency_hz`` (Hz), clipped to [β_min, β_max]: the tuning law of eqs
-    31-32, from the generated effective mass."""
-    from sartmd_sym import generated
-    from sartmd_sym.runtime.simulate import effective_mass_coefficients
+    """The tunable value (β for the SARTMD) that tunes the device of ``cfg`` — its frozen natural
+    frequency from the derivation — to ``frequency_hz`` (Hz), clipped to its range: the same
+    compiled tuning law the runtime uses (eqs 31-32 for the SARTMD)."""
+    from sartmd_sym.runtime.simulate import prepare
 
-    ab = cfg.absorber
-    if ab.kind != "sartmd":
-        raise ValueError(f"tuned_beta applies to a SARTMD only (absorber.kind is {ab.kind!r})")
-    module = getattr(generated, model_name(cfg))
-    a, b = effective_mass_coefficients(module, model_params(cfg, module), ab.r1)
-    mbar = ab.stiffness / (2.0 * math.pi * float(frequency_hz)) ** 2
-    beta = math.sqrt(max(mbar - a, 0.0) / b)
-    return min(max(beta, ab.beta_min), ab.beta_max)
+    rng = cfg.absorber.tunable_range if cfg.absorber.kind != "none" else None
+    if rng is None:
+        raise ValueError(f"tuned_beta applies to a tunable device only (absorber.kind is {cfg.absorber.kind!r})")
+    plan = prepare(cfg)
+    return float(core.tune(int(plan.cp["model"]), float(frequency_hz), plan.p, plan.cp[()]))
