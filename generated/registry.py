@@ -31,6 +31,9 @@ MODELS = {
     'tmd_2dof': {'states': ('x', 'u', 'x_dot', 'u_dot'), 'inputs': ('P',), 'params': ('M_p', 'K_p', 'C_p', 'm', 'k', 'c'), 'COORDS': ('x', 'u'), 'HOST': 0, 'STROKE': 1, 'FORCE_INPUT': 0, 'DEVICE': 'tmd', 'TUNABLE': None, 'TUNABLE_INPUT': -1, 'TUNABLE_RATE_INPUT': -1, 'TUNABLE_SCALE': -1, 'coupling': 'on_host'},
 }
 
+#: The host structure without a device: the uncontrolled reference's model.
+BARE_HOST = 'primary_sdof'
+
 
 def sartmd_mass(s, p):
     """Effective mass M̄(s) (kg)."""

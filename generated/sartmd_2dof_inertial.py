@@ -238,7 +238,7 @@ def power_dissipation(t, x, u, p):
 
 @njit(cache=True)
 def power_actuator(t, x, u, p):
-    """Power the radius actuator feeds in, P_act = -dT/dt at fixed x (W)."""
+    """Power the actuator of the specified inputs feeds in, P_act = -dL/dt at fixed x (W)."""
     s_x_dot = x[2]
     s_u_dot = x[3]
     i_R2 = u[1]

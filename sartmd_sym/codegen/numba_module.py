@@ -356,7 +356,7 @@ def module_source(derived: DerivedModel, device=None, law=None) -> str:
         "potential_energy": ("Potential energy U (J).", derived.U),
         "power_external": ("Power of the external force P_ext (W).", derived.P_ext),
         "power_dissipation": ("Power of the dashpots P_diss (W, <= 0).", derived.P_diss),
-        "power_actuator": ("Power the radius actuator feeds in, P_act = -dT/dt at fixed x (W).",
+        "power_actuator": ("Power the actuator of the specified inputs feeds in, P_act = -dL/dt at fixed x (W).",
                            derived.P_act),
         "effective_mass": ("Inertia coefficient of the last coordinate, M[n-1, n-1] (kg): the "
                            "absorber's effective mass M̄ (the primary's mass for an SDOF model).",

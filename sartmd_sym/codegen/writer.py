@@ -127,6 +127,9 @@ DEVICES = {{
 MODELS = {{
 {models}
 }}
+
+#: The host structure without a device: the uncontrolled reference's model.
+BARE_HOST = {bare!r}
 {laws}
 
 LAWS = {{
@@ -184,8 +187,12 @@ def registry_source(derived: dict, devices: dict, laws: dict, digest: str) -> st
         text, row = _py_law(kind, law)
         law_text.append(text)
         law_table.append(row)
+    bare = [name for name, d in derived.items() if d.model.host is not None and name not in device_of]
+    if len(bare) != 1:
+        raise ValueError(f"exactly one model must be a bare host (a host coordinate, no device); got {bare}")
     return REGISTRY.format(digest=digest, devices="\n".join(f"    {k!r}: {v!r}," for k, v in devices.items()),
-                           models="\n".join(models), laws="\n".join(law_text), law_table="\n".join(law_table))
+                           models="\n".join(models), bare=bare[0], laws="\n".join(law_text),
+                           law_table="\n".join(law_table))
 
 
 def init_source(sources: dict[str, str]) -> tuple[str, str, int]:

@@ -27,7 +27,9 @@ import numpy as np
 
 from sartmd_sym.config import config_from_dict, paper_case_dict, with_overrides
 from sartmd_sym.runtime import stft
-from sartmd_sym.runtime.integrator import CP_MBAR_A, CP_MBAR_B, RESPONSES
+from sartmd_sym.generated.registry import LAWS
+
+RESPONSES = ("x", "x_dot", "x_ddot", "u", "u_dot", "u_ddot")
 from sartmd_sym.runtime.simulate import prepare, run_plan
 
 REL_TOL = 1e-3  # every peak/RMS within 0.1 % of the reference
@@ -73,12 +75,13 @@ def baseline_run(cfg, rtol: float, grid_dt: float, fM=None, fF=None) -> dict:
             phi = math.pi * a_t * t_acc**2 + omega * (t - t_acc)
         return m * r * omega**2 * math.sin(phi)
 
-    mbar_a, mbar_b = plan.cp[CP_MBAR_A], plan.cp[CP_MBAR_B]
+    law, params = LAWS["sartmd"], dict(ab.params)
+    w_lo = law["natural_frequency"](ab.beta_max, params)
+    w_hi = law["natural_frequency"](ab.beta_min, params)
 
-    def beta_for(f):
-        mbar = ab.stiffness / (2 * math.pi * f) ** 2
-        lo, hi = mbar_a + mbar_b * ab.beta_min**2, mbar_a + mbar_b * ab.beta_max**2
-        return math.sqrt((min(max(mbar, lo), hi) - mbar_a) / mbar_b)
+    def beta_for(f):  # the derived law, clipped to the achievable band
+        omega = min(max(2 * math.pi * f, w_lo), w_hi)
+        return min(max(law["tunable_for_frequency"](omega, params), ab.beta_min), ab.beta_max)
 
     def rhs(t, y, bcmd):
         bdot = min(max((bcmd - y[4]) / act.time_constant, -act.beta_rate_max), act.beta_rate_max)

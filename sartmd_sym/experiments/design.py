@@ -70,6 +70,10 @@ from pathlib import Path
 import numpy as np
 
 from sartmd_sym.config import ConfigError
+from sartmd_sym.generated.registry import LAWS
+
+#: The SARTMD's tuning law, derived from its energies (``make derive``).
+_LAW = LAWS["sartmd"]
 
 __all__ = [
     "Design",
@@ -99,9 +103,23 @@ class DesignError(ConfigError):
     """Invalid input to `design`: ``str(err)`` is the one line ``"<field>: <message>"``."""
 
 
+def _unit_params(r_g: float) -> dict:
+    """The SARTMD's parameters per unit physical mass, M1 = M2 = M/2, no case, unit K."""
+    return {"M1": 0.5, "M2": 0.5, "M_case": 0.0, "r_g": r_g, "K": 1.0}
+
+
 def _unit_mass(r_g: float, beta: float) -> float:
-    """M̄ per unit physical mass with M1 = M2 = M/2 and no case: 5/4 + r_g² β² / 2 (-)."""
-    return 1.25 + 0.5 * r_g * r_g * beta * beta
+    """M̄(β) per unit physical mass with M1 = M2 = M/2 and no case (-), from the derived law
+    (``generated.registry.LAWS['sartmd']``; M̄ is linear in M1 and M2)."""
+    return _LAW["mass"](beta, _unit_params(r_g))
+
+
+def _unit_beta(r_g: float, unit_mass: float) -> float:
+    """The β with M̄(β)/M = ``unit_mass`` (-), the derived law's inverse; NaN when none exists."""
+    try:
+        return _LAW["tunable_for_frequency"](1.0 / math.sqrt(unit_mass), _unit_params(r_g))
+    except (ValueError, ZeroDivisionError):
+        return math.nan
 
 
 @dataclass(frozen=True)
@@ -209,9 +227,10 @@ class Design:
         return self.mass / self.tmd_mass
 
     def effective_mass(self, beta):
-        """M̄(β) = M_case + 1.5 M1 + M2 + M2 r_g² β² (kg); ``beta`` (-) a float or an array."""
-        beta = np.asarray(beta, dtype=float)
-        out = self.case_mass + 1.5 * self.m1 + self.m2 + self.m2 * self.gear_ratio ** 2 * beta ** 2
+        """M̄(β) (kg) of this design from the derived law; ``beta`` (-) a float or an array."""
+        p = {"M1": self.m1, "M2": self.m2, "M_case": self.case_mass, "r_g": self.gear_ratio,
+             "K": self.stiffness}
+        out = np.vectorize(lambda b: _LAW["mass"](float(b), p), otypes=[float])(beta)
         return float(out) if out.ndim == 0 else out
 
     def frequency_hz(self, beta):
@@ -355,11 +374,8 @@ def _fit(r_g: int, lo_u: float, hi_u: float, mbar_lo_tol: float, mbar_hi: float,
     mass = (mbar_hi - m_case) / _unit_mass(r_g, beta_max)
     if mass <= 0:
         return None
-    q = (mbar_lo_tol - m_case) / mass - 1.25
-    if q < 0:
-        return None
-    beta_star = math.sqrt(2.0 * q) / r_g
-    if beta_star < lo_u * (1 - _EPS):
+    beta_star = _unit_beta(r_g, (mbar_lo_tol - m_case) / mass)
+    if not beta_star >= lo_u * (1 - _EPS):  # also NaN: no β reaches that mass
         return None
     beta_min = math.floor(beta_star / step + _EPS) * step if step > 0 else beta_star
     beta_min = round(beta_min, 12)

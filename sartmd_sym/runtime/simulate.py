@@ -34,7 +34,7 @@ def _has_device(cfg: Config) -> bool:
 
 def model_name(cfg: Config) -> str:
     """The generated model ``cfg`` runs on: the device's coupling model, or the bare primary."""
-    return cfg.absorber.model if _has_device(cfg) else "primary_sdof"
+    return cfg.absorber.model if _has_device(cfg) else generated.registry.BARE_HOST
 
 
 def model_info(name: str) -> dict:

@@ -7,10 +7,11 @@ For a model with generalized coordinates q (n of them), :func:`derive` returns
 and the power terms of the energy balance along the motion. Because T depends on time through
 R2(t), energy is *not* conserved: with E = T + U,
 
-    dE/dt = P_ext + P_diss + P_act,   P_act = −∂T/∂t |_(q, q̇)
+    dE/dt = P_ext + P_diss + P_act,   P_act = −∂L/∂t |_(q, q̇) = −∂T/∂t + ∂U/∂t
 
-where P_act is the power the radius actuator puts into the mechanical system when R2 changes
-(it is −½ J̇2 θ̇2²: moving the masses outward while the flywheel spins takes energy out). The
+where P_act is the power the actuator of a specified input puts into the mechanical system:
+for the SARTMD's radius it is −½ J̇2 θ̇2² (moving the masses outward while the flywheel spins
+takes energy out); for a stiffness k(t) it is ½ k̇ u². The
 identity follows from Lagrange's equations with a quadratic T; :func:`derive` checks it
 symbolically for every model and refuses to return a model for which it does not close.
 """
@@ -45,7 +46,7 @@ class DerivedModel:
         Power of the external loads, of the dashpots, and of the radius actuator (W).
     inputs : tuple
         Specified functions in input order, each followed by its first time derivative when that
-        derivative appears in the equations (``P, R2, R2'``).
+        derivative appears in the equations or in P_act (``P, R2, R2'``).
     """
 
     model: EnergyModel
@@ -95,13 +96,15 @@ class DerivedModel:
         return sp.expand(balance - (qd.T * (self.mass_matrix * qdd - self.forcing))[0, 0])
 
 
-def actuator_power(T: sp.Expr, specified: tuple) -> sp.Expr:
-    """−∂T/∂t at fixed q, q̇: the power the specified motions (R2(t)) feed into the system."""
+def actuator_power(T: sp.Expr, specified: tuple, U: sp.Expr = sp.S.Zero) -> sp.Expr:
+    """−∂L/∂t = −∂T/∂t + ∂U/∂t at fixed q, q̇: the power the specified inputs (R2(t), a
+    stiffness k(t)) feed into the mechanical system."""
     total = sp.S.Zero
     for s in specified:
         dummy = sp.Dummy(str(s.func))
         dT = sp.diff(T.subs(s, dummy), dummy).subs(dummy, s)
-        total += -dT * s.diff(t)
+        dU = sp.diff(U.subs(s, dummy), dummy).subs(dummy, s)
+        total += (dU - dT) * s.diff(t)
     return sp.expand(total)
 
 
@@ -113,11 +116,12 @@ def derive(model: EnergyModel) -> DerivedModel:
     mass = sp.Matrix(lm.mass_matrix).applyfunc(sp.expand)
     forcing = sp.Matrix(lm.forcing).applyfunc(lambda e: sp.collect(sp.expand(e), [qi.diff(t) for qi in model.q]))
 
-    specified = tuple(s for s in model.inputs if T.has(s))
+    specified = tuple(s for s in model.inputs if T.has(s) or U.has(s))
+    P_act = actuator_power(T, specified, U)
     inputs = []
     for s in model.inputs:
         inputs.append(s)
-        if forcing.has(s.diff(t)) or mass.has(s.diff(t)):
+        if forcing.has(s.diff(t)) or mass.has(s.diff(t)) or P_act.has(s.diff(t)):
             inputs.append(s.diff(t))
     derived = DerivedModel(
         model=model,
@@ -127,7 +131,7 @@ def derive(model: EnergyModel) -> DerivedModel:
         U=U,
         P_ext=model.load_power("external"),
         P_diss=model.load_power("dissipative"),
-        P_act=actuator_power(T, specified),
+        P_act=P_act,
         inputs=tuple(inputs),
     )
     residual = sp.simplify(derived.energy_balance_identity())
