@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sartmd_sym import batch
+from sartmd_sym import batch, generated
 from sartmd_sym.batch import BatchError, designs_from_axes, result_columns, simulate_batch
 from sartmd_sym.config import ConfigError, config_from_dict, paper_case_dict, with_overrides
 from sartmd_sym.runtime import integrator as core
@@ -213,9 +213,12 @@ def test_memory_flat_and_no_histories(monkeypatch):
     calls = []
     real = batch._batch_kernel
 
-    def spy(X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS, INFO):
-        calls.append((X0.shape[0], hist.shape, max(a.nbytes for a in (X0, P, CP, E, REC, WIN, NOISE))))
-        return real(X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS, INFO)
+    def spy(model_id, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS,
+            n_stats, INFO):
+        calls.append((X0.shape[0], hist.shape, max(a.nbytes for a in (X0, P, CP, E, REC, WIN, NOISE)),
+                      model_id))
+        return real(model_id, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist,
+                    STATS, n_stats, INFO)
 
     monkeypatch.setattr(batch, "_batch_kernel", spy)
     tracemalloc.start()
@@ -225,10 +228,13 @@ def test_memory_flat_and_no_histories(monkeypatch):
     finally:
         tracemalloc.stop()
     assert len(out) == 4000 and out["pi.d_max"].notna().all()
-    assert len(calls) == 16  # ceil(4000 / 256)
-    assert all(h == (0, core.N_CHANNELS) for _, h, _ in calls)
-    assert max(rows for rows, _, _ in calls) <= 256 + 1  # a chunk plus its new reference
-    assert max(nbytes for _, _, nbytes in calls) <= 257 * 64 * 8  # the padded 64-sample windows
+    model = base.absorber.model
+    design_calls = [c for c in calls if c[3] == generated.MODEL_IDS[model]]
+    assert len(design_calls) == 16  # ceil(4000 / 256)
+    assert len(calls) == 17  # and one call for the single uncontrolled reference (its own model)
+    assert all(h == (0, len(core.channel_names(model))) for _, h, _, m in design_calls)
+    assert max(rows for rows, _, _, _ in calls) <= 256  # a chunk
+    assert max(nbytes for _, _, nbytes, _ in calls) <= 256 * 64 * 8  # the padded 64-sample windows
     assert peak < 8e6, f"peak traced memory {peak / 1e6:.1f} MB"
 
 

@@ -26,6 +26,12 @@ from sartmd_sym.experiments.design import (
 BAND = (19.82, 32.11)  # Table 2's f_n range of the SARTMD
 
 
+def mbar_of(ab, beta):
+    """M̄(β) = M_case + 3/2 M1 + M2 + M2 r_g² β² (kg), typed independently of the derived law."""
+    beta = np.asarray(beta, dtype=float)
+    return ab.m_case + 1.5 * ab.m1 + ab.m2 + ab.m2 * ab.gear_ratio**2 * beta**2
+
+
 def table2(**kw):
     return design(100.0, 25.0, 0.05, BAND, kw.pop("budget", 2.0), **kw)
 
@@ -54,8 +60,8 @@ def test_table2_is_reproduced_from_the_primary_and_the_band():
 def test_design_agrees_with_the_configs_effective_mass():
     d = table2()
     ab = config_from_dict(d.simulate_config()).absorber
-    assert ab.mean_mass_eff(d.beta_min) == pytest.approx(d.effective_mass_range[0], rel=1e-12)
-    assert ab.mean_mass_eff(d.beta_max) == pytest.approx(d.effective_mass_range[1], rel=1e-12)
+    assert mbar_of(ab, d.beta_min) == pytest.approx(d.effective_mass_range[0], rel=1e-12)
+    assert mbar_of(ab, d.beta_max) == pytest.approx(d.effective_mass_range[1], rel=1e-12)
     assert d.effective_mass(np.array(d.beta_range)) == pytest.approx(d.effective_mass_range)
     assert d.frequency_hz(d.beta_max) == pytest.approx(d.band_hz[0], rel=1e-12)
     assert ab.c == pytest.approx(d.absorber_damping, rel=1e-12)

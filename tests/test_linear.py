@@ -18,6 +18,12 @@ WP = 2 * math.pi * FP
 KP = MP * WP ** 2
 
 
+def mbar_of(ab, beta):
+    """M̄(β) = M_case + 3/2 M1 + M2 + M2 r_g² β² (kg), typed independently of the derived law."""
+    beta = np.asarray(beta, dtype=float)
+    return ab.m_case + 1.5 * ab.m1 + ab.m2 + ab.m2 * ab.gear_ratio**2 * beta**2
+
+
 def paper():
     """The paper's case with the primary's stiffness M_p ω_p² exactly (Table 2 prints 2467.42 kN/m)."""
     d = paper_case_dict()
@@ -147,7 +153,7 @@ def test_inertial_sartmd_is_a_tmd_of_mass_mbar():
     ab = cfg.absorber
     f = np.linspace(0.0, 60.0, 601)
     for beta in (ab.beta_min, 0.45, ab.beta_max):
-        mbar = float(ab.mean_mass_eff(beta))
+        mbar = float(mbar_of(ab, beta))
         tmd = tmd_config(mbar, ab.stiffness, damping=ab.c)
         h_s = frf(state_space(cfg, beta=beta), f)
         h_t = frf(state_space(tmd), f)
@@ -171,7 +177,7 @@ def test_rack_on_primary_differs_but_keeps_the_absorber_branch_at_sqrt_K_over_Mb
     rack = with_overrides(base, {"absorber.coupling": "rack_on_primary"})
     ab = base.absorber
     beta = 0.5
-    mbar, m, k = float(ab.mean_mass_eff(beta)), ab.mass, ab.stiffness
+    mbar, m, k = float(mbar_of(ab, beta)), ab.mass, ab.stiffness
     kp, mp = base.primary.stiffness, base.primary.mass
     f_a = math.sqrt(k / mbar) / (2 * math.pi)
 
@@ -237,5 +243,5 @@ def test_tuned_beta_inverts_the_derived_effective_mass():
     cfg = config_from_dict(paper_case_dict())
     ab = cfg.absorber
     beta = tuned_beta(cfg, 25.0)
-    assert ab.mean_mass_eff(beta) == pytest.approx(ab.stiffness / (2 * np.pi * 25.0) ** 2, rel=1e-12)
+    assert mbar_of(ab, beta) == pytest.approx(ab.stiffness / (2 * np.pi * 25.0) ** 2, rel=1e-12)
     assert tuned_beta(cfg, 100.0) == ab.beta_min and tuned_beta(cfg, 5.0) == ab.beta_max

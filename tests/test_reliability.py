@@ -706,7 +706,7 @@ def _design(kind: str, beta: float = 0.5, **over) -> dict:
     return d
 
 
-STAT_KEYS = [f"{r}_{s}" for s in ("max", "rms") for r in core.RESPONSES]
+STAT_KEYS = [f"{r}_{s}" for s in ("max", "rms") for r in ("x", "x_dot", "x_ddot", "u", "u_dot", "u_ddot")]
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck), database=None)
@@ -844,13 +844,15 @@ def _power_balance(coupling, sample_rate, tau, rate, dt, t_end=2.5):
     n = len(t)
     # the actuator law: the command held over [t_k, t_k+1) is the tuning law at the recorded
     # omega_p (beta0 before the first update); beta' = clip((cmd - beta)/tau, +-rate)
-    cmd = np.array([cp[core.CP_BETA0] if w != w else core._beta_for_frequency(w / (2 * math.pi), cp)
+    model_id = int(cp["model"])
+    cmd = np.array([float(cp["s0"]) if w != w else core.tune(model_id, w / (2 * math.pi), p, cp[()])
                     for w in omega_p])
     lim = rate if math.isfinite(rate) else 1e300
     bdot_right = np.clip((cmd - beta) / tau, -lim, lim)  # at t_k+, the new command
     bdot_left = np.clip((cmd[:-1] - beta[1:]) / tau, -lim, lim)  # at t_k+1-, still the old one
-    # cross-check with the integrator's own beta' (recorded inside Cbar = C + 2 b beta beta')
-    bdot_hist = (h["Cbar"] - cp[core.CP_C]) / (2 * cp[core.CP_MBAR_B] * beta)
+    # cross-check with the integrator's own beta' (recorded inside Cbar = C + 2 M2 r_g² beta beta')
+    ab = cfg.absorber
+    bdot_hist = (h["Cbar"] - ab.c) / (2 * ab.m2 * ab.gear_ratio**2 * beta)
     assert np.max(np.abs(bdot_hist - bdot_right)) <= 1e-12 * max(1.0, np.max(np.abs(bdot_right)))
     E, Pc, Pa_right, Pa_left = np.empty(n), np.empty(n), np.empty(n), np.full(n, np.nan)
     for k in range(n):
@@ -913,7 +915,7 @@ def _digest(res) -> dict:
     h = hashlib.sha256()
     for key in sorted(res.stats):
         h.update(key.encode() + float(res.stats[key]).hex().encode())
-    for name in core.CHANNELS:
+    for name in core.channel_names(res.model):
         arr = np.ascontiguousarray(res.history[name], dtype=np.float64)
         h.update(name.encode() + arr.tobytes())  # NaN payloads included: bit-for-bit
     h.update(np.ascontiguousarray(res.final_state).tobytes() + str(res.tuner_updates).encode())
@@ -925,7 +927,7 @@ def test_same_config_and_seed_bit_identical_in_process():
     cfg = config_from_dict(DETERMINISM_CASE)
     a, b = simulate(cfg), simulate(config_from_dict(DETERMINISM_CASE))
     assert a.stats == b.stats
-    for name in core.CHANNELS:
+    for name in core.channel_names(a.model):
         assert a.history[name].tobytes() == b.history[name].tobytes(), name
     assert a.final_state.tobytes() == b.final_state.tobytes() and a.tuner_updates == b.tuner_updates > 0
     assert _digest(a) == _digest(b)

@@ -1,6 +1,7 @@
 """The paper's case study: the thresholds the reproduction must meet, and what it concludes."""
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -59,3 +60,34 @@ def test_json_layout_and_corrections(rep, tmp_path):
             assert set(case["pi"]) == {"d_max", "v_max", "a_max", "d_rms", "v_rms", "a_rms"}
     text = " ".join(data["corrections"])
     assert "1570.8" in text and "R1 = 0.1 m" in text and "dropped digit" in text
+
+
+FIXTURE = Path(__file__).parent / "fixtures" / "reproduce_before_issue9.json"
+#: Cases whose SARTMD is retuned in the loop: the tuning law is now the generated closed-form
+#: inverse of the derived ω_d(β) (sqrt((4K − 6M1ω² − 4M2ω² − 4M_caseω²))/(2ω√M2|r_g|)), where it
+#: was sqrt((K/ω² − a)/b) with a, b read off M̄(β) = a + bβ²: the same function, other roundings.
+RETUNED_RTOL = 1e-12
+
+
+def _numbers(tree, prefix=""):
+    if isinstance(tree, dict):
+        for k, v in tree.items():
+            yield from _numbers(v, f"{prefix}/{k}")
+    elif isinstance(tree, list):
+        for i, v in enumerate(tree):
+            yield from _numbers(v, f"{prefix}[{i}]")
+    elif isinstance(tree, float):
+        yield prefix, tree
+
+
+def test_reproduce_json_equals_the_fixture_from_before_the_model_agnostic_runtime(rep):
+    """Today's `sartmd reproduce --json` against the one saved before the runtime was rewritten:
+    bit-identical where no tuning law runs (uncontrolled, TMD), else within 1e-12 relative."""
+    old = dict(_numbers(json.loads(FIXTURE.read_text())))
+    new = dict(_numbers(json.loads(json.dumps(rep.as_json()))))
+    assert set(old) == set(new)
+    for key, value in old.items():
+        if key.startswith(("/cases/uncontrolled", "/cases/tmd", "/paper")):
+            assert new[key] == value, key
+        else:
+            assert new[key] == pytest.approx(value, rel=RETUNED_RTOL, abs=1e-300), key

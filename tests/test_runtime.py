@@ -36,7 +36,8 @@ from sartmd_sym.runtime.simulate import (
 )
 
 ROOT = Path(__file__).resolve().parents[1]
-STAT_KEYS = [f"{r}_max" for r in core.RESPONSES] + [f"{r}_rms" for r in core.RESPONSES]
+RESPONSES = ("x", "x_dot", "x_ddot", "u", "u_dot", "u_ddot")
+STAT_KEYS = [f"{r}_max" for r in RESPONSES] + [f"{r}_rms" for r in RESPONSES]
 EXC_KINDS = {"machine_startup": exc.STARTUP, "harmonic": exc.HARMONIC, "record": exc.RECORD}
 
 
@@ -93,6 +94,13 @@ def params_of(cfg, module):
     return np.array([float(by_name[name]) for name in module.PARAMS])
 
 
+def mbar_of(ab, beta):
+    """M̄(β) = M_case + 3/2 M1 + M2 + M2 r_g² β² (kg), typed here independently of the library's
+    derived law (eq 13 for general masses)."""
+    beta = np.asarray(beta, dtype=float)
+    return ab.m_case + 1.5 * ab.m1 + ab.m2 + ab.m2 * ab.gear_ratio**2 * beta**2
+
+
 def excitation_of(cfg):
     ex = cfg.excitation
     kind = EXC_KINDS[ex.kind]
@@ -145,7 +153,7 @@ def reference_stats(X, dX):
     else:
         resp += [np.zeros(len(X))] * 3
     out = {}
-    for name, r in zip(core.RESPONSES, resp):
+    for name, r in zip(RESPONSES, resp):
         out[f"{name}_max"] = float(np.max(np.abs(r)))
         out[f"{name}_rms"] = float(np.sqrt(np.mean(r * r)))
     return out
@@ -237,10 +245,10 @@ def ideal_case(f_hz, beta0, rate=math.inf, t_end=0.5, tau=0.02, coupling="inerti
 
 
 def tuned_beta(cfg, f_hz):
-    """β* with K / M̄(β*) = (2π f)², solved on AbsorberConfig.mean_mass_eff."""
+    """β* with K / M̄(β*) = (2π f)², solved on the independent M̄ of ``mbar_of``."""
     ab = cfg.absorber
     target = ab.stiffness / (2 * math.pi * f_hz) ** 2
-    return brentq(lambda b: ab.mean_mass_eff(b) - target, 1e-6, 10.0, xtol=1e-15, rtol=1e-15)
+    return brentq(lambda b: mbar_of(ab, b) - target, 1e-6, 10.0, xtol=1e-15, rtol=1e-15)
 
 
 @pytest.mark.parametrize("coupling", ["inertial", "rack_on_primary"])
@@ -258,7 +266,7 @@ def test_actuator_first_order_lag(coupling):
     np.testing.assert_array_equal(h["f_d"], f)
     np.testing.assert_allclose(h["omega_p"], 2 * math.pi * f, rtol=1e-15)
     # M̄ channel: the config's mean_mass_eff of the realised β; at the end, K / (2π f)²
-    np.testing.assert_allclose(h["Mbar"], ab.mean_mass_eff(beta), rtol=1e-12)
+    np.testing.assert_allclose(h["Mbar"], mbar_of(ab, beta), rtol=1e-12)
     assert h["Mbar"][-1] == pytest.approx(ab.stiffness / (2 * math.pi * f) ** 2, rel=1e-9)
     # Cbar = C + 2 b β β̇ with b = m2 r_g²
     bdot = (b_star - beta) / tau
@@ -307,7 +315,7 @@ def test_actuator_saturates_at_range_ends(f_hz, beta0, end):
     assert np.all((beta >= ab.beta_min) & (beta <= ab.beta_max))
     assert beta[0] == beta0
     assert abs(beta[-1] - bound) < 1e-9
-    assert h["Mbar"][-1] == pytest.approx(ab.mean_mass_eff(bound), rel=1e-9)
+    assert h["Mbar"][-1] == pytest.approx(mbar_of(ab, bound), rel=1e-9)
 
 
 # --------------------------------------------------------------------------- 4. STFT tuner
@@ -459,7 +467,7 @@ def test_stale_numba_cache_is_recompiled_once(monkeypatch):
     after = run_plan(plan)
     assert len(calls) == 1
     assert after.stats == before.stats
-    for name in core.CHANNELS:
+    for name in core.channel_names(plan.model):
         np.testing.assert_array_equal(after.history[name], before.history[name])
 
 
@@ -472,12 +480,12 @@ def test_runs_are_bit_identical():
     assert a.stats == b.stats
     assert a.tuner_updates == b.tuner_updates > 0
     np.testing.assert_array_equal(a.final_state, b.final_state)
-    for name in core.CHANNELS:
+    for name in core.channel_names(a.model):
         assert a.history[name].tobytes() == b.history[name].tobytes(), name
     # a history stride only thins the rows: same stats, every 10th row
     c = simulate(cfg, stride=10)
     assert c.stats == a.stats
-    for name in core.CHANNELS:
+    for name in core.channel_names(a.model):
         np.testing.assert_array_equal(c.history[name], a.history[name][::10])
 
 
