@@ -1,52 +1,55 @@
-"""Configuration layer: TOML schema, validation and derived quantities.
+"""Configuration layer: the TOML schema, declared once, its validation and derived quantities.
 
-A run is described by a TOML file (SI units throughout) with the sections
-``[primary]``, ``[absorber]``, ``[tuner]``, ``[actuator]``, ``[excitation]`` and
-``[simulation]``; see the class docstrings below (and `FIELD_DOCS`) for every
-key. `load_config` / `config_from_dict` turn a document into a frozen,
-fully validated `Config`; any problem is reported as a single `ConfigError`
-naming the offending dotted field, e.g.::
+A run is described by a TOML file (SI units throughout) with the sections ``[primary]``,
+``[absorber]``, ``[tuner]``, ``[actuator]``, ``[excitation]`` and ``[simulation]``. Every key is
+declared once, as a :class:`sartmd_sym.schema.Field`: the sections other than the absorber's
+device keys in `FIELDS` below, the device keys in each device's module
+(``derivations/devices/<kind>.py``, copied into ``generated/registry.py`` as
+``registry.DEVICES[kind].fields``). The parser (types, bounds, required keys and defaults, keys
+that apply to another kind, unknown keys with did-you-mean hints), `FIELD_DOCS`,
+`field_reference_markdown` (the README's field reference) and `settable_fields` all read those
+declarations. `load_config` / `config_from_dict` turn a document into a frozen, fully validated
+`Config`; any problem is reported as a single `ConfigError` naming the offending dotted field::
 
     absorber.beta_min: must be < absorber.beta_max (got 0.7 >= 0.3)
 
+Sections whose keys depend on a kind are tagged unions, one frozen dataclass per kind:
+``absorber`` is `NoAbsorber` or `DeviceConfig` (any device of the registry), ``tuner`` is
+`FixedTuner`, `StftTuner` or `IdealTuner`.
+
 Rules that depend on the kinds:
 
-* ``absorber.kind = "none"``: only ``kind`` is used; the other *known* absorber
-  keys are accepted and ignored (not validated), so a sweep can switch the
-  absorber off by overriding ``absorber.kind`` alone. Unknown keys are errors.
-* ``absorber.kind = "tmd"``: ``gear_ratio``, ``r1``, ``beta_min``, ``beta_max``,
-  ``coupling``, ``m1``, ``m2`` and ``m_case`` must not be given.
-* ``[tuner]`` and ``[actuator]`` are required only for ``absorber.kind =
-  "sartmd"``; for the other kinds they may be absent (if present they are
-  validated and kept). Tuner keys that do not apply to ``tuner.kind`` are errors
-  (``with_overrides`` deletes a key when given the value ``None``).
+* ``absorber.kind = "none"``: only ``kind`` is used; the other *known* absorber keys are accepted
+  and ignored (not validated), so a sweep can switch the absorber off by overriding
+  ``absorber.kind`` alone. Unknown keys are errors.
+* a device accepts its own keys only (``registry.DEVICES[kind].fields``); ``coupling`` only if it
+  has more than one coupling.
+* ``[tuner]`` and ``[actuator]`` are required only for a device with a tunable input (the
+  SARTMD's beta); otherwise they may be absent (if present they are validated and kept). Tuner
+  keys that do not apply to ``tuner.kind`` are errors (``with_overrides`` deletes a key when given
+  the value ``None``).
 
-The controller samples on integrator steps, so ``simulation.dt`` must divide
-the tuner's sample period ``1 / tuner.sample_rate`` (to within 1e-9 relative).
-Likewise ``simulation.t_end`` must be an integer multiple of ``simulation.dt``
-(else the run would end at ``round(t_end / dt) * dt``, not at ``t_end``), a run
-has at most ``10**9`` steps, and every forcing frequency reached (harmonic
-``frequency``; start-up ``ramp_rate * min(t_acc, t_end)`` and ``f_max``) must
-not exceed the step grid's Nyquist frequency ``1 / (2 dt)`` (else the sampled
-force aliases). Derived quantities the runtime divides by or squares (``K/M``,
-``c``, ``M2 r_g**2 / r1**2``, ``Mbar(beta)``) must be finite, and the absorber's
-effective mass at most ``1e9`` times the primary mass (beyond that the 2-DOF
-mass matrix, written in the stroke coordinate, loses its determinant to rounding).
-A force record shorter than the run is allowed: the force is 0 after its last
-sample (free vibration for the rest of the run).
-The integrator-stability check of ``dt`` against the stiffest mode needs the
-equations of motion and is provided as the hook `check_time_step`.
+Cross-field checks are code (`_check_*` below): the tunable range is increasing, ``nfft >=
+window``, ``simulation.dt`` divides the tuner's sample period ``1 / tuner.sample_rate`` (to within
+1e-9 relative) and ``simulation.t_end``, a run has at most ``10**9`` steps, every forcing frequency
+reached (harmonic ``frequency``; start-up ``ramp_rate * min(t_acc, t_end)`` and ``f_max``) is at
+most the step grid's Nyquist frequency ``1 / (2 dt)``, the tuner band is below the controller's
+Nyquist frequency and holds a DFT bin, and the derived quantities the runtime divides by or
+squares (``K/M``, ``c``, the device's effective mass over its tunable range, its mass per unit
+input squared) are finite, the effective mass at most ``1e9`` times the primary mass (beyond that
+the 2-DOF mass matrix, written in the stroke coordinate, loses its determinant to rounding). A
+force record shorter than the run is allowed: the force is 0 after its last sample.
+The integrator-stability check of ``dt`` against the stiffest mode needs the equations of motion
+and is provided as the hook `check_time_step`.
 
-This module depends on the standard library and NumPy only (no SymPy/Numba).
-Python run with ``-OO`` strips docstrings, and `FIELD_DOCS` (parsed from the
-class docstrings) is then empty.
+This module depends on the standard library, NumPy, `sartmd_sym.schema` and the generated,
+pure-Python `sartmd_sym.generated.registry` only (no SymPy, Numba or SciPy).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import difflib
-import inspect
 import math
 import numbers
 import os
@@ -54,46 +57,315 @@ import re
 import tomllib
 import types
 import warnings
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from sartmd_sym.generated import registry
+from sartmd_sym.schema import (
+    REQUIRED,
+    DampingRule,
+    DeviceSpec,
+    ExcitationKind,
+    Field,
+    SignalKind,
+    TunerKind,
+)
+
 __all__ = [
     "ConfigError",
+    "FrozenMap",
     "PrimaryConfig",
-    "AbsorberConfig",
-    "TunerConfig",
+    "NoAbsorber",
+    "DeviceConfig",
+    "FixedTuner",
+    "StftTuner",
+    "IdealTuner",
     "ActuatorConfig",
     "ExcitationConfig",
     "SimulationSettings",
     "Config",
+    "FIELDS",
     "FIELD_DOCS",
+    "BAND_MARGIN",
+    "RK4_REAL_AXIS_LIMIT",
+    "RK4_SAFETY",
     "load_config",
     "config_from_dict",
     "config_to_dict",
     "with_overrides",
     "check_time_step",
     "paper_case_dict",
-    "RK4_REAL_AXIS_LIMIT",
+    "settable_fields",
+    "field_reference_markdown",
+    "all_fields",
 ]
 
 #: Real-axis stability limit of the classical 4th-order Runge-Kutta method:
-#: ``|lambda| * dt <= 2.785`` for real negative eigenvalues ``lambda``.
+#: ``|lambda| * dt <= 2.785`` for real negative eigenvalues ``lambda`` (-).
 RK4_REAL_AXIS_LIMIT = 2.785
+#: The one safety factor on `RK4_REAL_AXIS_LIMIT` (-): `check_time_step` refuses
+#: ``omega_max * dt > RK4_REAL_AXIS_LIMIT * RK4_SAFETY`` (= 2.089), leaving a margin for the
+#: damping's and the moving input's shift of the eigenvalues off the real axis.
+RK4_SAFETY = 0.75
+#: Relative widening of the device's achievable band for the default ``tuner.band`` (-): the
+#: default is ``[f_lo / (1 + BAND_MARGIN), f_hi * (1 + BAND_MARGIN)]``, ``f_hi`` clipped to the
+#: controller's Nyquist frequency ``tuner.sample_rate / 2``.
+BAND_MARGIN = 0.25
 
-_ABSORBER_KINDS = ("none", "tmd", "sartmd")
-_COUPLINGS = ("inertial", "rack_on_primary")
-_TUNER_KINDS = ("fixed", "stft", "ideal")
-_SIGNALS = ("primary_displacement", "excitation", "absorber_stroke")
-_EXCITATION_KINDS = ("machine_startup", "harmonic", "record")
 _RECORD_SUFFIXES = (".npy", ".csv", ".txt")
 _INT_MAX = 2**63 - 1
 _REL_TOL = 1e-9
 _MAX_STEPS = 10**9  # integrator steps per run
 _MAX_MASS_RATIO = 1e9  # absorber effective mass / primary mass
+_SECTIONS = ("primary", "absorber", "tuner", "actuator", "excitation", "simulation")
+_DERIVED = ("excitation.samples",)  # dataclass attributes a document cannot set
+
+
+# --------------------------------------------------------------------------- the field table
+
+_POS = types.MappingProxyType({"lo": 0.0, "lo_open": True})
+_TUNABLES = tuple(spec.tunable for spec in registry.DEVICES.values() if spec.tunable is not None)
+_TUNABLE_NAMES = tuple(dict.fromkeys(t.name for t in _TUNABLES))
+_RATE_UNIT = "1/s" if all(t.unit == "-" for t in _TUNABLES) else "(tunable unit)/s"
+_TUNABLE_UNIT = "-" if all(t.unit == "-" for t in _TUNABLES) else "tunable unit"
+_ABSORBER_KINDS = ("none", *registry.DEVICES)
+_MULTI_COUPLING = tuple(k for k, spec in registry.DEVICES.items() if len(spec.couplings) > 1)
+_COUPLINGS = tuple(dict.fromkeys(c.name for k in _MULTI_COUPLING for c in registry.DEVICES[k].couplings))
+
+
+def _tunables_text() -> str:
+    return ", ".join(f"{t.name} for absorber.kind = '{k}'" for k, s in registry.DEVICES.items()
+                     if (t := s.tunable) is not None)
+
+
+#: Every key of the sections ``primary``, ``tuner``, ``actuator``, ``excitation``,
+#: ``simulation`` and the keys common to all absorbers (``kind``, ``coupling``), declared once.
+#: A device's own ``[absorber]`` keys are ``registry.DEVICES[kind].fields``.
+FIELDS: tuple[Field, ...] = (
+    # [primary]
+    Field("primary", "mass", "float", "kg", "Mass M of the primary structure (kg), > 0.",
+          default=REQUIRED, symbol="M_p", **_POS),
+    Field("primary", "stiffness", "float", "N/m", "Stiffness K of the primary structure (N/m), > 0.",
+          default=REQUIRED, symbol="K_p", **_POS),
+    Field("primary", "damping_ratio", "float", "-",
+          "Viscous damping ratio zeta of the primary, 0 <= zeta < 1 (-); 0 is an undamped primary; "
+          "give it or damping.", lo=0.0, hi=1.0, hi_open=True),
+    Field("primary", "damping", "float", "N*s/m",
+          "Viscous damping coefficient C of the primary (N s/m), >= 0; overrides damping_ratio.", lo=0.0),
+    # [absorber], common to every device
+    Field("absorber", "kind", "str", "-",
+          f"Absorber type (-), one of {', '.join(repr(k) for k in _ABSORBER_KINDS)}; a device's "
+          "other keys are its own (see the device fields below).",
+          choices=_ABSORBER_KINDS, default=REQUIRED),
+    Field("absorber", "coupling", "str", "-",
+          "How the device couples to the primary (-), one of its couplings; default its first "
+          f"({'; '.join(f'{k}: ' + ', '.join(repr(c.name) for c in registry.DEVICES[k].couplings) for k in _MULTI_COUPLING)}).",
+          choices=_COUPLINGS, kinds=_MULTI_COUPLING),
+    # [tuner]
+    Field("tuner", "kind", "str", "-",
+          "Tuning law (-): 'fixed' holds the tunable, 'stft' tunes to the dominant frequency of "
+          "signal estimated by a short-time Fourier transform, 'ideal' to the true excitation frequency.",
+          choices=TunerKind.names(), default=REQUIRED),
+    Field("tuner", "value", "float", _TUNABLE_UNIT,
+          f"Constant value of the tunable input commanded by the fixed tuner ({_TUNABLE_UNIT}), > 0, "
+          f"within the device's tunable range; the key may be spelled as the tunable ({_tunables_text()}).",
+          kinds=("fixed",), default=REQUIRED, aliases=_TUNABLE_NAMES, **_POS),
+    Field("tuner", "signal", "str", "-",
+          "Signal analysed by the stft tuner (-), 'primary_displacement', 'excitation' or 'absorber_stroke'.",
+          choices=SignalKind.names(), kinds=("stft",), default=REQUIRED),
+    Field("tuner", "sample_rate", "float", "Hz",
+          "Controller sample rate (Hz), > 0; required for stft; for ideal, omitted means every integrator step.",
+          kinds=("stft", "ideal"), **_POS),
+    Field("tuner", "window", "int", "samples", "STFT window length (samples), integer >= 8.",
+          kinds=("stft",), default=REQUIRED, lo=8.0),
+    Field("tuner", "hop", "int", "samples", "Samples between STFT updates (samples), integer >= 1.",
+          kinds=("stft",), default=REQUIRED, lo=1.0),
+    Field("tuner", "nfft", "int", "samples",
+          "DFT length, zero padding included (samples), integer >= window; default window.",
+          kinds=("stft",), lo=1.0),
+    Field("tuner", "interpolate", "bool", "-",
+          "Refine the STFT peak by parabolic interpolation (-); default true.",
+          kinds=("stft",), default=True),
+    Field("tuner", "band", "pair", "Hz",
+          "Frequency search band [f_lo, f_hi] of the stft tuner (Hz), 0 <= f_lo < f_hi <= sample_rate / 2; "
+          f"default the device's achievable band widened by BAND_MARGIN = {BAND_MARGIN:g}: "
+          f"[f_lo / {1 + BAND_MARGIN:g}, f_hi * {1 + BAND_MARGIN:g}], f_hi clipped to sample_rate / 2.",
+          kinds=("stft",)),
+    Field("tuner", "off_tune", "float", "-",
+          "Relative amplitude of the tuning error injected into the frequency estimate, "
+          "0 <= off_tune < 1 (-); default 0.", kinds=("stft", "ideal"), default=0.0, lo=0.0, hi=1.0, hi_open=True),
+    Field("tuner", "seed", "int", "-", "Seed of the random tuning error (-), integer >= 0; default 0.",
+          kinds=("stft", "ideal"), default=0, lo=0.0),
+    # [actuator]
+    Field("actuator", "time_constant", "float", "s",
+          "Time constant of the first-order actuator lag (s), > 0 and >= simulation.dt.", default=REQUIRED, **_POS),
+    Field("actuator", "rate_max", "float", _RATE_UNIT,
+          f"Maximum rate of change of the tunable input ({_RATE_UNIT}), > 0; default inf (no rate limit); "
+          f"also spelled <tunable>_rate_max ({', '.join(f'{n}_rate_max' for n in _TUNABLE_NAMES)}).",
+          default=math.inf, allow_inf=True, aliases=tuple(f"{n}_rate_max" for n in _TUNABLE_NAMES), **_POS),
+    Field("actuator", "initial", "float", _TUNABLE_UNIT,
+          f"Initial value of the tunable input at t = 0 ({_TUNABLE_UNIT}), > 0, within the device's tunable "
+          "range; omitted means the tuner's first command (fixed: its value; ideal: the command for the "
+          "forcing frequency at t = 0; stft: the range end of the lowest frequency, held until the first "
+          f"window is full); also spelled <tunable>0 ({', '.join(f'{n}0' for n in _TUNABLE_NAMES)}).",
+          aliases=tuple(f"{n}0" for n in _TUNABLE_NAMES), **_POS),
+    # [excitation]
+    Field("excitation", "kind", "str", "-",
+          "Excitation type (-): 'machine_startup' (rotating unbalance whose frequency ramps as f = "
+          "ramp_rate t up to f_max), 'harmonic' (amplitude sin(2 pi frequency t)) or 'record' "
+          "(a sampled force, linearly interpolated).", choices=ExcitationKind.names(), default=REQUIRED),
+    Field("excitation", "unbalance_mass", "float", "kg", "Unbalanced rotating mass m of the machine (kg), > 0.",
+          kinds=("machine_startup",), default=REQUIRED, **_POS),
+    Field("excitation", "eccentricity", "float", "m", "Eccentricity r of the unbalanced mass (m), > 0.",
+          kinds=("machine_startup",), default=REQUIRED, **_POS),
+    Field("excitation", "ramp_rate", "float", "Hz/s",
+          "Rate of the frequency run-up (Hz/s), > 0; ramp_rate * min(t_acc, t_end) <= 1 / (2 simulation.dt).",
+          kinds=("machine_startup",), default=REQUIRED, **_POS),
+    Field("excitation", "f_max", "float", "Hz",
+          "Rotation frequency after the run-up (Hz), > 0; <= 1 / (2 simulation.dt) if reached (t_acc < t_end).",
+          kinds=("machine_startup",), default=REQUIRED, **_POS),
+    Field("excitation", "t_acc", "float", "s", "Duration of the run-up (s), > 0.",
+          kinds=("machine_startup",), default=REQUIRED, **_POS),
+    Field("excitation", "tangential", "bool", "-",
+          "Include the tangential force term -m r domega/dt cos(phi) (-); default false.",
+          kinds=("machine_startup",), default=False),
+    Field("excitation", "amplitude", "float", "N", "Amplitude of the harmonic force (N), finite.",
+          kinds=("harmonic",), default=REQUIRED),
+    Field("excitation", "frequency", "float", "Hz",
+          "Frequency of the harmonic force (Hz), 0 < frequency <= 1 / (2 simulation.dt).",
+          kinds=("harmonic",), default=REQUIRED, **_POS),
+    Field("excitation", "file", "path", "path",
+          "Path of the force record (path), relative to the config file: .npy or a one-column .csv/.txt, "
+          "in N; may be shorter than the run (force 0 after the last sample).",
+          kinds=("record",), default=REQUIRED),
+    Field("excitation", "sample_rate", "float", "Hz", "Sample rate of the force record (Hz), > 0.",
+          kinds=("record",), default=REQUIRED, **_POS),
+    # [simulation]
+    Field("simulation", "t_end", "float", "s",
+          "Duration of the simulated run (s), > 0; an integer multiple of dt (to within 1e-9 relative).",
+          default=REQUIRED, **_POS),
+    Field("simulation", "dt", "float", "s",
+          "Integrator time step (s), 0 < dt <= t_end, at most 10**9 steps per run; must divide t_end "
+          "and 1 / tuner.sample_rate.", default=REQUIRED, **_POS),
+)
+
+_PRIMARY_DAMPING = DampingRule(symbol="C_p")
+
+
+def _section_fields(section: str) -> tuple[Field, ...]:
+    """The declared fields of ``section``; for ``absorber`` the common ones, then every device's."""
+    own = tuple(f for f in FIELDS if f.section == section)
+    if section == "absorber":
+        own += tuple(f for spec in registry.DEVICES.values() for f in spec.fields)
+    return own
+
+
+def _spellings(f: Field) -> tuple[str, ...]:
+    return (f.name, *f.aliases)
+
+
+def _known_keys(section: str) -> tuple[str, ...]:
+    return tuple(dict.fromkeys(k for f in _section_fields(section) for k in _spellings(f)))
+
+
+def _lookup(section: str, key: str) -> Field | None:
+    """The declared field spelled ``key`` in ``section`` (first device's for a shared device key)."""
+    for f in _section_fields(section):
+        if key in _spellings(f):
+            return f
+    return None
+
+
+def all_fields() -> tuple[tuple[Field, str], ...]:
+    """Every declared field with what it applies to, in section order: ``(field, applies_to)``.
+
+    ``applies_to`` is ``""`` for a field of every kind, ``"kind = 'stft'"`` for a field of some
+    kinds of its section, and ``"absorber.kind = 'sartmd'"`` for a device's own field (one row per
+    device, so a key two devices share appears twice).
+    """
+    rows: list[tuple[Field, str]] = []
+    for section in _SECTIONS:
+        for f in FIELDS:
+            if f.section == section:
+                rows.append((f, _kinds_text(f.kinds, "kind") if f.kinds else ""))
+        if section == "absorber":
+            for kind, spec in registry.DEVICES.items():
+                rows.extend((f, f"absorber.kind = '{kind}'") for f in spec.fields)
+    return tuple(rows)
+
+
+def _kinds_text(kinds: tuple[str, ...], what: str) -> str:
+    if len(kinds) == 1:
+        return f"{what} = '{kinds[0]}'"
+    return f"{what} in ({', '.join(repr(k) for k in kinds)})"
+
+
+def settable_fields() -> tuple[str, ...]:
+    """Every dotted key a document, an override, a design column or a sweep axis may set.
+
+    All sections, every device's ``[absorber]`` keys, and the accepted alternative spellings
+    (``tuner.beta``, ``actuator.beta_rate_max``, ``actuator.beta0``); derived attributes such as
+    ``excitation.samples`` are not settable.
+    """
+    return tuple(f"{s}.{k}" for s in _SECTIONS for k in _known_keys(s))
+
+
+def _build_field_docs() -> Mapping[str, str]:
+    docs: dict[str, list[str]] = {}
+    for f, applies in all_fields():
+        for key in _spellings(f):
+            text = f.doc if key == f.name else f"Alternative spelling of {f.dotted}: {f.doc}"
+            if f.section == "absorber" and applies.startswith("absorber.kind"):
+                text = f"[{applies}] {text}"
+            entry = docs.setdefault(f"{f.section}.{key}", [])
+            if text not in entry:
+                entry.append(text)
+    return types.MappingProxyType({k: " | ".join(v) for k, v in docs.items()})
+
+
+#: Read-only mapping from every settable dotted key (e.g. ``"absorber.gear_ratio"``) to its
+#: one-line documentation with SI unit, from the field declarations (device fields included, a
+#: key shared by devices with each device's doc).
+FIELD_DOCS: Mapping[str, str] = _build_field_docs()
+
+
+def _default_text(f: Field) -> str:
+    if f.required:
+        return "required"
+    if f.default is None:
+        return "-"
+    if isinstance(f.default, bool):
+        return "true" if f.default else "false"
+    if isinstance(f.default, float):
+        return "inf" if math.isinf(f.default) else f"{f.default:g}"
+    return str(f.default)
+
+
+def _type_text(f: Field) -> str:
+    if f.choices:
+        return "str: " + ", ".join(f"`{c}`" for c in f.choices)
+    return {"pair": "[float, float]"}.get(f.type, f.type)
+
+
+def field_reference_markdown() -> str:
+    """A Markdown table of every configuration field, from the declarations.
+
+    Columns: the dotted key (with its alternative spellings), type, unit, default ("required",
+    "-" for none or derived, else the value), the kinds it applies to, and its one-line doc.
+    """
+    def cell(text: str) -> str:
+        return text.replace("|", "\\|")
+
+    lines = ["| key | type | unit | default | applies to | doc |", "|---|---|---|---|---|---|"]
+    for f, applies in all_fields():
+        key = f"`{f.dotted}`" + (f" (or `{'`, `'.join(f.aliases)}`)" if f.aliases else "")
+        lines.append(f"| {key} | {cell(_type_text(f))} | {cell(f.unit)} | {cell(_default_text(f))} | "
+                     f"{cell(applies or 'all')} | {cell(f.doc)} |")
+    return "\n".join(lines)
 
 
 # --------------------------------------------------------------------------- errors
@@ -173,19 +445,62 @@ def _key_text(name: str) -> str:
 def _did_you_mean(word: str, candidates: tuple[str, ...] | list[str], quote: str = "'") -> str:
     match = difflib.get_close_matches(word, list(candidates), n=1, cutoff=0.6)
     if match:
-        return f" (did you mean {quote}{match[0]}{_closing(quote)}?)"
+        return f" (did you mean {quote}{match[0]}{']' if quote == '[' else quote}?)"
     return ""
-
-
-def _closing(quote: str) -> str:
-    return "]" if quote == "[" else quote
 
 
 def _choices(items: tuple[str, ...]) -> str:
     return ", ".join(f"'{s}'" for s in items)
 
 
+def _require(cond: bool, fld: str, message: str) -> None:
+    if not cond:
+        raise ConfigError(fld, message)
+
+
+def _finite(compute: Any) -> float:
+    """``compute()`` as a float, inf if it overflows or leaves the domain of a law."""
+    try:
+        return float(compute())
+    except (OverflowError, ZeroDivisionError, ValueError):
+        return math.inf
+
+
 # --------------------------------------------------------------------------- dataclasses
+
+
+class FrozenMap(Mapping):
+    """A read-only, hashable, picklable mapping (the values of a `DeviceConfig`)."""
+
+    __slots__ = ("_items", "_dict")
+
+    def __init__(self, items: Any = ()) -> None:
+        d = dict(items)
+        self._dict = d
+        self._items = tuple(d.items())
+
+    def __getitem__(self, key: str) -> Any:
+        return self._dict[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._dict)
+
+    def __len__(self) -> int:
+        return len(self._dict)
+
+    def __hash__(self) -> int:
+        return hash(self._items)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Mapping):
+            return NotImplemented
+        return dict(self._items) == dict(other.items())
+
+    def __repr__(self) -> str:
+        return f"FrozenMap({self._dict!r})"
+
+    def __reduce__(self):
+        return (FrozenMap, (self._items,))
 
 
 @dataclass(frozen=True)
@@ -195,8 +510,8 @@ class PrimaryConfig:
     Attributes:
         mass: Mass M of the primary structure (kg), > 0.
         stiffness: Stiffness K of the primary structure (N/m), > 0.
-        damping_ratio: Viscous damping ratio zeta of the primary, 0 <= zeta < 1 (-); None if only damping is given.
-        damping: Viscous damping coefficient C of the primary (N s/m), >= 0; overrides damping_ratio; None if not given.
+        damping_ratio: Viscous damping ratio zeta (-); None if only damping is given.
+        damping: Viscous damping coefficient C (N s/m); None if not given.
     """
 
     mass: float
@@ -224,173 +539,291 @@ class PrimaryConfig:
 
 
 @dataclass(frozen=True)
-class AbsorberConfig:
-    """Vibration absorber (section ``[absorber]``): none, a TMD, or a SARTMD.
-
-    For a SARTMD the effective (mean) mass is
-    ``Mbar(beta) = m_case + 1.5 m1 + m2 + m2 r_g**2 beta**2`` (kg). When
-    ``damping`` is not given, the damping coefficient is derived from
-    ``damping_ratio`` as ``c = 2 zeta sqrt(K Mbar_ref)`` with the reference mass
-    ``Mbar_ref = Mbar((beta_min + beta_max) / 2)`` for a SARTMD and
-    ``Mbar_ref = mass`` for a TMD. The paper's value of c is not recoverable;
-    this rule makes zeta exact at mid-range beta (for the paper's case
-    c = 7.858 N s/m, close to the TMD's 7.85 N s/m). Fields that do not apply to
-    ``kind`` are None.
+class NoAbsorber:
+    """No absorber (``absorber.kind = "none"``): the primary alone.
 
     Attributes:
-        kind: Absorber type, one of 'none', 'tmd', 'sartmd' (-).
-        mass: Absorber mass m (kg), > 0; for sartmd the total M1 + M2 (m_case is extra) and may be omitted if m1, m2 are given.
-        stiffness: Stiffness k of the absorber spring (N/m), > 0.
-        damping_ratio: Damping ratio zeta of the absorber, 0 <= zeta < 1 (-); None if only damping is given.
-        damping: Damping coefficient c of the absorber (N s/m), >= 0; overrides damping_ratio; None if not given.
-        gear_ratio: Gear ratio r_g of the SARTMD, nonzero; negative allowed (planetary configuration B) since only r_g**2 enters (-).
-        r1: Radius R1 of the SARTMD's rolling gear (m), > 0.
-        beta_min: Smallest radius ratio beta = R2/R1 of the SARTMD, > 0 (-).
-        beta_max: Largest radius ratio beta = R2/R1 of the SARTMD, > beta_min (-).
-        coupling: How the SARTMD couples to the primary, 'inertial' or 'rack_on_primary' (-); default 'inertial'.
-        m1: Mass M1 of the rolling gear, a solid disk (kg), > 0; give with m2, else mass / 2.
-        m2: Mass M2 of the flywheel, on a rim of radius R2 = beta R1 (kg), > 0; give with m1, else mass / 2.
-        m_case: Mass M_case of the box and gearbox casing, translation only (kg), >= 0; default 0.
+        kind: Always 'none' (-).
     """
 
-    kind: str
-    mass: float | None = None
-    stiffness: float | None = None
-    damping_ratio: float | None = None
-    damping: float | None = None
-    gear_ratio: float | None = None
-    r1: float | None = None
-    beta_min: float | None = None
-    beta_max: float | None = None
-    coupling: str | None = None
-    m1: float | None = None
-    m2: float | None = None
-    m_case: float | None = None
+    kind: str = "none"
 
-    def mean_mass_eff(self, beta: Any) -> Any:
-        """Effective mass Mbar(beta) (kg).
+    def __post_init__(self) -> None:
+        if self.kind != "none":
+            raise ValueError(f"NoAbsorber.kind must be 'none' (got {self.kind!r})")
 
-        ``m_case + 1.5 m1 + m2 + m2 r_g**2 beta**2`` for a SARTMD (``beta`` may be a
-        float or a NumPy array), ``mass`` for a TMD, 0 for ``kind = 'none'``.
-        """
-        if self.kind == "sartmd":
-            assert self.m1 is not None and self.m2 is not None and self.gear_ratio is not None
-            m_case = self.m_case or 0.0
-            return m_case + 1.5 * self.m1 + self.m2 + self.m2 * self.gear_ratio**2 * beta**2
-        if self.kind == "tmd":
-            assert self.mass is not None
-            return self.mass
-        return 0.0
+    spec = None
+    coupling = None
+    tunable_range = None
+    tunable_mid = None
+    beta_mid = None
 
     @property
-    def beta_mid(self) -> float | None:
-        """Mid-range radius ratio ``(beta_min + beta_max) / 2`` (-); None unless sartmd."""
-        if self.beta_min is None or self.beta_max is None:
-            return None
-        return 0.5 * (self.beta_min + self.beta_max)
+    def values(self) -> Mapping[str, Any]:
+        """No keys (-)."""
+        return FrozenMap()
 
     @property
-    def reference_mass(self) -> float:
-        """Mass Mbar_ref (kg) used to turn damping_ratio into c (see class docstring)."""
-        if self.kind == "sartmd":
-            return float(self.mean_mass_eff(self.beta_mid))
-        if self.kind == "tmd":
-            assert self.mass is not None
-            return self.mass
-        return 0.0
+    def params(self) -> Mapping[str, float]:
+        """No model parameters (-)."""
+        return FrozenMap()
+
+    @property
+    def model(self) -> str:
+        """The generated model of the primary alone (``"primary_sdof"``)."""
+        return next(name for name, m in registry.MODELS.items() if m["DEVICE"] is None and m["HOST"] == 0)
 
     @property
     def c(self) -> float:
-        """Damping coefficient (N s/m): ``damping`` if given, else ``2 zeta sqrt(k Mbar_ref)``.
+        """Damping coefficient (N s/m): 0."""
+        return 0.0
 
-        ``Mbar_ref = Mbar((beta_min + beta_max) / 2)`` for a SARTMD, ``mass`` for a
-        TMD; 0 for ``kind = 'none'``.
-        """
-        if self.kind == "none":
-            return 0.0
-        if self.damping is not None:
-            return self.damping
-        zeta = self.damping_ratio if self.damping_ratio is not None else 0.0
-        assert self.stiffness is not None
-        return 2.0 * zeta * math.sqrt(self.stiffness * self.reference_mass)
+    @property
+    def reference_mass(self) -> float:
+        """Reference mass (kg): 0."""
+        return 0.0
+
+    def effective_mass(self, s: Any) -> Any:
+        """Effective mass (kg): 0 (an array of zeros for an array ``s``)."""
+        return np.zeros(np.shape(s)) if np.ndim(s) else 0.0
+
+    def mean_mass_eff(self, beta: Any) -> Any:
+        """Deprecated alias of `effective_mass` (``beta``: the tunable input)."""
+        return self.effective_mass(beta)
 
 
 @dataclass(frozen=True)
-class TunerConfig:
-    """Tuning law for beta (section ``[tuner]``); fields not used by ``kind`` are None.
+class DeviceConfig:
+    """A device of the registry (section ``[absorber]``, ``absorber.kind`` a device kind).
 
-    ``fixed`` holds ``beta``; ``stft`` estimates the dominant frequency of
-    ``signal`` by a short-time Fourier transform; ``ideal`` uses the true
-    instantaneous excitation frequency (not available for a recorded excitation).
+    ``values`` holds every key of the device (``registry.DEVICES[kind].fields``) after defaults
+    and the mass split; its keys are also attributes (``cfg.absorber.gear_ratio``). The
+    effective mass, stiffness and natural frequency over the tunable input come from the
+    derived laws ``registry.LAWS[kind]``. When the damping coefficient is not given it is
+    ``c = 2 zeta sqrt(k M_ref)`` with ``M_ref`` the effective mass at the middle of the tunable
+    range (any input of a passive device): for the paper's case c = 7.858 N s/m.
 
     Attributes:
-        kind: Tuning law, one of 'fixed', 'stft', 'ideal' (-).
-        beta: Constant radius ratio commanded by the fixed tuner (-), > 0; within [beta_min, beta_max] for a sartmd.
-        signal: Signal analysed by the stft tuner, 'primary_displacement', 'excitation' or 'absorber_stroke' (-).
-        sample_rate: Controller sample rate (Hz), > 0; for ideal None means every integrator step.
-        window: STFT window length (samples), integer >= 8.
-        hop: Samples between STFT updates (samples), integer >= 1.
-        nfft: DFT length, zero padding included (samples), integer >= window; default window.
-        interpolate: Refine the STFT peak by parabolic interpolation (bool); default true.
-        band: Frequency search band [f_lo, f_hi] of the stft tuner (Hz), 0 <= f_lo < f_hi <= sample_rate / 2.
-        off_tune: Relative amplitude of the tuning error injected into the frequency estimate, 0 <= off_tune < 1 (-); default 0.
-        seed: Seed of the random tuning error (-), integer >= 0; default 0.
+        kind: Device kind, a key of registry.DEVICES (-).
+        coupling: How the device couples to the primary, one of spec.couplings (-); default the first.
+        spec: The device's declaration (DeviceSpec).
+        values: Read-only mapping key -> value of every device key (SI; None if optional and not given).
+        params: Read-only mapping model-parameter symbol -> value (SI) of every key with a symbol and of the damping coefficient.
     """
 
     kind: str
-    beta: float | None = None
-    signal: str | None = None
+    coupling: str
+    spec: DeviceSpec = field(repr=False)
+    values: Mapping[str, Any]
+    params: Mapping[str, float]
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("_") or name in ("values", "spec", "params", "kind", "coupling"):
+            raise AttributeError(name)
+        try:
+            values = object.__getattribute__(self, "values")
+        except AttributeError:
+            raise AttributeError(name) from None
+        if name in values:
+            return values[name]
+        raise AttributeError(f"{type(self).__name__} of kind {self.kind!r} has no attribute {name!r}")
+
+    @property
+    def model(self) -> str:
+        """The generated model of the device on the primary through ``coupling`` (-)."""
+        return self.spec.coupling(self.coupling).model
+
+    @property
+    def tunable_range(self) -> tuple[float, float] | None:
+        """(smallest, largest) value of the tunable input (its unit); None for a passive device."""
+        t = self.spec.tunable
+        if t is None:
+            return None
+        lo, hi = t.range_keys
+        return (float(self.values[lo]), float(self.values[hi]))
+
+    @property
+    def tunable_mid(self) -> float | None:
+        """Middle of the tunable range (its unit); None for a passive device."""
+        r = self.tunable_range
+        return None if r is None else 0.5 * (r[0] + r[1])
+
+    @property
+    def beta_mid(self) -> float | None:
+        """Deprecated alias of `tunable_mid`."""
+        return self.tunable_mid
+
+    def _law(self, what: str):
+        return registry.LAWS[self.kind][what]
+
+    def effective_mass(self, s: Any) -> Any:
+        """Effective mass M̄(s) (kg) at the tunable input ``s`` (a float or a NumPy array)."""
+        law = self._law("mass")
+        if np.ndim(s):
+            arr = np.asarray(s, dtype=float)
+            return np.asarray(law(arr, self.params), dtype=float) * np.ones(arr.shape)
+        return float(law(s, self.params))
+
+    def mean_mass_eff(self, beta: Any) -> Any:
+        """Deprecated alias of `effective_mass` (``beta``: the tunable input)."""
+        return self.effective_mass(beta)
+
+    def natural_frequency(self, s: Any) -> Any:
+        """Natural circular frequency sqrt(K̄(s) / M̄(s)) of the device on a rigid host (rad/s)."""
+        if np.ndim(s):
+            arr = np.asarray(s, dtype=float)
+            k = np.asarray(self._law("stiffness")(arr, self.params), dtype=float)
+            return np.sqrt(k / self.effective_mass(arr))
+        return float(self._law("natural_frequency")(s, self.params))
+
+    @property
+    def achievable_band_hz(self) -> tuple[float, float]:
+        """(f_lo, f_hi) natural frequencies (Hz) over the tunable range; the one frequency twice
+        for a passive device."""
+        r = self.tunable_range
+        ends = r if r is not None else (0.0, 0.0)
+        f = sorted(self.natural_frequency(s) / (2.0 * math.pi) for s in ends)
+        return (f[0], f[1])
+
+    @property
+    def reference_mass(self) -> float:
+        """Mass M_ref (kg) that turns the damping ratio into c: M̄ at `tunable_mid` (any input if passive)."""
+        mid = self.tunable_mid
+        return self.effective_mass(0.0 if mid is None else mid)
+
+    @property
+    def c(self) -> float:
+        """Damping coefficient (N s/m): the coefficient if given, else ``2 zeta sqrt(k M_ref)``."""
+        rule = self.spec.damping
+        return 0.0 if rule is None else float(self.params[rule.symbol])
+
+
+@dataclass(frozen=True, kw_only=True)
+class FixedTuner:
+    """The fixed tuner (``tuner.kind = "fixed"``): holds the tunable input at ``value``.
+
+    Attributes:
+        kind: Always 'fixed' (-).
+        value: The commanded tunable input (its unit, - for beta); TOML key tuner.<tunable> or tuner.value.
+    """
+
+    kind: str = "fixed"
+    value: float
+
+    def __post_init__(self) -> None:
+        if self.kind != "fixed":
+            raise ValueError(f"FixedTuner.kind must be 'fixed' (got {self.kind!r})")
+
+    @property
+    def beta(self) -> float:
+        """The commanded radius ratio beta (-) of a SARTMD: `value`."""
+        return self.value
+
+
+@dataclass(frozen=True, kw_only=True)
+class StftTuner:
+    """The STFT tuner (``tuner.kind = "stft"``): tunes to the dominant frequency of ``signal``.
+
+    Attributes:
+        kind: Always 'stft' (-).
+        signal: Signal analysed, 'primary_displacement', 'excitation' or 'absorber_stroke' (-).
+        sample_rate: Controller sample rate (Hz).
+        window: STFT window length (samples).
+        hop: Samples between STFT updates (samples).
+        nfft: DFT length, zero padding included (samples), >= window.
+        interpolate: Refine the peak by parabolic interpolation (-).
+        band: Frequency search band (f_lo, f_hi) (Hz), as given or the default from the device's achievable band.
+        off_tune: Relative amplitude of the injected tuning error (-).
+        seed: Seed of the random tuning error (-).
+    """
+
+    kind: str = "stft"
+    signal: str
+    sample_rate: float
+    window: int
+    hop: int
+    nfft: int
+    interpolate: bool = True
+    band: tuple[float, float]
+    off_tune: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.kind != "stft":
+            raise ValueError(f"StftTuner.kind must be 'stft' (got {self.kind!r})")
+
+
+@dataclass(frozen=True, kw_only=True)
+class IdealTuner:
+    """The ideal tuner (``tuner.kind = "ideal"``): tunes to the true excitation frequency.
+
+    Attributes:
+        kind: Always 'ideal' (-).
+        sample_rate: Controller sample rate (Hz); None means every integrator step.
+        off_tune: Relative amplitude of the injected tuning error (-).
+        seed: Seed of the random tuning error (-).
+    """
+
+    kind: str = "ideal"
     sample_rate: float | None = None
-    window: int | None = None
-    hop: int | None = None
-    nfft: int | None = None
-    interpolate: bool | None = None
-    band: tuple[float, float] | None = None
-    off_tune: float | None = None
-    seed: int | None = None
+    off_tune: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.kind != "ideal":
+            raise ValueError(f"IdealTuner.kind must be 'ideal' (got {self.kind!r})")
 
 
 @dataclass(frozen=True)
 class ActuatorConfig:
-    """Actuator that moves the flywheel radius (section ``[actuator]``).
+    """Actuator that moves the tunable input (section ``[actuator]``).
 
-    The realised beta follows the command through a first-order lag with
-    ``time_constant`` and, optionally, a rate limit ``beta_rate_max``.
+    The realised input follows the command through a first-order lag with ``time_constant`` and,
+    optionally, a rate limit ``rate_max``.
 
     Attributes:
-        time_constant: Time constant of the first-order actuator lag (s), > 0 and >= simulation.dt.
-        beta_rate_max: Maximum rate of change of beta (1/s), > 0; default inf (no rate limit).
-        beta0: Initial radius ratio beta at t = 0 (-), within [beta_min, beta_max]; None means the tuner's first command (fixed: its beta; ideal: the command for the forcing frequency at t = 0; stft: beta_max, the lowest frequency, held until the first window is full).
+        time_constant: Time constant of the first-order lag (s).
+        rate_max: Maximum rate of change of the tunable input (its unit per second, 1/s for beta); inf: no limit.
+        initial: Initial value of the tunable input (its unit); None means the tuner's first command.
     """
 
     time_constant: float
-    beta_rate_max: float = math.inf
-    beta0: float | None = None
+    rate_max: float = math.inf
+    initial: float | None = None
+
+    @property
+    def beta_rate_max(self) -> float:
+        """`rate_max` under its SARTMD name (1/s)."""
+        return self.rate_max
+
+    @property
+    def beta0(self) -> float | None:
+        """`initial` under its SARTMD name (-)."""
+        return self.initial
 
 
 @dataclass(frozen=True, eq=False)
 class ExcitationConfig:
-    """External force on the primary (section ``[excitation]``); fields not used by ``kind`` are None.
+    """External force on the primary (section ``[excitation]``); keys not of ``kind`` are None.
 
-    ``machine_startup``: rotating unbalance whose frequency ramps as
-    ``f = ramp_rate t`` for ``t < t_acc`` and ``f = f_max`` afterwards.
-    ``harmonic``: ``amplitude sin(2 pi frequency t)``. ``record``: a sampled
-    force read from ``file`` when the configuration is loaded, linearly
-    interpolated between samples; a record shorter than the run is allowed and
-    the force is 0 after its last sample (the rest of the run is free vibration).
+    ``machine_startup``: rotating unbalance whose frequency ramps as ``f = ramp_rate t`` for
+    ``t < t_acc`` and ``f = f_max`` afterwards. ``harmonic``: ``amplitude sin(2 pi frequency t)``.
+    ``record``: a sampled force read from ``file`` when the configuration is loaded, linearly
+    interpolated between samples; a record shorter than the run is allowed and the force is 0
+    after its last sample (the rest of the run is free vibration).
 
     Attributes:
-        kind: Excitation type, one of 'machine_startup', 'harmonic', 'record' (-).
-        unbalance_mass: Unbalanced rotating mass m of the machine (kg), > 0.
-        eccentricity: Eccentricity r of the unbalanced mass (m), > 0.
-        ramp_rate: Rate of the frequency run-up (Hz/s), > 0; ramp_rate * min(t_acc, t_end) <= 1 / (2 simulation.dt).
-        f_max: Rotation frequency after the run-up (Hz), > 0; <= 1 / (2 simulation.dt) if reached (t_acc < t_end).
-        t_acc: Duration of the run-up (s), > 0.
-        tangential: Include the tangential force term -m r domega/dt cos(phi) (bool); default false.
-        amplitude: Amplitude of the harmonic force (N), finite.
-        frequency: Frequency of the harmonic force (Hz), 0 < frequency <= 1 / (2 simulation.dt).
-        file: Absolute path of the force record (path): .npy or a one-column .csv/.txt, in N; may be shorter than the run (force 0 after the last sample).
-        sample_rate: Sample rate of the force record (Hz), > 0.
+        kind: Excitation type (-).
+        unbalance_mass: Unbalanced rotating mass (kg).
+        eccentricity: Eccentricity of the unbalanced mass (m).
+        ramp_rate: Rate of the frequency run-up (Hz/s).
+        f_max: Rotation frequency after the run-up (Hz).
+        t_acc: Duration of the run-up (s).
+        tangential: Include the tangential force term (-).
+        amplitude: Amplitude of the harmonic force (N).
+        frequency: Frequency of the harmonic force (Hz).
+        file: Absolute path of the force record (path).
+        sample_rate: Sample rate of the force record (Hz).
         samples: Force record samples (N), read-only float64 array loaded from file.
     """
 
@@ -429,12 +862,16 @@ class SimulationSettings:
     """Time integration (section ``[simulation]``).
 
     Attributes:
-        t_end: Duration of the simulated run (s), > 0; an integer multiple of dt (to within 1e-9 relative).
-        dt: Integrator time step (s), 0 < dt <= t_end, at most 10**9 steps per run; must divide t_end and 1 / tuner.sample_rate.
+        t_end: Duration of the simulated run (s).
+        dt: Integrator time step (s).
     """
 
     t_end: float
     dt: float
+
+
+Absorber = NoAbsorber | DeviceConfig
+Tuner = FixedTuner | StftTuner | IdealTuner
 
 
 @dataclass(frozen=True)
@@ -443,16 +880,16 @@ class Config:
 
     Attributes:
         primary: Primary structure (section [primary]).
-        absorber: Absorber (section [absorber]).
-        tuner: Tuning law (section [tuner]); None if absent (allowed unless absorber.kind = 'sartmd').
-        actuator: Actuator (section [actuator]); None if absent (allowed unless absorber.kind = 'sartmd').
+        absorber: Absorber (section [absorber]): NoAbsorber or DeviceConfig.
+        tuner: Tuning law (section [tuner]): FixedTuner, StftTuner or IdealTuner; None if absent (allowed for a device without a tunable input).
+        actuator: Actuator (section [actuator]); None if absent (allowed for a device without a tunable input).
         excitation: External force (section [excitation]).
         simulation: Time integration (section [simulation]).
     """
 
     primary: PrimaryConfig
-    absorber: AbsorberConfig
-    tuner: TunerConfig | None
+    absorber: NoAbsorber | DeviceConfig
+    tuner: FixedTuner | StftTuner | IdealTuner | None
     actuator: ActuatorConfig | None
     excitation: ExcitationConfig
     simulation: SimulationSettings
@@ -460,94 +897,84 @@ class Config:
     @property
     def steps_per_sample(self) -> int | None:
         """Integrator steps per controller sample (-); 1 if the tuner samples every step, None without tuner."""
-        if self.tuner is None:
+        tu = self.tuner
+        if tu is None:
             return None
-        if self.tuner.sample_rate is None:
+        if isinstance(tu, FixedTuner) or tu.sample_rate is None:
             return 1
-        return int(round(1.0 / (self.tuner.sample_rate * self.simulation.dt)))
+        return int(round(1.0 / (tu.sample_rate * self.simulation.dt)))
 
 
-_SECTION_CLASSES: Mapping[str, type] = types.MappingProxyType({
-    "primary": PrimaryConfig,
-    "absorber": AbsorberConfig,
-    "tuner": TunerConfig,
-    "actuator": ActuatorConfig,
-    "excitation": ExcitationConfig,
-    "simulation": SimulationSettings,
-})
-_SECTIONS = tuple(_SECTION_CLASSES)
-# Keys a document may set, per section (every dataclass field except derived ones).
-_DERIVED_FIELDS: Mapping[str, tuple[str, ...]] = types.MappingProxyType({"excitation": ("samples",)})
-_KEYS: Mapping[str, tuple[str, ...]] = types.MappingProxyType({
-    name: tuple(f.name for f in dataclasses.fields(cls) if f.name not in _DERIVED_FIELDS.get(name, ()))
-    for name, cls in _SECTION_CLASSES.items()
-})
-
-
-def _parse_attributes(cls: type) -> dict[str, str]:
-    doc = inspect.cleandoc(cls.__doc__ or "")
-    out: dict[str, str] = {}
-    in_attrs = False
-    for line in doc.splitlines():
-        if line.strip() == "Attributes:":
-            in_attrs = True
-            continue
-        if in_attrs:
-            if not line.strip():
-                break
-            m = re.match(r"^\s+(\w+): (.*\S)\s*$", line)
-            if m:
-                out[m.group(1)] = m.group(2)
-    return out
-
-
-def _build_field_docs() -> Mapping[str, str]:
-    docs: dict[str, str] = {}
-    for section, cls in _SECTION_CLASSES.items():
-        for name, text in _parse_attributes(cls).items():
-            docs[f"{section}.{name}"] = text
-    return types.MappingProxyType(docs)
-
-
-#: Read-only mapping from dotted field name (e.g. ``"absorber.gear_ratio"``) to its
-#: one-line documentation with SI unit, parsed from the class docstrings.
-FIELD_DOCS: Mapping[str, str] = _build_field_docs()
-
-
-# --------------------------------------------------------------------------- reading helpers
+# --------------------------------------------------------------------------- reading one field
 
 
 class _Section:
-    """Typed, checked access to one table of the document."""
+    """Typed, checked access to one table of the document, field by declared field."""
 
-    def __init__(self, name: str, table: Mapping[str, Any]) -> None:
+    def __init__(self, name: str, table: Mapping[str, Any], base_dir: Path | None = None) -> None:
         self.name = name
         self.table = table
+        self.base_dir = base_dir
 
     def f(self, key: str) -> str:
         return f"{self.name}.{key}"
 
-    def has(self, key: str) -> bool:
-        return key in self.table
-
     def error(self, key: str, message: str) -> ConfigError:
         return ConfigError(self.f(key), message)
 
-    def _get(self, key: str, required: bool) -> Any:
-        if key not in self.table:
-            if required:
-                raise self.error(key, f"missing required key '{key}' in [{self.name}]")
-            return None
-        value = self.table[key]
-        if value is None:
-            if required:
-                raise self.error(key, f"missing required key '{key}' in [{self.name}] (got None)")
-        return value
+    def spelling(self, fld: Field, preferred: str | None = None) -> str:
+        """The key ``fld`` is written as (error if under two spellings), else ``preferred``."""
+        given = [k for k in _spellings(fld) if k in self.table]
+        if len(given) > 1:
+            raise self.error(fld.name, f"given twice, as '{given[0]}' and '{given[1]}' (the same field); give one")
+        return given[0] if given else (preferred or fld.name)
 
-    def number(self, key: str, *, required: bool = True, allow_inf: bool = False) -> float | None:
-        value = self._get(key, required)
+    def read(self, fld: Field, *, preferred: str | None = None, required: bool | None = None,
+             choices: tuple[str, ...] | None = None) -> Any:
+        """The value of ``fld``: checked against its type and bounds, else its default.
+
+        ``preferred`` names a missing key in the message; ``required`` overrides the declared
+        requiredness; ``choices`` narrows the declared choices (a device's own couplings).
+        """
+        key = self.spelling(fld, preferred)
+        need = fld.required if required is None else required
+        value = self.table.get(key)
         if value is None:
-            return None
+            if need:
+                got = " (got None)" if key in self.table else ""
+                raise self.error(key, f"missing required key '{key}' in [{self.name}]{got}")
+            return None if fld.required else fld.default
+        kind = fld.type
+        if kind == "float":
+            x = self._number(key, value, fld.allow_inf)
+        elif kind == "int":
+            x = self._integer(key, value)
+        elif kind == "bool":
+            if not isinstance(value, (bool, np.bool_)):
+                raise self.error(key, f"must be a boolean true/false (got {_describe(value)})")
+            return bool(value)
+        elif kind == "str":
+            return self._choice(key, value, choices if choices is not None else fld.choices)
+        elif kind == "pair":
+            return self._pair(key, value)
+        elif kind == "path":
+            return self._path(key, value)
+        else:  # pragma: no cover - schema.Field checks the type
+            raise self.error(key, f"unsupported field type {kind!r}")
+        self._bounds(key, fld, x)
+        return x
+
+    def _bounds(self, key: str, fld: Field, x: float) -> None:
+        lo_ok = fld.lo is None or (x > fld.lo if fld.lo_open else x >= fld.lo)
+        hi_ok = fld.hi is None or (x < fld.hi if fld.hi_open else x <= fld.hi)
+        if lo_ok and hi_ok:
+            return
+        text = fld.bounds_text().replace(f" {fld.name} ", f" {key} ")
+        what = "an integer " if fld.type == "int" else ""
+        verb = "satisfy" if fld.lo is not None and fld.hi is not None else f"be {what}".rstrip()
+        raise self.error(key, f"must {verb} {text} (got {_num(x)})")
+
+    def _number(self, key: str, value: Any, allow_inf: bool) -> float:
         if not isinstance(value, numbers.Real) or isinstance(value, (bool, np.bool_)):
             raise self.error(key, f"must be a number (got {_describe(value)})")
         try:
@@ -561,10 +988,7 @@ class _Section:
             raise self.error(key, f"must be {what} (got {x})")
         return x
 
-    def integer(self, key: str, *, required: bool = True) -> int | None:
-        value = self._get(key, required)
-        if value is None:
-            return None
+    def _integer(self, key: str, value: Any) -> int:
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
             raise self.error(key, f"must be an integer (got {_describe(value)})")
         if isinstance(value, numbers.Integral):
@@ -581,32 +1005,17 @@ class _Section:
             raise self.error(key, f"integer out of range (got {_safe_repr(n)}; |value| must be <= {_INT_MAX})")
         return n
 
-    def boolean(self, key: str, *, required: bool = False) -> bool | None:
-        value = self._get(key, required)
-        if value is None:
-            return None
-        if not isinstance(value, (bool, np.bool_)):
-            raise self.error(key, f"must be a boolean true/false (got {_describe(value)})")
-        return bool(value)
-
-    def choice(self, key: str, allowed: tuple[str, ...], *, required: bool = True) -> str | None:
-        value = self._get(key, required)
-        if value is None:
-            return None
+    def _choice(self, key: str, value: Any, allowed: tuple[str, ...]) -> str:
         if not isinstance(value, str):
             raise self.error(key, f"must be a string, one of {_choices(allowed)} (got {_describe(value)})")
-        if value not in allowed:
+        if allowed and value not in allowed:
             raise self.error(
                 key,
-                f"unknown value {_safe_repr(value)} (expected one of {_choices(allowed)})"
-                + _did_you_mean(value, allowed),
+                f"unknown value {_safe_repr(value)} (expected one of {_choices(allowed)})" + _did_you_mean(value, allowed),
             )
         return value
 
-    def pair(self, key: str, *, required: bool = True) -> tuple[float, float] | None:
-        value = self._get(key, required)
-        if value is None:
-            return None
+    def _pair(self, key: str, value: Any) -> tuple[float, float]:
         if isinstance(value, np.ndarray):
             value = value.tolist() if value.ndim == 1 else value
         if not isinstance(value, (list, tuple)):
@@ -626,10 +1035,7 @@ class _Section:
             out.append(x)
         return (out[0], out[1])
 
-    def path(self, key: str, base_dir: Path | None, *, required: bool = True) -> Path | None:
-        value = self._get(key, required)
-        if value is None:
-            return None
+    def _path(self, key: str, value: Any) -> Path:
         if not isinstance(value, (str, os.PathLike)):
             raise self.error(key, f"must be a string path (got {_describe(value)})")
         try:
@@ -641,25 +1047,22 @@ class _Section:
             raise self.error(key, f"invalid path {_safe_repr(value)}")
         try:
             if not p.is_absolute():
-                p = (base_dir if base_dir is not None else Path.cwd()) / p
+                p = (self.base_dir if self.base_dir is not None else Path.cwd()) / p
             p = Path(os.path.abspath(p))
         except (OSError, ValueError, TypeError) as exc:
             raise self.error(key, f"invalid path {_safe_repr(value)} ({exc})") from None
         return p
 
-    def forbid(self, keys: tuple[str, ...], reason: str) -> None:
-        for key in keys:
-            if key in self.table:
-                raise self.error(key, reason)
-
-
-def _require(cond: bool, fld: str, message: str) -> None:
-    if not cond:
-        raise ConfigError(fld, message)
+    def only_kind(self, kind: str, fields: tuple[Field, ...]) -> None:
+        """Refuse keys of ``fields`` that do not apply to ``kind`` (in table order)."""
+        for key in self.table:
+            fld = next((f for f in fields if key in _spellings(f)), None)
+            if fld is not None and not fld.applies_to(kind):
+                raise self.error(key, f"only for {_kinds_text(fld.kinds, 'kind')} ({self.name}.kind is '{kind}')")
 
 
 def _check_keys(name: str, table: Mapping[str, Any]) -> None:
-    known = _KEYS[name]
+    known = _known_keys(name)
     for key in table:
         if not isinstance(key, str):
             raise ConfigError(name, f"keys in [{name}] must be strings (got {_describe(key)})")
@@ -670,194 +1073,221 @@ def _check_keys(name: str, table: Mapping[str, Any]) -> None:
             raise ConfigError(f"{name}.{_key_text(key)}", f"unknown key {_safe_repr(key)} in [{name}]{hint}")
 
 
-def _damping(s: _Section) -> tuple[float | None, float | None]:
-    zeta = s.number("damping_ratio", required=False)
-    c = s.number("damping", required=False)
+def _fields(section: str) -> Mapping[str, Field]:
+    """The table's own fields of ``section`` by name (not the device fields)."""
+    return types.MappingProxyType({f.name: f for f in FIELDS if f.section == section})
+
+
+def _damping(s: _Section, rule: DampingRule, fields: Mapping[str, Field]) -> tuple[float | None, float | None]:
+    zeta = s.read(fields[rule.ratio])
+    c = s.read(fields[rule.coefficient])
     if zeta is None and c is None:
-        raise s.error("damping_ratio", f"missing: give damping_ratio (-) or damping (N s/m) in [{s.name}]")
-    if zeta is not None:
-        _require(0.0 <= zeta < 1.0, s.f("damping_ratio"), f"must satisfy 0 <= damping_ratio < 1 (got {_num(zeta)})")
-    if c is not None:
-        _require(c >= 0.0, s.f("damping"), f"must be >= 0 (got {_num(c)})")
+        u_r, u_c = fields[rule.ratio].unit, fields[rule.coefficient].unit.replace("*", " ")
+        raise s.error(rule.ratio, f"missing: give {rule.ratio} ({u_r}) or {rule.coefficient} ({u_c}) in [{s.name}]")
     return zeta, c
-
-
-def _positive(s: _Section, key: str, *, required: bool = True, allow_inf: bool = False) -> float | None:
-    x = s.number(key, required=required, allow_inf=allow_inf)
-    if x is not None:
-        _require(x > 0.0, s.f(key), f"must be > 0 (got {_num(x)})")
-    return x
 
 
 # --------------------------------------------------------------------------- sections
 
 
 def _parse_primary(s: _Section) -> PrimaryConfig:
-    mass = _positive(s, "mass")
-    stiffness = _positive(s, "stiffness")
-    zeta, c = _damping(s)
-    assert mass is not None and stiffness is not None
+    fs = _fields("primary")
+    mass, stiffness = s.read(fs["mass"]), s.read(fs["stiffness"])
+    zeta, c = _damping(s, _PRIMARY_DAMPING, fs)
     return PrimaryConfig(mass=mass, stiffness=stiffness, damping_ratio=zeta, damping=c)
 
 
-_SARTMD_ONLY = ("gear_ratio", "r1", "beta_min", "beta_max", "coupling", "m1", "m2", "m_case")
-
-
-def _parse_absorber(s: _Section) -> AbsorberConfig:
-    kind = s.choice("kind", _ABSORBER_KINDS)
-    assert kind is not None
+def _parse_absorber(s: _Section) -> NoAbsorber | DeviceConfig:
+    common = _fields("absorber")
+    kind = s.read(common["kind"])
     if kind == "none":
-        return AbsorberConfig(kind="none")
-    if kind == "tmd":
-        s.forbid(_SARTMD_ONLY, "only for kind = 'sartmd' (absorber.kind is 'tmd')")
-        mass = _positive(s, "mass")
-        stiffness = _positive(s, "stiffness")
-        zeta, c = _damping(s)
-        return AbsorberConfig(kind="tmd", mass=mass, stiffness=stiffness, damping_ratio=zeta, damping=c)
-
-    # sartmd
-    m1 = _positive(s, "m1", required=False)
-    m2 = _positive(s, "m2", required=False)
-    if (m1 is None) != (m2 is None):
-        given, other = ("m1", "m2") if m1 is not None else ("m2", "m1")
-        raise s.error(other, f"must be given together with absorber.{given} (or give neither and only mass)")
-    mass = _positive(s, "mass", required=m1 is None)
-    if m1 is not None and m2 is not None:
-        total = m1 + m2
-        if mass is None:
-            mass = total
+        return NoAbsorber()
+    spec = registry.DEVICES[kind]
+    own = {f.name: f for f in spec.fields}
+    for key in s.table:  # keys of other devices (all known: _check_keys ran)
+        if key == "kind" or key in own or (key == "coupling" and common["coupling"].applies_to(kind)):
+            continue
+        kinds = tuple(k for k, sp in registry.DEVICES.items() if any(key in _spellings(f) for f in sp.fields))
+        if key == "coupling":
+            kinds = common["coupling"].kinds
+        raise s.error(key, f"only for {_kinds_text(kinds, 'kind')} (absorber.kind is '{kind}')")
+    coupling = s.read(common["coupling"], choices=tuple(c.name for c in spec.couplings))
+    if coupling is None:
+        coupling = spec.couplings[0].name
+    values = {f.name: s.read(f) for f in spec.fields}
+    if spec.mass_split is not None:
+        _mass_split(s, spec, values)
+    rule = spec.damping
+    if rule is not None and values.get(rule.ratio) is None and values.get(rule.coefficient) is None:
+        u_c = own[rule.coefficient].unit.replace("*", " ")
+        raise s.error(rule.ratio, f"missing: give {rule.ratio} ({own[rule.ratio].unit}) or "
+                                  f"{rule.coefficient} ({u_c}) in [absorber]")
+    params = {f.symbol: float(values[f.name]) for f in spec.fields if f.symbol and values[f.name] is not None}
+    t = spec.tunable
+    if t is not None:
+        lo_key, hi_key = t.range_keys
+        lo, hi = values[lo_key], values[hi_key]
+        _require(lo < hi, s.f(lo_key), f"must be < absorber.{hi_key} (got {_num(lo)} >= {_num(hi)})")
+    _check_device_laws(spec, values, params)
+    if rule is not None:
+        if values[rule.coefficient] is not None:
+            c = float(values[rule.coefficient])
         else:
-            _require(
-                abs(mass - total) <= _REL_TOL * max(mass, total),
-                s.f("mass"),
-                f"must equal absorber.m1 + absorber.m2 = {_num(total)} kg or be omitted (got {_num(mass)})",
-            )
-    else:
-        assert mass is not None
-        m1 = m2 = 0.5 * mass
-    stiffness = _positive(s, "stiffness")
-    zeta, c = _damping(s)
-    r_g = s.number("gear_ratio")
-    assert r_g is not None
-    _require(
-        r_g != 0.0,
-        s.f("gear_ratio"),
-        "must be nonzero (got 0); negative values are allowed (planetary configuration B, only r_g**2 enters)",
-    )
-    r1 = _positive(s, "r1")
-    beta_min = _positive(s, "beta_min")
-    beta_max = _positive(s, "beta_max")
-    assert beta_min is not None and beta_max is not None
-    _require(
-        beta_min < beta_max,
-        s.f("beta_min"),
-        f"must be < absorber.beta_max (got {_num(beta_min)} >= {_num(beta_max)})",
-    )
-    coupling = s.choice("coupling", _COUPLINGS, required=False) or "inertial"
-    m_case = s.number("m_case", required=False)
-    if m_case is None:
-        m_case = 0.0
-    _require(m_case >= 0.0, s.f("m_case"), f"must be >= 0 (got {_num(m_case)})")
-    return AbsorberConfig(
-        kind="sartmd",
-        mass=mass,
-        stiffness=stiffness,
-        damping_ratio=zeta,
-        damping=c,
-        gear_ratio=r_g,
-        r1=r1,
-        beta_min=beta_min,
-        beta_max=beta_max,
-        coupling=coupling,
-        m1=m1,
-        m2=m2,
-        m_case=m_case,
-    )
+            mid = 0.0 if t is None else 0.5 * (values[t.range_keys[0]] + values[t.range_keys[1]])
+            k = float(values[rule.stiffness])
+            c = _finite(lambda: 2.0 * values[rule.ratio] * math.sqrt(k * registry.LAWS[kind]["mass"](mid, params)))
+            _require(math.isfinite(c), s.f(rule.ratio),
+                     f"the damping coefficient 2 zeta sqrt(k Mbar_ref) is not finite; give absorber.{rule.coefficient}")
+        params[rule.symbol] = c
+    return DeviceConfig(kind=kind, coupling=coupling, spec=spec, values=FrozenMap(values), params=FrozenMap(params))
 
 
-_TUNER_APPLIES: Mapping[str, tuple[str, ...]] = types.MappingProxyType({
-    "beta": ("fixed",),
-    "signal": ("stft",),
-    "sample_rate": ("stft", "ideal"),
-    "window": ("stft",),
-    "hop": ("stft",),
-    "nfft": ("stft",),
-    "interpolate": ("stft",),
-    "band": ("stft",),
-    "off_tune": ("stft", "ideal"),
-    "seed": ("stft", "ideal"),
-})
+def _mass_split(s: _Section, spec: DeviceSpec, values: dict[str, Any]) -> None:
+    """Fill a total mass and its parts: parts default to fractions of the total; a total next
+    to its parts may be omitted (their sum) or must equal their sum (1e-9 relative)."""
+    ms = spec.mass_split
+    assert ms is not None
+    given = [p for p in ms.parts if values[p] is not None]
+    if given and len(given) < len(ms.parts):
+        missing = next(p for p in ms.parts if values[p] is None)
+        raise s.error(missing, f"must be given together with absorber.{given[0]} (or give neither and only {ms.total})")
+    total = values[ms.total]
+    if given:
+        parts_sum = math.fsum(values[p] for p in ms.parts)
+        if total is None:
+            values[ms.total] = parts_sum
+        else:
+            _require(abs(total - parts_sum) <= _REL_TOL * max(total, parts_sum), s.f(ms.total),
+                     f"must equal {' + '.join('absorber.' + p for p in ms.parts)} = {_num(parts_sum)} kg "
+                     f"or be omitted (got {_num(total)})")
+        return
+    if total is None:
+        raise s.error(ms.total, f"missing required key '{ms.total}' in [absorber] (or give {' and '.join(ms.parts)})")
+    for p, frac in zip(ms.parts, ms.fractions):
+        values[p] = frac * total
 
 
-def _parse_tuner(s: _Section) -> TunerConfig:
-    kind = s.choice("kind", _TUNER_KINDS)
-    assert kind is not None
-    for key, kinds in _TUNER_APPLIES.items():
-        if kind not in kinds and s.has(key):
-            which = f"= '{kinds[0]}'" if len(kinds) == 1 else f"in ({_choices(kinds)})"
-            raise s.error(key, f"only for kind {which} (tuner.kind is '{kind}')")
+def _symbol_field(spec: DeviceSpec, symbol: str | None) -> str:
+    return next((f.name for f in spec.fields if f.symbol == symbol), spec.fields[0].name)
+
+
+def _check_device_laws(spec: DeviceSpec, values: Mapping[str, Any], params: dict[str, float]) -> None:
+    """The device's derived laws are finite over its tunable range and the input does tune it.
+
+    A non-finite law is blamed on the parameter whose replacement by 1 makes it finite; a law
+    independent of the tunable input on the parameter whose replacement by 1 makes it depend.
+    """
+    laws = registry.LAWS[spec.kind]
+    t = spec.tunable
+    ends = (0.0, 0.0) if t is None else (float(values[t.range_keys[0]]), float(values[t.range_keys[1]]))
+    symbols = [f for f in spec.fields if f.symbol and f.symbol in params]
+
+    def masses(p: Mapping[str, float]) -> list[float]:
+        return [_finite(lambda s=s: laws["mass"](s, p)) for s in ends]
+
+    m = masses(params)
+    if not all(math.isfinite(x) for x in m):
+        culprit = next((f for f in symbols if all(map(math.isfinite, masses({**params, f.symbol: 1.0})))),
+                       None)
+        name = culprit.name if culprit is not None else _mass_key(spec)
+        raise ConfigError(f"absorber.{name}", f"the effective mass Mbar over the tunable range overflows "
+                                              f"(absorber.{name} = {_num(values[name])})")
+    if t is not None and t.scale is not None and t.scale in params:
+        scale_key = _symbol_field(spec, t.scale)
+        per_input = _finite(lambda: (m[1] - laws["mass"](0.0, params)) / (params[t.scale] * ends[1]) ** 2)
+        _require(math.isfinite(per_input), f"absorber.{scale_key}",
+                 f"the effective mass per unit {t.input} squared is not a finite number "
+                 f"(absorber.{scale_key} = {_num(values[scale_key])} {_unit_of(spec, scale_key)})")
+    stiff_key = spec.damping.stiffness if spec.damping is not None else "stiffness"
+    w = [_finite(lambda s=s: laws["stiffness"](s, params) / laws["mass"](s, params)) for s in ends]
+    _require(all(math.isfinite(x) for x in w), f"absorber.{stiff_key}",
+             f"absorber.{stiff_key} / effective mass = {_num(values.get(stiff_key, math.nan))} / {_num(min(m))} overflows")
+    if t is not None and w[0] == w[1]:
+        for f in symbols:
+            p = {**params, f.symbol: 1.0}
+            if _finite(lambda: laws["stiffness"](ends[0], p) / laws["mass"](ends[0], p)) != \
+                    _finite(lambda: laws["stiffness"](ends[1], p) / laws["mass"](ends[1], p)):
+                v = values[f.name]
+                what = "must be nonzero" if v == 0 else "is too small"
+                raise ConfigError(f"absorber.{f.name}", f"{what} (got {_num(v)}): with it, {t.name} does not "
+                                                        "change the natural frequency")
+        raise ConfigError(f"absorber.{t.range_keys[0]}", f"{t.name} over [{_num(ends[0])}, {_num(ends[1])}] "
+                                                         "does not change the natural frequency")
+
+
+def _unit_of(spec: DeviceSpec, key: str) -> str:
+    return spec.field(key).unit
+
+
+def _mass_key(spec: DeviceSpec) -> str:
+    """The key a too large or too small effective mass is reported on."""
+    if spec.mass_split is not None:
+        return spec.mass_split.total
+    names = [f.name for f in spec.fields]
+    return "mass" if "mass" in names else names[0]
+
+
+def _parse_tuner(s: _Section, absorber: NoAbsorber | DeviceConfig) -> FixedTuner | StftTuner | IdealTuner:
+    fs = _fields("tuner")
+    kind = s.read(fs["kind"])
+    s.only_kind(kind, tuple(fs.values()))
+    tunable = absorber.spec.tunable if isinstance(absorber, DeviceConfig) else None
     if kind == "fixed":
-        beta = _positive(s, "beta")
-        return TunerConfig(kind="fixed", beta=beta)
-
-    sample_rate = _positive(s, "sample_rate", required=kind == "stft")
-    off_tune = s.number("off_tune", required=False)
-    if off_tune is None:
-        off_tune = 0.0
-    _require(0.0 <= off_tune < 1.0, s.f("off_tune"), f"must satisfy 0 <= off_tune < 1 (got {_num(off_tune)})")
-    seed = s.integer("seed", required=False)
-    if seed is None:
-        seed = 0
-    _require(seed >= 0, s.f("seed"), f"must be >= 0 (got {seed})")
+        key = s.spelling(fs["value"], tunable.name if tunable is not None else None)
+        value = s.read(fs["value"], preferred=key)
+        _in_range(s.f(key), value, absorber)
+        return FixedTuner(value=value)
+    sample_rate = s.read(fs["sample_rate"], required=kind == "stft")
+    off_tune, seed = s.read(fs["off_tune"]), s.read(fs["seed"])
     if kind == "ideal":
-        return TunerConfig(kind="ideal", sample_rate=sample_rate, off_tune=off_tune, seed=seed)
-
-    assert sample_rate is not None
-    signal = s.choice("signal", _SIGNALS)
-    window = s.integer("window")
-    assert window is not None
-    _require(window >= 8, s.f("window"), f"must be an integer >= 8 (got {window})")
-    hop = s.integer("hop")
-    assert hop is not None
-    _require(hop >= 1, s.f("hop"), f"must be an integer >= 1 (got {hop})")
-    nfft = s.integer("nfft", required=False)
+        return IdealTuner(sample_rate=sample_rate, off_tune=off_tune, seed=seed)
+    signal = s.read(fs["signal"])
+    window, hop = s.read(fs["window"]), s.read(fs["hop"])
+    nfft = s.read(fs["nfft"])
     if nfft is None:
         nfft = window
     _require(nfft >= window, s.f("nfft"), f"must be >= tuner.window = {window} (got {nfft})")
-    interpolate = s.boolean("interpolate")
-    if interpolate is None:
-        interpolate = True
-    band = s.pair("band")
-    assert band is not None
+    interpolate = s.read(fs["interpolate"])
+    band = s.read(fs["band"])
+    if band is None:
+        band = _default_band(s, absorber, sample_rate)
+        given = f"the default band [{_num(band[0])}, {_num(band[1])}] Hz (from the absorber's achievable band)"
+    else:
+        given = f"[{_num(band[0])}, {_num(band[1])}] Hz"
     f_lo, f_hi = band
     _require(f_lo >= 0.0, s.f("band"), f"f_lo must be >= 0 Hz (got {_num(f_lo)})")
-    _require(f_lo < f_hi, s.f("band"), f"must satisfy f_lo < f_hi (got [{_num(f_lo)}, {_num(f_hi)}])")
+    _require(f_lo < f_hi, s.f("band"), f"must satisfy f_lo < f_hi (got {given})")
     nyquist = 0.5 * sample_rate
-    _require(
-        f_hi <= nyquist,
-        s.f("band"),
-        f"f_hi = {_num(f_hi)} Hz exceeds the Nyquist frequency tuner.sample_rate / 2 = {_num(nyquist)} Hz",
-    )
+    _require(f_hi <= nyquist, s.f("band"),
+             f"f_hi = {_num(f_hi)} Hz exceeds the Nyquist frequency tuner.sample_rate / 2 = {_num(nyquist)} Hz")
     k_lo = _bin_index(f_lo * nfft / sample_rate, round_up=True)
     k_hi = _bin_index(f_hi * nfft / sample_rate, round_up=False)
-    _require(
-        k_lo <= k_hi,
-        s.f("band"),
-        f"[{_num(f_lo)}, {_num(f_hi)}] Hz contains no DFT bin (bin spacing sample_rate / nfft = "
-        f"{_num(sample_rate / nfft)} Hz)",
-    )
-    return TunerConfig(
-        kind="stft",
-        signal=signal,
-        sample_rate=sample_rate,
-        window=window,
-        hop=hop,
-        nfft=nfft,
-        interpolate=interpolate,
-        band=(f_lo, f_hi),
-        off_tune=off_tune,
-        seed=seed,
-    )
+    _require(k_lo <= k_hi, s.f("band"),
+             f"{given} contains no DFT bin (bin spacing sample_rate / nfft = {_num(sample_rate / nfft)} Hz)")
+    return StftTuner(signal=signal, sample_rate=sample_rate, window=window, hop=hop, nfft=nfft,
+                     interpolate=interpolate, band=(f_lo, f_hi), off_tune=off_tune, seed=seed)
+
+
+def _default_band(s: _Section, absorber: NoAbsorber | DeviceConfig, sample_rate: float) -> tuple[float, float]:
+    """The achievable band of the device widened by `BAND_MARGIN`, f_hi clipped to Nyquist (Hz)."""
+    if not isinstance(absorber, DeviceConfig):
+        raise s.error("band", "missing required key 'band' in [tuner] (its default is the absorber's "
+                              "achievable band, and absorber.kind is 'none')")
+    f_lo, f_hi = default_band_hz(absorber, sample_rate)
+    _require(f_lo < f_hi, s.f("band"),
+             f"the default band [{_num(f_lo)}, {_num(f_hi)}] Hz is empty: the absorber's achievable band lies "
+             f"above the Nyquist frequency tuner.sample_rate / 2 = {_num(0.5 * sample_rate)} Hz; give tuner.band")
+    return (f_lo, f_hi)
+
+
+def default_band_hz(absorber: DeviceConfig, sample_rate: float) -> tuple[float, float]:
+    """The default ``tuner.band`` (Hz) for the device ``absorber`` and the controller's ``sample_rate`` (Hz).
+
+    ``[f_lo / (1 + BAND_MARGIN), min(f_hi (1 + BAND_MARGIN), sample_rate / 2)]`` with (f_lo, f_hi)
+    the device's ``achievable_band_hz``.
+    """
+    f_lo, f_hi = absorber.achievable_band_hz
+    return (f_lo / (1.0 + BAND_MARGIN), min(f_hi * (1.0 + BAND_MARGIN), 0.5 * sample_rate))
 
 
 def _bin_index(x: float, round_up: bool) -> int:
@@ -868,51 +1298,33 @@ def _bin_index(x: float, round_up: bool) -> int:
     return int(math.ceil(x) if round_up else math.floor(x))
 
 
-def _parse_actuator(s: _Section) -> ActuatorConfig:
-    tau = _positive(s, "time_constant")
-    rate = _positive(s, "beta_rate_max", required=False, allow_inf=True)
-    beta0 = _positive(s, "beta0", required=False)
-    assert tau is not None
-    return ActuatorConfig(time_constant=tau, beta_rate_max=math.inf if rate is None else rate, beta0=beta0)
+def _in_range(fld: str, value: float | None, absorber: NoAbsorber | DeviceConfig) -> None:
+    """A value of the tunable input lies in the device's tunable range (if it has one)."""
+    r = absorber.tunable_range if isinstance(absorber, DeviceConfig) else None
+    if value is None or r is None:
+        return
+    lo_key, hi_key = absorber.spec.tunable.range_keys
+    _require(r[0] <= value <= r[1], fld,
+             f"must lie in [absorber.{lo_key}, absorber.{hi_key}] = [{_num(r[0])}, {_num(r[1])}] (got {_num(value)})")
 
 
-_EXCITATION_APPLIES: Mapping[str, str] = types.MappingProxyType({
-    "unbalance_mass": "machine_startup",
-    "eccentricity": "machine_startup",
-    "ramp_rate": "machine_startup",
-    "f_max": "machine_startup",
-    "t_acc": "machine_startup",
-    "tangential": "machine_startup",
-    "amplitude": "harmonic",
-    "frequency": "harmonic",
-    "file": "record",
-    "sample_rate": "record",
-})
+def _parse_actuator(s: _Section, absorber: NoAbsorber | DeviceConfig) -> ActuatorConfig:
+    fs = _fields("actuator")
+    tau, rate = s.read(fs["time_constant"]), s.read(fs["rate_max"])
+    key = s.spelling(fs["initial"])
+    initial = s.read(fs["initial"])
+    _in_range(s.f(key), initial, absorber)
+    return ActuatorConfig(time_constant=tau, rate_max=rate, initial=initial)
 
 
-def _parse_excitation(s: _Section, base_dir: Path | None) -> ExcitationConfig:
-    kind = s.choice("kind", _EXCITATION_KINDS)
-    assert kind is not None
-    for key, owner in _EXCITATION_APPLIES.items():
-        if owner != kind and s.has(key):
-            raise s.error(key, f"only for kind = '{owner}' (excitation.kind is '{kind}')")
-    if kind == "machine_startup":
-        return ExcitationConfig(
-            kind=kind,
-            unbalance_mass=_positive(s, "unbalance_mass"),
-            eccentricity=_positive(s, "eccentricity"),
-            ramp_rate=_positive(s, "ramp_rate"),
-            f_max=_positive(s, "f_max"),
-            t_acc=_positive(s, "t_acc"),
-            tangential=bool(s.boolean("tangential")),
-        )
-    if kind == "harmonic":
-        return ExcitationConfig(kind=kind, amplitude=s.number("amplitude"), frequency=_positive(s, "frequency"))
-    path = s.path("file", base_dir)
-    assert path is not None
-    sample_rate = _positive(s, "sample_rate")
-    samples = _load_record(s.f("file"), path)
-    return ExcitationConfig(kind=kind, file=path, sample_rate=sample_rate, samples=samples)
+def _parse_excitation(s: _Section) -> ExcitationConfig:
+    fs = _fields("excitation")
+    kind = s.read(fs["kind"])
+    s.only_kind(kind, tuple(fs.values()))
+    values = {name: s.read(f) for name, f in fs.items() if name != "kind" and f.applies_to(kind)}
+    if kind == "record":
+        values["samples"] = _load_record(s.f("file"), values["file"])
+    return ExcitationConfig(kind=kind, **values)
 
 
 def _load_record(fld: str, path: Path) -> np.ndarray:
@@ -940,11 +1352,7 @@ def _load_record(fld: str, path: Path) -> np.ndarray:
         raise ConfigError(fld, f"cannot load record {str(path)!r}: {type(exc).__name__}: {exc}") from None
     if not isinstance(raw, np.ndarray):
         raise ConfigError(fld, f"record {str(path)!r} does not hold a single array")
-    _require(
-        raw.dtype.kind in "iuf",
-        fld,
-        f"record must hold real numbers (got dtype {raw.dtype})",
-    )
+    _require(raw.dtype.kind in "iuf", fld, f"record must hold real numbers (got dtype {raw.dtype})")
     if raw.ndim == 2 and raw.shape[1] == 1:
         raw = raw[:, 0]
     _require(raw.ndim == 1, fld, f"record must be 1-D or a single column (got shape {raw.shape})")
@@ -961,9 +1369,8 @@ def _load_record(fld: str, path: Path) -> np.ndarray:
 
 
 def _parse_simulation(s: _Section) -> SimulationSettings:
-    t_end = _positive(s, "t_end")
-    dt = _positive(s, "dt")
-    assert t_end is not None and dt is not None
+    fs = _fields("simulation")
+    t_end, dt = s.read(fs["t_end"]), s.read(fs["dt"])
     _require(dt <= t_end, s.f("dt"), f"must be <= simulation.t_end = {_num(t_end)} s (got {_num(dt)})")
     steps = t_end / dt
     _require(
@@ -980,61 +1387,44 @@ def _parse_simulation(s: _Section) -> SimulationSettings:
 def _cross_checks(cfg: Config) -> None:
     ab, tu, ac, ex, sim = cfg.absorber, cfg.tuner, cfg.actuator, cfg.excitation, cfg.simulation
     dt = sim.dt
-    in_range = ab.kind == "sartmd"
-    if tu is not None:
-        if tu.kind == "fixed" and in_range:
-            assert tu.beta is not None and ab.beta_min is not None and ab.beta_max is not None
-            _require(
-                ab.beta_min <= tu.beta <= ab.beta_max,
-                "tuner.beta",
-                f"must lie in [absorber.beta_min, absorber.beta_max] = [{_num(ab.beta_min)}, {_num(ab.beta_max)}] "
-                f"(got {_num(tu.beta)})",
-            )
-        if tu.kind == "ideal":
-            _require(
-                ex.kind != "record",
-                "tuner.kind",
-                "'ideal' needs the true excitation frequency, which is unknown for excitation.kind = 'record'",
-            )
-        if tu.kind == "stft" and tu.signal == "absorber_stroke":
-            _require(ab.kind != "none", "tuner.signal", "'absorber_stroke' needs an absorber (absorber.kind is 'none')")
-        if tu.sample_rate is not None:
-            fs = tu.sample_rate
-            _require(
-                fs * dt <= 1.0 + _REL_TOL,
-                "simulation.dt",
-                f"dt = {_num(dt)} s exceeds the controller sample period 1 / tuner.sample_rate = {_num(1.0 / fs)} s "
-                "(the controller samples on integrator steps)",
-            )
-            ratio = (1.0 / fs) / dt
-            _require(
-                abs(ratio - round(ratio)) <= _REL_TOL * max(1.0, ratio),
-                "simulation.dt",
-                f"the controller sample period 1 / tuner.sample_rate = {_num(1.0 / fs)} s is not an integer multiple "
-                f"of dt = {_num(dt)} s (ratio {_num(ratio)}); sampling instants must fall on integrator steps",
-            )
-            if tu.window is not None:
-                length = tu.window / fs
-                _require(
-                    length <= sim.t_end,
-                    "tuner.window",
-                    f"window of {tu.window} samples lasts {_num(length)} s, longer than the run "
-                    f"simulation.t_end = {_num(sim.t_end)} s",
-                )
+    if isinstance(tu, IdealTuner):
+        _require(
+            ex.kind != "record",
+            "tuner.kind",
+            "'ideal' needs the true excitation frequency, which is unknown for excitation.kind = 'record'",
+        )
+    if isinstance(tu, StftTuner) and tu.signal == "absorber_stroke":
+        _require(isinstance(ab, DeviceConfig), "tuner.signal",
+                 "'absorber_stroke' needs an absorber (absorber.kind is 'none')")
+    fs = None if tu is None or isinstance(tu, FixedTuner) else tu.sample_rate
+    if fs is not None:
+        _require(
+            fs * dt <= 1.0 + _REL_TOL,
+            "simulation.dt",
+            f"dt = {_num(dt)} s exceeds the controller sample period 1 / tuner.sample_rate = {_num(1.0 / fs)} s "
+            "(the controller samples on integrator steps)",
+        )
+        ratio = (1.0 / fs) / dt
+        _require(
+            abs(ratio - round(ratio)) <= _REL_TOL * max(1.0, ratio),
+            "simulation.dt",
+            f"the controller sample period 1 / tuner.sample_rate = {_num(1.0 / fs)} s is not an integer multiple "
+            f"of dt = {_num(dt)} s (ratio {_num(ratio)}); sampling instants must fall on integrator steps",
+        )
+    if isinstance(tu, StftTuner):
+        length = tu.window / tu.sample_rate
+        _require(
+            length <= sim.t_end,
+            "tuner.window",
+            f"window of {tu.window} samples lasts {_num(length)} s, longer than the run "
+            f"simulation.t_end = {_num(sim.t_end)} s",
+        )
     if ac is not None:
         _require(
             ac.time_constant >= dt,
             "actuator.time_constant",
             f"must be >= simulation.dt = {_num(dt)} s so the integrator resolves the lag (got {_num(ac.time_constant)})",
         )
-        if ac.beta0 is not None and in_range:
-            assert ab.beta_min is not None and ab.beta_max is not None
-            _require(
-                ab.beta_min <= ac.beta0 <= ab.beta_max,
-                "actuator.beta0",
-                f"must lie in [absorber.beta_min, absorber.beta_max] = [{_num(ab.beta_min)}, {_num(ab.beta_max)}] "
-                f"(got {_num(ac.beta0)})",
-            )
     _check_time_grid(cfg)
     _check_derived(cfg)
 
@@ -1054,10 +1444,8 @@ def _check_time_grid(cfg: Config) -> None:
     nyquist = 0.5 / dt
     reached: list[tuple[str, float, str]] = []
     if ex.kind == "harmonic":
-        assert ex.frequency is not None
         reached.append(("excitation.frequency", ex.frequency, "the harmonic frequency"))
     elif ex.kind == "machine_startup":
-        assert ex.ramp_rate is not None and ex.t_acc is not None and ex.f_max is not None
         f_ramp = ex.ramp_rate * min(ex.t_acc, t_end)
         reached.append(("excitation.ramp_rate", f_ramp, "the run-up reaches ramp_rate * min(t_acc, t_end) ="))
         if ex.t_acc < t_end:
@@ -1071,16 +1459,9 @@ def _check_time_grid(cfg: Config) -> None:
         )
 
 
-def _finite(compute: Any) -> float:
-    """``compute()`` as a float, inf if it overflows (Python's float ``**`` raises instead)."""
-    try:
-        return float(compute())
-    except (OverflowError, ZeroDivisionError):
-        return math.inf
-
-
 def _check_derived(cfg: Config) -> None:
-    """Quantities the runtime squares or divides by must be finite (else ZeroDivision/overflow/NaN)."""
+    """Quantities the runtime squares or divides by must be finite (else ZeroDivision/overflow/NaN);
+    the device's own laws were checked when it was read (`_check_device_laws`)."""
     pr, ab = cfg.primary, cfg.absorber
     _require(
         math.isfinite(_finite(lambda: pr.stiffness / pr.mass)),
@@ -1092,39 +1473,16 @@ def _check_derived(cfg: Config) -> None:
         "primary.damping_ratio",
         "the damping coefficient 2 zeta sqrt(K M) is not finite (K M overflows); give primary.damping",
     )
-    if ab.kind == "none":
+    if not isinstance(ab, DeviceConfig):
         return
-    if ab.kind == "sartmd":
-        assert ab.r1 is not None and ab.m2 is not None and ab.gear_ratio is not None
-        assert ab.beta_min is not None and ab.beta_max is not None
-        rg2 = _finite(lambda: ab.m2 * ab.gear_ratio**2)
-        _require(math.isfinite(rg2), "absorber.gear_ratio", f"m2 r_g**2 overflows (r_g = {_num(ab.gear_ratio)})")
-        _require(
-            math.isfinite(_finite(lambda: rg2 / ab.r1**2)),
-            "absorber.r1",
-            f"m2 r_g**2 / r1**2 is not a finite number (r1 = {_num(ab.r1)} m)",
-        )
-    m_lo = _finite(lambda: ab.mean_mass_eff(ab.beta_min if ab.kind == "sartmd" else 0.0))
-    m_hi = _finite(lambda: ab.mean_mass_eff(ab.beta_max if ab.kind == "sartmd" else 0.0))
-    what = "the effective mass Mbar(beta_max)" if ab.kind == "sartmd" else "absorber.mass"
-    _require(math.isfinite(m_hi), "absorber.gear_ratio" if ab.kind == "sartmd" else "absorber.mass",
-             f"{what} overflows")
-    assert ab.stiffness is not None
-    _require(
-        math.isfinite(_finite(lambda: ab.stiffness / m_lo)),
-        "absorber.stiffness",
-        f"absorber.stiffness / effective mass = {_num(ab.stiffness)} / {_num(m_lo)} overflows",
-    )
-    _require(
-        math.isfinite(_finite(lambda: ab.c)),
-        "absorber.damping_ratio",
-        "the damping coefficient 2 zeta sqrt(k Mbar_ref) is not finite; give absorber.damping",
-    )
+    r = ab.tunable_range or (0.0, 0.0)
+    m_hi = max(ab.effective_mass(r[0]), ab.effective_mass(r[1]))
+    key = _mass_key(ab.spec)
     _require(
         m_hi <= _MAX_MASS_RATIO * pr.mass,
-        "absorber.mass",
-        f"{what} = {_num(m_hi)} kg is more than {_MAX_MASS_RATIO:.0e} times primary.mass = {_num(pr.mass)} kg "
-        "(the mass matrix's determinant would be lost to rounding)",
+        f"absorber.{key}",
+        f"the effective mass Mbar = {_num(m_hi)} kg is more than {_MAX_MASS_RATIO:.0e} times primary.mass = "
+        f"{_num(pr.mass)} kg (the mass matrix's determinant would be lost to rounding)",
     )
 
 
@@ -1135,7 +1493,7 @@ def config_from_dict(d: Mapping[str, Any], base_dir: Path | None = None) -> Conf
     """Validate a nested mapping (as produced by ``tomllib``) and build a `Config`.
 
     Args:
-        d: Mapping from section name to a mapping of keys (see the class docstrings).
+        d: Mapping from section name to a mapping of keys (see `FIELD_DOCS`).
         base_dir: Directory against which a relative ``excitation.file`` is resolved;
             None means the current working directory.
 
@@ -1174,7 +1532,7 @@ def _config_from_dict(d: Mapping[str, Any], base_dir: Path | None) -> Config:
         if not isinstance(table, Mapping):
             raise ConfigError(name, f"[{name}] must be a table (got {_describe(table)})")
         _check_keys(name, table)
-        tables[name] = _Section(name, table)
+        tables[name] = _Section(name, table, base_dir)
 
     def need(name: str, why: str = "") -> _Section:
         sec = tables[name]
@@ -1184,21 +1542,16 @@ def _config_from_dict(d: Mapping[str, Any], base_dir: Path | None) -> Config:
 
     primary = _parse_primary(need("primary"))
     absorber = _parse_absorber(need("absorber"))
-    why = " (required for absorber.kind = 'sartmd')"
-    tuner_sec = need("tuner", why) if absorber.kind == "sartmd" else tables["tuner"]
-    tuner = _parse_tuner(tuner_sec) if tuner_sec is not None else None
-    actuator_sec = need("actuator", why) if absorber.kind == "sartmd" else tables["actuator"]
-    actuator = _parse_actuator(actuator_sec) if actuator_sec is not None else None
-    excitation = _parse_excitation(need("excitation"), base_dir)
+    tunable = absorber.spec.tunable if isinstance(absorber, DeviceConfig) else None
+    why = "" if tunable is None else f" (required for absorber.kind = '{absorber.kind}', whose {tunable.name} is tuned)"
+    tuner_sec = need("tuner", why) if tunable is not None else tables["tuner"]
+    tuner = _parse_tuner(tuner_sec, absorber) if tuner_sec is not None else None
+    actuator_sec = need("actuator", why) if tunable is not None else tables["actuator"]
+    actuator = _parse_actuator(actuator_sec, absorber) if actuator_sec is not None else None
+    excitation = _parse_excitation(need("excitation"))
     simulation = _parse_simulation(need("simulation"))
-    cfg = Config(
-        primary=primary,
-        absorber=absorber,
-        tuner=tuner,
-        actuator=actuator,
-        excitation=excitation,
-        simulation=simulation,
-    )
+    cfg = Config(primary=primary, absorber=absorber, tuner=tuner, actuator=actuator,
+                 excitation=excitation, simulation=simulation)
     _cross_checks(cfg)
     return cfg
 
@@ -1237,47 +1590,72 @@ def load_config(path: str | os.PathLike[str]) -> Config:
     return config_from_dict(doc, base_dir=base)
 
 
+def _plain(value: Any) -> Any:
+    if isinstance(value, tuple):
+        return list(value)
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
 def _section_to_dict(obj: Any, skip: tuple[str, ...] = ()) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for f in dataclasses.fields(obj):
-        if f.name in skip:
-            continue
-        value = getattr(obj, f.name)
-        if value is None:
-            continue
-        if isinstance(value, tuple):
-            value = list(value)
-        elif isinstance(value, Path):
-            value = str(value)
-        out[f.name] = value
+    return {f.name: _plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)
+            if f.name not in skip and getattr(obj, f.name) is not None}
+
+
+def _absorber_to_dict(ab: NoAbsorber | DeviceConfig) -> dict[str, Any]:
+    if not isinstance(ab, DeviceConfig):
+        return {"kind": ab.kind}
+    spec = ab.spec
+    skip: set[str] = set()
+    ms = spec.mass_split
+    if ms is not None:
+        total = ab.values[ms.total]
+        if all(ab.values[p] == frac * total for p, frac in zip(ms.parts, ms.fractions)):
+            skip.update(ms.parts)  # the default split: re-derived when the total is overridden
+    out: dict[str, Any] = {"kind": ab.kind}
+    out.update({k: _plain(v) for k, v in ab.values.items() if v is not None and k not in skip})
+    if ab.coupling != spec.couplings[0].name:
+        out["coupling"] = ab.coupling
     return out
+
+
+def _tuner_to_dict(cfg: Config) -> dict[str, Any] | None:
+    tu, ab = cfg.tuner, cfg.absorber
+    if tu is None:
+        return None
+    if isinstance(tu, FixedTuner):
+        t = ab.spec.tunable if isinstance(ab, DeviceConfig) else None
+        return {"kind": tu.kind, (t.name if t is not None else "value"): tu.value}
+    skip = []
+    if isinstance(tu, StftTuner):
+        if tu.nfft == tu.window:
+            skip.append("nfft")
+        if isinstance(ab, DeviceConfig) and tu.band == default_band_hz(ab, tu.sample_rate):
+            skip.append("band")  # the default: re-derived when the device changes
+    return _section_to_dict(tu, tuple(skip))
 
 
 def config_to_dict(cfg: Config) -> dict[str, Any]:
     """Plain nested dict (floats, ints, strs, bools, lists) that `config_from_dict` maps back to ``cfg``.
 
-    Fields that are None are omitted, as are values equal to what would be
-    derived anyway (``m1``/``m2`` when they are the default split ``mass / 2``;
-    ``nfft`` when equal to ``window``), so that overriding ``absorber.mass`` or
-    ``tuner.window`` re-derives them. The record's ``samples`` are not included
-    (they are reloaded from ``excitation.file``, an absolute path).
+    Fields that are None are omitted, as are values equal to what would be derived anyway
+    (a device's mass parts when they are the default split of the total; ``nfft`` when equal to
+    ``window``; ``tuner.band`` when it is the default from the device's achievable band; the
+    default coupling; an infinite rate limit), so that overriding ``absorber.mass`` or
+    ``tuner.window`` re-derives them. The record's ``samples`` are not included (they are
+    reloaded from ``excitation.file``, an absolute path). Keys use their declared names, the
+    fixed tuner's value the device's tunable name (``tuner.beta``).
     """
     if not isinstance(cfg, Config):
         raise TypeError(f"config_to_dict expects a Config, got {type(cfg).__name__}")
-    out: dict[str, Any] = {}
-    ab = cfg.absorber
-    skip_ab: tuple[str, ...] = ()
-    if ab.kind == "sartmd" and ab.mass is not None and ab.m1 == ab.m2 == 0.5 * ab.mass:
-        skip_ab = ("m1", "m2")
-    tu_skip: tuple[str, ...] = ()
-    if cfg.tuner is not None and cfg.tuner.nfft is not None and cfg.tuner.nfft == cfg.tuner.window:
-        tu_skip = ("nfft",)
-    out["primary"] = _section_to_dict(cfg.primary)
-    out["absorber"] = _section_to_dict(ab, skip_ab)
-    if cfg.tuner is not None:
-        out["tuner"] = _section_to_dict(cfg.tuner, tu_skip)
+    out: dict[str, Any] = {"primary": _section_to_dict(cfg.primary), "absorber": _absorber_to_dict(cfg.absorber)}
+    tuner = _tuner_to_dict(cfg)
+    if tuner is not None:
+        out["tuner"] = tuner
     if cfg.actuator is not None:
-        out["actuator"] = _section_to_dict(cfg.actuator)
+        ac = cfg.actuator
+        out["actuator"] = _section_to_dict(ac, ("rate_max",) if math.isinf(ac.rate_max) else ())
     out["excitation"] = _section_to_dict(cfg.excitation, ("samples",))
     out["simulation"] = _section_to_dict(cfg.simulation)
     return out
@@ -1289,12 +1667,13 @@ def with_overrides(
     """Return a re-validated copy of ``cfg`` with dotted keys replaced.
 
     ``overrides`` maps ``"section.key"`` to a new value (e.g.
-    ``{"absorber.gear_ratio": 3.0, "tuner.seed": 7}``); the value None deletes
-    the key (reverting to its default). A bare section name maps to a whole new
-    table (a mapping) or None to drop the section. When ``absorber.m1`` or
-    ``absorber.m2`` is overridden without ``absorber.mass``, the mass is
-    re-derived as m1 + m2. A relative ``excitation.file`` is resolved against
-    ``base_dir`` (default: current directory).
+    ``{"absorber.gear_ratio": 3.0, "tuner.seed": 7}``); the value None deletes the key
+    (reverting to its default). A key replaces every spelling of its field
+    (``actuator.rate_max`` replaces ``actuator.beta_rate_max``). A bare section name maps to a
+    whole new table (a mapping) or None to drop the section. When a part of a device's mass
+    split (``absorber.m1``, ``absorber.m2``) is overridden without its total
+    (``absorber.mass``), the total is re-derived as the sum of the parts. A relative
+    ``excitation.file`` is resolved against ``base_dir`` (default: current directory).
 
     Raises:
         ConfigError: If a name is not a settable field (with a did-you-mean
@@ -1304,7 +1683,7 @@ def with_overrides(
         raise ConfigError("<overrides>", f"overrides must be a mapping (got {_describe(overrides)})")
     d = config_to_dict(cfg)
     parsed: list[tuple[str, str | None, Any]] = []
-    all_names = [f"{s}.{k}" for s, keys in _KEYS.items() for k in keys]
+    all_names = list(settable_fields())
     for name, value in overrides.items():
         if not isinstance(name, str):
             raise ConfigError("<overrides>", f"override names must be strings (got {_describe(name)})")
@@ -1316,15 +1695,13 @@ def with_overrides(
                 raise ConfigError(name, f"a section override must be a table or None (got {_describe(value)})")
             parsed.append((section, None, value))
             continue
-        if key not in _KEYS[section]:
+        if _lookup(section, key) is None:
             hint = _did_you_mean(name, all_names)
-            if key in _DERIVED_FIELDS.get(section, ()):
+            if name in _DERIVED:
                 hint = f" (derived field, not settable){hint}"
             raise ConfigError(name, f"not a configuration field{hint}")
         parsed.append((section, key, value))
     touched = {(s, k) for s, k, _ in parsed}
-    if (("absorber", "m1") in touched or ("absorber", "m2") in touched) and ("absorber", "mass") not in touched:
-        d.get("absorber", {}).pop("mass", None)
     for section, key, value in parsed:
         if key is None:
             if value is None:
@@ -1333,28 +1710,34 @@ def with_overrides(
                 d[section] = dict(value)
             continue
         table = d.setdefault(section, {})
-        if value is None:
-            table.pop(key, None)
-        else:
+        fld = _lookup(section, key)
+        for spelling in _spellings(fld):
+            table.pop(spelling, None)
+        if value is not None:
             table[key] = value
+    ab = d.get("absorber")
+    spec = registry.DEVICES.get(ab.get("kind")) if isinstance(ab, dict) and isinstance(ab.get("kind"), str) else None
+    ms = spec.mass_split if spec is not None else None
+    if ms is not None and any(("absorber", p) in touched for p in ms.parts) and ("absorber", ms.total) not in touched:
+        ab.pop(ms.total, None)
     return config_from_dict(d, base_dir=base_dir)
 
 
-def check_time_step(cfg: Config, omega_max: float, limit: float = 2.0) -> None:
+def check_time_step(cfg: Config, omega_max: float, limit: float | None = None) -> None:
     """Hook for the integrator-stability check of ``simulation.dt``.
 
-    The caller (who knows the equations of motion) passes, for the run ``cfg``, the
-    largest modal circular frequency ``omega_max`` (rad/s) over the beta range. Raises
-    `ConfigError` on ``"simulation.dt"`` if ``omega_max * dt > limit``. The
-    default ``limit = 2.0`` keeps a margin below RK4's real-axis stability limit
-    of 2.785 (`RK4_REAL_AXIS_LIMIT`).
+    The caller (who knows the equations of motion) passes, for the run ``cfg``, the largest
+    modal circular frequency ``omega_max`` (rad/s) over the tunable range. Raises `ConfigError`
+    on ``"simulation.dt"`` if ``omega_max * dt > limit``. The default ``limit`` (None) is
+    ``RK4_REAL_AXIS_LIMIT * RK4_SAFETY`` = 2.785 * 0.75: RK4's real-axis stability limit with
+    the one safety factor.
 
     Raises:
         ValueError: If ``omega_max`` is not finite and >= 0 or ``limit`` is not > 0.
         ConfigError: If the step is too large.
     """
     omega = float(omega_max)
-    lim = float(limit)
+    lim = RK4_REAL_AXIS_LIMIT * RK4_SAFETY if limit is None else float(limit)
     if not (math.isfinite(omega) and omega >= 0.0):
         raise ValueError(f"omega_max must be a finite number >= 0 rad/s (got {omega_max!r})")
     if not (math.isfinite(lim) and lim > 0.0):
@@ -1365,7 +1748,7 @@ def check_time_step(cfg: Config, omega_max: float, limit: float = 2.0) -> None:
             "simulation.dt",
             f"dt = {_num(dt)} s is too large for the stiffest mode omega_max = {_num(omega)} rad/s: "
             f"omega_max * dt = {_num(omega * dt)} > {_num(lim)}; need dt <= {_num(lim / omega)} s "
-            f"(RK4's real-axis stability limit is omega*dt = {RK4_REAL_AXIS_LIMIT})",
+            f"(RK4's real-axis stability limit omega*dt = {RK4_REAL_AXIS_LIMIT} times the safety factor {RK4_SAFETY})",
         )
 
 
