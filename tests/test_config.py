@@ -7,6 +7,7 @@ import dataclasses
 import importlib.util
 import math
 import pickle
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -19,15 +20,21 @@ from hypothesis import strategies as st
 from sartmd_sym import config as C
 from sartmd_sym.config import (
     FIELD_DOCS,
-    AbsorberConfig,
+    FIELDS,
     ActuatorConfig,
     Config,
     ConfigError,
+    DeviceConfig,
     ExcitationConfig,
+    FixedTuner,
+    IdealTuner,
+    NoAbsorber,
     PrimaryConfig,
     SimulationSettings,
-    TunerConfig,
+    StftTuner,
     check_time_step,
+    field_reference_markdown,
+    settable_fields,
     config_from_dict,
     config_to_dict,
     load_config,
@@ -35,14 +42,7 @@ from sartmd_sym.config import (
     with_overrides,
 )
 
-SECTION_CLASSES = {
-    "primary": PrimaryConfig,
-    "absorber": AbsorberConfig,
-    "tuner": TunerConfig,
-    "actuator": ActuatorConfig,
-    "excitation": ExcitationConfig,
-    "simulation": SimulationSettings,
-}
+SECTIONS = ("primary", "absorber", "tuner", "actuator", "excitation", "simulation")
 DELETE = object()
 
 
@@ -160,6 +160,7 @@ BAD = [
     ("absorber-zeta-big", lambda t: paper(**{"absorber.damping_ratio": 1.5}), "absorber.damping_ratio", "< 1"),
     ("damping-negative", lambda t: paper(**{"primary.damping": -2.0}), "primary.damping", ">= 0"),
     ("no-damping", lambda t: paper(**{"primary.damping_ratio": DELETE}), "primary.damping_ratio", "damping"),
+    ("primary-damping-string", lambda t: paper(**{"primary.damping": "3"}), "primary.damping", "must be a number"),
     (
         "beta-min-ge-max",
         lambda t: paper(**{"absorber.beta_min": 0.7, "absorber.beta_max": 0.3}),
@@ -309,6 +310,33 @@ BAD = [
     ("record-file-not-str", lambda t: record_dict(t, [1.0, 2.0], **{"excitation.file": 3}), "excitation.file", "path"),
     ("record-sample-rate-zero", lambda t: record_dict(t, [1.0, 2.0], **{"excitation.sample_rate": 0}), "excitation.sample_rate", "> 0"),
     ("absorber-stroke-without-absorber", lambda t: paper(**{"absorber.kind": "none", "tuner.signal": "absorber_stroke"}), "tuner.signal", "needs an absorber"),
+    # the declared-once schema's new keys and defaults
+    ("rate-max-zero-new-name", lambda t: paper(actuator={"time_constant": 0.02, "rate_max": 0.0}), "actuator.rate_max", "must be > 0"),
+    ("rate-max-nan-new-name", lambda t: paper(actuator={"time_constant": 0.02, "rate_max": math.nan}), "actuator.rate_max", "nan"),
+    ("rate-max-string", lambda t: paper(actuator={"time_constant": 0.02, "rate_max": "fast"}), "actuator.rate_max", "must be a number"),
+    ("rate-max-both-spellings", lambda t: paper(**{"actuator.rate_max": 5.0}), "actuator.rate_max", "given twice, as 'rate_max' and 'beta_rate_max'"),
+    ("initial-out-of-range", lambda t: paper(**{"actuator.initial": 0.8}), "actuator.initial", "[0.3, 0.7]"),
+    ("initial-negative", lambda t: paper(**{"actuator.initial": -0.1}), "actuator.initial", "must be > 0"),
+    ("initial-bool", lambda t: paper(**{"actuator.initial": True}), "actuator.initial", "got boolean true"),
+    ("initial-both-spellings", lambda t: paper(**{"actuator.initial": 0.5, "actuator.beta0": 0.5}), "actuator.initial", "given twice"),
+    ("tuner-value-out-of-range", lambda t: paper(tuner={"kind": "fixed", "value": 0.9}), "tuner.value", "[0.3, 0.7]"),
+    ("tuner-value-zero", lambda t: paper(tuner={"kind": "fixed", "value": 0.0}), "tuner.value", "must be > 0"),
+    ("tuner-value-string", lambda t: paper(tuner={"kind": "fixed", "value": "0.5"}), "tuner.value", "must be a number"),
+    ("tuner-value-and-beta", lambda t: paper(tuner={"kind": "fixed", "value": 0.5, "beta": 0.5}), "tuner.value", "given twice"),
+    ("tuner-value-for-stft", lambda t: paper(**{"tuner.value": 0.5}), "tuner.value", "only for kind = 'fixed'"),
+    ("tuner-beta-for-ideal", lambda t: paper(tuner={"kind": "ideal", "beta": 0.5}), "tuner.beta", "only for kind = 'fixed'"),
+    ("tmd-fixed-missing-value", lambda t: tmd_dict(tuner={"kind": "fixed"}), "tuner.value", "missing required key 'value'"),
+    ("band-default-without-absorber", lambda t: paper(**{"absorber.kind": "none", "tuner.band": DELETE}), "tuner.band", "missing required key 'band'"),
+    (
+        "band-default-above-nyquist",
+        lambda t: paper(**{"tuner.band": DELETE, "tuner.sample_rate": 20.0, "tuner.window": 16, "tuner.nfft": 16, "tuner.hop": 1}),
+        "tuner.band",
+        "the default band",
+    ),
+    ("tmd-given-coupling", lambda t: tmd_dict(**{"absorber.coupling": "on_host"}), "absorber.coupling", "only for kind = 'sartmd' (absorber.kind is 'tmd')"),
+    ("coupling-not-string", lambda t: paper(**{"absorber.coupling": 3}), "absorber.coupling", "must be a string"),
+    ("gear-ratio-minus-zero", lambda t: paper(**{"absorber.gear_ratio": -0.0}), "absorber.gear_ratio", "nonzero"),
+    ("tmd-no-damping", lambda t: tmd_dict(**{"absorber.damping": DELETE}), "absorber.damping_ratio", "give damping_ratio (-) or damping (N s/m)"),
     ("top-level-not-mapping", lambda t: [1, 2], "<config>", "mapping"),
     ("non-string-key", lambda t: paper(**{"primary": {"mass": 1.0, 3: 2.0}}), "primary", "must be strings"),
 ]
@@ -382,7 +410,7 @@ def test_paper_case_loads_and_derived_values():
     tu = cfg.tuner
     assert tu is not None and tu.kind == "stft" and tu.band == (5.0, 45.0) and tu.nfft == 256
     assert tu.interpolate is True and tu.off_tune == 0.0 and tu.seed == 0
-    assert cfg.actuator == ActuatorConfig(time_constant=0.02, beta_rate_max=5.0, beta0=None)
+    assert cfg.actuator == ActuatorConfig(time_constant=0.02, rate_max=5.0, initial=None)
     assert cfg.excitation.tangential is False and cfg.excitation.samples is None
     assert cfg.simulation == SimulationSettings(t_end=4.0, dt=2e-4)
     assert cfg.steps_per_sample == 5
@@ -411,7 +439,7 @@ def test_tmd_and_none_derived_values():
     assert cfg.absorber.mean_mass_eff(0.5) == 1.54
     assert cfg.absorber.c == pytest.approx(2 * 0.005 * math.sqrt(123370 * 1.54))
     none = config_from_dict(paper(**{"absorber.kind": "none"}))
-    assert none.absorber == AbsorberConfig(kind="none")
+    assert none.absorber == NoAbsorber()
     assert none.absorber.c == 0.0 and none.absorber.mean_mass_eff(0.5) == 0.0
 
 
@@ -431,13 +459,109 @@ def test_explicit_m1_m2_and_m_case():
 
 def test_ideal_and_fixed_tuners():
     ideal = config_from_dict(paper(tuner={"kind": "ideal", "off_tune": 0.1, "seed": 3}))
-    assert ideal.tuner == TunerConfig(kind="ideal", sample_rate=None, off_tune=0.1, seed=3)
+    assert ideal.tuner == IdealTuner(sample_rate=None, off_tune=0.1, seed=3)
     assert ideal.steps_per_sample == 1
     fixed = config_from_dict(paper(tuner={"kind": "fixed", "beta": 0.5}, **{"actuator.beta0": 0.3}))
-    assert fixed.tuner == TunerConfig(kind="fixed", beta=0.5)
+    assert fixed.tuner == FixedTuner(value=0.5) and fixed.tuner.beta == 0.5
     assert fixed.actuator is not None and fixed.actuator.beta0 == 0.3
     inf_rate = config_from_dict(paper(**{"actuator.beta_rate_max": DELETE}))
     assert inf_rate.actuator is not None and inf_rate.actuator.beta_rate_max == math.inf
+
+
+def test_undamped_primary_is_allowed():
+    cfg = config_from_dict(paper(**{"primary.damping_ratio": 0.0}))
+    assert cfg.primary.c == 0.0 and cfg.primary.damping_ratio == 0.0
+
+
+def test_device_config_api():
+    ab = config_from_dict(paper_case_dict()).absorber
+    assert isinstance(ab, DeviceConfig) and ab.kind == "sartmd" and ab.spec.kind == "sartmd"
+    assert ab.coupling == "inertial" and ab.model == "sartmd_2dof_inertial"
+    assert dict(ab.params) == pytest.approx(
+        {"K": 123370.0, "r_g": 4.0, "R1": 0.1, "M1": 0.77, "M2": 0.77, "M_case": 0.0, "C": ab.c})
+    assert ab.values["m1"] == ab.m1 == 0.77 and ab.gear_ratio == 4.0 and ab.stiffness == 123370.0
+    assert ab.damping is None  # optional key not given: None, not AttributeError
+    with pytest.raises(AttributeError):
+        ab.no_such_key  # noqa: B018
+    with pytest.raises(TypeError):
+        ab.values["mass"] = 2.0  # type: ignore[index]
+    assert ab.tunable_range == (0.3, 0.7) and ab.tunable_mid == ab.beta_mid == pytest.approx(0.5)
+    betas = np.array([0.3, 0.5, 0.7])
+    np.testing.assert_allclose(ab.effective_mass(betas), 1.5 * 0.77 + 0.77 + 0.77 * 16 * betas**2)
+    assert ab.effective_mass(0.5) == ab.mean_mass_eff(0.5) == ab.reference_mass
+    w = ab.natural_frequency(betas)
+    np.testing.assert_allclose(w, np.sqrt(123370.0 / ab.effective_mass(betas)))
+    assert ab.natural_frequency(0.3) == pytest.approx(w[0])
+    f_lo, f_hi = ab.achievable_band_hz
+    assert f_lo < f_hi and f_lo == pytest.approx(w[2] / (2 * math.pi)) and f_hi == pytest.approx(w[0] / (2 * math.pi))
+    rack = config_from_dict(paper(**{"absorber.coupling": "rack_on_primary"})).absorber
+    assert rack.model == "sartmd_2dof_rack_on_primary"
+    again = pickle.loads(pickle.dumps(ab))
+    assert again == ab and hash(again) == hash(ab) and again.gear_ratio == 4.0
+
+
+def test_passive_device_config():
+    ab = config_from_dict(tmd_dict()).absorber
+    assert ab.kind == "tmd" and ab.coupling == "on_host" and ab.model == "tmd_2dof"
+    assert ab.tunable_range is None and ab.tunable_mid is None
+    assert dict(ab.params) == {"m": 1.54, "k": 123370.0, "c": 7.85}
+    f = math.sqrt(123370.0 / 1.54) / (2 * math.pi)
+    assert ab.achievable_band_hz == pytest.approx((f, f))
+    np.testing.assert_allclose(ab.effective_mass(np.array([0.1, 0.9])), [1.54, 1.54])
+
+
+def test_tuner_value_spellings():
+    by_beta = config_from_dict(paper(tuner={"kind": "fixed", "beta": 0.5}))
+    by_value = config_from_dict(paper(tuner={"kind": "fixed", "value": 0.5}))
+    assert by_beta == by_value and by_value.tuner == FixedTuner(value=0.5)
+    assert config_to_dict(by_value)["tuner"] == {"kind": "fixed", "beta": 0.5}  # the device's spelling
+    assert with_overrides(by_beta, {"tuner.value": 0.4}).tuner.value == 0.4  # replaces 'beta'
+    assert with_overrides(by_value, {"tuner.beta": 0.6}).tuner.beta == 0.6
+    tmd = config_from_dict(tmd_dict(tuner={"kind": "fixed", "value": 2.0}))
+    assert config_to_dict(tmd)["tuner"] == {"kind": "fixed", "value": 2.0}
+    with pytest.raises(ValueError):
+        FixedTuner(kind="stft", value=0.5)
+
+
+def test_actuator_spellings_and_defaults():
+    old = config_from_dict(paper(actuator={"time_constant": 0.02, "beta_rate_max": 5.0, "beta0": 0.4}))
+    new = config_from_dict(paper(actuator={"time_constant": 0.02, "rate_max": 5.0, "initial": 0.4}))
+    assert old == new and new.actuator == ActuatorConfig(time_constant=0.02, rate_max=5.0, initial=0.4)
+    assert new.actuator.beta_rate_max == 5.0 and new.actuator.beta0 == 0.4
+    assert with_overrides(old, {"actuator.rate_max": 3.0}).actuator.rate_max == 3.0
+    assert with_overrides(new, {"actuator.beta_rate_max": 2.0}).actuator.rate_max == 2.0
+    assert with_overrides(new, {"actuator.beta0": None}).actuator.initial is None
+    free = config_from_dict(paper(actuator={"time_constant": 0.02}))
+    assert free.actuator.rate_max == math.inf and "rate_max" not in config_to_dict(free)["actuator"]
+
+
+def test_band_default_from_the_device():
+    cfg = config_from_dict(paper(**{"tuner.band": DELETE}))
+    f_lo, f_hi = cfg.absorber.achievable_band_hz
+    m = C.BAND_MARGIN
+    assert cfg.tuner.band == pytest.approx((f_lo / (1 + m), f_hi * (1 + m)))
+    assert "band" not in config_to_dict(cfg)["tuner"]  # derived: re-derived on overrides
+    heavier = with_overrides(cfg, {"absorber.mass": 2.0})
+    assert heavier.tuner.band == pytest.approx(C.default_band_hz(heavier.absorber, 1000.0))
+    assert heavier.tuner.band[1] < cfg.tuner.band[1]
+    # f_hi is clipped to the controller's Nyquist frequency
+    slow = config_from_dict(paper(**{"tuner.band": DELETE, "tuner.sample_rate": 50.0}))
+    assert slow.tuner.band == pytest.approx((f_lo / (1 + m), 25.0))
+    assert config_from_dict(config_to_dict(slow)) == slow
+    # given explicitly: kept as given
+    assert config_from_dict(paper_case_dict()).tuner.band == (5.0, 45.0)
+
+
+def test_tagged_unions():
+    cfg = config_from_dict(paper_case_dict())
+    assert isinstance(cfg.tuner, StftTuner) and isinstance(cfg.absorber, DeviceConfig)
+    assert isinstance(config_from_dict(paper(tuner={"kind": "ideal"})).tuner, IdealTuner)
+    assert isinstance(config_from_dict(paper(**{"absorber.kind": "none"})).absorber, NoAbsorber)
+    assert not hasattr(cfg.tuner, "beta") and not hasattr(FixedTuner(value=0.5), "window")
+    with pytest.raises(ValueError):
+        NoAbsorber(kind="tmd")
+    again = pickle.loads(pickle.dumps(cfg))
+    assert again == cfg and hash(again) == hash(cfg)
 
 
 # --------------------------------------------------------------------------- records
@@ -533,7 +657,7 @@ def test_with_overrides():
     # None deletes a key (nfft falls back to window), a whole section can be replaced
     assert with_overrides(cfg, {"tuner.nfft": None}).tuner.nfft == 128  # type: ignore[union-attr]
     fixed = with_overrides(cfg, {"tuner": {"kind": "fixed", "beta": 0.4}})
-    assert fixed.tuner == TunerConfig(kind="fixed", beta=0.4)
+    assert fixed.tuner == FixedTuner(value=0.4)
     off = with_overrides(cfg, {"absorber.kind": "none"})
     assert off.absorber.kind == "none"
     # window can grow past the old default nfft because nfft is re-derived
@@ -568,9 +692,23 @@ def test_with_overrides_errors(overrides, fld, text):
 # --------------------------------------------------------------------------- docs, hook, import hygiene
 
 
-def test_every_field_documented():
-    expected = {f"{s}.{f.name}" for s, cls in SECTION_CLASSES.items() for f in dataclasses.fields(cls)}
-    assert expected == set(FIELD_DOCS)
+def _unit_text(unit):
+    return unit.replace("*", " ")
+
+
+def test_every_field_has_a_doc_with_its_unit():
+    fields = [f for f, _ in C.all_fields()]
+    assert {f.section for f in fields} == set(SECTIONS)
+    for f in fields:
+        assert f.doc and "\n" not in f.doc, f.dotted
+        assert f"({_unit_text(f.unit)})" in f.doc, f"{f.dotted}: no unit ({f.unit}) in {f.doc!r}"
+
+
+def test_field_docs_cover_every_settable_key():
+    assert set(settable_fields()) == set(FIELD_DOCS)
+    for f, _ in C.all_fields():
+        for key in (f.name, *f.aliases):
+            assert f"{f.section}.{key}" in FIELD_DOCS
     for name, doc in FIELD_DOCS.items():
         assert doc and "\n" not in doc, name
         assert "(" in doc and ")" in doc, f"{name}: no unit in {doc!r}"
@@ -579,19 +717,65 @@ def test_every_field_documented():
         "primary.stiffness": "(N/m)",
         "primary.damping": "(N s/m)",
         "absorber.r1": "(m)",
+        "absorber.mass": "(kg)",
         "tuner.sample_rate": "(Hz)",
         "tuner.window": "(samples)",
         "actuator.time_constant": "(s)",
+        "actuator.rate_max": "(1/s)",
         "actuator.beta_rate_max": "(1/s)",
         "excitation.ramp_rate": "(Hz/s)",
         "excitation.amplitude": "(N)",
     }
     for name, unit in units.items():
         assert unit in FIELD_DOCS[name], name
-    for cls in [*SECTION_CLASSES.values(), Config]:
+    # every device's keys, every alias, nothing derived
+    from sartmd_sym.generated import registry
+
+    for kind, spec in registry.DEVICES.items():
+        for f in spec.fields:
+            assert f"absorber.{f.name}" in FIELD_DOCS, (kind, f.name)
+            assert f.doc in FIELD_DOCS[f"absorber.{f.name}"]
+    for alias in ("tuner.beta", "tuner.value", "actuator.beta_rate_max", "actuator.beta0", "absorber.coupling"):
+        assert alias in FIELD_DOCS
+    assert "excitation.samples" not in FIELD_DOCS
+    for cls in (PrimaryConfig, DeviceConfig, NoAbsorber, FixedTuner, StftTuner, IdealTuner, ActuatorConfig,
+                ExcitationConfig, SimulationSettings, Config):
         assert "Attributes:" in (cls.__doc__ or ""), cls.__name__
         for f in dataclasses.fields(cls):
             assert f"    {f.name}: " in cls.__doc__, (cls.__name__, f.name)
+
+
+def test_field_table_is_the_one_declaration():
+    """One Field per (section, key) in the table; device keys come from the registry."""
+    names = [f.dotted for f in FIELDS]
+    assert len(names) == len(set(names))
+    assert {f.section for f in FIELDS} == set(SECTIONS)
+    assert [f.name for f in FIELDS if f.section == "absorber"] == ["kind", "coupling"]
+    src = Path(C.__file__).read_text()
+    assert "mean_mass_eff(self, beta" in src and "1.5 *" not in src  # no hand-typed mass law
+
+
+def test_field_reference_markdown_lists_every_field():
+    md = field_reference_markdown()
+    lines = md.splitlines()
+    assert lines[0].startswith("| key | type | unit | default | applies to | doc |")
+    rows = lines[2:]
+    assert len(rows) == len(C.all_fields())
+    for (f, applies), row in zip(C.all_fields(), rows):
+        assert row.startswith(f"| `{f.dotted}`"), row
+        assert f.doc.replace("|", "\\|") in row
+        assert (applies or "all") in row
+        for alias in f.aliases:
+            assert f"`{alias}`" in row
+    assert "| `absorber.gear_ratio` |" in md and "absorber.kind = 'sartmd'" in md and "absorber.kind = 'tmd'" in md
+    assert "\n\n" not in md
+
+
+def test_settable_fields_in_batch_are_config_s():
+    from sartmd_sym import batch
+
+    assert batch.settable_fields() == settable_fields()
+    assert "absorber.gear_ratio" in settable_fields() and "tuner.beta" in settable_fields()
 
 
 def test_field_docs_read_only():
@@ -601,13 +785,17 @@ def test_field_docs_read_only():
 
 def test_check_time_step():
     cfg = config_from_dict(paper_case_dict())
-    check_time_step(cfg, omega_max=2 * math.pi * 100.0)  # 0.126 < 2
-    check_time_step(cfg, omega_max=10_000.0)  # exactly 2.0 is allowed
+    limit = C.RK4_REAL_AXIS_LIMIT * C.RK4_SAFETY  # the one documented safety factor: 2.785 * 0.75
+    assert limit == pytest.approx(2.08875)
+    check_time_step(cfg, omega_max=2 * math.pi * 100.0)  # 0.126 < limit
+    check_time_step(cfg, omega_max=limit / 2e-4)  # exactly the limit is allowed
     with pytest.raises(ConfigError) as info:
         check_time_step(cfg, omega_max=20_000.0)
     err = info.value
     assert err.field == "simulation.dt"
-    assert "dt <= 0.0001 s" in err.message and "2.785" in err.message and "\n" not in str(err)
+    m = re.search(r"need dt <= ([0-9.eE+-]+) s", err.message)
+    assert m and float(m.group(1)) == pytest.approx(limit / 20_000.0, rel=1e-11)
+    assert "2.785" in err.message and "0.75" in err.message and "\n" not in str(err)
     check_time_step(cfg, omega_max=20_000.0, limit=C.RK4_REAL_AXIS_LIMIT * 2)
     with pytest.raises(ValueError):
         check_time_step(cfg, omega_max=math.nan)
@@ -639,7 +827,7 @@ def test_module_has_no_mutable_globals():
 
 # --------------------------------------------------------------------------- fuzzing
 
-ALL_KEYS = sorted({f.name for cls in SECTION_CLASSES.values() for f in dataclasses.fields(cls)})
+ALL_KEYS = sorted({name.split(".", 1)[1] for name in settable_fields()})
 WORDS = [
     "none", "tmd", "sartmd", "fixed", "stft", "ideal", "inertial", "rack_on_primary",
     "primary_displacement", "excitation", "absorber_stroke", "machine_startup", "harmonic",
@@ -669,7 +857,7 @@ values = st.recursive(
     ),
     max_leaves=8,
 )
-section_names = st.one_of(st.sampled_from(list(SECTION_CLASSES)), st.text(max_size=8), st.integers())
+section_names = st.one_of(st.sampled_from(list(SECTIONS)), st.text(max_size=8), st.integers())
 key_names = st.one_of(st.sampled_from(ALL_KEYS), st.text(max_size=8), st.integers())
 flat_values = st.one_of(
     scalars,
@@ -726,7 +914,7 @@ def _base(name):
 
 
 mutation = st.tuples(
-    st.sampled_from(list(SECTION_CLASSES) * 3 + ["bogus"]),
+    st.sampled_from(list(SECTIONS) * 3 + ["bogus"]),
     st.one_of(st.sampled_from(ALL_KEYS), st.text(max_size=6), st.none()),
     st.one_of(values, st.just(DELETE)),
 )
