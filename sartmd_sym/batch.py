@@ -379,19 +379,9 @@ _DISTS = ("uniform",)
 
 
 def settable_fields() -> tuple[str, ...]:
-    """Dotted names a design column (or sweep axis) may set: `config.FIELD_DOCS` minus derived
-    fields (falls back to the dataclass fields when docstrings are stripped by ``-OO``)."""
-    names = [n for n in _config.FIELD_DOCS if n != "excitation.samples"]
-    if not names:
-        import dataclasses
-
-        sections = {"primary": _config.PrimaryConfig, "absorber": _config.AbsorberConfig,
-                    "tuner": _config.TunerConfig, "actuator": _config.ActuatorConfig,
-                    "excitation": _config.ExcitationConfig,
-                    "simulation": _config.SimulationSettings}
-        names = [f"{s}.{f.name}" for s, cls in sections.items() for f in dataclasses.fields(cls)
-                 if f.name != "samples"]
-    return tuple(names)
+    """Dotted names a design column (or sweep axis) may set: `config.settable_fields` (every
+    section's declared keys, every device's, their alternative spellings; not derived ones)."""
+    return _config.settable_fields()
 
 
 def _axis_error(name: str, message: str) -> ConfigError:

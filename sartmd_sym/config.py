@@ -205,13 +205,13 @@ FIELDS: tuple[Field, ...] = (
           "Time constant of the first-order actuator lag (s), > 0 and >= simulation.dt.", default=REQUIRED, **_POS),
     Field("actuator", "rate_max", "float", _RATE_UNIT,
           f"Maximum rate of change of the tunable input ({_RATE_UNIT}), > 0; default inf (no rate limit); "
-          f"also spelled <tunable>_rate_max ({', '.join(f'{n}_rate_max' for n in _TUNABLE_NAMES)}).",
+          f"also spelled as the tunable's name + '_rate_max' ({', '.join(f'{n}_rate_max' for n in _TUNABLE_NAMES)}).",
           default=math.inf, allow_inf=True, aliases=tuple(f"{n}_rate_max" for n in _TUNABLE_NAMES), **_POS),
     Field("actuator", "initial", "float", _TUNABLE_UNIT,
           f"Initial value of the tunable input at t = 0 ({_TUNABLE_UNIT}), > 0, within the device's tunable "
           "range; omitted means the tuner's first command (fixed: its value; ideal: the command for the "
           "forcing frequency at t = 0; stft: the range end of the lowest frequency, held until the first "
-          f"window is full); also spelled <tunable>0 ({', '.join(f'{n}0' for n in _TUNABLE_NAMES)}).",
+          f"window is full); also spelled as the tunable's name + '0' ({', '.join(f'{n}0' for n in _TUNABLE_NAMES)}).",
           aliases=tuple(f"{n}0" for n in _TUNABLE_NAMES), **_POS),
     # [excitation]
     Field("excitation", "kind", "str", "-",
@@ -283,7 +283,7 @@ def _lookup(section: str, key: str) -> Field | None:
 def all_fields() -> tuple[tuple[Field, str], ...]:
     """Every declared field with what it applies to, in section order: ``(field, applies_to)``.
 
-    ``applies_to`` is ``""`` for a field of every kind, ``"kind = 'stft'"`` for a field of some
+    ``applies_to`` is ``""`` for a field of every kind, ``"tuner.kind = 'stft'"`` for a field of some
     kinds of its section, and ``"absorber.kind = 'sartmd'"`` for a device's own field (one row per
     device, so a key two devices share appears twice).
     """
@@ -291,7 +291,7 @@ def all_fields() -> tuple[tuple[Field, str], ...]:
     for section in _SECTIONS:
         for f in FIELDS:
             if f.section == section:
-                rows.append((f, _kinds_text(f.kinds, "kind") if f.kinds else ""))
+                rows.append((f, _kinds_text(f.kinds, f"{section}.kind") if f.kinds else ""))
         if section == "absorber":
             for kind, spec in registry.DEVICES.items():
                 rows.extend((f, f"absorber.kind = '{kind}'") for f in spec.fields)
@@ -358,7 +358,7 @@ def field_reference_markdown() -> str:
     "-" for none or derived, else the value), the kinds it applies to, and its one-line doc.
     """
     def cell(text: str) -> str:
-        return text.replace("|", "\\|")
+        return text.replace("\\", "\\\\").replace("|", "\\|").replace("*", "\\*").replace("<", "&lt;")
 
     lines = ["| key | type | unit | default | applies to | doc |", "|---|---|---|---|---|---|"]
     for f, applies in all_fields():

@@ -763,7 +763,7 @@ def test_field_reference_markdown_lists_every_field():
     assert len(rows) == len(C.all_fields())
     for (f, applies), row in zip(C.all_fields(), rows):
         assert row.startswith(f"| `{f.dotted}`"), row
-        assert f.doc.replace("|", "\\|") in row
+        assert f.doc.replace("<", "&lt;") in row.replace("\\", ""), row
         assert (applies or "all") in row
         for alias in f.aliases:
             assert f"`{alias}`" in row

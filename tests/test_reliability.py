@@ -43,6 +43,8 @@ from sartmd_sym import generated
 from sartmd_sym.cli import main
 from sartmd_sym.config import (
     FIELD_DOCS,
+    RK4_REAL_AXIS_LIMIT,
+    RK4_SAFETY,
     Config,
     ConfigError,
     config_from_dict,
@@ -51,7 +53,10 @@ from sartmd_sym.config import (
 )
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import numba_cache
-from sartmd_sym.runtime.simulate import RK4_STABILITY_LIMIT, prepare, run_plan, simulate
+from sartmd_sym.runtime.simulate import prepare, run_plan, simulate
+
+#: The step limit check_time_step applies by default: RK4's real-axis limit times the one safety factor.
+RK4_STABILITY_LIMIT = RK4_REAL_AXIS_LIMIT * RK4_SAFETY
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_TOML = ROOT / "sartmd_sym" / "experiments" / "paper_case.toml"
@@ -375,8 +380,9 @@ def _limit_in_message(line: str) -> float:
 
 
 def test_cli_dt_beyond_stability_limit_tmd(tmp_path, capsys):
-    """A stiff TMD: the message's step limit equals 2.785 / omega_max computed here from the
-    physical mass and stiffness matrices (undamped, so |lambda| = omega exactly)."""
+    """A stiff TMD: the message's step limit equals 2.785 * 0.75 / omega_max (RK4's real-axis
+    limit times config.RK4_SAFETY) with omega_max computed here from the physical mass and
+    stiffness matrices (undamped, so |lambda| = omega exactly)."""
     Mp, Kp, m, k = 100.0, 2467420.0, 1.54, 1e9
     text = edits(TMD_TEXT, ("primary", "damping_ratio", "0.0"), ("absorber", "stiffness", "1e9"),
                  ("absorber", "damping", "0.0"))
@@ -647,9 +653,10 @@ def _check_accepted(cfg: Config, base_dir: Path) -> None:
             assert ab.beta_min <= tu.beta <= ab.beta_max
         if ac.beta0 is not None:
             assert ab.beta_min <= ac.beta0 <= ab.beta_max
-    if tu is not None and tu.sample_rate is not None:
+    fs = getattr(tu, "sample_rate", None)  # the fixed tuner (FixedTuner) does not sample
+    if fs is not None:
         assert cfg.steps_per_sample >= 1
-        assert abs(1.0 / tu.sample_rate - cfg.steps_per_sample * sim.dt) <= 1.01e-9 * (1.0 / tu.sample_rate)
+        assert abs(1.0 / fs - cfg.steps_per_sample * sim.dt) <= 1.01e-9 * (1.0 / fs)
     if tu is not None and tu.kind == "stft":
         assert 8 <= tu.window <= tu.nfft and tu.hop >= 1 and tu.window / tu.sample_rate <= sim.t_end
         assert 0.0 <= tu.band[0] < tu.band[1] <= tu.sample_rate / 2

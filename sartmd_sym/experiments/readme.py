@@ -1,8 +1,10 @@
-"""The README's computed block: findings and reproduction numbers, produced by code.
+"""The README's computed blocks, produced by code: findings and reproduction numbers, and the
+configuration field reference.
 
 ``python -m sartmd_sym.experiments.readme README.md`` (``make readme``) rewrites the text between
-the markers; a test fails when the README's block differs from what the code produces now, so no
-number in the README can go stale or be typed in by hand.
+each pair of markers; a test fails when a README block differs from what the code produces now, so
+no number or field in the README can go stale or be typed in by hand. The field reference is
+`sartmd_sym.config.field_reference_markdown`, read from the one declaration of every field.
 """
 
 from __future__ import annotations
@@ -12,6 +14,8 @@ from pathlib import Path
 
 BEGIN = "<!-- BEGIN computed block: `make readme` writes this, do not edit -->"
 END = "<!-- END computed block -->"
+FIELDS_BEGIN = "<!-- BEGIN field reference -->"
+FIELDS_END = "<!-- END field reference -->"
 
 
 def _g(v: float) -> str:
@@ -62,6 +66,32 @@ def render_block() -> str:
     return "\n".join(lines)
 
 
+def render_field_reference() -> str:
+    """The README's field reference: every configuration key (`config.field_reference_markdown`)."""
+    from sartmd_sym.config import field_reference_markdown
+
+    return ("Every key, from its one declaration (`make readme` writes this table, do not edit):\n\n"
+            + field_reference_markdown())
+
+
+def _replace(text: str, begin: str, end: str, body: str, path: Path) -> str:
+    if begin not in text or end not in text:
+        raise SystemExit(f"{path}: markers {begin!r} ... {end!r} not found")
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    return f"{head}{begin}\n{body}\n{end}{tail}"
+
+
+def update_field_reference(path: Path) -> bool:
+    """Rewrite only the field reference block in ``path``; return True if the text changed."""
+    text = path.read_text(encoding="utf-8")
+    new = _replace(text, FIELDS_BEGIN, FIELDS_END, render_field_reference(), path)
+    if new != text:
+        path.write_text(new, encoding="utf-8")
+        return True
+    return False
+
+
 FIGURE = Path("notebooks") / "figures" / "reproduction_displacement.png"
 
 
@@ -86,23 +116,21 @@ def write_figure(repo: Path) -> Path:
 
 
 def update(path: Path) -> bool:
-    """Rewrite the block in ``path`` (and the README figure); return True if the text changed."""
+    """Rewrite both blocks in ``path`` (and the README figure); return True if the text changed."""
     write_figure(path.resolve().parent)
     text = path.read_text(encoding="utf-8")
-    if BEGIN not in text or END not in text:
-        raise SystemExit(f"{path}: markers for the computed block not found")
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    new = f"{head}{BEGIN}\n{render_block()}\n{END}{tail}"
+    new = _replace(text, BEGIN, END, render_block(), path)
+    new = _replace(new, FIELDS_BEGIN, FIELDS_END, render_field_reference(), path)
     if new != text:
         path.write_text(new, encoding="utf-8")
         return True
     return False
 
 
-def current_block(path: Path) -> str:
+def current_block(path: Path, begin: str = BEGIN, end: str = END) -> str:
+    """The text of ``path`` between the markers ``begin`` and ``end`` (default: the computed block)."""
     text = path.read_text(encoding="utf-8")
-    return text.split(BEGIN, 1)[1].split(END, 1)[0].strip("\n")
+    return text.split(begin, 1)[1].split(end, 1)[0].strip("\n")
 
 
 if __name__ == "__main__":  # pragma: no cover
