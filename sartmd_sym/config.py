@@ -71,6 +71,7 @@ from sartmd_sym.schema import (
     DeviceSpec,
     ExcitationKind,
     Field,
+    MassSplit,
     SignalKind,
     TunerKind,
 )
@@ -645,8 +646,7 @@ class DeviceConfig:
     @property
     def tunable_mid(self) -> float | None:
         """Middle of the tunable range (its unit); None for a passive device."""
-        r = self.tunable_range
-        return None if r is None else 0.5 * (r[0] + r[1])
+        return _tunable_mid(self.spec, self.values)
 
     @property
     def beta_mid(self) -> float | None:
@@ -844,9 +844,8 @@ class ExcitationConfig:
         return tuple(getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "samples")
 
     def __eq__(self, other: object) -> bool:
-        if other.__class__ is not self.__class__:
+        if not isinstance(other, ExcitationConfig) or other.__class__ is not self.__class__:
             return NotImplemented
-        assert isinstance(other, ExcitationConfig)
         if self._key() != other._key():
             return False
         if self.samples is None or other.samples is None:
@@ -1078,13 +1077,20 @@ def _fields(section: str) -> Mapping[str, Field]:
     return types.MappingProxyType({f.name: f for f in FIELDS if f.section == section})
 
 
-def _damping(s: _Section, rule: DampingRule, fields: Mapping[str, Field]) -> tuple[float | None, float | None]:
-    zeta = s.read(fields[rule.ratio])
-    c = s.read(fields[rule.coefficient])
-    if zeta is None and c is None:
+def _check_damping_given(s: _Section, rule: DampingRule, fields: Mapping[str, Field],
+                         values: Mapping[str, Any]) -> None:
+    """A damping rule needs its ratio or its coefficient."""
+    if values.get(rule.ratio) is None and values.get(rule.coefficient) is None:
         u_r, u_c = fields[rule.ratio].unit, fields[rule.coefficient].unit.replace("*", " ")
         raise s.error(rule.ratio, f"missing: give {rule.ratio} ({u_r}) or {rule.coefficient} ({u_c}) in [{s.name}]")
-    return zeta, c
+
+
+def _tunable_mid(spec: DeviceSpec, values: Mapping[str, Any]) -> float | None:
+    """The middle of a device's tunable range (the tunable's unit); None for a passive device."""
+    if spec.tunable is None:
+        return None
+    lo, hi = spec.tunable.range_keys
+    return 0.5 * (float(values[lo]) + float(values[hi]))
 
 
 # --------------------------------------------------------------------------- sections
@@ -1093,7 +1099,8 @@ def _damping(s: _Section, rule: DampingRule, fields: Mapping[str, Field]) -> tup
 def _parse_primary(s: _Section) -> PrimaryConfig:
     fs = _fields("primary")
     mass, stiffness = s.read(fs["mass"]), s.read(fs["stiffness"])
-    zeta, c = _damping(s, _PRIMARY_DAMPING, fs)
+    zeta, c = s.read(fs["damping_ratio"]), s.read(fs["damping"])
+    _check_damping_given(s, _PRIMARY_DAMPING, fs, {"damping_ratio": zeta, "damping": c})
     return PrimaryConfig(mass=mass, stiffness=stiffness, damping_ratio=zeta, damping=c)
 
 
@@ -1116,12 +1123,10 @@ def _parse_absorber(s: _Section) -> NoAbsorber | DeviceConfig:
         coupling = spec.couplings[0].name
     values = {f.name: s.read(f) for f in spec.fields}
     if spec.mass_split is not None:
-        _mass_split(s, spec, values)
+        _mass_split(s, spec.mass_split, values)
     rule = spec.damping
-    if rule is not None and values.get(rule.ratio) is None and values.get(rule.coefficient) is None:
-        u_c = own[rule.coefficient].unit.replace("*", " ")
-        raise s.error(rule.ratio, f"missing: give {rule.ratio} ({own[rule.ratio].unit}) or "
-                                  f"{rule.coefficient} ({u_c}) in [absorber]")
+    if rule is not None:
+        _check_damping_given(s, rule, own, values)
     params = {f.symbol: float(values[f.name]) for f in spec.fields if f.symbol and values[f.name] is not None}
     t = spec.tunable
     if t is not None:
@@ -1133,7 +1138,8 @@ def _parse_absorber(s: _Section) -> NoAbsorber | DeviceConfig:
         if values[rule.coefficient] is not None:
             c = float(values[rule.coefficient])
         else:
-            mid = 0.0 if t is None else 0.5 * (values[t.range_keys[0]] + values[t.range_keys[1]])
+            mid = _tunable_mid(spec, values)
+            mid = 0.0 if mid is None else mid  # a passive device: any input
             k = float(values[rule.stiffness])
             c = _finite(lambda: 2.0 * values[rule.ratio] * math.sqrt(k * registry.LAWS[kind]["mass"](mid, params)))
             _require(math.isfinite(c), s.f(rule.ratio),
@@ -1142,11 +1148,9 @@ def _parse_absorber(s: _Section) -> NoAbsorber | DeviceConfig:
     return DeviceConfig(kind=kind, coupling=coupling, spec=spec, values=FrozenMap(values), params=FrozenMap(params))
 
 
-def _mass_split(s: _Section, spec: DeviceSpec, values: dict[str, Any]) -> None:
+def _mass_split(s: _Section, ms: MassSplit, values: dict[str, Any]) -> None:
     """Fill a total mass and its parts: parts default to fractions of the total; a total next
     to its parts may be omitted (their sum) or must equal their sum (1e-9 relative)."""
-    ms = spec.mass_split
-    assert ms is not None
     given = [p for p in ms.parts if values[p] is not None]
     if given and len(given) < len(ms.parts):
         missing = next(p for p in ms.parts if values[p] is None)
