@@ -89,6 +89,8 @@ __all__ = [
     "ExcitationConfig",
     "SimulationSettings",
     "Config",
+    "Absorber",
+    "Tuner",
     "FIELDS",
     "FIELD_DOCS",
     "BAND_MARGIN",
@@ -102,6 +104,7 @@ __all__ = [
     "paper_case_dict",
     "settable_fields",
     "field_reference_markdown",
+    "default_band_hz",
     "all_fields",
 ]
 
@@ -869,7 +872,9 @@ class SimulationSettings:
     dt: float
 
 
+#: The tagged union of the ``[absorber]`` section (by ``kind``).
 Absorber = NoAbsorber | DeviceConfig
+#: The tagged union of the ``[tuner]`` section (by ``kind``).
 Tuner = FixedTuner | StftTuner | IdealTuner
 
 
