@@ -87,7 +87,7 @@ def test_no_model_name_or_id_in_the_runtime():
         text = path.read_text(encoding="utf-8")
         for name in names:
             assert not re.search(rf"[\"']{re.escape(name)}[\"']", text), (path.name, name)
-        assert "MODEL_IDS[" not in text, path.name
+        assert not re.search(r"MODEL_IDS\[[\"']", text), path.name  # no id looked up by a literal name
 
 
 def test_kinds_are_enums_named_after_their_toml_strings():

@@ -94,7 +94,7 @@ def test_beta_outside_the_device_range_is_refused(beta):
 
 
 def test_beta_for_a_model_without_flywheel_is_refused():
-    with pytest.raises(ValueError, match="SARTMD only"):
+    with pytest.raises(ValueError, match="tunable device only"):
         state_space(tmd_config(5.0, 123.37e3, zeta=0.005), beta=0.5)
 
 

@@ -22,7 +22,9 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from sartmd_sym import generated
-from sartmd_sym.config import ConfigError, config_from_dict, paper_case_dict, with_overrides
+from sartmd_sym.config import (
+    RK4_REAL_AXIS_LIMIT, RK4_SAFETY, ConfigError, config_from_dict, paper_case_dict, with_overrides,
+)
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime.simulate import (
@@ -160,7 +162,7 @@ def reference_stats(X, dX):
 
 
 def max_rel_error(stats, ref):
-    return max(abs(stats[k] - ref[k]) / ref[k] for k in STAT_KEYS if ref[k] != 0.0)
+    return max(abs(stats[k] - ref[k]) / ref[k] for k in stats if ref[k] != 0.0)
 
 
 # --------------------------------------------------------------------------- 1. accuracy
@@ -183,10 +185,13 @@ def test_stats_match_dop853_reference(case):
     t, X, dX = reference(cfg, beta)
     ref = reference_stats(X, dX)
     assert res.model == model_of(cfg)
-    assert list(res.stats) == STAT_KEYS
-    for key in STAT_KEYS:
-        if ref[key] == 0.0:  # the stroke of the uncontrolled case
-            assert cfg.absorber.kind == "none" and res.stats[key] == 0.0
+    # the model's own coordinates only: the bare primary has no stroke
+    assert list(res.stats) == (STAT_KEYS if cfg.absorber.kind != "none"
+                               else [k for k in STAT_KEYS if k.startswith("x")])
+    assert all(ref[k] == 0.0 for k in STAT_KEYS if k not in res.stats)
+    for key in res.stats:
+        if ref[key] == 0.0:
+            assert res.stats[key] == 0.0
         else:
             assert res.stats[key] == pytest.approx(ref[key], rel=1e-3, abs=0.0), key
     err = max_rel_error(res.stats, ref)
@@ -432,7 +437,8 @@ def test_time_step_refused_for_a_stiff_design():
     with pytest.raises(ConfigError) as info:
         prepare(stiff)
     assert info.value.field == "simulation.dt"
-    # the boundary is ω_max dt = 2.785
+    # the boundary is ω_max dt = RK4's real-axis limit 2.785 times the documented safety factor
+    limit = RK4_REAL_AXIS_LIMIT * RK4_SAFETY
     dt = tmd_case().simulation.dt
 
     def design(wdt):
@@ -440,9 +446,9 @@ def test_time_step_refused_for_a_stiff_design():
                    * dt - wdt, 1e5, 1e12, rtol=1e-13)
         return with_overrides(tmd_case(), {"absorber.stiffness": k})
 
-    prepare(design(2.78))
+    prepare(design(limit - 0.005))
     with pytest.raises(ConfigError) as info:
-        prepare(design(2.79))
+        prepare(design(limit + 0.005))
     assert info.value.field == "simulation.dt"
 
 

@@ -97,18 +97,21 @@ def new_control() -> np.ndarray:
 
 
 def coordinate_names(model: str) -> tuple[str, ...]:
+    """The generalized coordinates of the generated ``model``, in state order."""
     return generated.registry.MODELS[model]["COORDS"]
 
 
 def stat_names(model: str) -> tuple[str, ...]:
-    """``<q>_max`` then ``<q>_rms`` for every coordinate q, its rate and acceleration (SI)."""
+    """Statistics of a run of ``model``: ``<q>_max`` then ``<q>_rms`` for every coordinate q, its
+    rate and acceleration (SI)."""
     coords = coordinate_names(model)
     resp = [f"{q}{k}" for q in coords for k in KINDS]
     return tuple(f"{r}_max" for r in resp) + tuple(f"{r}_rms" for r in resp)
 
 
 def channel_names(model: str) -> tuple[str, ...]:
-    """History channels: t, each coordinate's q, q̇, q̈, the tunable, f_d, ω_p, M̄, C̄, P."""
+    """History channels of a run of ``model``: t, each coordinate's q, q̇, q̈, the tunable, f_d,
+    ω_p, M̄, C̄, P."""
     info = generated.registry.MODELS[model]
     coords = info["COORDS"]
     tunable = info["TUNABLE"] or "tunable"
@@ -117,6 +120,7 @@ def channel_names(model: str) -> tuple[str, ...]:
 
 
 def channel_units(model: str) -> tuple[str, ...]:
+    """SI units of ``channel_names(model)``, in the same order."""
     info = generated.registry.MODELS[model]
     units = []
     for q, unit in zip(info["COORDS"], _coord_units(model)):
@@ -184,7 +188,8 @@ def _deriv(model_id, t, z, force, cmd, p, cp, u, dz):
 
 @njit(cache=True, inline="always")
 def tune(model_id, f_hz, p, cp):
-    """The tuning law: the tunable value whose derived natural frequency is 2π ``f_hz``.
+    """The tuning law of model ``model_id`` (parameters ``p``, control record ``cp``): the
+    tunable value whose derived natural frequency is 2π ``f_hz``.
 
     Outside the achievable band [ω(s_lo), ω(s_hi)] (either order) the nearer end of the range;
     inside it the generated inverse (closed form, or bisection for a law SymPy cannot invert),

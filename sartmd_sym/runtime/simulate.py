@@ -43,7 +43,7 @@ def model_info(name: str) -> dict:
 
 
 def host_params(cfg: Config) -> dict:
-    """The SDOF host's parameters by glossary name (SI)."""
+    """The SDOF host's parameters of ``cfg`` by glossary name (SI)."""
     pr = cfg.primary
     return {"M_p": pr.mass, "K_p": pr.stiffness, "C_p": pr.c}
 
@@ -61,7 +61,8 @@ def model_params(cfg: Config, module) -> np.ndarray:
 
 
 def frozen_inputs(module, p: np.ndarray, s: float | None) -> np.ndarray:
-    """The model's inputs with P = 0 and the tunable frozen at ``s`` (its rate 0)."""
+    """The inputs of the generated ``module`` with P = 0 and the tunable frozen at ``s`` (its
+    rate 0); ``p`` the parameters (the tunable's scale, R1 for the SARTMD, is one of them)."""
     u = np.zeros(len(module.INPUTS))
     if s is not None and module.TUNABLE_INPUT >= 0:
         scale = p[module.TUNABLE_SCALE] if module.TUNABLE_SCALE >= 0 else 1.0
