@@ -28,7 +28,9 @@ The sweep hash is the sha256 of the canonical JSON of the resolved base configur
 the chunk size, the package version and the generated-code stamp; a different sweep into the same
 directory is refused. Floats are written with 17 significant digits (exact round trip).
 
-Exit codes: 0 success; 2 any error (one line on stderr, ``error: ...``).
+``sartmd sweep`` (`sartmd_sym.cli.sweep`) runs a sweep file; its exit codes (`sartmd_sym.cli`):
+0 success; 1 a sweep that could not run to its end (`SweepRunError`); 2 bad input, including an
+``--out`` that holds another sweep or is being written by another run (one line on stderr).
 
 This module imports only the standard library at top level (``sartmd --help`` stays fast);
 pandas, Numba and dask are imported when a sweep runs.
@@ -36,7 +38,6 @@ pandas, Numba and dask are imported when a sweep runs.
 
 from __future__ import annotations
 
-import argparse
 import contextlib
 import difflib
 import hashlib
@@ -50,8 +51,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-__all__ = ["add_parser", "run_sweep_command", "main_sweep", "load_sweep", "run_sweep",
-           "compute_chunk", "Sweep", "SweepError", "MANIFEST", "RESULTS", "DEFAULT_CHUNK_ROWS"]
+__all__ = ["main_sweep", "load_sweep", "run_sweep", "compute_chunk", "Sweep", "SweepError",
+           "SweepRunError", "MANIFEST", "RESULTS", "DEFAULT_CHUNK_ROWS"]
 
 MANIFEST = "sweep.json"
 RESULTS = "results.csv"
@@ -69,6 +70,11 @@ class SweepError(Exception):
 
     def __str__(self) -> str:
         return " ".join(str(self.args[0] if self.args else "").split())
+
+
+class SweepRunError(SweepError):
+    """A sweep that could not run to its end (a scheduler unreachable, chunk files that do not
+    fit together): one line, exit code 1."""
 
 
 # --------------------------------------------------------------------------- the sweep file
@@ -372,7 +378,7 @@ def _concatenate(out: Path, sweep: Sweep) -> list[str]:
                 header = first
                 dst.write(first + "\n")
             elif first != header:
-                raise SweepError(f"{out / sweep.chunk_name(i)}: columns differ from chunk 0; "
+                raise SweepRunError(f"{out / sweep.chunk_name(i)}: columns differ from chunk 0; "
                                  "delete the chunk files and rerun")
             dst.write(body)
     return header.split(",") if header else []
@@ -419,7 +425,7 @@ def _run_dask(sweep: Sweep, todo: list[int], write, scheduler: str, workers: int
             try:
                 client = stack.enter_context(distributed.Client(scheduler, timeout="20s"))
             except (OSError, TimeoutError, ValueError) as err:
-                raise SweepError(f"--scheduler: cannot connect to {scheduler!r} ({err})") from None
+                raise SweepRunError(f"--scheduler: cannot connect to {scheduler!r} ({err})") from None
             n_workers = max(len(client.scheduler_info().get("workers", {})), 1)
             threads = workers
         base = client.scatter(sweep.base, broadcast=True)
@@ -521,72 +527,9 @@ def run_sweep(sweep: Sweep, out: str | os.PathLike, *, workers: int | None = Non
 # --------------------------------------------------------------------------- command line
 
 
-def add_parser(subparsers) -> argparse.ArgumentParser:
-    """Register the ``sweep`` subcommand on an ``argparse`` subparsers object."""
-    p = subparsers.add_parser(
-        "sweep", help="run a design sweep (TOML) in resumable chunks",
-        description="Simulate every design of SWEEP.toml's axes; results in --out (resumable).")
-    p.add_argument("sweep", metavar="SWEEP.toml", help="sweep file: base config, [axes], [sweep]")
-    p.add_argument("--out", metavar="PATH", required=True,
-                   help="output directory (chunk files, sweep.json, results.csv)")
-    p.add_argument("--workers", metavar="N",
-                   help="Numba threads in-process; worker processes with --scheduler local")
-    p.add_argument("--scheduler", metavar="ADDRESS|local",
-                   help="run chunks as dask tasks: 'local' starts a LocalCluster, else connect")
-    p.set_defaults(func=run_sweep_command)
-    return p
-
-
-def _parse_workers(text) -> int | None:
-    if text is None:
-        return None
-    try:
-        n = int(str(text))
-    except ValueError:
-        raise SweepError(f"--workers: must be an integer >= 1 (got {text!r})") from None
-    if n < 1:
-        raise SweepError(f"--workers: must be an integer >= 1 (got {n})")
-    return n
-
-
-def run_sweep_command(args: argparse.Namespace) -> int:
-    """Entry point of ``sartmd sweep``: 0 on success, 2 (one ``error:`` line) on any error.
-
-    ``args`` has ``sweep`` (path), ``out`` (path), ``workers`` (str/int or None) and
-    ``scheduler`` (None, ``"local"`` or an address).
-    """
-    from sartmd_sym.batch import BatchError
-    from sartmd_sym.config import ConfigError
-
-    try:
-        workers = _parse_workers(getattr(args, "workers", None))
-        scheduler = getattr(args, "scheduler", None) or None
-        if workers and scheduler is None:
-            import numba
-
-            if workers > numba.config.NUMBA_NUM_THREADS:
-                raise SweepError(f"--workers: at most {numba.config.NUMBA_NUM_THREADS} Numba "
-                                 f"threads here (got {workers}; set NUMBA_NUM_THREADS to raise)")
-        sweep = load_sweep(args.sweep)
-        run_sweep(sweep, args.out, workers=workers, scheduler=scheduler)
-    except (SweepError, ConfigError, BatchError, OSError) as err:
-        print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"interrupted: finished chunks are kept in {args.out}; rerun the same command to "
-              "resume", file=sys.stderr)
-        return 130
-    return 0
-
-
 def main_sweep(argv: list[str] | None = None) -> int:
-    """``sartmd sweep`` without the rest of the CLI: ``main_sweep(["s.toml", "--out", "d"])``."""
-    parser = argparse.ArgumentParser(prog="sartmd")
-    sub = parser.add_subparsers(dest="command", required=True)
-    add_parser(sub)
-    args = parser.parse_args(["sweep", *(sys.argv[1:] if argv is None else argv)])
-    return args.func(args)
+    """``sartmd sweep ARGV...``: `sartmd_sym.cli.main` with the word ``sweep`` put first,
+    e.g. ``main_sweep(["s.toml", "--out", "d"])``; returns the exit code."""
+    from sartmd_sym.cli import main
 
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main_sweep())
+    return main(["sweep", *(sys.argv[1:] if argv is None else argv)])

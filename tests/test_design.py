@@ -12,14 +12,13 @@ import numpy as np
 import pytest
 
 from sartmd_sym.config import config_from_dict, load_config, paper_case_dict
+from sartmd_sym.cli.design import add_parser, run_design_command
 from sartmd_sym.experiments.design import (
     GEAR_RATIO_CAP,
     Design,
     DesignError,
-    add_parser,
     design,
     main_design,
-    run_design_command,
     toml_text,
 )
 

@@ -16,7 +16,8 @@ import pytest
 
 from sartmd_sym.batch import designs_from_axes, simulate_batch
 from sartmd_sym.config import load_config, paper_case_dict
-from sartmd_sym.sweep import MANIFEST, RESULTS, load_sweep, main_sweep, run_sweep_command
+from sartmd_sym.cli.sweep import run_sweep_command
+from sartmd_sym.sweep import MANIFEST, RESULTS, load_sweep, main_sweep
 
 CLI = [sys.executable, "-c",
        "from sartmd_sym.sweep import main_sweep; import sys; sys.exit(main_sweep(sys.argv[1:]))"]

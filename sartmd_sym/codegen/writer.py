@@ -8,6 +8,7 @@ is 1.
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import os
 import tempfile
 from pathlib import Path
@@ -202,8 +203,24 @@ def init_source(sources: dict[str, str]) -> tuple[str, str, int]:
 
 
 def default_dir() -> Path:
-    """The repository's ``generated/`` directory (where the runtime imports from)."""
-    return Path(__file__).resolve().parents[2] / "generated"
+    """The directory of the package ``sartmd_sym.generated``, the one the runtime imports.
+
+    In a source checkout (editable install) that is the repository's ``generated/``; in a wheel
+    install it is ``site-packages/sartmd_sym/generated``. Found without importing the package.
+    """
+    spec = importlib.util.find_spec("sartmd_sym.generated")
+    if spec is None or not spec.submodule_search_locations:
+        raise FileNotFoundError(f"package sartmd_sym.generated not found (spec {spec!r})")
+    return Path(next(iter(spec.submodule_search_locations))).resolve()
+
+
+def source_checkout(directory: Path) -> Path | None:
+    """The root of the source checkout whose ``generated/`` is ``directory`` (it holds
+    ``pyproject.toml`` and ``derivations/``), or None: an installed copy, not to be rewritten."""
+    root = Path(directory).resolve().parent
+    if (root / "pyproject.toml").is_file() and (root / "derivations").is_dir():
+        return root
+    return None
 
 
 def render_all(derived=None) -> dict[str, str]:

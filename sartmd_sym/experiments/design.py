@@ -1,8 +1,9 @@
 """The paper's SARTMD design flowchart (Section 4, Fig. 7) as code: from a primary and a band to a device.
 
 `design` proposes a SARTMD for a primary structure whose excitation frequency moves over a band;
-``sartmd design ...`` (`add_parser`, `run_design_command`) is its command line, which can also
-write a ready-to-run ``sartmd simulate`` configuration of the proposal.
+``sartmd design ...`` (`sartmd_sym.cli.design`, its options and their defaults read from
+`design`'s signature and docstring) is its command line, which can also write a ready-to-run
+``sartmd simulate`` configuration of the proposal.
 
 The rule
 --------
@@ -58,14 +59,12 @@ the generated (Numba) models and the simulation code are not imported.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import numbers
 import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -77,12 +76,11 @@ __all__ = [
     "design",
     "format_design",
     "toml_text",
-    "add_parser",
-    "run_design_command",
     "main_design",
     "RECOMMENDED_GEAR_RATIO",
     "RECOMMENDED_BETA",
     "GEAR_RATIO_CAP",
+    "COUPLINGS",
 ]
 
 #: Gear ratio range recommended by the paper's parametric study (Section 4) (-).
@@ -91,6 +89,8 @@ RECOMMENDED_GEAR_RATIO = (2, 5)
 RECOMMENDED_BETA = (0.2, 0.8)
 #: Largest gear ratio the tool ever proposes: beyond 6-10 the paper finds no further mass saving.
 GEAR_RATIO_CAP = 10
+#: Couplings a design's simulate configuration can use (`Design.simulate_config`).
+COUPLINGS = ("inertial", "rack_on_primary")
 
 _EPS = 1e-9
 
@@ -247,8 +247,9 @@ class Design:
         dict
             Accepted by `sartmd_sym.config.config_from_dict`.
         """
-        if coupling not in ("inertial", "rack_on_primary"):
-            raise DesignError("coupling", f"must be 'inertial' or 'rack_on_primary' (got {coupling!r})")
+        if coupling not in COUPLINGS:
+            raise DesignError("coupling", f"must be one of {', '.join(map(repr, COUPLINGS))} "
+                                          f"(got {coupling!r})")
         f_lo = min(self.target_band_hz[0], self.band_hz[0])
         f_top = max(self.target_band_hz[1], self.band_hz[1], self.primary_frequency_hz)
         fs = 1000.0 if 20.0 * f_top <= 1000.0 else _nice_ceil(20.0 * f_top)
@@ -393,11 +394,14 @@ def _centred(r_g: int, lo: float, hi: float, f_lo: float, f_hi: float, k: float,
 
 def design(primary_mass: float, primary_frequency_hz: float, primary_damping_ratio: float,
            band_hz: tuple[float, float], mass_budget: float, *, tmd_mass_ratio: float = 0.05,
-           gear_ratio_range: tuple[float, float] = (2, 5),
-           beta_range: tuple[float, float] = (0.2, 0.8), absorber_damping_ratio: float = 0.005,
+           gear_ratio_range: tuple[float, float] = RECOMMENDED_GEAR_RATIO,
+           beta_range: tuple[float, float] = RECOMMENDED_BETA, absorber_damping_ratio: float = 0.005,
            r1: float = 0.1, case_mass: float = 0.0, beta_margin: float = 0.1,
            beta_step: float = 0.05, band_tolerance: float = 1e-3) -> Design:
     """Propose a SARTMD for a primary structure and a target band (the rule: module docstring).
+
+    The defaults are in the signature only (``sartmd design`` reads them, and the descriptions
+    below, from this function).
 
     Parameters
     ----------
@@ -412,26 +416,25 @@ def design(primary_mass: float, primary_frequency_hz: float, primary_damping_rat
     mass_budget : float
         Largest acceptable device mass M + M_case (kg), > 0; ``inf`` for no budget.
     tmd_mass_ratio : float, optional
-        Mass ratio μ of the equivalent TMD (-), 0 < μ < 1; default 0.05 (the paper's).
+        Mass ratio μ of the equivalent TMD (-), 0 < μ < 1; the default is the paper's.
     gear_ratio_range : tuple of float, optional
         Gear ratios r_g (-) to choose among (integers in the closed range), 1 <= low <= high;
-        default the recommended (2, 5).
+        the default is Section 4's recommended range, `RECOMMENDED_GEAR_RATIO`.
     beta_range : tuple of float, optional
-        Radius ratios β = R2/R1 (-) allowed, 0 < low < high; default the recommended (0.2, 0.8).
+        Radius ratios β = R2/R1 (-) allowed, 0 < low < high; the default is Section 4's
+        recommended range, `RECOMMENDED_BETA`.
     absorber_damping_ratio : float, optional
-        Absorber damping ratio ζ (-), 0 <= ζ < 1; default 0.005 (the paper's).
+        Absorber damping ratio ζ (-), 0 <= ζ < 1; the default is the paper's.
     r1 : float, optional
-        Radius R1 of the rolling gear (m), > 0; default 0.1 (Table 2's unlabelled 0.1).
+        Radius R1 of the rolling gear (m), > 0; the default is Table 2's unlabelled R1.
     case_mass : float, optional
-        Mass of the box and casing M_case (kg), >= 0, counted in M̄ and in the budget; default 0.
+        Mass of the box and casing M_case (kg), >= 0, counted in M̄ and in the budget.
     beta_margin : float, optional
-        Margin kept inside each end of ``beta_range`` (-), >= 0 and less than half its width;
-        default 0.1.
+        Margin kept inside each end of ``beta_range`` (-), >= 0 and less than half its width.
     beta_step : float, optional
-        Grid β_min is rounded down to (-), >= 0 (0: no rounding); default 0.05.
+        Grid β_min is rounded down to (-), >= 0 (0: no rounding).
     band_tolerance : float, optional
-        Relative frequency tolerance to which the band counts as covered (-), 0 <= tol < 0.1;
-        default 1e-3.
+        Relative frequency tolerance to which the band counts as covered (-), 0 <= tol < 0.1.
 
     Returns
     -------
@@ -654,132 +657,22 @@ def toml_text(doc: Mapping, comments=()) -> str:
 # --------------------------------------------------------------------------- command line
 
 
-def add_parser(subparsers) -> argparse.ArgumentParser:
-    """Register the ``design`` subcommand on an ``argparse`` subparsers object.
-
-    Parameters
-    ----------
-    subparsers : argparse._SubParsersAction
-        What ``ArgumentParser.add_subparsers()`` returned.
-
-    Returns
-    -------
-    argparse.ArgumentParser
-        The ``design`` parser, with ``func = run_design_command``.
-    """
-    p = subparsers.add_parser(
-        "design", help="propose a SARTMD (mass, r_g, beta range) for a primary and a band",
-        description="Propose a SARTMD for a primary structure and a target frequency band "
-                    "(the paper's design flowchart, Section 4). SI units.")
-    p.add_argument("--primary-mass", required=True, metavar="KG", help="primary mass (kg)")
-    p.add_argument("--primary-frequency", required=True, metavar="HZ",
-                   help="primary natural frequency (Hz)")
-    p.add_argument("--primary-damping-ratio", required=True, metavar="ZETA",
-                   help="primary damping ratio (-)")
-    p.add_argument("--band", required=True, nargs=2, metavar=("F_LO", "F_HI"),
-                   help="target band (Hz)")
-    p.add_argument("--mass-budget", required=True, metavar="KG",
-                   help="largest acceptable device mass (kg); inf for none")
-    p.add_argument("--tmd-mass-ratio", default="0.05", metavar="MU",
-                   help="mass ratio of the equivalent TMD (-); default 0.05")
-    p.add_argument("--gear-ratio-range", nargs=2, default=["2", "5"], metavar=("LO", "HI"),
-                   help="gear ratios to choose among (-); default 2 5")
-    p.add_argument("--beta-range", nargs=2, default=["0.2", "0.8"], metavar=("LO", "HI"),
-                   help="radius ratios allowed (-); default 0.2 0.8")
-    p.add_argument("--beta-margin", default="0.1", metavar="DB",
-                   help="margin kept inside each end of the beta range (-); default 0.1")
-    p.add_argument("--absorber-damping-ratio", default="0.005", metavar="ZETA",
-                   help="absorber damping ratio (-); default 0.005")
-    p.add_argument("--r1", default="0.1", metavar="M", help="rolling-gear radius R1 (m); default 0.1")
-    p.add_argument("--case-mass", default="0", metavar="KG", help="box and casing mass (kg); default 0")
-    p.add_argument("--coupling", default="inertial", choices=("inertial", "rack_on_primary"),
-                   help="coupling written to --toml; default inertial")
-    p.add_argument("--json", metavar="PATH", help="write the design as JSON")
-    p.add_argument("--toml", metavar="PATH", help="write a ready-to-run `sartmd simulate` config")
-    p.set_defaults(func=run_design_command)
-    return p
-
-
-def run_design_command(args: argparse.Namespace) -> int:
-    """Run ``sartmd design``: print the proposal and each warning, write --json / --toml.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        As parsed by the parser of `add_parser` (numbers may be strings or numbers; the optional
-        ones may be missing, meaning the defaults of `design`).
-
-    Returns
-    -------
-    int
-        0 on success (warnings included), 2 on bad input or an unwritable output path, after one
-        line ``error: <field>: <message>`` on stderr.
-    """
-    get = lambda name, default=None: getattr(args, name, default)  # noqa: E731
-    try:
-        d = design(
-            get("primary_mass"), get("primary_frequency"), get("primary_damping_ratio"),
-            _cli_pair("band_hz", get("band")), get("mass_budget"),
-            tmd_mass_ratio=get("tmd_mass_ratio", 0.05),
-            gear_ratio_range=_cli_pair("gear_ratio_range", get("gear_ratio_range", (2, 5))),
-            beta_range=_cli_pair("beta_range", get("beta_range", (0.2, 0.8))),
-            beta_margin=get("beta_margin", 0.1),
-            absorber_damping_ratio=get("absorber_damping_ratio", 0.005),
-            r1=get("r1", 0.1), case_mass=get("case_mass", 0.0))
-        coupling = get("coupling", "inertial") or "inertial"
-        toml = d.to_toml(coupling) if get("toml") else None
-    except DesignError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    print(format_design(d))
-    for w in d.warnings:
-        print(f"warning: {w}")
-    for flag, text in (("json", lambda: json.dumps(d.as_json(), indent=2, allow_nan=True) + "\n"),
-                       ("toml", lambda: toml)):
-        path = get(flag)
-        if not path:
-            continue
-        try:
-            out = Path(path)
-            out.parent.mkdir(parents=True, exist_ok=True)
-            out.write_text(text())
-        except OSError as err:
-            print(f"error: --{flag}: cannot write {path}: {err.strerror or err}", file=sys.stderr)
-            return 2
-        print(f"{flag}: {out}")
-    return 0
-
-
-def _cli_pair(field: str, value):
-    if value is None:
-        raise DesignError(field, "is required")
-    return value
-
-
 def main_design(argv: list[str] | None = None) -> int:
-    """``sartmd design`` on its own: parse ``argv`` (without the ``design`` word) and run it.
+    """``sartmd design ARGV...``: `sartmd_sym.cli.main` with the word ``design`` put first.
 
     Parameters
     ----------
     argv : list of str, optional
-        Command-line arguments; default ``sys.argv[1:]``.
+        The arguments after ``design``; default ``sys.argv[1:]``.
 
     Returns
     -------
     int
-        The exit code (argparse's 2 for unusable arguments).
+        The exit code (2 for bad input, after one line on stderr).
     """
-    parser = argparse.ArgumentParser(prog="sartmd")
-    add_parser(parser.add_subparsers(dest="command", required=True))
-    try:
-        args = parser.parse_args(["design", *(sys.argv[1:] if argv is None else argv)])
-    except SystemExit as exc:
-        return int(exc.code or 0)
-    return args.func(args)
+    from sartmd_sym.cli import main
 
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main_design())
+    return main(["design", *(sys.argv[1:] if argv is None else argv)])
 
 
 def den_hartog_tmd(primary_mass: float, primary_frequency_hz: float, mass: float) -> dict:

@@ -1,0 +1,92 @@
+"""The ``sartmd`` command line: every subcommand is registered here.
+
+    sartmd derive [--check] [--out DIR]     energies → generated/ (Numba modules, verification.md)
+    sartmd verify [--json PATH] [--md-dir DIR]   the paper's hand equations vs the derived ones
+    sartmd simulate CONFIG.toml [--json PATH] [--csv PATH] [--plot PATH]
+    sartmd reproduce [--json PATH] [--figures DIR]   the paper's case, Tables 3-4 side by side
+    sartmd design --primary-mass M --primary-frequency F --primary-damping-ratio Z --band LO HI
+                  --mass-budget B [--json PATH] [--toml PATH]   a SARTMD proposal (Fig 7 as code)
+    sartmd sweep SWEEP.toml --out DIR [--workers N] [--scheduler ADDRESS|local]
+
+One module per command group (`derive`: derive and verify; `simulate`: simulate and reproduce;
+`design`; `sweep`), each with ``add_parser(subparsers)`` and one ``run_<command>_command(args)``
+per command. The commands raise; `main` alone turns an exception into an exit code and one line
+``error: <field>: <message>`` on stderr (never a traceback):
+
+- 0 success (a mismatch with the paper is a finding, not a failure);
+- 1 something could not be checked or a run failed: ``derive --check`` found stale files,
+  ``verify`` could not check an equation, a `SimulationError` (non-finite state), a
+  `SweepRunError` (a sweep that could not run to its end);
+- 2 bad input: a `ConfigError` (and its subclasses, e.g. `DesignError`), a `BatchError`, a
+  `SweepError`, an unusable command line (argparse), a file that cannot be read or written;
+- 130 interrupted (Ctrl-C).
+
+An exception of any other type is a bug and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from sartmd_sym.cli._common import Parser, UsageError, one_line
+
+__all__ = ["main", "build_parser", "exit_code", "UsageError", "EXIT_CODES"]
+
+#: (module, exception class, exit code), most specific first. A class is looked up only in a
+#: module already imported (one that is not cannot have raised it), so reporting an error never
+#: imports the runtime.
+EXIT_CODES = (
+    ("sartmd_sym.runtime.simulate", "SimulationError", 1),
+    ("sartmd_sym.sweep", "SweepRunError", 1),
+    ("sartmd_sym.config", "ConfigError", 2),
+    ("sartmd_sym.batch", "BatchError", 2),
+    ("sartmd_sym.sweep", "SweepError", 2),
+    ("sartmd_sym.cli._common", "UsageError", 2),
+    ("builtins", "OSError", 2),
+)
+
+
+def exit_code(err: BaseException) -> int | None:
+    """The exit code `main` gives ``err`` (see `EXIT_CODES`), or None for a bug."""
+    for module, name, code in EXIT_CODES:
+        cls = getattr(sys.modules.get(module), name, None)
+        if cls is not None and isinstance(err, cls):
+            return code
+    return None
+
+
+def build_parser() -> Parser:
+    """The ``sartmd`` parser with every subcommand; ``args.func(args)`` runs the one parsed."""
+    from sartmd_sym.cli import derive, design, simulate, sweep
+
+    parser = Parser(prog="sartmd", description="Symbolic-to-numeric toolkit for the semiactive "
+                                                "rolling tuned mass damper (SARTMD).")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for group in (derive, simulate, design, sweep):
+        group.add_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``sartmd ARGV...`` and return its exit code (see the module docstring).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after ``sartmd``; default ``sys.argv[1:]``. ``--help`` raises
+        ``SystemExit(0)`` after printing, as argparse does.
+    """
+    args = None
+    try:
+        args = build_parser().parse_args(argv)
+        return args.func(args)
+    except KeyboardInterrupt:
+        hint = getattr(args, "interrupted", None)
+        print(f"interrupted: {hint.format(**vars(args))}" if hint else "interrupted", file=sys.stderr)
+        return 130
+    except Exception as err:  # noqa: BLE001 - mapped below; anything else is re-raised
+        code = exit_code(err)
+        if code is None:
+            raise
+        print(f"error: {one_line(err)}", file=sys.stderr)
+        return code

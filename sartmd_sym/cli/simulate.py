@@ -1,0 +1,91 @@
+"""``sartmd simulate`` and ``sartmd reproduce``: runs of the compiled models."""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+from sartmd_sym.cli._common import write_output
+
+
+def add_parser(subparsers) -> None:
+    """Register ``simulate`` and ``reproduce`` on an ``argparse`` subparsers object."""
+    p = subparsers.add_parser("simulate", help="run one configuration (TOML)")
+    p.add_argument("config", metavar="CONFIG.toml")
+    p.add_argument("--json", metavar="PATH", help="write max/RMS (paper units) and PIs as JSON")
+    p.add_argument("--csv", metavar="PATH", help="write the time histories as CSV")
+    p.add_argument("--plot", metavar="PATH", help="write a PNG of the responses")
+    p.set_defaults(func=run_simulate_command)
+
+    p = subparsers.add_parser("reproduce", help="the paper's case study beside Tables 3 and 4")
+    p.add_argument("--json", metavar="PATH", help="write every case and the paper's values as JSON")
+    p.add_argument("--figures", metavar="DIR", help="write figures like the paper's 9, 11-16")
+    p.set_defaults(func=run_reproduce_command)
+
+
+def _json_text(data) -> str:
+    return json.dumps(data, indent=2, allow_nan=True) + "\n"
+
+
+def _stats_table(summary: dict) -> str:
+    from sartmd_sym.experiments.paper_case import COLUMNS
+
+    rows = [f"{'':<10}" + "".join(f"{c:>14}" for c in COLUMNS)]
+    for block, values in summary.items():
+        rows.append(f"{block:<10}" + "".join(f"{values[c]:>14.5g}" for c in COLUMNS))
+    return "\n".join(rows)
+
+
+def run_simulate_command(args) -> int:
+    """``sartmd simulate``: one run and its uncontrolled reference; print and write the results."""
+    from sartmd_sym.config import load_config
+
+    cfg = load_config(args.config)  # bad input is refused before the runtime is imported
+
+    from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
+
+    result = simulate(cfg, record=bool(args.csv or args.plot))
+    summary = result.summary()
+    data = {"primary": summary["primary"], "absorber": summary["absorber"]}
+    print(f"model: {result.model}")
+    print(_stats_table(summary))
+    reference = None
+    if cfg.absorber.kind != "none":
+        reference = simulate(uncontrolled(cfg), record=bool(args.plot))
+        data["pi"] = performance_indices(result, reference)
+        print("performance indices (controlled / uncontrolled): "
+              + ", ".join(f"{k} = {v:.4f}" for k, v in data["pi"].items()))
+    if args.json:
+        write_output("json", args.json, _json_text(data))
+    if args.csv:
+        import numpy as np
+
+        from sartmd_sym.runtime.integrator import CHANNEL_UNITS, CHANNELS
+
+        table = np.column_stack([result.history[c] for c in CHANNELS])
+        header = ",".join(f"{c} [{u}]" for c, u in zip(CHANNELS, CHANNEL_UNITS))
+        text = io.StringIO()
+        np.savetxt(text, table, delimiter=",", header=header, comments="", fmt="%.10g")
+        write_output("csv", args.csv, text.getvalue())
+    if args.plot:
+        from sartmd_sym.experiments.figures import plot_run
+
+        print(f"plot: {plot_run(result, reference, Path(args.plot))}")
+    return 0
+
+
+def run_reproduce_command(args) -> int:
+    """``sartmd reproduce``: the paper's case beside Tables 3-4; --json, --figures."""
+    from sartmd_sym.experiments.paper_case import format_report, reproduce, tmd_frequency_hz
+
+    rep = reproduce(record=bool(args.figures))
+    print(format_report(rep))
+    if args.json:
+        write_output("json", args.json, _json_text(rep.as_json()))
+    if args.figures:
+        from sartmd_sym.experiments.figures import make_figures
+
+        paths = make_figures(rep.results, Path(args.figures), tmd_frequency_hz=tmd_frequency_hz())
+        print(f"figures: {len(paths)} PNG files in {args.figures}")
+    return 0
