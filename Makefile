@@ -23,7 +23,7 @@ check: $(STAMP)
 	$(BIN)/sartmd derive --check
 
 verify: $(STAMP)
-	$(BIN)/sartmd verify --json out/verification.json
+	$(BIN)/sartmd verify --json out/verification.json --md-dir out
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
