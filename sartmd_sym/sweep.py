@@ -182,7 +182,6 @@ def load_sweep(path: str | os.PathLike) -> Sweep:
     SweepError, ConfigError
         One line naming the problem (the key, field or axis).
     """
-    from sartmd_sym.batch import designs_from_axes, validate_designs
     from sartmd_sym.config import config_from_dict, load_config
 
     p = Path(path)
@@ -222,6 +221,8 @@ def load_sweep(path: str | os.PathLike) -> Sweep:
         raise SweepError(f"{p}: empty sweep: give at least one axis in [axes]")
     if not isinstance(axes, dict):
         raise SweepError(f"{p}: [axes] must be a table")
+    from sartmd_sym.batch import designs_from_axes, validate_designs  # Numba: only now
+
     designs = designs_from_axes(axes)
     if len(designs) == 0:  # pragma: no cover - designs_from_axes refuses empty axes
         raise SweepError(f"{p}: empty sweep: the axes give no designs")

@@ -70,3 +70,77 @@ def test_simulate_plot_and_reproduce_figures(tmp_path):
             "fig13_velocity.png", "fig14_acceleration.png", "fig15_squared_response.png",
             "fig16_beta_mass_damping.png"} <= names
     assert json.loads(out.read_text())["verdict"]["reproducing"] == ["sartmd/inertial/excitation"]
+
+
+# --------------------------------------------------------------------------- one parser, one
+# place for exit codes (none of these needs the runtime)
+
+
+@pytest.mark.parametrize("argv, text", [
+    ([], "the following arguments are required: COMMAND"),
+    (["bogus"], "invalid choice: 'bogus'"),
+    (["design", "--primary-mass", "1"], "the following arguments are required: --primary-frequency"),
+    (["sweep", "s.toml"], "the following arguments are required: --out"),
+    (["derive", "--chek"], "unrecognized arguments: --chek"),
+])
+def test_usage_errors_are_one_line_exit_2(capsys, argv, text):
+    assert main(argv) == 2
+    captured = capsys.readouterr()
+    assert captured.err.startswith("error: ") and captured.err.count("\n") == 1, captured.err
+    assert text in captured.err and captured.out == ""
+
+
+def test_every_command_is_registered_once():
+    from sartmd_sym.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    assert list(sub.choices) == ["derive", "verify", "simulate", "reproduce", "design", "sweep"]
+
+
+def test_exit_codes_come_from_one_table():
+    from sartmd_sym.cli import UsageError, exit_code
+    from sartmd_sym.config import ConfigError
+    from sartmd_sym.experiments.design import DesignError
+    from sartmd_sym.sweep import SweepError, SweepRunError
+
+    assert exit_code(ConfigError("a.b", "bad")) == 2
+    assert exit_code(DesignError("r1", "bad")) == 2
+    assert exit_code(SweepError("bad")) == 2
+    assert exit_code(SweepRunError("--scheduler: cannot connect")) == 1
+    assert exit_code(UsageError("bad")) == 2
+    assert exit_code(FileNotFoundError(2, "No such file or directory", "x.toml")) == 2
+    assert exit_code(ZeroDivisionError()) is None  # a bug keeps its traceback
+
+
+def test_missing_sweep_file_is_one_line_exit_2(tmp_path, capsys):
+    assert main(["sweep", str(tmp_path / "nope.toml"), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "cannot read sweep file" in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_verify_writes_its_report_in_the_working_directory(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["verify"]) == 0
+    assert (tmp_path / "verification.md").read_text().startswith("<!-- Generated")
+    assert f"report: {tmp_path / 'verification.md'}" in capsys.readouterr().out
+
+
+def test_derive_refuses_to_rewrite_an_installed_generated_dir(tmp_path, monkeypatch, capsys):
+    from sartmd_sym.codegen import writer
+
+    installed = tmp_path / "site-packages" / "sartmd_sym" / "generated"
+    installed.mkdir(parents=True)
+    monkeypatch.setattr(writer, "default_dir", lambda: installed)
+    assert main(["derive"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error: --out: ") and "--out DIR" in err
+    assert list(installed.iterdir()) == []
+
+
+def test_default_generated_dir_is_the_imported_package():
+    from sartmd_sym import generated
+    from sartmd_sym.codegen.writer import default_dir, source_checkout
+
+    assert default_dir() == Path(generated.__file__).resolve().parent
+    assert source_checkout(default_dir()) == Path(__file__).resolve().parents[1]

@@ -280,3 +280,25 @@ def test_den_hartog_tmd_table():
     assert t["kind"] == "tmd" and t["mass"] == 5.0
     assert np.sqrt(t["stiffness"] / 5.0) / (2 * np.pi) == pytest.approx(25.0 / (1 + mu), rel=1e-12)
     assert t["damping_ratio"] == pytest.approx(np.sqrt(3 * mu / (8 * (1 + mu) ** 3)), rel=1e-12)
+
+
+def test_cli_defaults_and_help_come_from_design():
+    """Each default is written once, in `design`'s signature; the parser and its help read it."""
+    import inspect
+
+    from sartmd_sym.cli.design import OPTIONS, parameter_docs
+    from sartmd_sym.experiments.design import Design, design as func
+
+    parser = argparse.ArgumentParser()
+    p = add_parser(parser.add_subparsers(dest="command"))
+    actions = {a.option_strings[0]: a for a in p._actions if a.option_strings}
+    params = inspect.signature(func).parameters
+    docs = parameter_docs(func)
+    assert set(docs) == set(params)
+    for flag, name, _ in OPTIONS:
+        action, default = actions[flag], params[name].default
+        assert action.required == (default is inspect.Parameter.empty), flag
+        if not action.required:
+            assert action.default == default, flag
+        assert docs[name].split(";")[0].rstrip(".") in action.help, flag
+    assert actions["--coupling"].default == inspect.signature(Design.to_toml).parameters["coupling"].default
