@@ -380,7 +380,7 @@ def _concatenate(out: Path, sweep: Sweep) -> list[str]:
                 dst.write(first + "\n")
             elif first != header:
                 raise SweepRunError(f"{out / sweep.chunk_name(i)}: columns differ from chunk 0; "
-                                 "delete the chunk files and rerun")
+                                    "delete the chunk files and rerun")
             dst.write(body)
     return header.split(",") if header else []
 

@@ -41,15 +41,14 @@ def _writable_default(out: Path) -> None:
 
 def run_derive_command(args) -> int:
     """``sartmd derive``: write generated/ (or, with ``--check``, name every stale file: exit 1)."""
-    from sartmd_sym.codegen.writer import default_dir, source_checkout
+    from sartmd_sym.codegen.writer import (
+        default_dir, render_all, source_checkout, stale_files, write_all,
+    )
 
     start = time.perf_counter()
     out = Path(args.out) if args.out else default_dir()
     if not args.check and not args.out:
-        _writable_default(out)
-
-    from sartmd_sym.codegen.writer import render_all, stale_files, write_all
-
+        _writable_default(out)  # before the derivation: a refusal is immediate
     files = render_all()
     if args.check:
         stale = stale_files(out, files)

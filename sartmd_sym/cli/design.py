@@ -103,7 +103,9 @@ def run_design_command(args) -> int:
             raise lib.DesignError(name, "is required")
     d = lib.design(**kwargs)
     coupling = getattr(args, "coupling", None)
-    toml = (d.to_toml(coupling) if coupling else d.to_toml()) if getattr(args, "toml", None) else None
+    toml = None
+    if getattr(args, "toml", None):  # rendered before printing: a bad coupling prints nothing
+        toml = d.to_toml(**({"coupling": coupling} if coupling else {}))
     print(lib.format_design(d))
     for w in d.warnings:
         print(f"warning: {w}")
