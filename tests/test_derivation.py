@@ -46,7 +46,7 @@ def test_energy_balance_identity_closes_and_can_fail(derived, name):
 def test_derive_refuses_a_model_whose_balance_does_not_close(monkeypatch):
     import sartmd_sym.symbolic.lagrange as lagrange
 
-    monkeypatch.setattr(lagrange, "actuator_power", lambda T, specified: sp.S.Zero)
+    monkeypatch.setattr(lagrange, "actuator_power", lambda T, specified, U=sp.S.Zero: sp.S.Zero)
     with pytest.raises(RuntimeError, match="energy balance does not close"):
         lagrange.derive(energies.sartmd())
     derive(energies.rolling_sdof())  # no specified inertia: P_act = 0 is right there
