@@ -1,5 +1,9 @@
 """The paper's hand equations, typed as ``../shared/paper/reconstruction.md`` rebuilds them.
 
+The paper prints its equations as images; every equation here is the project's reconstruction
+from the text around it. Eqs 20-25 (the 2-DOF system of Section 5) are the least certain:
+``PAPER_2DOF`` is the *reconstructed reading of eqs 20-25*, not a transcription.
+
 These are the claims under test: :mod:`sartmd_sym.symbolic.verification` compares each one with
 what Lagrange's equations give from the energies in :mod:`derivations.energies`. Nothing here is
 used to simulate the device unless a user asks for the paper's own equations explicitly.
@@ -59,15 +63,18 @@ EQ19_OMEGA_ND = 1 / sp.sqrt(quarter5 + r_g**2 * beta**2 / 2)
 EQ31_MBAR = K / omega_p**2
 EQ32_BETA = sp.sqrt(2 * (Mbar / M - quarter5)) / r_g
 
-# Section 5: the paper's 2-DOF system, an equivalent TMD of mass M̄(t) in absolute coordinates
-# (x primary, y absorber), with C̄(t) the dashpot between them (eqs 13, 14 into eqs 20-25).
+# Section 5: the reconstructed reading of eqs 20-25 (the images are not in the text): an
+# equivalent TMD of mass M̄(t) in absolute coordinates (x primary, y absorber), with C̄(t) the
+# dashpot between them ("M(t) and C(t) are calculated from equations (13) and (14)").
 PAPER_2DOF = (
     sp.Eq(M_p * x.diff(t, 2) + (C_p + EQ14_CBAR) * x.diff(t) - EQ14_CBAR * y.diff(t)
           + (K_p + K) * x - K * y, P),
     sp.Eq(EQ13_MBAR * y.diff(t, 2) - EQ14_CBAR * x.diff(t) + EQ14_CBAR * y.diff(t) - K * x + K * y,
           0),
 )
-#: The paper's coordinates in terms of the toolkit's: y = x + u.
+#: The coordinate each equation of ``PAPER_2DOF`` is written for (the x row, then the y row).
+PAPER_2DOF_Q = (x, y)
+#: The reading's coordinates in terms of the toolkit's: y = x + u.
 PAPER_2DOF_COORDINATES = {y: x + u}
 
 #: Table 2 as printed (the numbers the derived expressions are compared with; SI units).
