@@ -84,3 +84,17 @@ TABLE2_PRINTED = {
     "sartmd_M": 1.54, "sartmd_K": 123.37e3, "sartmd_C": (2.65, 4.82), "sartmd_zeta": 0.005,
     "r_g": 4, "beta": (0.3, 0.7), "unlabelled": 0.1, "Mbar": (3.03, 7.95), "fn": (19.82, 32.11),
 }
+
+#: Table 3 as printed, the rows the TMD check needs: [x_max, x_rms, v_max, v_rms, a_max, a_rms]
+#: in cm, cm/s, cm/s² (the absorber columns are the stroke relative to the primary).
+TABLE3_PRINTED = {
+    "uncontrolled": {"primary": [0.199, 0.098, 31.186, 15.419, 4937.375, 2437.001]},
+    "tmd": {"primary": [0.084, 0.016, 12.109, 2.277, 1784.425, 328.723],
+            "absorber": [0.064, 0.216, 96.401, 33.391, 14647.496, 5182.748]},
+    "sartmd": {"primary": [0.047, 0.009, 7.048, 1.246, 1092.828, 194.315],
+               "absorber": [0.466, 0.203, 73.393, 31.710, 11603.552, 4959.005]},
+}
+#: Table 2's excitation (eqs 27-28): unbalance m_t (kg), eccentricity r_t (m), ramp α_t (Hz/s),
+#: final frequency (Hz), ramp duration t_acc (s); Section 6 simulates 4 s.
+EXCITATION_PRINTED = {"m_t": 0.1, "r_t": 0.2, "alpha_t": 12.5, "f_max": 25.0, "t_acc": 2.0,
+                      "t_end": 4.0}

@@ -12,16 +12,11 @@ import math
 from dataclasses import dataclass
 
 from sartmd_sym.config import Config, config_from_dict, paper_case_dict, with_overrides
+from sartmd_sym.derivations import paper
 from sartmd_sym.runtime.simulate import PI_KEYS, performance_indices, simulate, uncontrolled
 
 #: Table 3 as printed: [x_max, x_rms, v_max, v_rms, a_max, a_rms] in cm, cm/s, cm/s².
-TABLE3 = {
-    "uncontrolled": {"primary": [0.199, 0.098, 31.186, 15.419, 4937.375, 2437.001]},
-    "tmd": {"primary": [0.084, 0.016, 12.109, 2.277, 1784.425, 328.723],
-            "absorber": [0.064, 0.216, 96.401, 33.391, 14647.496, 5182.748]},
-    "sartmd": {"primary": [0.047, 0.009, 7.048, 1.246, 1092.828, 194.315],
-               "absorber": [0.466, 0.203, 73.393, 31.710, 11603.552, 4959.005]},
-}
+TABLE3 = paper.TABLE3_PRINTED
 #: Table 4 as printed: PI_d,max, PI_v,max, PI_a,max, PI_d,rms, PI_v,rms, PI_a,rms.
 TABLE4 = {"tmd": [0.423, 0.388, 0.361, 0.165, 0.148, 0.135],
           "sartmd": [0.238, 0.226, 0.221, 0.087, 0.081, 0.080]}
