@@ -349,8 +349,11 @@ def check_motion(cid, title, hand_eqs, eqs: Equations, coordinates=None, notes=N
     derived_latex = _latex(sp.Eq(sp.MatMul(eqs.M, sp.Matrix([qi.diff(t, 2) for qi in eqs.q])),
                                  eqs.F, evaluate=False))
     hand_latex = r" \\ ".join(_latex(e) for e in hand_eqs)
-    residual_str = str(plain(force_res[0])) if n == 1 else str([plain(r) for r in force_res])
-    residual_latex = _latex(force_res[0] if n == 1 else sp.Matrix([sp.factor(r) for r in force_res]))
+    if symbolic_zero:
+        residual_str, residual_latex = "0", "0"
+    else:
+        residual_str = str(plain(force_res[0])) if n == 1 else str([plain(r) for r in force_res])
+        residual_latex = _latex(force_res[0] if n == 1 else sp.Matrix([sp.factor(r) for r in force_res]))
     return CheckResult(cid, title, status, residual_str, acc_rel, note, hand_latex, derived_latex,
                        power_rel, residual_latex, hand_label)
 
