@@ -624,12 +624,14 @@ def check_equivalent_tmd(cid: str, coupling: DerivedModel, tmd: DerivedModel,
              if not grounded else "inertial SARTMD at frozen β ≡ TMD of mass M̄ (grounded inerter)")
     derived_latex = (r"M = " + _latex(Mc) + r",\; C = " + _latex(Cc) + r",\; K = " + _latex(Kc)
                      + r",\; f = " + _latex(fc))
-    hand_latex = (r"M' = " + _latex(Mt) + r",\; C' = " + _latex(Ct) + r",\; K' = " + _latex(Kt)
-                  + r",\; T = " + _latex(T))
+    shown = [A.xreplace(subs_t).applyfunc(sp.factor) for A in frozen_matrices(teq)[:3]]
+    hand_latex = (r"M' = " + _latex(shown[0]) + r",\; C' = " + _latex(shown[1]) + r",\; K' = "
+                  + _latex(shown[2]) + r",\; T = " + _latex(sp.diag(1, lam_t))
+                  + r",\; m = M_{1} + M_{2} + M_{case},\; \bar{M} = M_{11}")
     residual = [plain(A) for A in congruence] + [plain(inerter_res)]
     residual_str = "0" if symbolic_zero else f"{residual}; transfer functions equal: {tf_same}"
     residual_tex = (r"T^{T} M T - M' = T^{T} C T - C' = T^{T} K T - K' = T^{T} f - f' = 0,\; "
-                    r"H_x = H'_x,\; H_u = \lambda H'_{u},\; T - T_{\text{inerter}} = 0"
+                    r"H_x = H'_x,\; H_u = \lambda H'_{u},\; T_{\text{kin}} - T_{\text{inerter}} = 0"
                     if symbolic_zero else _latex(congruence[0]))
     return CheckResult(cid, title, status, residual_str, rel, note, hand_latex, derived_latex, None,
                        residual_tex, "Classical TMD")
@@ -729,7 +731,8 @@ def table2_mass_finding(mbar_beta) -> Finding:
         ok = [_digits_match(v, p) for v, p in zip(mb + fn, printed)]
         verdict[label] = sum(ok)
         cells = [f"{v:.4f} ({'✓' if o else '✗'} {p})" for v, p, o in zip(mb + fn, printed, ok)]
-        rows.append(f"{label} ({float(mass):.6f} kg): M̄ = {cells[0]} – {cells[1]} kg, "
+        exact = "" if isinstance(mass, float) else f" ({float(mass):.6f} kg)"
+        rows.append(f"{label}{exact}: M̄ = {cells[0]} – {cells[1]} kg, "
                     f"f_n = {cells[2]} – {cells[3]} Hz: {sum(ok)} of 4 printed values")
     return Finding(
         "Table 2's M̄ and f_n ranges come from M = 5/3.25 kg, printed as 1.54 kg",
