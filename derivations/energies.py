@@ -16,7 +16,8 @@ brackets):
 - ``sartmd_2dof_rack_on_primary``  primary + SARTMD, the gear rolls on a rack fixed to the
   primary: θ1 = u/R1 with u the box displacement relative to the primary (the device as built)
 - ``sartmd_2dof_inertial``  primary + SARTMD with the rotation referenced to an inertial frame,
-  θ1 = (x + u)/R1: the "equivalent TMD of mass M̄" the paper reasons with
+  θ1 = (x + u)/R1: the "equivalent TMD of mass M̄" the paper reasons with (at frozen β exactly a
+  TMD of mass M̄; the reconstructed reading of eqs 20-25 is neither coupling, see verification)
 
 The two-degree-of-freedom models all use q = (x, u): x the primary's absolute displacement and
 u the absorber's stroke relative to it, so the runtime treats them alike.

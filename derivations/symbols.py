@@ -19,7 +19,7 @@ t = dynamicsymbols._t
 u0, theta0 = dynamicsymbols("u0 theta0")  # rolling cylinder: centre displacement, rotation
 u, theta1, theta2 = dynamicsymbols("u theta1 theta2")  # absorber: box displacement, gear, flywheel
 x = dynamicsymbols("x")  # primary displacement (absolute)
-y = dynamicsymbols("y")  # absorber box displacement, absolute (= x + u); the paper's 2-DOF coordinate
+y = dynamicsymbols("y")  # absorber box, absolute (= x + u): the coordinate of the reconstructed eqs 20-25
 
 # --- inputs (specified functions of time) -------------------------------------------------------
 P = dynamicsymbols("P")  # external force

@@ -128,7 +128,7 @@ def test_power_balance_closes_with_moving_radius(name):
 
 
 def test_paper_equations_violate_the_power_balance(derived):
-    """The same closure test, run on the paper's 2-DOF equations, fails: the test can fail."""
+    """The same closure test, run on the reconstructed reading of eqs 20-25, fails: the test can fail."""
     from sartmd_sym.derivations import paper
     from sartmd_sym.symbolic.verification import Equations, hand_accelerations
 

@@ -92,7 +92,7 @@ from sympy.physics.mechanics import dynamicsymbols  # noqa: E402
 
 from sartmd_sym.derivations import paper  # noqa: E402
 from sartmd_sym.derivations.symbols import (  # noqa: E402
-    C, K, M, M1, M2, M_case, M_p, R1, R2, beta, c, k, m, r_g, u, x,
+    C, K, M, M1, M2, M_case, M_p, R2, c, k, m, u, x,
 )
 from sartmd_sym.symbolic import verification as v  # noqa: E402
 

@@ -6,8 +6,9 @@ planetary gearbox turns the flywheel at θ2 = r_g θ1; the flywheel's masses sit
 R2(t) = β(t) R1 (J2 = M2 R2²), set by the umbrella mechanism. Two couplings to a host:
 
 - ``inertial``: the rotation is referenced to an inertial frame (rack on the ground),
-  θ1 = (x + u)/R1: the paper's "equivalent TMD of mass M̄";
-- ``rack_on_primary``: the rack is fixed to the host, θ1 = u/R1 (the device as described).
+  θ1 = (x + u)/R1: the paper's "equivalent TMD of mass M̄" (a grounded inerter: a TMDI);
+- ``rack_on_primary``: the rack is fixed to the host, θ1 = u/R1 (the device as described; at
+  frozen β a TMD of mass m²/M̄ with an inerter M̄ − m across the stroke).
 """
 
 from __future__ import annotations

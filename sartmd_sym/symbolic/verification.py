@@ -28,7 +28,7 @@ from sympy.physics.vector.printing import vlatex
 
 from sartmd_sym.derivations import paper
 from sartmd_sym.derivations.symbols import (
-    C, C_p, K, K_p, M, M1, M2, M_case, M_p, Mbar, R1, R2, beta, c, k, m, n_r, omega_p, r_g, u, x,
+    C, C_p, K, K_p, M, M_p, Mbar, R1, R2, beta, c, k, m, n_r, omega_p, r_g, u, x,
 )
 from sartmd_sym.symbolic import gearbox
 from sartmd_sym.symbolic.lagrange import DerivedModel
@@ -819,7 +819,6 @@ def _linear_matrices(M, F, q):
 def steady_state_finding(derived) -> Finding:
     """Steady-state primary amplitude at the 25 Hz forcing, absorber tuned to it (β fixed)."""
     from sartmd_sym.derivations.paper import TABLE2_PRINTED as T2
-    from sartmd_sym.derivations.symbols import C_p, K_p, M_p
 
     omega = 2 * math.pi * 25.0
     mbar = T2["sartmd_K"] / omega**2
