@@ -37,6 +37,8 @@ t = dynamicsymbols._t
 N_POINTS = 200
 SEED = 20250614
 MATCH_TOL = 1e-9
+#: The exact-equivalence rows compare FRFs: they must agree to this relative difference.
+EQUIVALENCE_TOL = 1e-10
 IDS = ("eq6", "eq7", "eq11", "eq12", "eq13", "eq14", "eq15", "eq17-A", "eq17-B", "eq17-C",
        "eq17-D", "eq18", "eq19", "eq31", "eq32", "2dof-paper-vs-inertial",
        "2dof-paper-vs-rack_on_primary", "2dof-hybrid-reading", "rack-equivalent-tmd",
@@ -231,8 +233,8 @@ def beta_tex(expr) -> str:
     return tex(beta_form(expr))
 
 
-def _status(symbolic_zero: bool, numeric: float) -> str:
-    numeric_zero = numeric < MATCH_TOL
+def _status(symbolic_zero: bool, numeric: float, tol: float = MATCH_TOL) -> str:
+    numeric_zero = numeric < tol
     if symbolic_zero and numeric_zero:
         return "match"
     if not symbolic_zero and not numeric_zero:
@@ -515,7 +517,7 @@ def check_hybrid(inertial: Equations, rack: Equations) -> CheckResult:
              f"({'Ṁ̄ terms only' if rate_only else 'not only Ṁ̄ terms'}). So the {READING} has the "
              "inertial coupling's mass matrix and the rack-on-host coupling's velocity terms (C̄ on "
              "u̇): it is the second natural reading of eqs 20–25 (the equivalent-TMD mass matrix with "
-             "the rack-on-host velocity terms) exactly, and no single coupling's energies give it.")
+             "the rack-on-host velocity terms) exactly, and neither coupling's energies give it.")
     return check_motion("2dof-hybrid-reading",
                         f"{READING} vs the hybrid: inertial mass matrix, rack-on-host velocity terms",
                         list(paper.PAPER_2DOF), hybrid, paper.PAPER_2DOF_COORDINATES, notes=notes,
@@ -599,7 +601,7 @@ def check_equivalent_tmd(cid: str, coupling: DerivedModel, tmd: DerivedModel,
         Xc = np.linalg.solve(jw**2 * Mn + jw * Cn + Kn, fn.ravel())
         Xt = np.linalg.solve(jw**2 * Mtn + jw * Ctn + Ktn, ftn.ravel())
         rel = max(rel, abs(Xc[0] - Xt[0]) / abs(Xc[0]), abs(Xc[1] - lam_n * Xt[1]) / abs(Xc[1]))
-    status = _status(symbolic_zero, rel)
+    status = _status(symbolic_zero, rel, EQUIVALENCE_TOL)
     # the substitution in terms of m and M̄ (the shape of M is all it depends on)
     template = Equations(ceq.q, sp.Matrix([[M_p + (Mbar if grounded else m), Mbar if grounded else m],
                                            [Mbar if grounded else m, Mbar]]), ceq.F, 0, 0)
@@ -768,7 +770,7 @@ def reading_finding(inertial: Equations, rack: Equations, checks: dict) -> Findi
         f"{beta_tex(decomposition(inertial))} N, i.e. −Ṁ̄·[ẋ + u̇, ẋ] (Ṁ̄ terms only). The "
         "reading is therefore exactly the second natural reading — the equivalent-TMD mass matrix "
         "with the rack-on-host velocity terms, C̄ acting on u̇ (row 2dof-hybrid-reading: match) — and "
-        "no energies give it. Along its motion, " + "; ".join(parts) + ". The inertial balance is "
+        "neither coupling's energies give it. Along its motion, " + "; ".join(parts) + ". The inertial balance is "
         "broken only while β changes (the reading puts Ṁ̄ on u̇ instead of ẏ); the rack balance is "
         "broken always (the rotating inertia M̄ − M is put on the primary).")
 
