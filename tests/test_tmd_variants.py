@@ -19,6 +19,8 @@ def test_printed_tmd_matches_the_absorber_row_but_not_the_primary_row():
     (row,) = tv.tmd_variants([base])
     assert max(abs(p) for p in row["absorber_pct"].values()) < 1.0  # stroke, 0.64 cm restored
     assert 15 < row["primary_pct"]["x_max_cm"] < 25  # the +20 % the finding is about
+    assert row["t_x_max"] < 2.0  # during the ramp
+    assert abs(row["primary_after_ramp_pct"]["x_max_cm"]) < 1.0  # the printed 0.084 comes after it
 
 
 def test_force_phase_variants():

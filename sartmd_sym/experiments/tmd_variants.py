@@ -171,13 +171,17 @@ def tmd_variants(selection: list[Variant] | None = None) -> list[dict]:
     rows = []
     for var in (variants() if selection is None else selection):
         vals = primary_values(var.primary_c) | {"m": var.m, "k": var.k, "c": var.c}
-        _, q, qd, qdd = simulate("tmd_2dof", vals, var.tangential, var.phase)
+        t, q, qd, qdd = simulate("tmd_2dof", vals, var.tangential, var.phase)
         prim = _stats(q[0], qd[0], qdd[0])
         stroke = _stats(q[1], qd[1], qdd[1])
+        after = t >= paper.EXCITATION_PRINTED["t_acc"]  # the constant-frequency part only
+        prim_after = _stats(q[0][after], qd[0][after], qdd[0][after])
         rows.append({
             "variant": var.label, "primary_c": var.primary_c, "tangential": var.tangential,
             "phase": var.phase, "m": var.m, "k": var.k, "c": var.c,
-            "primary": prim, "absorber": stroke,
+            "primary": prim, "absorber": stroke, "t_x_max": float(t[np.argmax(np.abs(q[0]))]),
+            "primary_after_ramp": prim_after,
+            "primary_after_ramp_pct": {c: _pct(prim_after[c], p) for c, p in zip(COLUMNS, t3["primary"])},
             "primary_pct": {c: _pct(prim[c], p) for c, p in zip(COLUMNS, t3["primary"])},
             "absorber_pct": {c: _pct(stroke[c], p) for c, p in zip(COLUMNS, printed_abs)},
         })
@@ -215,6 +219,7 @@ def finding(rows: list[dict] | None = None):
                 f"worst absorber column {worst(r, 'absorber'):.1f} %")
 
     xs = [r["primary"]["x_max_cm"] for r in rows]
+    after_ok = [c for c in COLUMNS if abs(base["primary_after_ramp_pct"][c]) <= 1.0]
     key = lambda r: (r["primary_c"], r["phase"], r["m"], r["k"], r["c"])  # noqa: E731
     by_key = {(key(r), r["tangential"]): r["primary"]["x_max_cm"] for r in rows}
     tangential_effect = max((abs(by_key[(kk, True)] / by_key[(kk, False)] - 1) * 100
@@ -225,7 +230,9 @@ def finding(rows: list[dict] | None = None):
         "(primary damping ζ = 5 % or C = 500 N·s/m × tangential term off/on × phase ∫ω dt or ω t × "
         "TMD as printed, Den Hartog damping, Den Hartog tuning + damping, ζ_TMD = 5 %, 1.54 kg). "
         f"Check of the integrator: the uncontrolled primary gives x_max = {unc['x_max_cm']:.4f} cm "
-        f"({unc_pct:+.1f} % from the printed {t3['uncontrolled']['primary'][0]}). "
+        f"({unc_pct:+.1f} % from the printed {t3['uncontrolled']['primary'][0]}), x_rms = "
+        f"{unc['x_rms_cm']:.4f} cm ({_pct(unc['x_rms_cm'], t3['uncontrolled']['primary'][1]):+.1f} % from "
+        f"{t3['uncontrolled']['primary'][1]}). "
         f"Baseline — {describe(base)}. Over all variants the primary's x_max spans "
         f"{min(xs):.4f}–{max(xs):.4f} cm (printed {t3['tmd']['primary'][0]}). "
         f"Closest x_max — {describe(best)}. Closest overall (worst column of both rows) — "
@@ -239,7 +246,14 @@ def finding(rows: list[dict] | None = None):
         + ("No variant gives the printed primary x_max while keeping the absorber row (which the "
            "case as printed matches): the +20 % is not explained by any of these choices."
            if not both else "Variants that give both: "
-           + "; ".join(f"[{r['variant']}]" for r in both) + "."))
+           + "; ".join(f"[{r['variant']}]" for r in both) + ".")
+        + f" The baseline's x_max falls at t = {base['t_x_max']:.3f} s, during the ramp (t_acc = "
+        f"{paper.EXCITATION_PRINTED['t_acc']:g} s); over t ≥ t_acc alone its primary gives "
+        + ", ".join(f"{c.split('_')[0]}_{c.split('_')[1]} {base['primary_after_ramp'][c]:.4g} "
+                    f"({base['primary_after_ramp_pct'][c]:+.1f} %)" for c in COLUMNS)
+        + f": within 1 % of the printed {', '.join(after_ok) or 'none'}, but not "
+        f"{', '.join(c for c in COLUMNS if c not in after_ok)} (the absorber's and the uncontrolled "
+        "RMS match over the whole record), so no single window explains the row either.")
     return Finding("Table 3's TMD primary row (x_max 0.084 cm) against variants of the TMD case", text)
 
 
