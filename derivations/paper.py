@@ -1,5 +1,9 @@
 """The paper's hand equations, typed as ``../shared/paper/reconstruction.md`` rebuilds them.
 
+The paper prints its equations as images; every equation here is the project's reconstruction
+from the text around it. Eqs 20-25 (the 2-DOF system of Section 5) are the least certain:
+``PAPER_2DOF`` is the *reconstructed reading of eqs 20-25*, not a transcription.
+
 These are the claims under test: :mod:`sartmd_sym.symbolic.verification` compares each one with
 what Lagrange's equations give from the energies in :mod:`derivations.energies`. Nothing here is
 used to simulate the device unless a user asks for the paper's own equations explicitly.
@@ -59,15 +63,18 @@ EQ19_OMEGA_ND = 1 / sp.sqrt(quarter5 + r_g**2 * beta**2 / 2)
 EQ31_MBAR = K / omega_p**2
 EQ32_BETA = sp.sqrt(2 * (Mbar / M - quarter5)) / r_g
 
-# Section 5: the paper's 2-DOF system, an equivalent TMD of mass M̄(t) in absolute coordinates
-# (x primary, y absorber), with C̄(t) the dashpot between them (eqs 13, 14 into eqs 20-25).
+# Section 5: the reconstructed reading of eqs 20-25 (the images are not in the text): an
+# equivalent TMD of mass M̄(t) in absolute coordinates (x primary, y absorber), with C̄(t) the
+# dashpot between them ("M(t) and C(t) are calculated from equations (13) and (14)").
 PAPER_2DOF = (
     sp.Eq(M_p * x.diff(t, 2) + (C_p + EQ14_CBAR) * x.diff(t) - EQ14_CBAR * y.diff(t)
           + (K_p + K) * x - K * y, P),
     sp.Eq(EQ13_MBAR * y.diff(t, 2) - EQ14_CBAR * x.diff(t) + EQ14_CBAR * y.diff(t) - K * x + K * y,
           0),
 )
-#: The paper's coordinates in terms of the toolkit's: y = x + u.
+#: The coordinate each equation of ``PAPER_2DOF`` is written for (the x row, then the y row).
+PAPER_2DOF_Q = (x, y)
+#: The reading's coordinates in terms of the toolkit's: y = x + u.
 PAPER_2DOF_COORDINATES = {y: x + u}
 
 #: Table 2 as printed (the numbers the derived expressions are compared with; SI units).
@@ -77,3 +84,17 @@ TABLE2_PRINTED = {
     "sartmd_M": 1.54, "sartmd_K": 123.37e3, "sartmd_C": (2.65, 4.82), "sartmd_zeta": 0.005,
     "r_g": 4, "beta": (0.3, 0.7), "unlabelled": 0.1, "Mbar": (3.03, 7.95), "fn": (19.82, 32.11),
 }
+
+#: Table 3 as printed, the rows the TMD check needs: [x_max, x_rms, v_max, v_rms, a_max, a_rms]
+#: in cm, cm/s, cm/s² (the absorber columns are the stroke relative to the primary).
+TABLE3_PRINTED = {
+    "uncontrolled": {"primary": [0.199, 0.098, 31.186, 15.419, 4937.375, 2437.001]},
+    "tmd": {"primary": [0.084, 0.016, 12.109, 2.277, 1784.425, 328.723],
+            "absorber": [0.064, 0.216, 96.401, 33.391, 14647.496, 5182.748]},
+    "sartmd": {"primary": [0.047, 0.009, 7.048, 1.246, 1092.828, 194.315],
+               "absorber": [0.466, 0.203, 73.393, 31.710, 11603.552, 4959.005]},
+}
+#: Table 2's excitation (eqs 27-28): unbalance m_t (kg), eccentricity r_t (m), ramp α_t (Hz/s),
+#: final frequency (Hz), ramp duration t_acc (s); Section 6 simulates 4 s.
+EXCITATION_PRINTED = {"m_t": 0.1, "r_t": 0.2, "alpha_t": 12.5, "f_max": 25.0, "t_acc": 2.0,
+                      "t_end": 4.0}
