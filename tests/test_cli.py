@@ -144,3 +144,28 @@ def test_default_generated_dir_is_the_imported_package():
 
     assert default_dir() == Path(generated.__file__).resolve().parent
     assert source_checkout(default_dir()) == Path(__file__).resolve().parents[1]
+
+
+def test_overflowing_statistics_exit_1_not_nan(tmp_path):
+    """An eccentricity of 1e200 m keeps the state finite but overflows the RMS accumulators:
+    the run fails naming the cause (exit 1), no JSON with a NaN is written."""
+    text = PAPER_TOML.read_text().replace("eccentricity = 0.2", "eccentricity = 1e200", 1)
+    assert "1e200" in text
+    bad, out = tmp_path / "huge.toml", tmp_path / "o.json"
+    bad.write_text(text)
+    proc = subprocess.run([sys.executable, "-m", "sartmd_sym.cli", "simulate", str(bad), "--json",
+                           str(out)], capture_output=True, text=True)
+    assert proc.returncode == 1, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "overflow" in lines[0] and "Traceback" not in proc.stderr
+    assert not out.exists()
+
+
+def test_zero_excitation_gives_undefined_pis_as_null(tmp_path):
+    text = PAPER_TOML.read_text().replace("eccentricity = 0.2", "eccentricity = 1e-300", 1)
+    cfg, out = tmp_path / "quiet.toml", tmp_path / "o.json"
+    cfg.write_text(text.replace("t_end = 4.0", "t_end = 0.2", 1))
+    assert main(["simulate", str(cfg), "--json", str(out)]) == 0
+    assert "NaN" not in out.read_text() and "Infinity" not in out.read_text()  # strict JSON
+    data = json.loads(out.read_text())
+    assert all(v is None or 0 <= v for v in data["pi"].values())

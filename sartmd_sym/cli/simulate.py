@@ -37,6 +37,27 @@ def _stats_table(summary: dict) -> str:
     return "\n".join(rows)
 
 
+def _checked(data: dict) -> dict:
+    """``data`` with undefined PIs (a zero uncontrolled response) as None; any other non-finite
+    number is a failed run (SimulationError, exit 1), never written."""
+    import math
+
+    from sartmd_sym.runtime.simulate import SimulationError
+
+    out = {}
+    for block, values in data.items():
+        out[block] = {}
+        for key, value in values.items():
+            if not math.isfinite(value):
+                if block == "pi" and math.isnan(value):
+                    value = None  # undefined: the uncontrolled response is exactly zero
+                else:
+                    raise SimulationError(f"{block}.{key} = {value}: the run produced a non-finite "
+                                          "number; the excitation or the design is out of scale")
+            out[block][key] = value
+    return out
+
+
 def run_simulate_command(args) -> int:
     """``sartmd simulate``: one run and its uncontrolled reference; print and write the results."""
     from sartmd_sym.config import load_config
@@ -56,15 +77,17 @@ def run_simulate_command(args) -> int:
         data["pi"] = performance_indices(result, reference)
         print("performance indices (controlled / uncontrolled): "
               + ", ".join(f"{k} = {v:.4f}" for k, v in data["pi"].items()))
+    data = _checked(data)
     if args.json:
         write_output("json", args.json, _json_text(data))
     if args.csv:
         import numpy as np
 
-        from sartmd_sym.runtime.integrator import CHANNEL_UNITS, CHANNELS
+        from sartmd_sym.runtime.integrator import channel_names, channel_units
 
-        table = np.column_stack([result.history[c] for c in CHANNELS])
-        header = ",".join(f"{c} [{u}]" for c, u in zip(CHANNELS, CHANNEL_UNITS))
+        names, units = channel_names(result.model), channel_units(result.model)
+        table = np.column_stack([result.history[c] for c in names])
+        header = ",".join(f"{c} [{u}]" for c, u in zip(names, units))
         text = io.StringIO()
         np.savetxt(text, table, delimiter=",", header=header, comments="", fmt="%.10g")
         write_output("csv", args.csv, text.getvalue())

@@ -7,7 +7,7 @@
 * ``"sartmd/<coupling>/<signal>"`` — SARTMD runs (e.g. ``"sartmd/inertial/excitation"``); the
   first of them in the mapping's order is "the SARTMD" of the comparison figures.
 
-Histories are in SI units (``integrator.CHANNELS``); the figures use the paper's units (cm, cm/s,
+Histories are in SI units (``integrator.channel_names(model)``); the figures use the paper's units (cm, cm/s,
 cm/s², Hz, kg, N s/m). Only ``matplotlib.figure.Figure`` objects are used (no pyplot state), and
 PNGs are rendered by the Agg canvas. A figure the given results cannot support (no SARTMD case, a
 run recorded without histories, a channel that is all NaN) is skipped; every number shown in a
