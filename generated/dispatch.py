@@ -28,6 +28,24 @@ def stamp():
 
 
 @njit(cache=True, inline="always")
+def specialize(model_id, kernel, args):
+    """``kernel(<model_id as a literal>, args)`` for a runnable model (one with a host).
+
+    The trampoline a compiled caller with a run-time model id uses to reach a kernel compiled
+    per model (``numba.literally``) without re-typing on every call; ``args`` is a tuple.
+    """
+    if model_id == 1:  # primary_sdof
+        return kernel(1, args)
+    elif model_id == 3:  # sartmd_2dof_rack_on_primary
+        return kernel(3, args)
+    elif model_id == 4:  # sartmd_2dof_inertial
+        return kernel(4, args)
+    elif model_id == 6:  # tmd_2dof
+        return kernel(6, args)
+    raise ValueError("model id is not a runnable model (no host coordinate)")
+
+
+@njit(cache=True, inline="always")
 def rhs_out(model_id, t, x, u, p, out):
     """dx/dt of model ``MODELS[model_id]`` into ``out``."""
     if model_id == 0:

@@ -31,6 +31,7 @@ import pandas as pd
 
 from sartmd_sym import config as _config
 from sartmd_sym.config import Config, ConfigError, with_overrides
+from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime.simulate import (
     PI_KEYS,
@@ -83,26 +84,44 @@ class BatchError(ValueError):
 # --------------------------------------------------------------------------- compiled kernel
 
 
-@numba.njit(parallel=True, cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True)
 def _batch_kernel(model_id, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist,
                   STATS, n_stats, INFO):  # pragma: no cover - compiled
     """Run ``simulate_core`` on every row of padded 2-D arrays of one model, rows in parallel.
 
-    Compiled once per model (``model_id`` is a literal). Row ``i`` uses ``X0[i, :nx[i]]``,
-    ``P[i, :n_p[i]]``, the control record ``CP[i]``, ``E[i]``, ``REC[i, :n_rec[i]]``,
-    ``WIN[i, :n_win[i]]``, ``NOISE[i, :n_noise[i]]`` and writes ``STATS[i, :n_stats]`` and
-    ``INFO[i]``; ``hist`` is shared and has 0 rows (no histories).
+    Row ``i`` uses ``X0[i, :nx[i]]``, ``P[i, :n_p[i]]``, the control record ``CP[i]``, ``E[i]``,
+    ``REC[i, :n_rec[i]]``, ``WIN[i, :n_win[i]]``, ``NOISE[i, :n_noise[i]]`` and writes
+    ``STATS[i, :n_stats]`` and ``INFO[i]``; ``hist`` is shared and has 0 rows (no histories).
+    ``generated.dispatch.specialize`` forwards to the rows loop compiled for the model.
     """
+    dispatch.specialize(model_id, _rows_args, (X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win,
+                                               NOISE, n_noise, hist, STATS, n_stats, INFO))
+
+
+@numba.njit(cache=True, nogil=True)
+def _rows_args(model_id, args):  # pragma: no cover - compiled
+    """``_rows`` with its arguments in a tuple (a parallel loop takes them one by one)."""
+    model_id = numba.literally(model_id)
+    X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS, n_stats, INFO = args
+    _rows(model_id, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS,
+          n_stats, INFO)
+
+
+@numba.njit(parallel=True, cache=True, nogil=True)
+def _rows(model_id, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS,
+          n_stats, INFO):  # pragma: no cover - compiled
+    """The rows in parallel for one model (``model_id`` a literal)."""
     model_id = numba.literally(model_id)
     for i in numba.prange(X0.shape[0]):
-        core.simulate_core(model_id, X0[i, :nx[i]], P[i, :n_p[i]], CP[i], E[i], REC[i, :n_rec[i]],
-                           WIN[i, :n_win[i]], NOISE[i, :n_noise[i]], hist, STATS[i, :n_stats],
-                           INFO[i])
+        core._loop(model_id, X0[i, :nx[i]], P[i, :n_p[i]], CP[i], E[i], REC[i, :n_rec[i]],
+                   WIN[i, :n_win[i]], NOISE[i, :n_noise[i]], hist, STATS[i, :n_stats], INFO[i])
 
 
 def _recompile_kernels() -> None:
     """Drop the Numba caches compiled from older sources and recompile."""
     core.recompile_stale()
+    _rows.recompile()
+    _rows_args.recompile()
     _batch_kernel.recompile()
 
 

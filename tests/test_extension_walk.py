@@ -76,7 +76,7 @@ CHECKS = textwrap.dedent(r'''
     import numpy as np
     import pandas as pd
     from sartmd_sym.config import load_config, with_overrides
-    from sartmd_sym.runtime.simulate import simulate
+    from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
     from sartmd_sym.runtime import linear
     from sartmd_sym.batch import simulate_batch
 
@@ -103,6 +103,7 @@ CHECKS = textwrap.dedent(r'''
     out["modes_tmd"] = [md.frequency_hz for md in linear.modes(ss_tmd)]
     table = simulate_batch(pd.DataFrame({"absorber.mass": [4.0, 5.0]}), cfg)
     out["batch_d_max"] = table["pi.d_max"].tolist()
+    out["single_d_max"] = performance_indices(stft, simulate(uncontrolled(cfg), record=False))["d_max"]
     json.dump(out, sys.stdout)
 ''')
 
@@ -143,7 +144,9 @@ def test_band_defaults_to_the_achievable_band_with_margin(results, walk):
 
 
 def test_batch_and_sweep_run_the_device(results, walk):
-    assert all(0 < v < 1 for v in results["batch_d_max"])
+    # the batch row of the configured mass is the single run, bit for bit
+    assert results["batch_d_max"][1] == results["single_d_max"]
+    assert all(math.isfinite(v) and v > 0 for v in results["batch_d_max"])
     repo, run, _, _ = walk
     (repo / "sweep.toml").write_text(textwrap.dedent('''
         base = "walk.toml"

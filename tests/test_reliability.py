@@ -734,7 +734,8 @@ def test_response_scales_linearly_with_amplitude(kind, beta, f_hz, amplitude, k)
         return simulate(config_from_dict(d), record=True)
 
     base, scaled = run(amplitude), run(k * amplitude)
-    for key in STAT_KEYS:
+    assert set(base.stats) == set(scaled.stats) and set(base.stats) <= set(STAT_KEYS)
+    for key in base.stats:  # the model's own coordinates (the bare primary has no stroke)
         want = k * base.stats[key]
         assert abs(scaled.stats[key] - want) <= 1e-9 * abs(want), (key, scaled.stats[key], want)
     assert all(base.stats[f"x{s}_max"] > 0 for s in ("", "_dot", "_ddot"))
@@ -978,11 +979,12 @@ BANNED_TEXT = [
 #: Every sympify call in the package, with why it is safe. Exact file:line: a new call (or a
 #: moved one) fails the test until it is reviewed and listed here.
 SYMPIFY_ALLOWED = {
-    "sartmd_sym/symbolic/verification.py:103": "plain(expr): expr is a SymPy expression from derivations/ "
+    "sartmd_sym/symbolic/verification.py:117": "plain(expr): expr is a SymPy expression from derivations/ "
                                                "or the paper's equations; sympify only normalises numbers",
-    "sartmd_sym/symbolic/verification.py:115": "to_r2_form: SymPy expression from derivations.paper",
-    "sartmd_sym/symbolic/verification.py:119": "to_beta_form: SymPy expression from derivations.paper",
-    "sartmd_sym/symbolic/verification.py:190": "Equations.from_derived: entries of SymPy matrices/expressions "
+    "sartmd_sym/symbolic/verification.py:133": "unplain(expr): the inverse of plain, on the same expressions",
+    "sartmd_sym/symbolic/verification.py:147": "to_r2_form: SymPy expression from derivations.paper",
+    "sartmd_sym/symbolic/verification.py:151": "to_beta_form: SymPy expression from derivations.paper",
+    "sartmd_sym/symbolic/verification.py:276": "Equations.from_derived: entries of SymPy matrices/expressions "
                                                "of a DerivedModel",
 }
 #: Modules that handle user input (configs, records, CLI arguments) and so must not import SymPy.

@@ -83,9 +83,30 @@ DISPATCHED = (
 )
 
 
-def dispatch_source(sources: dict[str, str], has_law: dict[str, bool], digest: str, stamp: int) -> str:
+SPECIALIZE = '''
+
+@njit(cache=True, inline="always")
+def specialize(model_id, kernel, args):
+    """``kernel(<model_id as a literal>, args)`` for a runnable model (one with a host).
+
+    The trampoline a compiled caller with a run-time model id uses to reach a kernel compiled
+    per model (``numba.literally``) without re-typing on every call; ``args`` is a tuple.
+    """
+{branches}
+    raise ValueError("model id is not a runnable model (no host coordinate)")
+'''
+
+
+def dispatch_source(sources: dict[str, str], has_law: dict[str, bool], digest: str, stamp: int,
+                    runnable: dict[str, bool]) -> str:
     names = tuple(sources)
-    functions = []
+    branches, first = [], True
+    for i, n in enumerate(names):
+        if runnable[n]:
+            branches.append(f"    {'if' if first else 'elif'} model_id == {i}:  # {n}\n"
+                            f"        return kernel({i}, args)")
+            first = False
+    functions = [SPECIALIZE.format(branches="\n".join(branches)).rstrip("\n")]
     for fname, args, doc, device_only in DISPATCHED:
         lines = ["", "", '@njit(cache=True, inline="always")', f"def {fname}(model_id, {args}):",
                  f'    """{doc}"""']
@@ -253,7 +274,8 @@ def render_all(derived=None) -> dict[str, str]:
     files = {f"{name}.py": text for name, text in sources.items()}
     init, digest, stamp = init_source(sources)
     files["__init__.py"] = init
-    files["dispatch.py"] = dispatch_source(sources, {n: n in device_of for n in sources}, digest, stamp)
+    files["dispatch.py"] = dispatch_source(sources, {n: n in device_of for n in sources}, digest, stamp,
+                                           {n: d.model.host is not None for n, d in derived.items()})
     files["registry.py"] = registry_source(derived, specs, laws, digest)
     files["verification.md"] = report_markdown(run_checks(derived))
     return files

@@ -216,8 +216,9 @@ def tune(model_id, f_hz, p, cp):
 def simulate_core(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     """Run one simulation of model ``model_id``; write histories, statistics and run information.
 
-    Compiled once per model: ``model_id`` is made a literal, so the generated right-hand side is
-    called directly.
+    ``model_id`` is a run-time integer: ``generated.dispatch.specialize`` forwards the call to the
+    loop compiled for that model (its id a literal, so the generated right-hand side is called
+    directly and every other model's branch is pruned), without re-typing per call.
 
     Parameters
     ----------
@@ -233,6 +234,21 @@ def simulate_core(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     stats : float64[6n]     out: max |.| of q, q̇, q̈ per coordinate, then their RMS
     info : float64[5]       out: SOURCE_STAMP, blow-up step, tuner updates, blow-up time, cause
     """
+    return dispatch.specialize(model_id, _loop_args,
+                               (x0, p, cp, e, rec, win, noise, hist, stats, info))
+
+
+@njit(cache=True)
+def _loop_args(model_id, args):
+    """``_loop`` with its arguments in a tuple (what ``dispatch.specialize`` passes)."""
+    model_id = literally(model_id)
+    x0, p, cp, e, rec, win, noise, hist, stats, info = args
+    return _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info)
+
+
+@njit(cache=True)
+def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
+    """The loop of :func:`simulate_core` for one model (``model_id`` a literal)."""
     model_id = literally(model_id)
     n = cp.n
     n2 = 2 * n
@@ -370,5 +386,7 @@ def recompile_stale() -> None:
     caller seeing a different stamp calls this.
     """
     tune.recompile()
+    _loop.recompile()
+    _loop_args.recompile()
     simulate_core.recompile()
     compiled_stamp.recompile()
