@@ -50,6 +50,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import math
 import numbers
 import os
@@ -260,6 +261,7 @@ FIELDS: tuple[Field, ...] = (
 _PRIMARY_DAMPING = DampingRule(symbol="C_p")
 
 
+@functools.lru_cache(maxsize=None)
 def _section_fields(section: str) -> tuple[Field, ...]:
     """The declared fields of ``section``; for ``absorber`` the common ones, then every device's."""
     own = tuple(f for f in FIELDS if f.section == section)
@@ -272,10 +274,12 @@ def _spellings(f: Field) -> tuple[str, ...]:
     return (f.name, *f.aliases)
 
 
+@functools.lru_cache(maxsize=None)
 def _known_keys(section: str) -> tuple[str, ...]:
     return tuple(dict.fromkeys(k for f in _section_fields(section) for k in _spellings(f)))
 
 
+@functools.lru_cache(maxsize=None)
 def _lookup(section: str, key: str) -> Field | None:
     """The declared field spelled ``key`` in ``section`` (first device's for a shared device key)."""
     for f in _section_fields(section):
@@ -308,6 +312,7 @@ def _kinds_text(kinds: tuple[str, ...], what: str) -> str:
     return f"{what} in ({', '.join(repr(k) for k in kinds)})"
 
 
+@functools.lru_cache(maxsize=None)
 def settable_fields() -> tuple[str, ...]:
     """Every dotted key a document, an override, a design column or a sweep axis may set.
 
