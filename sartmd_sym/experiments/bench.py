@@ -26,11 +26,11 @@ import tracemalloc
 import numpy as np
 
 from sartmd_sym.config import config_from_dict, paper_case_dict, with_overrides
-from sartmd_sym.runtime import stft
 from sartmd_sym.generated.registry import LAWS
+from sartmd_sym.runtime import stft
+from sartmd_sym.runtime.simulate import prepare, run_plan
 
 RESPONSES = ("x", "x_dot", "x_ddot", "u", "u_dot", "u_ddot")
-from sartmd_sym.runtime.simulate import prepare, run_plan
 
 REL_TOL = 1e-3  # every peak/RMS within 0.1 % of the reference
 CANDIDATE_DT = (1e-3, 5e-4, 2.5e-4, 2e-4)
