@@ -156,3 +156,44 @@ def test_wraparound_equals_linear_buffer():
         fb = st.dominant_frequency(linear, window, win, fs, nfft, k_lo, k_hi, interp)
         assert fa == pytest.approx(fb, rel=1e-12)
         assert abs(fa - 47.0) < fs / nfft
+
+
+@pytest.mark.parametrize("window, nfft, hop", [(256, 512, 32), (200, 512, 7), (128, 128, 1)])
+def test_sliding_dft_agrees_with_scipy_short_time_fft_on_every_frame(window, nfft, hop):
+    """The in-loop tracker's sliding DFT (Hamming applied as a 3-tap kernel in the frequency
+    domain) against ``scipy.signal.ShortTimeFFT`` on every frame, and against the Goertzel
+    spectrum, for nfft a multiple of the window (shared angles) and not."""
+    fs, n = 1000.0, 3000
+    t = np.arange(n) / fs
+    rng = np.random.default_rng(1)
+    x = (np.sin(2 * np.pi * (40.0 * t + 15.0 * t**2)) + 0.2 * rng.standard_normal(n) + 0.5)
+    win = st.hamming(window)
+    k_lo, k_hi = st.band_bins(fs, nfft, 20.0, 180.0)
+    sft = scipy.signal.ShortTimeFFT(win, hop, fs, mfft=nfft, scale_to=None)
+    spec = sft.spectrogram(x, detr="constant")
+    rot, tail, E, idx = st.sliding_setup(window, nfft, k_lo, k_hi)
+    assert rot.shape[1] == (k_hi - k_lo + 1 + 2 * (nfft // window) if nfft % window == 0
+                            else 3 * (k_hi - k_lo + 1))  # the angles θ_k ± 2π/W, shared when on bins
+    Y, ph = np.zeros(rot.shape), np.zeros(rot.shape)
+    ph[0] = 1.0
+    buf, count, total = np.zeros(window), 0, 0.0
+    gbuf, gcount = np.zeros(window), 0
+    out, gout = np.empty(k_hi - k_lo + 1), np.empty(k_hi - k_lo + 1)
+    p_first = -(-sft.m_num_mid // hop)
+    p_last = (n - window + sft.m_num_mid) // hop
+    frames = 0
+    for p in range(p_first, p_last + 1):
+        end = p * hop - sft.m_num_mid + window
+        while count < end:
+            count, total = st.sliding_push(Y, rot, tail, ph, buf, count, total, x[count])
+            gcount = st.push(gbuf, gcount, x[gcount])
+        col = spec[:, p - sft.p_min]
+        st.sliding_spectrum(Y, E, idx, total, window, out)
+        np.testing.assert_allclose(out, col[k_lo:k_hi + 1], rtol=1e-8, atol=1e-10 * col.max())
+        st.spectrum(gbuf, gcount, win, fs, nfft, k_lo, k_hi, gout)
+        np.testing.assert_allclose(out, gout, rtol=1e-9, atol=1e-12 * gout.max())
+        f_s = st.sliding_dominant_frequency(Y, E, idx, count, total, window, fs, nfft, k_lo, True)
+        f_g = st.dominant_frequency(gbuf, gcount, win, fs, nfft, k_lo, k_hi, True)
+        assert f_s == pytest.approx(f_g, rel=1e-12)
+        frames += 1
+    assert frames > 10

@@ -154,10 +154,13 @@ def flops_per_simulation(cfg) -> dict:
     tun = cfg.tuner
     nfft = tun.nfft or tun.window
     k_lo, k_hi = stft.band_bins(tun.sample_rate, nfft, *tun.band)
-    updates = (int(round(cfg.simulation.t_end * tun.sample_rate)) - tun.window) // tun.hop + 1
-    per_update = tun.window * (k_hi - k_lo + 1) * 3 + tun.window * 3  # Goertzel: 3 per sample, bin
-    return {"ode": n_steps * per_step, "stft": updates * per_update,
-            "total": n_steps * per_step + updates * per_update, "rhs_flops": rhs}
+    samples = int(round(cfg.simulation.t_end * tun.sample_rate))
+    updates = (samples - tun.window) // tun.hop + 1
+    angles = stft.sliding_setup(tun.window, nfft, k_lo, k_hi)[0].shape[1]
+    # sliding DFT: 8 flops per angle per sample; per estimate 14 per bin (3-tap Hamming, |X|²)
+    stft_flops = samples * (8 * angles + 2) + updates * 14 * (k_hi - k_lo + 1)
+    return {"ode": n_steps * per_step, "stft": stft_flops,
+            "total": n_steps * per_step + stft_flops, "rhs_flops": rhs}
 
 
 # --- measurements --------------------------------------------------------------------------------

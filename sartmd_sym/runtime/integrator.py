@@ -228,7 +228,8 @@ def simulate_core(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     cp : CONTROL_DTYPE      control record (``CONTROL_FIELDS``)
     e : float64[9]          excitation parameters (``excitation.pack_excitation``)
     rec : float64[R]        sampled excitation record (N), empty when unused
-    win : float64[W]        STFT window; W is the tuner's window length (empty when unused)
+    win : float64[W]        STFT window (periodic Hamming, applied in the frequency domain by
+                            the sliding DFT); W is the tuner's window length (empty when unused)
     noise : float64[U]      off-tuning draws, one per tuner update (off_tune folded in)
     hist : float64[H, C]    history rows every ``stride`` steps (H may be 0: no histories)
     stats : float64[6n]     out: max |.| of q, q̇, q̈ per coordinate, then their RMS
@@ -272,7 +273,14 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     z[n2] = cp.s0
     k1, k2, k3, k4, zt = np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m)
     u = np.zeros(max(cp.n_inputs, 1))
-    buf = np.zeros(max(win.shape[0], 1))
+    window = max(win.shape[0], 1)
+    buf = np.zeros(window)
+    # the STFT as a sliding DFT: O(bins) per sample (``stft.sliding_setup``)
+    rot, tail, E, idx = stft.sliding_setup(window, max(nfft, 1), k_lo, max(k_hi, k_lo))
+    Y = np.zeros(rot.shape)
+    ph = np.zeros(rot.shape)
+    ph[0, :] = 1.0
+    total = 0.0
     count = 0
     n_upd = 0
     cmd = cp.s_fixed if tuner == TunerKind.FIXED else cp.s0
@@ -294,9 +302,10 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
         if has_tunable and tuner != TunerKind.FIXED and step % sample_every == 0:
             if tuner == TunerKind.STFT:
                 s = z[sig] if sig >= 0 else f0
-                count = stft.push(buf, count, s)
-                if count >= buf.shape[0] and (count - buf.shape[0]) % hop == 0:
-                    f = stft.dominant_frequency(buf, count, win, fs, nfft, k_lo, k_hi, interpolate)
+                count, total = stft.sliding_push(Y, rot, tail, ph, buf, count, total, s)
+                if count >= window and (count - window) % hop == 0:
+                    f = stft.sliding_dominant_frequency(Y, E, idx, count, total, window, fs, nfft,
+                                                        k_lo, interpolate)
                     if f == f:  # not NaN
                         f_d = f
                         f_p = f * (1.0 + noise[n_upd % noise.shape[0]]) if noise.shape[0] else f

@@ -187,6 +187,14 @@ def dominant_frequency(buf, count, win, sample_rate, nfft, k_lo, k_hi, interpola
     n_bins = k_hi - k_lo + 1
     power = np.empty(n_bins)
     spectrum(buf, count, win, sample_rate, nfft, k_lo, k_hi, power)
+    return _peak_frequency(power, sample_rate, nfft, k_lo, interpolate)
+
+
+@numba.njit(cache=True)
+def _peak_frequency(power, sample_rate, nfft, k_lo, interpolate):
+    """Frequency (Hz) of the strongest of the band's bins ``power`` (bin ``k_lo`` first), refined
+    by parabolic interpolation of log power; NaN if the band holds no power."""
+    n_bins = power.shape[0]
     best = 0
     for i in range(1, n_bins):
         if power[i] > power[best]:
@@ -202,3 +210,120 @@ def dominant_frequency(buf, count, win, sample_rate, nfft, k_lo, k_hi, interpola
         if denom < 0.0:
             offset = min(0.5, max(-0.5, 0.5 * (a - c) / denom))
     return (k_lo + best + offset) * sample_rate / nfft
+
+
+# --------------------------------------------------------------------------- sliding DFT
+#
+# The same frames and the same band-limited |X_k|**2 as `spectrum`, in O(bins) per sample instead
+# of O(window x bins) per estimate: Y(θ) = Σ_m y_m e^{-iθm} over the last `window` samples (oldest
+# first) slides by one sample as Y' = e^{iθ}(Y − y_oldest) + y_new e^{-iθ(W-1)}. The periodic
+# Hamming window is a 3-tap kernel in the frequency domain, w_m = 0.54 − 0.23 e^{iφm} − 0.23 e^{-iφm}
+# with φ = 2π/W, so X(θ_k) = 0.54 Y(θ_k) − 0.23 Y(θ_k − φ) − 0.23 Y(θ_k + φ), each term with the
+# frame's mean removed as Y(θ) − ȳ E(θ), E(θ) = Σ_m e^{-iθm}. Angles are kept as integers over
+# nfft·W, so θ_k ± φ that coincide with other bins (nfft a multiple of W) are shared.
+
+
+@numba.njit(cache=True)
+def sliding_setup(window, nfft, k_lo, k_hi):
+    """Tables of the sliding DFT for bins ``k_lo..k_hi`` of a Hamming frame of ``window`` samples
+    zero-padded to ``nfft``.
+
+    Returns
+    -------
+    rot, tail, E : float64[2, A]
+        e^{iθ}, e^{-iθ(window-1)} and Σ_{m<window} e^{-iθm} of the A distinct angles θ, real
+        parts in row 0 and imaginary parts in row 1.
+    idx : int64[bins, 3]
+        For each bin, the angles θ_k − φ, θ_k, θ_k + φ (φ = 2π / window) as indices into them.
+    """
+    n_bins = k_hi - k_lo + 1
+    nums = np.empty(3 * n_bins, np.int64)
+    idx = np.empty((n_bins, 3), np.int64)
+    n = 0
+    for b in range(n_bins):
+        for d in range(3):
+            j = (k_lo + b) * window + (d - 1) * nfft
+            found = -1
+            for a in range(n):
+                if nums[a] == j:
+                    found = a
+                    break
+            if found < 0:
+                nums[n] = j
+                found = n
+                n += 1
+            idx[b, d] = found
+    rot = np.empty((2, n))
+    tail = np.empty((2, n))
+    E = np.zeros((2, n))
+    denom = float(nfft) * float(window)
+    for a in range(n):
+        theta = 2.0 * math.pi * nums[a] / denom
+        rot[0, a], rot[1, a] = math.cos(theta), math.sin(theta)
+        tail[0, a], tail[1, a] = math.cos(theta * (window - 1)), -math.sin(theta * (window - 1))
+        for m in range(window):
+            E[0, a] += math.cos(theta * m)
+            E[1, a] -= math.sin(theta * m)
+    return rot, tail, E, idx
+
+
+@numba.njit(cache=True, inline="always")
+def sliding_push(Y, rot, tail, ph, buf, count, total, value):
+    """Push one sample into the sliding sums and the ring buffer ``buf``.
+
+    ``Y``, ``rot``, ``tail``, ``ph`` are float64[2, A] (real and imaginary rows, for SIMD): the
+    sums, e^{iθ}, e^{-iθ(W-1)}, and the running phase e^{-iθ·count} used while the first frame
+    fills. ``count`` samples were pushed before, ``total`` is the sum of the buffered samples;
+    returns the new ``(count, total)``.
+    """
+    window = buf.shape[0]
+    slot = count % window
+    n = Y.shape[1]
+    if count < window:
+        for a in range(n):
+            Y[0, a] += value * ph[0, a]
+            Y[1, a] += value * ph[1, a]
+            re = ph[0, a] * rot[0, a] + ph[1, a] * rot[1, a]  # ph · conj(rot)
+            im = ph[1, a] * rot[0, a] - ph[0, a] * rot[1, a]
+            ph[0, a] = re
+            ph[1, a] = im
+        total += value
+    else:
+        old = buf[slot]
+        for a in range(n):
+            re = Y[0, a] - old
+            im = Y[1, a]
+            Y[0, a] = rot[0, a] * re - rot[1, a] * im + value * tail[0, a]
+            Y[1, a] = rot[0, a] * im + rot[1, a] * re + value * tail[1, a]
+        total += value - old
+    buf[slot] = value
+    return count + 1, total
+
+
+@numba.njit(cache=True)
+def sliding_spectrum(Y, E, idx, total, window, out):
+    """Band-limited |X_k|**2 of the latest full frame from the sliding sums ``Y`` and the tables
+    ``E``, ``idx`` of `sliding_setup` (``total``: the sum of the frame's ``window`` samples); the
+    same numbers as `spectrum` up to rounding. Writes ``out`` (float64[bins])."""
+    mean = total / window
+    for b in range(idx.shape[0]):
+        i0, i1, i2 = idx[b, 0], idx[b, 1], idx[b, 2]
+        re = (0.54 * (Y[0, i1] - mean * E[0, i1])
+              - 0.23 * (Y[0, i0] - mean * E[0, i0] + Y[0, i2] - mean * E[0, i2]))
+        im = (0.54 * (Y[1, i1] - mean * E[1, i1])
+              - 0.23 * (Y[1, i0] - mean * E[1, i0] + Y[1, i2] - mean * E[1, i2]))
+        out[b] = re * re + im * im
+
+
+@numba.njit(cache=True)
+def sliding_dominant_frequency(Y, E, idx, count, total, window, sample_rate, nfft, k_lo,
+                               interpolate):
+    """``dominant_frequency`` of the latest frame from the sliding sums ``Y`` (float64[2, A]) with
+    the tables ``E``, ``idx`` of `sliding_setup`; ``count``, ``window``, ``sample_rate``, ``nfft``,
+    ``k_lo`` and ``interpolate`` as there and in `dominant_frequency`, ``total`` the sum of the
+    frame's samples. NaN before the first frame is full."""
+    if count < window:
+        return math.nan
+    power = np.empty(idx.shape[0])
+    sliding_spectrum(Y, E, idx, total, window, power)
+    return _peak_frequency(power, sample_rate, nfft, k_lo, interpolate)
