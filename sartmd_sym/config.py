@@ -256,6 +256,12 @@ FIELDS: tuple[Field, ...] = (
     Field("simulation", "dt", "float", "s",
           "Integrator time step (s), 0 < dt <= t_end, at most 10**9 steps per run; must divide t_end "
           "and 1 / tuner.sample_rate.", default=REQUIRED, **_POS),
+    Field("simulation", "peaks", "str", "-",
+          "How peaks are read off the step grid (-): 'samples' (the largest sample, today's), or "
+          "'interpolated' (the extremum of the cubic Hermite through the state and its rate within "
+          "each step for displacements and velocities, of the parabola through three samples for "
+          "accelerations), which keeps the peaks accurate at a larger dt; default 'samples'.",
+          choices=("samples", "interpolated"), default="samples"),
 )
 
 _PRIMARY_DAMPING = DampingRule(symbol="C_p")
@@ -871,10 +877,12 @@ class SimulationSettings:
     Attributes:
         t_end: Duration of the simulated run (s).
         dt: Integrator time step (s).
+        peaks: How peaks are read off the step grid, 'samples' or 'interpolated' (-).
     """
 
     t_end: float
     dt: float
+    peaks: str = "samples"
 
 
 #: The tagged union of the ``[absorber]`` section (by ``kind``).
@@ -1392,7 +1400,7 @@ def _parse_simulation(s: _Section) -> SimulationSettings:
         s.f("dt"),
         f"too small: t_end / dt = {steps:.6g} steps, more than the {_MAX_STEPS} steps a run may have (got {_num(dt)})",
     )
-    return SimulationSettings(t_end=t_end, dt=dt)
+    return SimulationSettings(t_end=t_end, dt=dt, peaks=s.read(fs["peaks"]))
 
 
 # --------------------------------------------------------------------------- cross-section checks
@@ -1671,7 +1679,8 @@ def config_to_dict(cfg: Config) -> dict[str, Any]:
         ac = cfg.actuator
         out["actuator"] = _section_to_dict(ac, ("rate_max",) if math.isinf(ac.rate_max) else ())
     out["excitation"] = _section_to_dict(cfg.excitation, ("samples",))
-    out["simulation"] = _section_to_dict(cfg.simulation)
+    out["simulation"] = _section_to_dict(cfg.simulation,
+                                         ("peaks",) if cfg.simulation.peaks == "samples" else ())
     return out
 
 

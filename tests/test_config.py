@@ -215,6 +215,8 @@ BAD = [
     ("missing-config-file", lambda t: t / "nope.toml", None, "cannot read config file"),
     ("not-utf8-config", lambda t: (t / "b.toml").write_bytes(b"\xff\xfe[") and t / "b.toml", None, "UTF-8"),
     ("dt-zero", lambda t: paper(**{"simulation.dt": 0.0}), "simulation.dt", "> 0"),
+    ("peaks-unknown", lambda t: paper(**{"simulation.peaks": "hermite"}), "simulation.peaks", "expected one of"),
+    ("peaks-not-string", lambda t: paper(**{"simulation.peaks": 1}), "simulation.peaks", "must be a string"),
     ("dt-negative", lambda t: paper(**{"simulation.dt": -1e-4}), "simulation.dt", "> 0"),
     ("t-end-zero", lambda t: paper(**{"simulation.t_end": 0}), "simulation.t_end", "> 0"),
     ("t-end-negative", lambda t: paper(**{"simulation.t_end": -4.0}), "simulation.t_end", "> 0"),

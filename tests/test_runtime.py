@@ -528,3 +528,32 @@ def test_runtime_runs_without_sympy():
     assert out.returncode == 0, out.stderr
     here = simulate(paper({"simulation.t_end": 0.3}), record=False)
     assert float(out.stdout.strip()) == here.stats["x_max"] > 0.0
+
+
+# --------------------------------------------------------------------------- 11. interpolated peaks
+
+
+def test_hermite_and_parabola_peaks_of_a_sine():
+    """Closed form: the peak of sin between samples. Hermite through values and slopes errs by
+    O(h^4) on the peak; the parabola through three samples by O(h^2) of a smooth extremum."""
+    for h in (0.3, 0.15, 0.075):
+        s0 = 0.5 * math.pi - 0.4 * h  # the maximum lies inside [s0, s0 + h]
+        got = core.hermite_peak(math.sin(s0), math.cos(s0) * h, math.sin(s0 + h), math.cos(s0 + h) * h)
+        assert abs(got - 1.0) < 0.02 * h**4
+        sampled = max(math.sin(s0), math.sin(s0 + h))
+        assert abs(got - 1.0) < abs(sampled - 1.0)
+        par = core.parabola_peak(math.sin(s0 - h + 0.4 * h), math.sin(s0 + 0.4 * h), math.sin(s0 + 1.4 * h))
+        assert abs(par - 1.0) < 0.05 * h**2
+    assert core.hermite_peak(1.0, 0.0, 1.0, 0.0) == 1.0  # a constant
+    assert core.parabola_peak(1.0, 0.5, 2.0) == 0.5  # the middle sample is no extremum
+
+
+def test_interpolated_peaks_keep_the_error_at_a_larger_step():
+    fine = simulate(fixed_beta(0.5, "inertial"), record=False).stats
+    coarse = {mode: simulate(fixed_beta(0.5, "inertial", dt=1e-3, peaks=mode), record=False).stats
+              for mode in ("samples", "interpolated")}
+    keys = [k for k in fine if k.endswith("_max")]
+    err = {mode: max(abs(st[k] / fine[k] - 1.0) for k in keys) for mode, st in coarse.items()}
+    assert err["interpolated"] < 1e-3 < err["samples"], err
+    rms = [k for k in fine if k.endswith("_rms")]
+    assert all(coarse["interpolated"][k] == coarse["samples"][k] for k in rms)  # RMS unchanged

@@ -74,6 +74,7 @@ CONTROL_FIELDS = (
     ("k_hi", np.int64, "last DFT bin of the band"),
     ("interpolate", np.int64, "1: parabolic peak interpolation"),
     ("exc", np.int64, "schema.ExcitationKind"),
+    ("peaks", np.int64, "1: peaks interpolated within each step (cubic Hermite / parabola)"),
 )
 CONTROL_DTYPE = np.dtype([(name, dtype) for name, dtype, _ in CONTROL_FIELDS], align=True)
 
@@ -212,6 +213,39 @@ def tune(model_id, f_hz, p, cp):
     return min(max(s, lo), hi)
 
 
+@njit(cache=True, inline="always")
+def hermite_peak(p0, m0, p1, m1):
+    """max |p(s)| over s in [0, 1] of the cubic Hermite with values p0, p1 and slopes m0, m1
+    (slopes per unit s, i.e. the rates times the step)."""
+    a = 2.0 * (p0 - p1) + m0 + m1
+    b = 3.0 * (p1 - p0) - 2.0 * m0 - m1
+    best = max(abs(p0), abs(p1))
+    # p'(s) = 3a s² + 2b s + m0 = 0
+    if a != 0.0:
+        disc = b * b - 3.0 * a * m0
+        if disc >= 0.0:
+            root = math.sqrt(disc)
+            for s in ((-b + root) / (3.0 * a), (-b - root) / (3.0 * a)):
+                if 0.0 < s < 1.0:
+                    best = max(best, abs(((a * s + b) * s + m0) * s + p0))
+    elif b != 0.0:
+        s = -m0 / (2.0 * b)
+        if 0.0 < s < 1.0:
+            best = max(best, abs((b * s + m0) * s + p0))
+    return best
+
+
+@njit(cache=True, inline="always")
+def parabola_peak(y0, y1, y2):
+    """|vertex| of the parabola through equally spaced samples y0, y1, y2 when the middle one is
+    the largest in magnitude (a local extremum), else |y1|."""
+    if abs(y1) >= abs(y0) and abs(y1) >= abs(y2):
+        curv = y0 - 2.0 * y1 + y2
+        if curv != 0.0:
+            return abs(y1 - (y2 - y0) * (y2 - y0) / (8.0 * curv))
+    return abs(y1)
+
+
 @njit(cache=True)
 def simulate_core(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     """Run one simulation of model ``model_id``; write histories, statistics and run information.
@@ -293,6 +327,9 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     info[3] = math.nan
     info[4] = 0.0
     h_rows = hist.shape[0]
+    interpolate_peaks = cp.peaks > 0
+    prev = np.zeros(n3)  # q, q̇, q̈ of each coordinate at the previous step
+    prev2 = np.zeros(n3)  # and the one before
 
     h2 = 0.5 * dt
     f0 = exc.force(0.0, exc_kind, e, rec)  # P at the start of the step; carried between steps
@@ -340,6 +377,24 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
                 if a > stats[j]:
                     stats[j] = a
                 stats[n3 + j] += r * r
+            if interpolate_peaks and step >= 1:
+                j = 3 * c
+                # q and q̇ on [t - dt, t]: the cubic Hermite through the values and their rates
+                a = hermite_peak(prev[j], prev[j + 1] * dt, z[c], z[n + c] * dt)
+                if a > stats[j]:
+                    stats[j] = a
+                a = hermite_peak(prev[j + 1], prev[j + 2] * dt, z[n + c], k1[n + c] * dt)
+                if a > stats[j + 1]:
+                    stats[j + 1] = a
+                if step >= 2:  # q̈ at t - dt: the vertex of the parabola through three samples
+                    a = parabola_peak(prev2[j + 2], prev[j + 2], k1[n + c])
+                    if a > stats[j + 2]:
+                        stats[j + 2] = a
+        if interpolate_peaks:
+            for c in range(n):
+                j = 3 * c
+                prev2[j + 2] = prev[j + 2]
+                prev[j], prev[j + 1], prev[j + 2] = z[c], z[n + c], k1[n + c]
         if step % stride == 0 and step // stride < h_rows:
             row = step // stride
             s_now = z[n2]

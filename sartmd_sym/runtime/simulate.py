@@ -168,6 +168,7 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
     cp["dt"] = sim.dt
     cp["n_steps"] = n_steps
     cp["stride"] = stride
+    cp["peaks"] = 1 if sim.peaks == "interpolated" else 0
     ex = cfg.excitation
     kind = EXCITATION_KINDS[ex.kind]
     e = exc.pack_excitation(
