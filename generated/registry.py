@@ -101,3 +101,14 @@ LAWS = {
     'sartmd': {'mass': sartmd_mass, 'stiffness': sartmd_stiffness, 'natural_frequency': sartmd_natural_frequency, 'tunable_for_frequency': sartmd_tunable_for_frequency},
     'tmd': {'mass': tmd_mass, 'stiffness': tmd_stiffness, 'natural_frequency': tmd_natural_frequency, 'tunable_for_frequency': None},
 }
+
+
+def storey_element(m_s, k_s, c_s):
+    """The storey element (derivations/structures.py).
+
+    Returns (M, C, K, G): mass, damping and stiffness matrices of the element's coordinates
+    (x_lo, x_up) and its load per unit ground acceleration, from Lagrange's equations of its energies
+    (M q̈ + C q̇ + K q = G ẍ_g).
+    """
+    return (((0, 0,), (0, m_s,),), ((c_s, -c_s,), (-c_s, c_s,),), ((k_s, -k_s,), (-k_s, k_s,),), (0, -m_s,))
+

@@ -157,6 +157,7 @@ BARE_HOST = {bare!r}
 LAWS = {{
 {law_table}
 }}
+{elements}
 """
 
 
@@ -188,7 +189,36 @@ def _py_law(kind: str, law) -> tuple[str, str]:
     return text, table
 
 
-def registry_source(derived: dict, devices: dict, laws: dict, digest: str) -> str:
+ELEMENT = '''
+
+def {name}_element({args}):
+    """{doc}
+
+    Returns (M, C, K, G): mass, damping and stiffness matrices of the element's coordinates
+    {coords} and its load per unit ground acceleration, from Lagrange's equations of its energies
+    (M q̈ + C q̇ + K q = G ẍ_g).
+    """
+    return ({M}, {C}, {K}, {G})
+'''
+
+
+def element_source(el, coords) -> str:
+    """Plain-Python text of a linear element's matrices (``symbolic.element``)."""
+    from sartmd_sym.codegen.numba_module import _Printer
+
+    pr = _Printer()
+
+    def mat(m):
+        rows = ["(" + ", ".join(pr.doprint(v) for v in m.row(i)) + ",)" for i in range(m.rows)]
+        return "(" + ", ".join(rows) + ",)"
+
+    return ELEMENT.format(name=el.name, args=", ".join(p.name for p in el.params),
+                          doc=f"The {el.name} element (derivations/structures.py).", coords=coords,
+                          M=mat(el.M), C=mat(el.C), K=mat(el.K),
+                          G="(" + ", ".join(pr.doprint(v) for v in el.G) + ",)")
+
+
+def registry_source(derived: dict, devices: dict, laws: dict, digest: str, elements: str = "") -> str:
     from sartmd_sym.codegen.numba_module import layout, model_roles
 
     device_of = {}
@@ -214,7 +244,7 @@ def registry_source(derived: dict, devices: dict, laws: dict, digest: str) -> st
         raise ValueError(f"exactly one model must be a bare host (a host coordinate, no device); got {bare}")
     return REGISTRY.format(digest=digest, devices="\n".join(f"    {k!r}: {v!r}," for k, v in devices.items()),
                            models="\n".join(models), bare=bare[0], laws="\n".join(law_text),
-                           law_table="\n".join(law_table))
+                           law_table="\n".join(law_table), elements=elements)
 
 
 def init_source(sources: dict[str, str]) -> tuple[str, str, int]:
@@ -276,7 +306,12 @@ def render_all(derived=None) -> dict[str, str]:
     files["__init__.py"] = init
     files["dispatch.py"] = dispatch_source(sources, {n: n in device_of for n in sources}, digest, stamp,
                                            {n: d.model.host is not None for n, d in derived.items()})
-    files["registry.py"] = registry_source(derived, specs, laws, digest)
+    from sartmd_sym.derivations import structures
+    from sartmd_sym.symbolic.element import element_matrices
+
+    storey = element_matrices(derive_all([structures.storey()])["storey"], structures.x_g)
+    files["registry.py"] = registry_source(derived, specs, laws, digest,
+                                           element_source(storey, "(x_lo, x_up)"))
     files["verification.md"] = report_markdown(run_checks(derived))
     return files
 

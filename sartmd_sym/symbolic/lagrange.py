@@ -88,23 +88,38 @@ class DerivedModel:
         qd = sp.Matrix(self.qd)
         return sp.cancel((qd.T * self.force_residual(qdd))[0, 0])
 
+    @property
+    def energy(self) -> sp.Expr:
+        """Jacobi's energy h = q̇·∂T/∂q̇ − T + U (J): T + U when T is quadratic in q̇ (every
+        model on a fixed ground); on a moving ground it is the energy relative to the ground."""
+        return sp.expand(sum(qd * sp.diff(self.T, qd) for qd in self.qd) - self.T + self.U)
+
     def energy_balance_identity(self) -> sp.Expr:
-        """dE/dt − ΣP − q̇ᵀ(M q̈ − F), with q̈ left symbolic: identically zero for a sound model."""
+        """dh/dt − ΣP − q̇ᵀ(M q̈ − F), with q̈ left symbolic: identically zero for a sound model
+        (h the Jacobi energy `energy`, T + U on a fixed ground)."""
         qdd = sp.Matrix([qi.diff(t, 2) for qi in self.q])
         qd = sp.Matrix(self.qd)
-        balance = (self.T + self.U).diff(t) - (self.P_ext + self.P_diss + self.P_act)
+        balance = self.energy.diff(t) - (self.P_ext + self.P_diss + self.P_act)
         return sp.expand(balance - (qd.T * (self.mass_matrix * qdd - self.forcing))[0, 0])
 
 
 def actuator_power(T: sp.Expr, specified: tuple, U: sp.Expr = sp.S.Zero) -> sp.Expr:
-    """−∂L/∂t = −∂T/∂t + ∂U/∂t at fixed q, q̇: the power the specified inputs (R2(t), a
-    stiffness k(t)) feed into the mechanical system."""
+    """−∂L/∂t at fixed q, q̇: the power the specified inputs feed into the mechanical system, for
+    inputs in T or U and their rates in T (R2(t), a stiffness k(t), a ground velocity ẋ_g).
+
+    With L = T − U: −∂L/∂t = Σ_s [(∂U/∂s − ∂T/∂s) ṡ − ∂T/∂ṡ s̈].
+    """
+    L = T - U
     total = sp.S.Zero
     for s in specified:
-        dummy = sp.Dummy(str(s.func))
-        dT = sp.diff(T.subs(s, dummy), dummy).subs(dummy, s)
-        dU = sp.diff(U.subs(s, dummy), dummy).subs(dummy, s)
-        total += (dU - dT) * s.diff(t)
+        rate, accel = s.diff(t), s.diff(t, 2)
+        d_s, d_rate = sp.Dummy(str(s.func)), sp.Dummy(str(s.func) + "_dot")
+        Ld = L.subs(rate, d_rate).subs(s, d_s)
+
+        def back(e):
+            return e.subs(d_rate, rate).subs(d_s, s)
+
+        total += -back(sp.diff(Ld, d_s)) * rate - back(sp.diff(Ld, d_rate)) * accel
     return sp.expand(total)
 
 
@@ -121,8 +136,10 @@ def derive(model: EnergyModel) -> DerivedModel:
     inputs = []
     for s in model.inputs:
         inputs.append(s)
-        if forcing.has(s.diff(t)) or mass.has(s.diff(t)) or P_act.has(s.diff(t)):
-            inputs.append(s.diff(t))
+        for order in (1, 2):  # a rate or an acceleration that the equations or P_act contain
+            d = s.diff(t, order)
+            if forcing.has(d) or mass.has(d) or P_act.has(d):
+                inputs.append(d)
     derived = DerivedModel(
         model=model,
         mass_matrix=mass,

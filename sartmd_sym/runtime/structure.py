@@ -1,0 +1,176 @@
+"""Shear frames assembled from the derived storey element (no hand-typed matrices).
+
+Floor 1 is the lowest; storey i joins floor i−1 to floor i, floor 0 is the ground. The element's
+M, C, K and ground load come from Lagrange's equations of one storey's energies
+(``derivations/structures.py``, written by ``make derive`` into ``generated/registry.py``); this
+module assembles them for N storeys (coordinates relative to the ground, the ground's row and
+column dropped) and fits Rayleigh damping C = a M + b K to two modal damping ratios.
+
+The equations of the frame are ``M q̈ + C q̇ + K q = G ẍ_g + f(t)`` with q the floor displacements
+relative to the ground (m), G the load per unit ground acceleration (kg) and f the floor forces.
+No SymPy.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from sartmd_sym.generated import registry
+
+__all__ = ["ShearFrame", "FrameMode", "shear_frame", "frame_modes", "rayleigh_coefficients",
+           "uniform_frame_frequencies"]
+
+MAX_STOREYS = 50
+
+
+def _frozen(a) -> np.ndarray:
+    a = np.array(a, dtype=float, copy=True)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class ShearFrame:
+    """An N-storey shear frame, coordinates relative to the ground.
+
+    Attributes
+    ----------
+    masses, stiffnesses : ndarray, float64[N]
+        Floor masses (kg) and storey stiffnesses (N/m), floor 1 first.
+    M, C, K : ndarray, float64[N, N]
+        Assembled mass (kg), damping (N·s/m) and stiffness (N/m) matrices; read-only.
+    G : ndarray, float64[N]
+        Load per unit ground acceleration (kg): −M·1 for lumped floor masses.
+    rayleigh : tuple of float or None
+        (a, b) with C = a M + b K when the damping was given as modal ratios, else None.
+    """
+
+    masses: np.ndarray
+    stiffnesses: np.ndarray
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    G: np.ndarray
+    rayleigh: tuple | None
+
+    @property
+    def n(self) -> int:
+        """Number of storeys N (-)."""
+        return self.masses.shape[0]
+
+
+@dataclass(frozen=True)
+class FrameMode:
+    """A mode of a shear frame: undamped frequency (Hz), damping ratio (-), shape (top = 1)."""
+
+    frequency_hz: float
+    damping_ratio: float
+    shape: np.ndarray
+
+
+def _assemble(masses, stiffnesses, dashpots):
+    n = len(masses)
+    size = n + 1  # node 0 is the ground
+    M, C, K, G = (np.zeros((size, size)), np.zeros((size, size)), np.zeros((size, size)),
+                  np.zeros(size))
+    for i in range(n):
+        Me, Ce, Ke, Ge = registry.storey_element(masses[i], stiffnesses[i], dashpots[i])
+        nodes = (i, i + 1)
+        for a in range(2):
+            G[nodes[a]] += Ge[a]
+            for b in range(2):
+                M[nodes[a], nodes[b]] += Me[a][b]
+                C[nodes[a], nodes[b]] += Ce[a][b]
+                K[nodes[a], nodes[b]] += Ke[a][b]
+    return M[1:, 1:], C[1:, 1:], K[1:, 1:], G[1:]
+
+
+def _vector(name: str, values, n: int | None = None) -> np.ndarray:
+    a = np.asarray(values, dtype=float)
+    if a.ndim != 1 or a.size == 0:
+        raise ValueError(f"{name}: must be a non-empty list of numbers")
+    if n is not None and a.size != n:
+        raise ValueError(f"{name}: must have one entry per storey ({n}), got {a.size}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: every entry must be finite")
+    return a
+
+
+def rayleigh_coefficients(M: np.ndarray, K: np.ndarray, zeta1: float, zeta2: float) -> tuple:
+    """(a, b) with C = a M + b K giving damping ratios ``zeta1``, ``zeta2`` (-) in the first two
+    undamped modes of (``M``, ``K``): ζ_r = a/(2ω_r) + b ω_r/2 at r = 1, 2."""
+    w = np.sqrt(scipy.linalg.eigh(K, M, eigvals_only=True))
+    if w.size < 2:
+        raise ValueError("damping_ratios: Rayleigh damping needs at least two modes (N >= 2)")
+    w1, w2 = w[0], w[1]
+    A = np.array([[1.0 / (2.0 * w1), w1 / 2.0], [1.0 / (2.0 * w2), w2 / 2.0]])
+    a, b = np.linalg.solve(A, [zeta1, zeta2])
+    return float(a), float(b)
+
+
+def shear_frame(masses, stiffnesses, *, storey_damping=None, damping_ratios=None) -> ShearFrame:
+    """Assemble an N-storey shear frame (1 <= N <= 50).
+
+    Parameters
+    ----------
+    masses : sequence of float
+        Floor masses (kg), floor 1 (the lowest) first, each > 0.
+    stiffnesses : sequence of float
+        Storey stiffnesses (N/m), storey i joining floor i−1 to floor i, each > 0.
+    storey_damping : sequence of float, optional
+        A dashpot per storey (N·s/m), each >= 0.
+    damping_ratios : pair of float, optional
+        [ζ1, ζ2] (-): Rayleigh damping fitted to modes 1 and 2 instead (N >= 2).
+
+    Raises
+    ------
+    ValueError
+        Lengths that differ, N out of range, non-positive masses or stiffnesses, both or neither
+        damping given, negative damping.
+    """
+    m = _vector("masses", masses)
+    n = m.size
+    if not 1 <= n <= MAX_STOREYS:
+        raise ValueError(f"masses: 1 <= N <= {MAX_STOREYS} storeys, got {n}")
+    k = _vector("stiffnesses", stiffnesses, n)
+    if np.any(m <= 0) or np.any(k <= 0):
+        raise ValueError("masses and stiffnesses must be > 0")
+    if (storey_damping is None) == (damping_ratios is None):
+        raise ValueError("give exactly one of storey_damping and damping_ratios")
+    rayleigh = None
+    if storey_damping is not None:
+        c = _vector("storey_damping", storey_damping, n)
+        if np.any(c < 0):
+            raise ValueError("storey_damping: every entry must be >= 0")
+        M, C, K, G = _assemble(m, k, c)
+    else:
+        z = _vector("damping_ratios", damping_ratios, 2)
+        M, _, K, G = _assemble(m, k, np.zeros(n))
+        rayleigh = rayleigh_coefficients(M, K, z[0], z[1])
+        C = rayleigh[0] * M + rayleigh[1] * K
+    return ShearFrame(_frozen(m), _frozen(k), _frozen(M), _frozen(C), _frozen(K), _frozen(G),
+                      rayleigh)
+
+
+def frame_modes(frame: ShearFrame) -> list[FrameMode]:
+    """The frame's modes, ascending: undamped frequencies and shapes from (K, M), and modal
+    damping ratios φᵀCφ / (2 ω φᵀMφ) (exact for classical damping such as Rayleigh's)."""
+    w2, phi = scipy.linalg.eigh(frame.K, frame.M)
+    out = []
+    for r in range(frame.n):
+        v = phi[:, r]
+        omega = math.sqrt(max(w2[r], 0.0))
+        zeta = float(v @ frame.C @ v / (2.0 * omega * (v @ frame.M @ v))) if omega > 0 else 0.0
+        out.append(FrameMode(omega / (2.0 * math.pi), zeta, _frozen(v / v[-1])))
+    return out
+
+
+def uniform_frame_frequencies(n: int, m: float, k: float) -> np.ndarray:
+    """Closed form of a uniform frame's undamped frequencies (Hz), floor mass ``m`` (kg) and
+    storey stiffness ``k`` (N/m), ``n`` storeys: ω_r = 2√(k/m)·sin((2r − 1)π / (2(2N + 1)))."""
+    r = np.arange(1, n + 1)
+    return 2.0 * np.sqrt(k / m) * np.sin((2 * r - 1) * np.pi / (2 * (2 * n + 1))) / (2 * np.pi)

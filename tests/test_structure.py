@@ -1,0 +1,81 @@
+"""Shear frames from the derived storey element: closed forms and an independent assembly."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from sartmd_sym.runtime.structure import (
+    frame_modes, rayleigh_coefficients, shear_frame, uniform_frame_frequencies,
+)
+
+
+def test_storey_element_comes_from_lagrange():
+    from sartmd_sym.derivations.structures import storey, x_g
+    from sartmd_sym.symbolic.element import element_matrices
+    from sartmd_sym.symbolic.lagrange import derive
+
+    d = derive(storey())  # the energy balance closes with the ground moving (Jacobi energy)
+    e = element_matrices(d, x_g)
+    m, k, c = sp.symbols("m_s k_s c_s", positive=True)
+    assert e.M == sp.Matrix([[0, 0], [0, m]]) and e.G == sp.Matrix([0, -m])
+    assert e.K == k * sp.Matrix([[1, -1], [-1, 1]]) and e.C == c * sp.Matrix([[1, -1], [-1, 1]])
+    t = x_g.args[0]
+    assert d.inputs == (x_g, x_g.diff(t), x_g.diff(t, 2))  # the ground's motion, derived inputs
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 5, 10, 50])
+def test_uniform_frame_frequencies_closed_form(n):
+    frame = shear_frame([2.0e4] * n, [3.0e7] * n, storey_damping=[0.0] * n)
+    got = np.array([md.frequency_hz for md in frame_modes(frame)])
+    np.testing.assert_allclose(got, uniform_frame_frequencies(n, 2.0e4, 3.0e7), rtol=1e-10)
+
+
+def test_assembly_equals_an_independent_tridiagonal_assembly(rng):
+    n = 7
+    m, k, c = rng.uniform(1e3, 1e4, n), rng.uniform(1e6, 1e7, n), rng.uniform(0, 1e4, n)
+    frame = shear_frame(m, k, storey_damping=c)
+    K = np.diag(k + np.append(k[1:], 0.0)) - np.diag(k[1:], 1) - np.diag(k[1:], -1)
+    C = np.diag(c + np.append(c[1:], 0.0)) - np.diag(c[1:], 1) - np.diag(c[1:], -1)
+    np.testing.assert_array_equal(frame.M, np.diag(m))
+    np.testing.assert_allclose(frame.K, K, rtol=1e-15)
+    np.testing.assert_allclose(frame.C, C, rtol=1e-15)
+    np.testing.assert_array_equal(frame.G, -m)
+
+
+def test_rayleigh_damping_hits_both_ratios():
+    frame = shear_frame([1e4, 1.2e4, 0.9e4, 1.1e4, 1e4], [2e7, 1.8e7, 1.6e7, 1.5e7, 1.2e7],
+                        damping_ratios=[0.02, 0.05])
+    modes = frame_modes(frame)
+    assert modes[0].damping_ratio == pytest.approx(0.02, rel=1e-10)
+    assert modes[1].damping_ratio == pytest.approx(0.05, rel=1e-10)
+    a, b = frame.rayleigh
+    w = 2 * np.pi * np.array([md.frequency_hz for md in modes])
+    np.testing.assert_allclose([md.damping_ratio for md in modes], a / (2 * w) + b * w / 2, rtol=1e-10)
+    # classical damping: the damped eigenvalues have exactly these ratios
+    A = np.block([[np.zeros((5, 5)), np.eye(5)],
+                  [-np.linalg.solve(frame.M, frame.K), -np.linalg.solve(frame.M, frame.C)]])
+    lam = np.linalg.eigvals(A)
+    lam = lam[lam.imag > 0]
+    lam = lam[np.argsort(abs(lam))]
+    np.testing.assert_allclose(-lam.real / abs(lam), [md.damping_ratio for md in modes], rtol=1e-8)
+
+
+def test_one_storey_frame_is_the_sdof_primary():
+    frame = shear_frame([100.0], [2467420.0], storey_damping=[1570.8])
+    assert frame.M[0, 0] == 100.0 and frame.K[0, 0] == 2467420.0 and frame.C[0, 0] == 1570.8
+    assert frame_modes(frame)[0].frequency_hz == pytest.approx(np.sqrt(24674.2) / (2 * np.pi), rel=1e-14)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(masses=[1.0, 2.0], stiffnesses=[1.0], storey_damping=[0.0, 0.0]), "stiffnesses"),
+    (dict(masses=[1.0] * 51, stiffnesses=[1.0] * 51, storey_damping=[0.0] * 51), "N <= 50"),
+    (dict(masses=[1.0], stiffnesses=[1.0]), "exactly one"),
+    (dict(masses=[1.0], stiffnesses=[1.0], damping_ratios=[0.02, 0.05]), "two modes"),
+    (dict(masses=[-1.0], stiffnesses=[1.0], storey_damping=[0.0]), "> 0"),
+    (dict(masses=[1.0], stiffnesses=[1.0], storey_damping=[-1.0]), ">= 0"),
+])
+def test_bad_frames_are_refused(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        shear_frame(kwargs.pop("masses"), kwargs.pop("stiffnesses"), **kwargs)
