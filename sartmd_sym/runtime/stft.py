@@ -225,8 +225,8 @@ def _peak_frequency(power, sample_rate, nfft, k_lo, interpolate):
 
 @numba.njit(cache=True)
 def sliding_setup(window, nfft, k_lo, k_hi):
-    """Tables of the sliding DFT for bins ``k_lo..k_hi`` of a Hamming frame of ``window`` samples
-    zero-padded to ``nfft``.
+    """Tables of the sliding DFT for bins ``k_lo``..``k_hi`` of a Hamming frame of ``window``
+    samples zero-padded to ``nfft``.
 
     Returns
     -------
@@ -269,7 +269,7 @@ def sliding_setup(window, nfft, k_lo, k_hi):
 
 @numba.njit(cache=True, inline="always")
 def sliding_push(Y, rot, tail, ph, buf, count, total, value):
-    """Push one sample into the sliding sums and the ring buffer ``buf``.
+    """Push one sample ``value`` into the sliding sums and the ring buffer ``buf``.
 
     ``Y``, ``rot``, ``tail``, ``ph`` are float64[2, A] (real and imaginary rows, for SIMD): the
     sums, e^{iθ}, e^{-iθ(W-1)}, and the running phase e^{-iθ·count} used while the first frame
