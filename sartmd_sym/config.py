@@ -142,6 +142,24 @@ _MULTI_COUPLING = tuple(k for k, spec in registry.DEVICES.items() if len(spec.co
 _COUPLINGS = tuple(dict.fromkeys(c.name for k in _MULTI_COUPLING for c in registry.DEVICES[k].couplings))
 
 
+def _coupling_fields() -> tuple[Field, ...]:
+    """One common ``[absorber]`` key per distinct ``DeviceSpec.coupling_key`` of the devices with
+    more than one coupling (``coupling``; the TMDI's ``reference``)."""
+    out = []
+    for key in dict.fromkeys(registry.DEVICES[k].coupling_key for k in _MULTI_COUPLING):
+        kinds = tuple(k for k in _MULTI_COUPLING if registry.DEVICES[k].coupling_key == key)
+        names = tuple(dict.fromkeys(c.name for k in kinds for c in registry.DEVICES[k].couplings))
+        listing = "; ".join(f"{k}: " + ", ".join(repr(c.name) for c in registry.DEVICES[k].couplings) for k in kinds)
+        out.append(Field("absorber", key, "str", "-",
+                         f"How the device couples to the primary (-), one of its couplings; default its first ({listing}).",
+                         choices=names, kinds=kinds))
+    return tuple(out)
+
+
+_COUPLING_FIELDS = _coupling_fields()
+_COUPLING_KEYS = tuple(f.name for f in _COUPLING_FIELDS)
+
+
 def _tunables_text() -> str:
     return ", ".join(f"{t.name} for absorber.kind = '{k}'" for k, s in registry.DEVICES.items()
                      if (t := s.tunable) is not None)
@@ -166,10 +184,7 @@ FIELDS: tuple[Field, ...] = (
           f"Absorber type (-), one of {', '.join(repr(k) for k in _ABSORBER_KINDS)}; a device's "
           "other keys are its own (see the device fields below).",
           choices=_ABSORBER_KINDS, default=REQUIRED),
-    Field("absorber", "coupling", "str", "-",
-          "How the device couples to the primary (-), one of its couplings; default its first "
-          f"({'; '.join(f'{k}: ' + ', '.join(repr(c.name) for c in registry.DEVICES[k].couplings) for k in _MULTI_COUPLING)}).",
-          choices=_COUPLINGS, kinds=_MULTI_COUPLING),
+    *_COUPLING_FIELDS,
     # [tuner]
     Field("tuner", "kind", "str", "-",
           "Tuning law (-): 'fixed' holds the tunable, 'stft' tunes to the dominant frequency of "
@@ -1121,14 +1136,20 @@ def _parse_absorber(s: _Section) -> NoAbsorber | DeviceConfig:
         return NoAbsorber()
     spec = registry.DEVICES[kind]
     own = {f.name: f for f in spec.fields}
+    ckey = spec.coupling_key
     for key in s.table:  # keys of other devices (all known: _check_keys ran)
-        if key == "kind" or key in own or (key == "coupling" and common["coupling"].applies_to(kind)):
+        if key == "kind" or key in own or (key == ckey and key in common and common[key].applies_to(kind)):
             continue
         kinds = tuple(k for k, sp in registry.DEVICES.items() if any(key in _spellings(f) for f in sp.fields))
-        if key == "coupling":
-            kinds = common["coupling"].kinds
+        if key in _COUPLING_KEYS:
+            kinds = common[key].kinds
         raise s.error(key, f"only for {_kinds_text(kinds, 'kind')} (absorber.kind is '{kind}')")
-    coupling = s.read(common["coupling"], choices=tuple(c.name for c in spec.couplings))
+    given = s.table.get(ckey)
+    if isinstance(given, str) and given.startswith("floor:"):
+        raise s.error(ckey, f"a floor reference ({given!r}) needs a multi-storey structure, which this "
+                            "version does not model (the structures issue); use one of "
+                            + ", ".join(repr(c.name) for c in spec.couplings))
+    coupling = s.read(common[ckey], choices=tuple(c.name for c in spec.couplings)) if ckey in common else None
     if coupling is None:
         coupling = spec.couplings[0].name
     values = {f.name: s.read(f) for f in spec.fields}
@@ -1150,8 +1171,8 @@ def _parse_absorber(s: _Section) -> NoAbsorber | DeviceConfig:
         else:
             mid = _tunable_mid(spec, values)
             mid = 0.0 if mid is None else mid  # a passive device: any input
-            k = float(values[rule.stiffness])
-            c = _finite(lambda: 2.0 * values[rule.ratio] * math.sqrt(k * registry.LAWS[kind]["mass"](mid, params)))
+            law = registry.LAWS[kind]
+            c = _finite(lambda: 2.0 * values[rule.ratio] * math.sqrt(law["stiffness"](mid, params) * law["mass"](mid, params)))
             _require(math.isfinite(c), s.f(rule.ratio),
                      f"the damping coefficient 2 zeta sqrt(k Mbar_ref) is not finite; give absorber.{rule.coefficient}")
         params[rule.symbol] = c
@@ -1212,7 +1233,9 @@ def _check_device_laws(spec: DeviceSpec, values: Mapping[str, Any], params: dict
         _require(math.isfinite(per_input), f"absorber.{scale_key}",
                  f"the effective mass per unit {t.input} squared is not a finite number "
                  f"(absorber.{scale_key} = {_num(values[scale_key])} {_unit_of(spec, scale_key)})")
-    stiff_key = spec.damping.stiffness if spec.damping is not None else "stiffness"
+    stiff_key = (spec.damping.stiffness if spec.damping is not None else None) or "stiffness"
+    if stiff_key not in values and t is not None:
+        stiff_key = t.range_keys[0]
     w = [_finite(lambda s=s: laws["stiffness"](s, params) / laws["mass"](s, params)) for s in ends]
     _require(all(math.isfinite(x) for x in w), f"absorber.{stiff_key}",
              f"absorber.{stiff_key} / effective mass = {_num(values.get(stiff_key, math.nan))} / {_num(min(m))} overflows")
@@ -1247,6 +1270,7 @@ def _parse_tuner(s: _Section, absorber: NoAbsorber | DeviceConfig) -> FixedTuner
     s.only_kind(kind, tuple(fs.values()))
     tunable = absorber.spec.tunable if isinstance(absorber, DeviceConfig) else None
     if kind == "fixed":
+        _own_alias(s, fs["value"], absorber)
         key = s.spelling(fs["value"], tunable.name if tunable is not None else None)
         value = s.read(fs["value"], preferred=key)
         _in_range(s.f(key), value, absorber)
@@ -1322,10 +1346,26 @@ def _in_range(fld: str, value: float | None, absorber: NoAbsorber | DeviceConfig
              f"must lie in [absorber.{lo_key}, absorber.{hi_key}] = [{_num(r[0])}, {_num(r[1])}] (got {_num(value)})")
 
 
+def _own_alias(s: _Section, fld: Field, absorber: NoAbsorber | DeviceConfig) -> str:
+    """The spelling of ``fld`` in the table; an alias naming a tunable (``beta0``) only for the
+    device whose tunable it names."""
+    key = s.spelling(fld)
+    if key != fld.name:
+        tunable = absorber.spec.tunable if isinstance(absorber, DeviceConfig) else None
+        own = tunable is not None and key in (tunable.name, f"{tunable.name}_rate_max", f"{tunable.name}0")
+        if not own:
+            kinds = tuple(k for k, sp in registry.DEVICES.items() if sp.tunable is not None
+                          and key in (sp.tunable.name, f"{sp.tunable.name}_rate_max", f"{sp.tunable.name}0"))
+            raise s.error(key, f"only for {_kinds_text(kinds, 'absorber.kind')} (absorber.kind is "
+                               f"'{absorber.kind}'); spell it {s.name}.{fld.name}")
+    return key
+
+
 def _parse_actuator(s: _Section, absorber: NoAbsorber | DeviceConfig) -> ActuatorConfig:
     fs = _fields("actuator")
+    _own_alias(s, fs["rate_max"], absorber)
     tau, rate = s.read(fs["time_constant"]), s.read(fs["rate_max"])
-    key = s.spelling(fs["initial"])
+    key = _own_alias(s, fs["initial"], absorber)
     initial = s.read(fs["initial"])
     _in_range(s.f(key), initial, absorber)
     return ActuatorConfig(time_constant=tau, rate_max=rate, initial=initial)
@@ -1630,7 +1670,7 @@ def _absorber_to_dict(ab: NoAbsorber | DeviceConfig) -> dict[str, Any]:
     out: dict[str, Any] = {"kind": ab.kind}
     out.update({k: _plain(v) for k, v in ab.values.items() if v is not None and k not in skip})
     if ab.coupling != spec.couplings[0].name:
-        out["coupling"] = ab.coupling
+        out[spec.coupling_key] = ab.coupling
     return out
 
 

@@ -220,15 +220,16 @@ class MassSplit:
 class DampingRule:
     """A damping coefficient given as a coefficient or a ratio.
 
-    ``coefficient`` (N·s/m) wins; else ``c = 2 ζ √(k m_ref)`` with ``ratio`` ζ, ``stiffness`` the
-    key of k, and m_ref the device's derived mass at the middle of its tunable range (its mass,
-    for a passive device).
+    ``coefficient`` (N·s/m) wins; else ``c = 2 ζ √(k_ref m_ref)`` with ``ratio`` ζ and k_ref, m_ref
+    the device's derived stiffness and mass at the middle of its tunable range (any input, for a
+    passive device); ``stiffness`` is the key of k reported in messages, None when the stiffness
+    is the tunable itself (a variable-stiffness device).
     """
 
     symbol: str
     ratio: str = "damping_ratio"
     coefficient: str = "damping"
-    stiffness: str = "stiffness"
+    stiffness: str | None = "stiffness"
 
 
 @dataclass(frozen=True)
@@ -264,6 +265,8 @@ class DeviceSpec:
         The generated model of the device on a rigid host (its tuning law comes from it).
     stroke : str
         The coordinate of the device's stroke (relative to its host) in its models.
+    coupling_key : str
+        The ``[absorber]`` key that selects the coupling (``"coupling"``; the TMDI's ``"reference"``).
     """
 
     kind: str
@@ -276,6 +279,7 @@ class DeviceSpec:
     damping: DampingRule | None = None
     mass_split: MassSplit | None = None
     notes: tuple = field(default=())
+    coupling_key: str = "coupling"
 
     def coupling(self, name: str | None) -> Coupling:
         if name is None:

@@ -1,7 +1,8 @@
 """A device's tuning law, from its derivation on a rigid host (never typed by hand).
 
 For the device alone (one coordinate, the stroke u, host held fixed) Lagrange gives
-M_d(s) ü = F_d. At a frozen tunable input s (ṡ = 0):
+M_d(s) ü = F_d. Linearized about q = 0 (U differentiated twice, then q = 0; the mass and damping at q = 0, so a
+pendulum's law is that of small angles) and at a frozen tunable input s (ṡ = 0):
 
     M̄(s) = M_d(s)                      effective mass (kg)
     K̄(s) = ∂²U/∂u²                     effective stiffness (N/m)
@@ -86,9 +87,12 @@ def derive_tuning(spec, alone: DerivedModel) -> TuningLaw:
             out = out.subs(old, new)
         return sp.simplify(out.xreplace(to_real))
 
-    mass = frozen(alone.mass_matrix[0, 0])
-    stiffness = frozen(sp.diff(alone.U, q, 2))
-    damping = frozen(-sp.diff(alone.forcing[0], qd))
+    def at_rest(expr):  # linearized about q = 0 (a pendulum's sin θ): after differentiating
+        return expr.subs(qd, 0).subs(q, 0) if expr.has(q) else expr
+
+    mass = frozen(at_rest(alone.mass_matrix[0, 0]))
+    stiffness = frozen(at_rest(sp.diff(alone.U, q, 2)))
+    damping = frozen(-at_rest(sp.diff(alone.forcing[0], qd)))
     frequency = sp.sqrt(stiffness / mass)
     inverse = None
     if spec.tunable is not None:

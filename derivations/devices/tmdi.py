@@ -1,0 +1,85 @@
+"""The tuned mass damper inerter (TMDI): a TMD (m, k, c) with an inerter of inertance b.
+
+An inerter develops a force b × (relative acceleration of its terminals); its kinetic energy is
+½ b (relative velocity)². One terminal is the mass, the other the *reference*:
+
+- ``ground``: the inerter runs from the mass to the ground, ½ b (ẋ + u̇)² (a grounded inerter:
+  to the host, under a force on the host, exactly a TMD of mass m + b);
+- ``host``: the inerter runs from the mass to the host, in parallel with the spring and dashpot,
+  ½ b u̇² (an inertial coupling the host feels: exactly a TMD of mass m²/(m + b), stiffness and
+  damping scaled by (m/(m + b))², plus a rigid mass m b/(m + b) on the host).
+
+On a rigid host both references are the same device: mass m + b on k and c (the tuning law).
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+from sympy.physics.mechanics import Point, ReferenceFrame
+
+from sartmd_sym.derivations.energies import half, on_sdof_host
+from sartmd_sym.derivations.symbols import P, c, k, m, u, x
+from sartmd_sym.schema import REQUIRED, Coupling, DampingRule, DeviceSpec, Field
+from sartmd_sym.symbolic.model import EnergyModel, Load
+
+b = sp.Symbol("b", positive=True)  # inertance
+SYMBOLS = {"b": ("kg", "inertance b of the TMDI's inerter")}
+
+_POS = dict(lo=0.0, lo_open=True)
+
+DEVICE = DeviceSpec(
+    kind="tmdi",
+    title="tuned mass damper inerter (TMD + inerter to the ground or to the host)",
+    fields=(
+        Field("absorber", "mass", "float", "kg", "Absorber mass m of the TMDI (kg), > 0.",
+              default=REQUIRED, symbol="m", **_POS),
+        Field("absorber", "stiffness", "float", "N/m", "Stiffness k of the TMDI's spring (N/m), > 0.",
+              default=REQUIRED, symbol="k", **_POS),
+        Field("absorber", "inertance", "float", "kg", "Inertance b of the TMDI's inerter (kg), > 0.",
+              default=REQUIRED, symbol="b", **_POS),
+        Field("absorber", "damping_ratio", "float", "-",
+              "Damping ratio zeta of the TMDI, 0 <= zeta < 1 (-); c = 2 zeta sqrt(k (m + b)).",
+              lo=0.0, hi=1.0, hi_open=True),
+        Field("absorber", "damping", "float", "N*s/m",
+              "Damping coefficient c of the TMDI (N s/m), >= 0; overrides damping_ratio.", lo=0.0),
+    ),
+    couplings=(
+        Coupling("ground", "tmdi_2dof_ground", "inerter from the mass to the ground: ½ b (ẋ + u̇)²"),
+        Coupling("host", "tmdi_2dof_host", "inerter from the mass to the host, in parallel with k and c: ½ b u̇²"),
+    ),
+    alone_model="tmdi",
+    stroke="u",
+    damping=DampingRule(symbol="c"),
+    coupling_key="reference",
+)
+
+PARAMS = (m, b, k, c)
+
+
+def alone() -> EnergyModel:
+    """The TMDI on a rigid host (= the ground): mass m and inerter b on k and c."""
+    frame = ReferenceFrame("N")
+    mass = Point("B")
+    mass.set_vel(frame, u.diff() * frame.x)
+    return EnergyModel(
+        name="tmdi", title="TMDI on a rigid host", source="issue 13",
+        q=(u,), T_raw=half * m * u.diff() ** 2 + half * b * u.diff() ** 2, constraints=(),
+        U=half * k * u**2,
+        loads=(Load("P", "external", mass, P * frame.x),
+               Load("damper c", "dissipative", mass, -c * u.diff() * frame.x)),
+        frame=frame, inputs=(P,), params=PARAMS, stroke=u,
+    )
+
+
+def models() -> tuple:
+    """The TMDI alone, then with the inerter to the ground, then to the host."""
+    v_box = x.diff() + u.diff()
+    return (
+        alone(),
+        on_sdof_host("tmdi_2dof_ground", "primary + TMDI, inerter to the ground", "issue 13",
+                     T_dev=half * m * v_box**2 + half * b * v_box**2, constraints=(),
+                     U_dev=half * k * u**2, damper=c, inputs=(P,), params=PARAMS),
+        on_sdof_host("tmdi_2dof_host", "primary + TMDI, inerter to the host", "issue 13",
+                     T_dev=half * m * v_box**2 + half * b * u.diff() ** 2, constraints=(),
+                     U_dev=half * k * u**2, damper=c, inputs=(P,), params=PARAMS),
+    )
