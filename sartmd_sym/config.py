@@ -1350,7 +1350,7 @@ def _own_alias(s: _Section, fld: Field, absorber: NoAbsorber | DeviceConfig) -> 
     """The spelling of ``fld`` in the table; an alias naming a tunable (``beta0``) only for the
     device whose tunable it names."""
     key = s.spelling(fld)
-    if key != fld.name:
+    if key != fld.name and isinstance(absorber, DeviceConfig):
         tunable = absorber.spec.tunable if isinstance(absorber, DeviceConfig) else None
         own = tunable is not None and key in (tunable.name, f"{tunable.name}_rate_max", f"{tunable.name}0")
         if not own:

@@ -613,7 +613,7 @@ def _variants(tmp_path):
     return [
         paper_case_dict(),
         tmd_dict(),
-        tmd_dict(tuner={"kind": "fixed", "beta": 0.5}),
+        tmd_dict(tuner={"kind": "fixed", "value": 0.5}),
         paper(**{"absorber.kind": "none"}),
         paper(**{"tuner.nfft": DELETE, "tuner.off_tune": 0.2, "tuner.seed": 11, "tuner.interpolate": False}),
         paper(**{"absorber.mass": DELETE, "absorber.m1": 0.5, "absorber.m2": 1.0, "absorber.coupling": "rack_on_primary"}),
@@ -721,8 +721,8 @@ def test_field_docs_cover_every_settable_key():
         "tuner.sample_rate": "(Hz)",
         "tuner.window": "(samples)",
         "actuator.time_constant": "(s)",
-        "actuator.rate_max": "(1/s)",
-        "actuator.beta_rate_max": "(1/s)",
+        "actuator.rate_max": "((tunable unit)/s)",
+        "actuator.beta_rate_max": "((tunable unit)/s)",
         "excitation.ramp_rate": "(Hz/s)",
         "excitation.amplitude": "(N)",
     }
@@ -750,7 +750,7 @@ def test_field_table_is_the_one_declaration():
     names = [f.dotted for f in FIELDS]
     assert len(names) == len(set(names))
     assert {f.section for f in FIELDS} == set(SECTIONS)
-    assert [f.name for f in FIELDS if f.section == "absorber"] == ["kind", "coupling"]
+    assert [f.name for f in FIELDS if f.section == "absorber"] == ["kind", "coupling", "reference"]
     src = Path(C.__file__).read_text()
     assert "mean_mass_eff(self, beta" in src and "1.5 *" not in src  # no hand-typed mass law
 

@@ -7,9 +7,11 @@
     sartmd design --primary-mass M --primary-frequency F --primary-damping-ratio Z --band LO HI
                   --mass-budget B [--json PATH] [--toml PATH]   a SARTMD proposal (Fig 7 as code)
     sartmd sweep SWEEP.toml --out DIR [--workers N] [--scheduler ADDRESS|local]
+    sartmd optimize CONFIG.toml --objective hinf|h2 [--excitation force|base] [--json PATH]
+    sartmd compare CONFIG.toml [--mass M] [--objective hinf|h2] [--json PATH]
 
 One module per command group (`derive`: derive and verify; `simulate`: simulate and reproduce;
-`design`; `sweep`), each with ``add_parser(subparsers)`` and one ``run_<command>_command(args)``
+`design`; `sweep`; `optimize`: optimize and compare), each with ``add_parser(subparsers)`` and one ``run_<command>_command(args)``
 per command. The commands raise; `main` alone turns an exception into an exit code and one line
 ``error: <field>: <message>`` on stderr (never a traceback):
 
@@ -57,12 +59,12 @@ def exit_code(err: BaseException) -> int | None:
 
 def build_parser() -> Parser:
     """The ``sartmd`` parser with every subcommand; ``args.func(args)`` runs the one parsed."""
-    from sartmd_sym.cli import derive, design, simulate, sweep
+    from sartmd_sym.cli import derive, design, optimize, simulate, sweep
 
     parser = Parser(prog="sartmd", description="Symbolic-to-numeric toolkit for the semiactive "
                                                 "rolling tuned mass damper (SARTMD).")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for group in (derive, simulate, design, sweep):
+    for group in (derive, simulate, design, sweep, optimize):
         group.add_parser(sub)
     return parser
 

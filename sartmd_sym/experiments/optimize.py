@@ -1,0 +1,201 @@
+"""Optimal passive tuning: the absorber's frequency and damping ratios minimising H∞ or H2.
+
+For a passive device on the configured structure (a TMD, a TMDI, a variable-stiffness TMD at a
+fixed stiffness, a SARTMD at a fixed β; any coupling) the two design variables are
+
+- ``frequency_ratio`` f = ω_d/ω_1, ω_d = √(k/m_d), ω_1 = √(K_p/M_p) the bare structure's
+  natural frequency;
+- ``damping_ratio`` ζ = c/(2 m_d ω_d);
+
+with m_d the absorber's own inertia: its derived effective mass on a rigid host at the frozen
+tunable input (m for a TMD; m + b for a TMDI, either reference; M̄(β) for the SARTMD). The mass
+ratio is μ = m_d/M_p. The device realises (f, ζ) with k = m_d (f ω_1)² (its stiffness key, or its
+tunable when the stiffness is the tunable) and c = 2 ζ m_d f ω_1.
+
+Objectives (the host displacement x under a force P on the host, from `linear.state_space`):
+
+- ``hinf``: max over ω of |K_p H_x(iω)|, the peak dynamic amplification (-), found on a grid up to
+  three times the highest mode and refined at every local maximum by a bounded scalar search;
+- ``h2``: K_p² σ_x² / ω_1 (-), σ_x² the variance of x for a white-noise force of unit two-sided
+  spectral density, σ_x² = Σ_xx with A Σ + Σ Aᵀ + B Bᵀ = 0 (`scipy.linalg.solve_continuous_lyapunov`).
+
+Both are minimised over (log f, log ζ) by Nelder–Mead from the classical TMD optimum for the same
+μ (a starting point only). An undamped primary is allowed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+
+from sartmd_sym.config import Config, ConfigError, DeviceConfig, with_overrides
+from sartmd_sym.runtime import linear
+
+__all__ = ["Optimum", "OBJECTIVES", "EXCITATIONS", "optimize", "realize", "objective_value",
+           "absorber_inertia", "hinf_peak", "h2_norm"]
+
+OBJECTIVES = ("hinf", "h2")
+EXCITATIONS = ("force", "base")
+
+#: Grid points of the H∞ search before each local maximum is refined.
+_GRID = 4000
+
+
+@dataclass(frozen=True)
+class Optimum:
+    """The optimum of one device on one structure (conventions: the module docstring)."""
+
+    device: str
+    objective: str
+    excitation: str
+    mass_ratio: float
+    frequency_ratio: float
+    damping_ratio: float
+    value: float
+    coupling: str
+    tunable_value: float | None
+    within_range: bool
+
+    def as_json(self) -> dict:
+        return asdict(self)
+
+
+def _check(cfg: Config, objective: str, excitation: str) -> DeviceConfig:
+    if objective not in OBJECTIVES:
+        raise ConfigError("--objective", f"must be one of {', '.join(map(repr, OBJECTIVES))} (got {objective!r})")
+    if excitation not in EXCITATIONS:
+        raise ConfigError("--excitation", f"must be one of {', '.join(map(repr, EXCITATIONS))} (got {excitation!r})")
+    if excitation == "base":
+        raise ConfigError("--excitation", "'base' (ground motion) needs the structures issue; only 'force' "
+                                          "is available in this version")
+    ab = cfg.absorber
+    if not isinstance(ab, DeviceConfig):
+        raise ConfigError("absorber.kind", "optimize needs a device (absorber.kind is 'none')")
+    return ab
+
+
+def _frozen_value(cfg: Config) -> float | None:
+    return linear.default_beta(cfg)
+
+
+def absorber_inertia(cfg: Config) -> float:
+    """m_d (kg): the device's derived effective mass on a rigid host at its frozen tunable input."""
+    s0 = _frozen_value(cfg)
+    return float(cfg.absorber.effective_mass(0.0 if s0 is None else s0))
+
+
+def _omega1(cfg: Config) -> float:
+    return math.sqrt(cfg.primary.stiffness / cfg.primary.mass)
+
+
+def realize(cfg: Config, frequency_ratio: float, damping_ratio: float) -> tuple[Config, float | None]:
+    """``cfg`` with the device's stiffness and damping set to (f, ζ), and the frozen tunable value.
+
+    A device whose stiffness is a key (``DampingRule.stiffness``) gets k = m_d (f ω_1)² there and
+    keeps its frozen tunable; one whose stiffness is its tunable (vs_tmd) is frozen at the value
+    its derived law gives for ω_d (its range widened to contain it when needed; `optimize`
+    reports whether it lies in the configured range).
+    """
+    ab = cfg.absorber
+    spec = ab.spec
+    m_d = absorber_inertia(cfg)
+    w_d = frequency_ratio * _omega1(cfg)
+    over: dict = {"absorber.damping": 2.0 * damping_ratio * m_d * w_d, "absorber.damping_ratio": None}
+    s0 = _frozen_value(cfg)
+    key = spec.damping.stiffness if spec.damping is not None else None
+    if key is not None and any(f.name == key for f in spec.fields):
+        over[f"absorber.{key}"] = m_d * w_d**2
+    elif spec.tunable is not None:
+        from sartmd_sym.generated import registry
+
+        inverse = registry.LAWS[spec.kind]["tunable_for_frequency"]
+        if inverse is None:
+            raise ConfigError("absorber.kind", f"{spec.kind!r}: its stiffness is neither a key nor a "
+                                               "tunable with a closed-form law; cannot realise a frequency")
+        s0 = float(inverse(w_d, dict(ab.params)))
+        lo_key, hi_key = spec.tunable.range_keys
+        lo, hi = ab.tunable_range
+        over[f"absorber.{lo_key}"] = min(lo, s0 / 1.001)
+        over[f"absorber.{hi_key}"] = max(hi, s0 * 1.001)
+    else:
+        raise ConfigError("absorber.kind", f"{spec.kind!r} declares no stiffness to tune")
+    if spec.tunable is not None:
+        over["tuner"] = {"kind": "fixed", "value": s0}
+    return with_overrides(cfg, over), s0
+
+
+def hinf_peak(ss: linear.StateSpace, scale: float) -> float:
+    """max over f of |scale · H_x(2π i f)| (grid to 3× the highest mode, each peak refined)."""
+    top = max(md.frequency_hz for md in linear.modes(ss))
+    f = np.linspace(0.0, 3.0 * top, _GRID)
+    mag = np.abs(linear.frf(ss, f)["x"]) * scale
+    best = float(mag.max())
+    df = f[1] - f[0]
+    peaks = [i for i in range(1, f.size - 1) if mag[i] >= mag[i - 1] and mag[i] >= mag[i + 1]]
+    for i in peaks:
+        res = scipy.optimize.minimize_scalar(
+            lambda fr: -abs(linear.frf(ss, np.array([fr]))["x"][0]) * scale,
+            bounds=(f[i] - df, f[i] + df), method="bounded", options={"xatol": 1e-10 * max(top, 1.0)})
+        best = max(best, -float(res.fun))
+    return best
+
+
+def h2_norm(ss: linear.StateSpace) -> float:
+    """σ_x² (m²/(N² s)): the Lyapunov variance of x for a unit two-sided white-noise force."""
+    if np.any(np.linalg.eigvals(ss.A).real >= 0.0):
+        return math.inf
+    sigma = scipy.linalg.solve_continuous_lyapunov(np.asarray(ss.A), -np.asarray(ss.B) @ np.asarray(ss.B).T)
+    i = ss.index("x")
+    return float(sigma[i, i])
+
+
+def objective_value(cfg: Config, frequency_ratio: float, damping_ratio: float, objective: str = "hinf") -> float:
+    """The objective (dimensionless, see the module docstring) of ``cfg``'s device at (f, ζ)."""
+    new, s0 = realize(cfg, frequency_ratio, damping_ratio)
+    ss = linear.state_space(new, s0)
+    kp = cfg.primary.stiffness
+    if objective == "hinf":
+        return hinf_peak(ss, kp)
+    return h2_norm(ss) * kp**2 / _omega1(cfg)
+
+
+def optimize(cfg: Config, objective: str = "hinf", excitation: str = "force") -> Optimum:
+    """The (f, ζ) minimising ``objective`` for ``cfg``'s device on its structure.
+
+    Parameters
+    ----------
+    cfg : Config
+        A configuration with a device; a tunable device is frozen at its fixed tuner's value,
+        else at mid-range (`linear.default_beta`), except a device whose stiffness is its tunable.
+    objective : str
+        ``"hinf"`` (peak of |K_p H_x|) or ``"h2"`` (K_p² σ_x² / ω_1 under white-noise force).
+    excitation : str
+        ``"force"`` on the host; ``"base"`` is refused until ground motion exists.
+
+    Returns
+    -------
+    Optimum
+    """
+    ab = _check(cfg, objective, excitation)
+    mu = absorber_inertia(cfg) / cfg.primary.mass
+    start = (math.log(1.0 / (1.0 + mu)), math.log(math.sqrt(3.0 * mu / (8.0 * (1.0 + mu) ** 3))))
+
+    def cost(z):
+        f, zeta = math.exp(z[0]), math.exp(z[1])
+        if zeta >= 1.0:
+            return math.inf
+        return objective_value(cfg, f, zeta, objective)
+
+    res = scipy.optimize.minimize(cost, np.array(start), method="Nelder-Mead",
+                                  options={"xatol": 1e-7, "fatol": 1e-12, "maxiter": 4000})
+    f, zeta = math.exp(res.x[0]), math.exp(res.x[1])
+    _, s0 = realize(cfg, f, zeta)
+    rng = ab.tunable_range
+    inside = rng is None or s0 is None or (rng[0] <= s0 <= rng[1])
+    return Optimum(device=ab.kind, objective=objective, excitation=excitation, mass_ratio=mu,
+                   frequency_ratio=f, damping_ratio=zeta, value=float(res.fun), coupling=ab.coupling,
+                   tunable_value=s0, within_range=bool(inside))
