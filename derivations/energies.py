@@ -118,6 +118,19 @@ def on_sdof_host(name: str, title: str, source: str, *, T_dev, constraints, U_de
     )
 
 
+def alone_on_rigid_host(name: str, title: str, source: str, *, T, U, damper, inputs: tuple,
+                        params: tuple) -> EnergyModel:
+    """A one-coordinate device on a rigid host: q = (u,), the force P and a dashpot ``damper``
+    across the stroke u acting on its mass (the model the tuning law is derived from)."""
+    frame, box = _frame_and_point("B", u.diff())
+    return EnergyModel(
+        name=name, title=title, source=source, q=(u,), T_raw=T, constraints=(), U=U,
+        loads=(Load("P", "external", box, P * frame.x),
+               Load(f"damper {damper}", "dissipative", box, -damper * u.diff() * frame.x)),
+        frame=frame, inputs=inputs, params=params, stroke=u,
+    )
+
+
 def base_models() -> tuple[EnergyModel, ...]:
     """The models that are not devices: the rolling SDOF and the bare primary."""
     return (rolling_sdof(), primary_sdof())

@@ -160,6 +160,11 @@ _COUPLING_FIELDS = _coupling_fields()
 _COUPLING_KEYS = tuple(f.name for f in _COUPLING_FIELDS)
 
 
+def _alias_text(suffix: str) -> str:
+    return ", ".join(f"{t.name}{suffix} for absorber.kind = '{k}'" for k, s in registry.DEVICES.items()
+                     if (t := s.tunable) is not None)
+
+
 def _tunables_text() -> str:
     return ", ".join(f"{t.name} for absorber.kind = '{k}'" for k, s in registry.DEVICES.items()
                      if (t := s.tunable) is not None)
@@ -192,7 +197,7 @@ FIELDS: tuple[Field, ...] = (
           choices=TunerKind.names(), default=REQUIRED),
     Field("tuner", "value", "float", _TUNABLE_UNIT,
           f"Constant value of the tunable input commanded by the fixed tuner ({_TUNABLE_UNIT}), > 0, "
-          f"within the device's tunable range; the key may be spelled as the tunable ({_tunables_text()}).",
+          f"within the device's tunable range; the key may be spelled as the tunable, for its device only ({_tunables_text()}).",
           kinds=("fixed",), default=REQUIRED, aliases=_TUNABLE_NAMES, **_POS),
     Field("tuner", "signal", "str", "-",
           "Signal analysed by the stft tuner (-), 'primary_displacement', 'excitation' or 'absorber_stroke'.",
@@ -225,13 +230,13 @@ FIELDS: tuple[Field, ...] = (
           "Time constant of the first-order actuator lag (s), > 0 and >= simulation.dt.", default=REQUIRED, **_POS),
     Field("actuator", "rate_max", "float", _RATE_UNIT,
           f"Maximum rate of change of the tunable input ({_RATE_UNIT}), > 0; default inf (no rate limit); "
-          f"also spelled as the tunable's name + '_rate_max' ({', '.join(f'{n}_rate_max' for n in _TUNABLE_NAMES)}).",
+          f"also spelled as the tunable's name + '_rate_max', for its device only ({_alias_text('_rate_max')}).",
           default=math.inf, allow_inf=True, aliases=tuple(f"{n}_rate_max" for n in _TUNABLE_NAMES), **_POS),
     Field("actuator", "initial", "float", _TUNABLE_UNIT,
           f"Initial value of the tunable input at t = 0 ({_TUNABLE_UNIT}), > 0, within the device's tunable "
           "range; omitted means the tuner's first command (fixed: its value; ideal: the command for the "
           "forcing frequency at t = 0; stft: the range end of the lowest frequency, held until the first "
-          f"window is full); also spelled as the tunable's name + '0' ({', '.join(f'{n}0' for n in _TUNABLE_NAMES)}).",
+          f"window is full); also spelled as the tunable's name + '0', for its device only ({_alias_text('0')}).",
           aliases=tuple(f"{n}0" for n in _TUNABLE_NAMES), **_POS),
     # [excitation]
     Field("excitation", "kind", "str", "-",

@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-from sympy.physics.mechanics import Point, ReferenceFrame
-
-from sartmd_sym.derivations.energies import half, on_sdof_host
+from sartmd_sym.derivations.energies import alone_on_rigid_host, half, on_sdof_host
 from sartmd_sym.derivations.symbols import P, c, k, m, u
 from sartmd_sym.schema import REQUIRED, Coupling, DampingRule, DeviceSpec, Field
-from sartmd_sym.symbolic.model import EnergyModel, Load
+from sartmd_sym.symbolic.model import EnergyModel
 
 SYMBOLS: dict = {}  # m, k, c are in the base glossary
 
@@ -34,16 +32,9 @@ DEVICE = DeviceSpec(
 
 def alone() -> EnergyModel:
     """The TMD on a rigid host: mass m, spring k, dashpot c, force P on the mass."""
-    frame = ReferenceFrame("N")
-    mass = Point("B")
-    mass.set_vel(frame, u.diff() * frame.x)
-    return EnergyModel(
-        name="tmd", title="classical TMD on a rigid host", source="Section 5 (TMD case)",
-        q=(u,), T_raw=half * m * u.diff() ** 2, constraints=(), U=half * k * u**2,
-        loads=(Load("P", "external", mass, P * frame.x),
-               Load("damper c", "dissipative", mass, -c * u.diff() * frame.x)),
-        frame=frame, inputs=(P,), params=(m, k, c), stroke=u,
-    )
+    return alone_on_rigid_host("tmd", "classical TMD on a rigid host", "Section 5 (TMD case)",
+                               T=half * m * u.diff() ** 2, U=half * k * u**2, damper=c,
+                               inputs=(P,), params=(m, k, c))
 
 
 def models() -> tuple:

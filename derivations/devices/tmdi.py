@@ -15,12 +15,11 @@ On a rigid host both references are the same device: mass m + b on k and c (the 
 from __future__ import annotations
 
 import sympy as sp
-from sympy.physics.mechanics import Point, ReferenceFrame
 
-from sartmd_sym.derivations.energies import half, on_sdof_host
+from sartmd_sym.derivations.energies import alone_on_rigid_host, half, on_sdof_host
 from sartmd_sym.derivations.symbols import P, c, k, m, u, x
 from sartmd_sym.schema import REQUIRED, Coupling, DampingRule, DeviceSpec, Field
-from sartmd_sym.symbolic.model import EnergyModel, Load
+from sartmd_sym.symbolic.model import EnergyModel
 
 b = sp.Symbol("b", positive=True)  # inertance
 SYMBOLS = {"b": ("kg", "inertance b of the TMDI's inerter")}
@@ -58,17 +57,9 @@ PARAMS = (m, b, k, c)
 
 def alone() -> EnergyModel:
     """The TMDI on a rigid host (= the ground): mass m and inerter b on k and c."""
-    frame = ReferenceFrame("N")
-    mass = Point("B")
-    mass.set_vel(frame, u.diff() * frame.x)
-    return EnergyModel(
-        name="tmdi", title="TMDI on a rigid host", source="issue 13",
-        q=(u,), T_raw=half * m * u.diff() ** 2 + half * b * u.diff() ** 2, constraints=(),
-        U=half * k * u**2,
-        loads=(Load("P", "external", mass, P * frame.x),
-               Load("damper c", "dissipative", mass, -c * u.diff() * frame.x)),
-        frame=frame, inputs=(P,), params=PARAMS, stroke=u,
-    )
+    return alone_on_rigid_host("tmdi", "TMDI on a rigid host", "issue 13",
+                               T=half * (m + b) * u.diff() ** 2, U=half * k * u**2, damper=c,
+                               inputs=(P,), params=PARAMS)
 
 
 def models() -> tuple:

@@ -6,12 +6,11 @@ derivation's actuator power). The damping ratio is turned into c at mid-range st
 
 from __future__ import annotations
 
-from sympy.physics.mechanics import Point, ReferenceFrame, dynamicsymbols
+from sympy.physics.mechanics import dynamicsymbols
 
-from sartmd_sym.derivations.energies import half, on_sdof_host
+from sartmd_sym.derivations.energies import alone_on_rigid_host, half, on_sdof_host
 from sartmd_sym.derivations.symbols import P, c, m, u, x
 from sartmd_sym.schema import REQUIRED, Coupling, DampingRule, DeviceSpec, Field, Tunable
-from sartmd_sym.symbolic.model import EnergyModel, Load
 
 k_v = dynamicsymbols("k_v")  # the tunable stiffness, a specified function of time
 SYMBOLS = {"k_v": ("N/m", "variable spring stiffness k_v(t)")}
@@ -45,15 +44,9 @@ DEVICE = DeviceSpec(
 
 def models() -> tuple:
     """The device alone on a rigid host, then on the SDOF primary."""
-    frame = ReferenceFrame("N")
-    box = Point("B")
-    box.set_vel(frame, u.diff() * frame.x)
-    alone = EnergyModel(
-        name="vs_tmd", title="variable-stiffness TMD on a rigid host", source="issue 13",
-        q=(u,), T_raw=half * m * u.diff() ** 2, constraints=(), U=half * k_v * u**2,
-        loads=(Load("P", "external", box, P * frame.x),
-               Load("damper c", "dissipative", box, -c * u.diff() * frame.x)),
-        frame=frame, inputs=(P, k_v), params=(m, c), stroke=u)
+    alone = alone_on_rigid_host("vs_tmd", "variable-stiffness TMD on a rigid host", "issue 13",
+                                T=half * m * u.diff() ** 2, U=half * k_v * u**2, damper=c,
+                                inputs=(P, k_v), params=(m, c))
     coupled = on_sdof_host("vs_tmd_2dof", "primary + variable-stiffness TMD", "issue 13",
                            T_dev=half * m * (x.diff() + u.diff()) ** 2, constraints=(),
                            U_dev=half * k_v * u**2, damper=c, inputs=(P, k_v), params=(m, c))
