@@ -318,3 +318,64 @@ def test_bad_input_from_the_cli_exits_2(tmp_path, capsys):
 def test_k_v_aliases_are_the_vs_tmds_own():
     cfg = cfg_of(VS, tuner={"kind": "fixed", "k_v": 1.2e5}, actuator={**ACT, "k_v_rate_max": 1e6, "k_v0": 1.2e5})
     assert cfg.tuner.value == 1.2e5 and cfg.actuator.rate_max == 1e6 and cfg.actuator.initial == 1.2e5
+
+
+# --------------------------------------------------------------------------- batch, sweep, tuning law
+
+def test_batch_runs_the_tmdi_references_and_the_vs_tmd():
+    import pandas as pd
+
+    from sartmd_sym.batch import simulate_batch
+    from sartmd_sym.runtime.simulate import performance_indices, uncontrolled
+
+    base = tmdi("ground")
+    table = simulate_batch(pd.DataFrame({"absorber.reference": ["ground", "host"],
+                                         "absorber.inertance": [B, 2 * B]}), base)
+    single = simulate(base, record=False)
+    assert table["pi.d_max"].iloc[0] == performance_indices(single, simulate(uncontrolled(base), record=False))["d_max"]
+    assert table["pi.d_max"].iloc[0] != table["pi.d_max"].iloc[1]
+    vs = cfg_of(VS, tuner={"kind": "ideal"}, actuator=ACT)
+    t2 = simulate_batch(pd.DataFrame({"absorber.mass": [3.0, 4.0]}), vs)
+    assert all(0 < v < 1 for v in t2["pi.d_max"])
+
+
+def test_sweep_runs_the_tmdi(tmp_path):
+    path = _toml(tmp_path, 'kind = "tmdi"\nmass = 4.0\nstiffness = 1.2e5\ndamping_ratio = 0.1\ninertance = 2.0')
+    (tmp_path / "sweep.toml").write_text(f'base = "{path.name}"\n[axes]\n"absorber.reference" = ["ground", "host"]\n'
+                                         '"absorber.inertance" = [1.0, 2.0]\n', encoding="utf-8")
+    assert main(["sweep", str(tmp_path / "sweep.toml"), "--out", str(tmp_path / "out")]) == 0
+
+
+def test_tuning_law_is_linearized_about_rest():
+    """A pendulum-like alone model (U = −m g L cos θ, T = ½ m L² θ̇², L(t) specified; the radial
+    ½ m L̇² is left out: with it the x equation needs L̈, see the issue 13 report): the derived law
+    is the small-angle one, ω = √(g/L), inverse L = g/ω², though the equations keep sin θ."""
+    import sympy as sp
+    from sympy.physics.mechanics import Point, ReferenceFrame, dynamicsymbols
+
+    from sartmd_sym.derivations.symbols import P, c, m
+    from sartmd_sym.schema import DeviceSpec, Field, Tunable
+    from sartmd_sym.symbolic.lagrange import derive
+    from sartmd_sym.symbolic.model import EnergyModel, Load
+    from sartmd_sym.symbolic.tuning import OMEGA, S, derive_tuning
+
+    th, ell = dynamicsymbols("theta ell")
+    g = sp.Symbol("g", positive=True)
+    frame = ReferenceFrame("N")
+    bob = Point("B")
+    e_t = sp.cos(th) * frame.x + sp.sin(th) * frame.y
+    bob.set_vel(frame, ell * th.diff() * e_t)
+    model = EnergyModel(name="pend", title="pendulum", source="test", q=(th,),
+                        T_raw=sp.Rational(1, 2) * m * ell**2 * th.diff() ** 2,
+                        constraints=(), U=-m * g * ell * sp.cos(th),
+                        loads=(Load("P", "external", bob, P * frame.x),), frame=frame, inputs=(P, ell),
+                        params=(m, c, g), stroke=th)
+    spec = DeviceSpec(kind="pend", title="pendulum", fields=(Field("absorber", "mass", "float", "kg", "m", symbol="m"),),
+                      couplings=(), alone_model="pend", stroke="theta",
+                      tunable=Tunable("length", "m", input="ell", scale=None, range_keys=("lo", "hi")))
+    derived = derive(model)
+    assert derived.forcing.has(sp.sin(th))  # the full equations, no small-angle shortcut
+    law = derive_tuning(spec, derived)
+    gs = next(p for p in law.params if p.name == "g")
+    assert sp.simplify(law.frequency - sp.sqrt(gs / S)) == 0
+    assert sp.simplify(law.inverse - gs / OMEGA**2) == 0
