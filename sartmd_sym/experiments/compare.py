@@ -13,7 +13,8 @@ Templates (stated in each row's ``note``):
 - ``tmd``: mass M;
 - ``tmdi``: mass M and inertance b = M (an inertance ratio of 1), inerter to the ground;
 - ``vs_tmd``: mass M, stiffness range [M (ω_lo)², M (ω_hi)²] spanning the configured tuner band
-  (the excitation's frequency ÷/× 1.5 when there is none);
+  (the excitation's frequency ÷/× 1.5 when there is none), the configured actuator's time
+  constant and no rate limit (a configured rate limit is in another device's unit);
 - ``sartmd``: the configured SARTMD with its total mass set to M (a SARTMD needs a design,
   ``sartmd design``, so it is compared only when the configuration holds one).
 """
@@ -46,6 +47,9 @@ def _templates(cfg: Config, mass: float) -> dict:
     lo, hi = _band_hz(cfg)
     tuner = base.get("tuner") or {"kind": "ideal"}
     actuator = base.get("actuator") or {"time_constant": 0.01}
+    # a rate limit and an initial value are in the configured device's tunable unit: another
+    # device keeps the time constant only (no rate limit)
+    other_actuator = {"time_constant": actuator["time_constant"]}
     if tuner.get("kind") == "fixed":
         tuner = {"kind": "ideal"}
     w = lambda f: (2 * math.pi * f) ** 2  # noqa: E731
@@ -56,8 +60,9 @@ def _templates(cfg: Config, mass: float) -> dict:
                   "stiffness": mass * w(lo), "damping_ratio": 0.1}, None,
                  "mass M, inertance b = M to the ground, passive at its optimum"),
         "vs_tmd": ({"kind": "vs_tmd", "mass": mass, "stiffness_min": mass * w(lo),
-                    "stiffness_max": mass * w(hi), "damping_ratio": 0.1}, (tuner, actuator),
-                   f"mass M, k_v in [M (2 pi {lo:.3g} Hz)^2, M (2 pi {hi:.3g} Hz)^2], tuner {tuner['kind']}"),
+                    "stiffness_max": mass * w(hi), "damping_ratio": 0.1}, (tuner, other_actuator),
+                   f"mass M, k_v in [M (2 pi {lo:.3g} Hz)^2, M (2 pi {hi:.3g} Hz)^2], tuner {tuner['kind']}, "
+                   "actuator time constant only (no rate limit)"),
     }
     if cfg.absorber.kind == "sartmd":
         ab = dict(base["absorber"])
