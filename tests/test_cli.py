@@ -94,7 +94,7 @@ def test_every_command_is_registered_once():
     from sartmd_sym.cli import build_parser
 
     sub = next(a for a in build_parser()._actions if a.dest == "command")
-    assert list(sub.choices) == ["derive", "verify", "simulate", "reproduce", "design", "sweep"]
+    assert list(sub.choices) == ["derive", "verify", "simulate", "reproduce", "design", "sweep", "optimize", "compare"]
 
 
 def test_exit_codes_come_from_one_table():
