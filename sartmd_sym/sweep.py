@@ -1,4 +1,5 @@
-"""``sartmd sweep SWEEP.toml --out PATH [--workers N] [--scheduler ADDRESS|local]``: resumable sweeps.
+"""``sartmd sweep SWEEP.toml --out PATH [--workers N] [--scheduler ADDRESS|local] [--format F]``:
+resumable sweeps.
 
 A sweep file names a base configuration and the axes of a design grid::
 
@@ -18,15 +19,22 @@ in the same directory, fsync, ``os.replace``), so an interrupted sweep (Ctrl-C, 
 ``kill -9``) rerun with the same command skips the finished chunks and ends with exactly one row
 per design, identical to an uninterrupted run. Layout of ``--out``::
 
-    sweep.json                          manifest: sweep hash, rows, chunks, columns, status
-    chunk-<hash12>-<index:06d>.csv      one per chunk, design_id + axes + results, in design order
-    results.csv                         every chunk concatenated in design order (written last)
+    sweep.json                          manifest: sweep hash, file format, rows, chunks, columns,
+                                        status
+    chunk-<hash12>-<index:06d>.<ext>    one per chunk, design_id + axes + results, in design order
+    results.<ext>                       every chunk concatenated in design order (written last)
     .sweep.lock                         flock'ed while a run writes (a second run is refused)
     .tmp-*                              files being written; left by a kill, removed on rerun
 
 The sweep hash is the sha256 of the canonical JSON of the resolved base configuration, the axes,
 the chunk size, the package version and the generated-code stamp; a different sweep into the same
-directory is refused. Floats are written with 17 significant digits (exact round trip).
+directory is refused.
+
+File format (``<ext>``): ``parquet`` when ``pyarrow`` is installed (the ``parquet`` extra), else
+``csv``; ``--format`` chooses. The manifest records it and a directory is only ever written in one
+format: a rerun resumes in the manifest's format, and a ``--format`` that differs from it (or a
+Parquet sweep resumed without pyarrow) is refused. Floats round-trip exactly in both: Parquet
+stores float64, CSV has 17 significant digits.
 
 ``sartmd sweep`` (`sartmd_sym.cli.sweep`) runs a sweep file; its exit codes (`sartmd_sym.cli`):
 0 success; 1 a sweep that could not run to its end (`SweepRunError`); 2 bad input, including an
@@ -52,10 +60,12 @@ from pathlib import Path
 from typing import Any
 
 __all__ = ["main_sweep", "load_sweep", "run_sweep", "compute_chunk", "Sweep", "SweepError",
-           "SweepRunError", "MANIFEST", "RESULTS", "DEFAULT_CHUNK_ROWS"]
+           "SweepRunError", "MANIFEST", "RESULTS", "DEFAULT_CHUNK_ROWS", "FILE_FORMATS",
+           "results_name", "parquet_available", "read_table"]
 
 MANIFEST = "sweep.json"
-RESULTS = "results.csv"
+RESULTS = "results.csv"  # the CSV format's results file; see `results_name`
+FILE_FORMATS = ("parquet", "csv")
 LOCK = ".sweep.lock"
 DEFAULT_CHUNK_ROWS = 256
 FORMAT = "sartmd-sweep/1"
@@ -119,9 +129,9 @@ class Sweep:
     def short_hash(self) -> str:
         return self.sweep_hash[:12]
 
-    def chunk_name(self, index: int) -> str:
-        """File name of chunk ``index`` (0-based)."""
-        return f"chunk-{self.short_hash}-{index:06d}.csv"
+    def chunk_name(self, index: int, file_format: str = "csv") -> str:
+        """File name of chunk ``index`` (0-based) in ``file_format`` ('parquet' or 'csv')."""
+        return f"chunk-{self.short_hash}-{index:06d}.{file_format}"
 
     def chunk_rows_range(self, index: int) -> range:
         """design_ids of chunk ``index``."""
@@ -132,6 +142,35 @@ class Sweep:
 def _hint(word: str, known: tuple[str, ...]) -> str:
     match = difflib.get_close_matches(word, list(known), n=1, cutoff=0.6)
     return f" (did you mean '{match[0]}'?)" if match else f" (expected one of {', '.join(known)})"
+
+
+def parquet_available() -> bool:
+    """True when ``pyarrow`` (with its Parquet module) can be imported."""
+    try:
+        import pyarrow  # noqa: F401
+        import pyarrow.parquet  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def results_name(file_format: str) -> str:
+    """File name of the concatenated results in ``file_format``: results.parquet / results.csv."""
+    return f"results.{file_format}"
+
+
+def read_table(path: str | os.PathLike, columns: list[str] | None = None):
+    """A sweep's chunk or results file (.parquet or .csv) as a pandas DataFrame, floats exact."""
+    import pandas as pd
+
+    path = Path(path)
+    if path.suffix == ".parquet":
+        import pyarrow.parquet as pq
+
+        return pq.read_table(path, columns=columns).to_pandas()
+    # %.17g round-trips with pandas >= 3's default parser; older pandas needs round_trip asked for
+    kw = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+    return pd.read_csv(path, usecols=columns, **kw)
 
 
 def _package_version() -> str:
@@ -283,11 +322,12 @@ def _fsync_dir(directory: Path) -> None:
 
 
 @contextlib.contextmanager
-def _atomic_writer(path: Path):
-    """Text file handle whose content replaces ``path`` only once complete and fsync'ed."""
+def _atomic_writer(path: Path, binary: bool = False):
+    """File handle (text, or bytes if ``binary``) whose content replaces ``path`` only once
+    complete and fsync'ed."""
     tmp = path.with_name(f"{_TMP_PREFIX}{path.name}.{os.getpid()}")
     try:
-        with open(tmp, "w", encoding="utf-8", newline="") as fh:
+        with (open(tmp, "wb") if binary else open(tmp, "w", encoding="utf-8", newline="")) as fh:
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
@@ -300,16 +340,25 @@ def _atomic_writer(path: Path):
 
 
 def _write_chunk(path: Path, df) -> None:
+    if path.suffix == ".parquet":
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        with _atomic_writer(path, binary=True) as fh:
+            pq.write_table(pa.Table.from_pandas(df, preserve_index=False), fh)
+        return
     with _atomic_writer(path) as fh:
         df.to_csv(fh, index=False, float_format=FLOAT_FORMAT, lineterminator="\n")
 
 
-def _write_manifest(out: Path, sweep: Sweep, status: str, columns: list[str] | None) -> None:
+def _write_manifest(out: Path, sweep: Sweep, file_format: str, status: str,
+                    columns: list[str] | None) -> None:
     data = {"format": FORMAT, "sweep_hash": sweep.sweep_hash, "version": _package_version(),
             "sweep_file": str(Path(os.path.abspath(sweep.path))), "n_rows": sweep.n_rows,
             "n_chunks": sweep.n_chunks, "chunk_rows": sweep.chunk_rows,
-            "chunk_files": f"chunk-{sweep.short_hash}-<index:06d>.csv", "results": RESULTS,
-            "columns": columns, "status": status}
+            "file_format": file_format,
+            "chunk_files": f"chunk-{sweep.short_hash}-<index:06d>.{file_format}",
+            "results": results_name(file_format), "columns": columns, "status": status}
     with _atomic_writer(out / MANIFEST) as fh:
         fh.write(json.dumps(data, indent=2) + "\n")
 
@@ -329,10 +378,8 @@ def _read_manifest(out: Path) -> dict | None:
 
 def _chunk_ok(path: Path, ids: range) -> bool:
     """A finished chunk file holds exactly the design_ids of its chunk, in order."""
-    import pandas as pd
-
     try:
-        got = pd.read_csv(path, usecols=["design_id"])["design_id"].tolist()
+        got = read_table(path, columns=["design_id"])["design_id"].tolist()
     except Exception:  # noqa: BLE001 - any unreadable file is recomputed
         return False
     return got == list(ids)
@@ -353,34 +400,80 @@ def _lock(out: Path):
     return fh
 
 
-def _prepare_out(out: Path, sweep: Sweep) -> None:
-    """Refuse a directory that holds another sweep; clear temporary files of killed runs."""
+def choose_format(requested: str | None, manifest: dict | None, out: Path) -> str:
+    """The file format of a run into ``out``: the manifest's when resuming (a ``requested`` one
+    that differs is refused), else ``requested``, else parquet if pyarrow is installed."""
+    recorded = None
+    if manifest is not None:
+        recorded = manifest.get("file_format", "csv")  # manifests before the Parquet option: CSV
+        if recorded not in FILE_FORMATS:
+            raise SweepError(f"{out / MANIFEST}: unknown file_format {recorded!r}; use another --out")
+        if requested is not None and requested != recorded:
+            raise SweepError(f"{out} holds this sweep in {recorded} format; resume with --format "
+                             f"{recorded} (or omit --format), or use another --out")
+    fmt = recorded or requested or ("parquet" if parquet_available() else "csv")
+    if fmt == "parquet" and not parquet_available():
+        where = f"{out} holds this sweep in parquet format, which" if recorded else "--format parquet"
+        raise SweepError(f"{where} needs pyarrow, which is not installed: install the 'parquet' "
+                         "extra (pip install 'sartmd_sym[parquet]')")
+    return fmt
+
+
+def _prepare_out(out: Path, sweep: Sweep, requested: str | None) -> tuple[str, dict | None]:
+    """Refuse a directory that holds another sweep or chunks in another format; clear temporary
+    files of killed runs. Return the run's file format (`choose_format`) and the manifest."""
     manifest = _read_manifest(out)
     if manifest is not None and manifest["sweep_hash"] != sweep.sweep_hash:
         raise SweepError(f"{out} holds a different sweep (hash {str(manifest['sweep_hash'])[:12]}, "
                          f"this one {sweep.short_hash}); use another --out")
-    for path in out.glob("chunk-*.csv"):
+    file_format = choose_format(requested, manifest, out)
+    for path in out.glob("chunk-*"):
         if not path.name.startswith(f"chunk-{sweep.short_hash}-"):
             raise SweepError(f"{out} holds chunks of a different sweep ({path.name}); use another --out")
+        if path.suffix != f".{file_format}":
+            raise SweepError(f"{out} holds chunks in another format than {file_format} "
+                             f"({path.name}); use another --out")
     for path in out.glob(f"{_TMP_PREFIX}*"):
         with contextlib.suppress(OSError):
             path.unlink()
+    return file_format, manifest
 
 
-def _concatenate(out: Path, sweep: Sweep) -> list[str]:
-    """Write results.csv from the chunk files (text, so values are copied exactly); return the
-    header's columns."""
+def _columns_differ(out: Path, sweep: Sweep, i: int, file_format: str) -> SweepRunError:
+    return SweepRunError(f"{out / sweep.chunk_name(i, file_format)}: columns differ from chunk 0; "
+                         "delete the chunk files and rerun")
+
+
+def _concatenate(out: Path, sweep: Sweep, file_format: str) -> list[str]:
+    """Write the results file from the chunk files, one chunk in memory at a time (CSV as text
+    and Parquet as float64 columns, so values are copied exactly); return the columns."""
+    if file_format == "parquet":
+        import pyarrow.parquet as pq
+
+        schema = None
+        with _atomic_writer(out / results_name(file_format), binary=True) as dst:
+            for i in range(sweep.n_chunks):
+                table = pq.read_table(out / sweep.chunk_name(i, file_format))
+                if schema is None:
+                    schema = table.schema
+                    writer = pq.ParquetWriter(dst, schema)
+                elif not table.schema.equals(schema):
+                    writer.close()
+                    raise _columns_differ(out, sweep, i, file_format)
+                writer.write_table(table)
+            if schema is not None:
+                writer.close()
+        return list(schema.names) if schema is not None else []
     header = None
-    with _atomic_writer(out / RESULTS) as dst:
+    with _atomic_writer(out / results_name(file_format)) as dst:
         for i in range(sweep.n_chunks):
-            text = (out / sweep.chunk_name(i)).read_text(encoding="utf-8")
+            text = (out / sweep.chunk_name(i, file_format)).read_text(encoding="utf-8")
             first, _, body = text.partition("\n")
             if header is None:
                 header = first
                 dst.write(first + "\n")
             elif first != header:
-                raise SweepRunError(f"{out / sweep.chunk_name(i)}: columns differ from chunk 0; "
-                                    "delete the chunk files and rerun")
+                raise _columns_differ(out, sweep, i, file_format)
             dst.write(body)
     return header.split(",") if header else []
 
@@ -458,8 +551,9 @@ def _run_dask(sweep: Sweep, todo: list[int], write, scheduler: str, workers: int
 
 
 def run_sweep(sweep: Sweep, out: str | os.PathLike, *, workers: int | None = None,
-              scheduler: str | None = None, log=print) -> Path:
-    """Run (or resume) ``sweep`` into directory ``out``; return the path of results.csv.
+              scheduler: str | None = None, file_format: str | None = None, log=print) -> Path:
+    """Run (or resume) ``sweep`` into directory ``out``; return the path of the results file
+    (results.parquet or results.csv).
 
     Parameters
     ----------
@@ -474,37 +568,46 @@ def run_sweep(sweep: Sweep, out: str | os.PathLike, *, workers: int | None = Non
     scheduler : str or None
         None: compute in this process; ``"local"``: a ``distributed.LocalCluster``; otherwise the
         address of a dask scheduler (``tcp://host:8786``).
+    file_format : {'parquet', 'csv'} or None
+        Format of the chunk and results files. None: the manifest's when resuming, else parquet
+        if pyarrow is installed, else csv. One that differs from the manifest's is refused.
     log : callable
         Receives one-line progress messages.
 
     Raises
     ------
     SweepError, ConfigError, BatchError
-        Bad input, a directory holding another sweep, or a design that cannot be run.
+        Bad input, a directory holding another sweep (or this one in another format), or a
+        design that cannot be run.
     """
     out = Path(out)
+    if file_format is not None and file_format not in FILE_FORMATS:  # before anything is written
+        raise SweepError(f"--format: must be one of {', '.join(FILE_FORMATS)} (got {file_format!r})")
+    if file_format is not None:
+        choose_format(file_format, None, out)  # --format parquet without pyarrow
     if out.exists() and not out.is_dir():
         raise SweepError(f"--out {out}: exists and is not a directory")
     out.mkdir(parents=True, exist_ok=True)
     lock = _lock(out)
     try:
-        _prepare_out(out, sweep)
-        manifest = _read_manifest(out)
+        fmt, manifest = _prepare_out(out, sweep, file_format)
         if manifest is None:
-            _write_manifest(out, sweep, "running", None)
+            _write_manifest(out, sweep, fmt, "running", None)
         todo = []
         for i in range(sweep.n_chunks):
-            path = out / sweep.chunk_name(i)
+            path = out / sweep.chunk_name(i, fmt)
             if not (path.exists() and _chunk_ok(path, sweep.chunk_rows_range(i))):
                 todo.append(i)
         done = sweep.n_chunks - len(todo)
         where = "in-process" if scheduler is None else f"dask scheduler {scheduler}"
+        why = ("" if fmt == "parquet" or file_format == "csv" or manifest is not None
+               else " (pyarrow not installed)")
         log(f"sweep {sweep.short_hash}: {sweep.n_rows} designs in {sweep.n_chunks} chunks "
-            f"({done} already done), {where} -> {out}")
+            f"({done} already done), {where} -> {out}, format {fmt}{why}")
         bar = _progress(sweep.n_chunks, done) if todo else None
 
         def write(i, df):
-            _write_chunk(out / sweep.chunk_name(i), df)
+            _write_chunk(out / sweep.chunk_name(i, fmt), df)
             if bar is not None:
                 bar.update(1)
 
@@ -516,11 +619,11 @@ def run_sweep(sweep: Sweep, out: str | os.PathLike, *, workers: int | None = Non
         finally:
             if bar is not None:
                 bar.close()
-        columns = _concatenate(out, sweep)
-        _write_manifest(out, sweep, "done", columns)
+        columns = _concatenate(out, sweep, fmt)
+        _write_manifest(out, sweep, fmt, "done", columns)
     finally:
         lock.close()
-    result = out / RESULTS
+    result = out / results_name(fmt)
     log(f"results: {result} ({sweep.n_rows} rows)")
     return result
 

@@ -1,4 +1,7 @@
-"""``sartmd sweep``: chunked, atomic, resumable output; dask runs identical to in-process runs."""
+"""``sartmd sweep``: chunked, atomic, resumable output; dask runs identical to in-process runs.
+
+Every guarantee is checked in both file formats (Parquet with pyarrow, CSV), and CSV is what a
+machine without pyarrow gets."""
 
 from __future__ import annotations
 
@@ -11,13 +14,14 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
 from sartmd_sym.batch import designs_from_axes, simulate_batch
 from sartmd_sym.config import load_config, paper_case_dict
 from sartmd_sym.cli.sweep import run_sweep_command
-from sartmd_sym.sweep import MANIFEST, RESULTS, load_sweep, main_sweep
+from sartmd_sym.sweep import MANIFEST, load_sweep, main_sweep, read_table, results_name
 
 CLI = [sys.executable, "-c",
        "from sartmd_sym.sweep import main_sweep; import sys; sys.exit(main_sweep(sys.argv[1:]))"]
@@ -84,16 +88,39 @@ def write_sweep(directory: Path, axes: dict, *, chunk_rows: int | None = None, b
 SMALL_AXES = {"absorber.gear_ratio": [2, 3, 4], "absorber.mass": {"start": 1.0, "stop": 2.0, "num": 4}}
 
 
-# %.17g round-trips with pandas >= 3's default parser; older pandas needs round_trip asked for
-READ_KW = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+FORMATS = ["parquet", "csv"]
+needs_pyarrow = pytest.importorskip  # parquet cases skip (not fail) where pyarrow is absent
 
 
-def read_results(out: Path) -> pd.DataFrame:
-    return pd.read_csv(out / RESULTS, **READ_KW)
+def fmt_args(fmt: str) -> list[str]:
+    if fmt == "parquet":
+        needs_pyarrow("pyarrow")
+    return ["--format", fmt]
+
+
+def results(out: Path, fmt: str) -> Path:
+    return out / results_name(fmt)
+
+
+def read_results(out: Path, fmt: str) -> pd.DataFrame:
+    return read_table(results(out, fmt))
+
+
+def write_table(df: pd.DataFrame, path: Path) -> None:
+    if path.suffix == ".parquet":
+        df.to_parquet(path, index=False)
+    else:
+        df.to_csv(path, index=False)
 
 
 def chunk_files(out: Path) -> list[Path]:
-    return sorted(out.glob("chunk-*.csv"))
+    return sorted(out.glob("chunk-*"))
+
+
+def no_pyarrow(monkeypatch) -> None:
+    """Make ``import pyarrow`` fail, as on a machine without it."""
+    for name in ("pyarrow", "pyarrow.parquet"):
+        monkeypatch.setitem(sys.modules, name, None)
 
 
 def run_cli(args, **kw):
@@ -103,82 +130,88 @@ def run_cli(args, **kw):
 # --------------------------------------------------------------------------- in-process vs dask
 
 
-@pytest.fixture(scope="module")
-def small(tmp_path_factory):
-    """The 3 x 4 sweep (0.5 s runs) in-process and through ``--scheduler local``."""
-    root = tmp_path_factory.mktemp("small")
+@pytest.fixture(scope="module", params=FORMATS)
+def small(request, tmp_path_factory):
+    """The 3 x 4 sweep (0.5 s runs) in-process and through ``--scheduler local``, in each file
+    format: (root, sweep file, format)."""
+    fmt = request.param
+    fa = fmt_args(fmt)
+    root = tmp_path_factory.mktemp(f"small-{fmt}")
     sweep = write_sweep(root, SMALL_AXES, chunk_rows=5)
-    assert main_sweep([str(sweep), "--out", str(root / "inproc")]) == 0
-    assert main_sweep([str(sweep), "--out", str(root / "dask"), "--scheduler", "local"]) == 0
-    return root, sweep
+    assert main_sweep([str(sweep), "--out", str(root / "inproc"), *fa]) == 0
+    assert main_sweep([str(sweep), "--out", str(root / "dask"), "--scheduler", "local", *fa]) == 0
+    return root, sweep, fmt
 
 
 def test_layout_and_manifest(small):
-    root, sweep = small
+    root, sweep, fmt = small
     out = root / "inproc"
     manifest = json.loads((out / MANIFEST).read_text())
     h = manifest["sweep_hash"]
     assert len(h) == 64 and manifest["status"] == "done"
     assert manifest["n_rows"] == 12 and manifest["n_chunks"] == 3 and manifest["chunk_rows"] == 5
-    assert [p.name for p in chunk_files(out)] == [f"chunk-{h[:12]}-{i:06d}.csv" for i in range(3)]
+    assert manifest["file_format"] == fmt and manifest["results"] == f"results.{fmt}"
+    assert [p.name for p in chunk_files(out)] == [f"chunk-{h[:12]}-{i:06d}.{fmt}" for i in range(3)]
     assert not list(out.glob(".tmp-*"))
-    df = read_results(out)
+    assert [p.name for p in out.glob("results.*")] == [f"results.{fmt}"]
+    df = read_results(out, fmt)
     assert df["design_id"].tolist() == list(range(12))
     assert list(df.columns) == manifest["columns"]
     assert list(df.columns[:3]) == ["design_id", "absorber.gear_ratio", "absorber.mass"]
-    # results.csv is the chunks concatenated
-    chunks = pd.concat([pd.read_csv(p, **READ_KW) for p in chunk_files(out)])
+    # the results file is the chunks concatenated
+    chunks = pd.concat([read_table(p) for p in chunk_files(out)])
     pd.testing.assert_frame_equal(chunks.reset_index(drop=True), df, check_exact=True)
 
 
 def test_values_equal_simulate_batch(small):
-    root, sweep = small
+    root, sweep, fmt = small
     s = load_sweep(sweep)
     want = simulate_batch(designs_from_axes(SMALL_AXES), load_config(root / "base.toml"))
-    got = read_results(root / "inproc").drop(columns="design_id")
+    got = read_results(root / "inproc", fmt).drop(columns="design_id")
     pd.testing.assert_frame_equal(got, want.reset_index(drop=True), check_exact=True)
     assert len(s.designs) == 12
 
 
 def test_dask_local_identical_to_in_process(small):
-    root, _ = small
+    root, _, fmt = small
     a, b = root / "inproc", root / "dask"
-    assert (a / RESULTS).read_text() == (b / RESULTS).read_text()
-    assert [p.read_text() for p in chunk_files(a)] == [p.read_text() for p in chunk_files(b)]
+    assert results(a, fmt).read_bytes() == results(b, fmt).read_bytes()
+    assert [p.read_bytes() for p in chunk_files(a)] == [p.read_bytes() for p in chunk_files(b)]
 
 
 def test_scheduler_address_identical_to_in_process(small, tmp_path):
     distributed = pytest.importorskip("distributed")
-    root, sweep = small
+    root, sweep, fmt = small
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
                                   protocol="tcp://", host="127.0.0.1",
                                   dashboard_address=None) as cluster:
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
         assert main_sweep([str(sweep), "--out", str(tmp_path / "o"), "--scheduler",
-                           cluster.scheduler_address]) == 0
-    assert (tmp_path / "o" / RESULTS).read_text() == (root / "inproc" / RESULTS).read_text()
+                           cluster.scheduler_address, *fmt_args(fmt)]) == 0
+    assert results(tmp_path / "o", fmt).read_bytes() == results(root / "inproc", fmt).read_bytes()
 
 
 def test_rerun_when_done_skips_every_chunk(small, capsys):
-    root, sweep = small
+    root, sweep, fmt = small
     out = root / "inproc"
     before = {p.name: p.stat().st_mtime_ns for p in chunk_files(out)}
-    text = (out / RESULTS).read_text()
-    assert main_sweep([str(sweep), "--out", str(out)]) == 0
+    data = results(out, fmt).read_bytes()
+    assert main_sweep([str(sweep), "--out", str(out)]) == 0  # no --format: the manifest's
     assert "(3 already done)" in capsys.readouterr().out
     assert {p.name: p.stat().st_mtime_ns for p in chunk_files(out)} == before
-    assert (out / RESULTS).read_text() == text
+    assert results(out, fmt).read_bytes() == data
 
 
 def test_run_sweep_command_namespace(small, tmp_path):
-    _, sweep = small
-    args = argparse.Namespace(sweep=str(sweep), out=str(tmp_path / "o"), workers="1", scheduler=None)
+    root, sweep, fmt = small
+    args = argparse.Namespace(sweep=str(sweep), out=str(tmp_path / "o"), workers="1",
+                              scheduler=None, file_format=fmt)
     assert run_sweep_command(args) == 0
-    assert (tmp_path / "o" / RESULTS).read_text() == (small[0] / "inproc" / RESULTS).read_text()
+    assert results(tmp_path / "o", fmt).read_bytes() == results(root / "inproc", fmt).read_bytes()
 
 
 def test_inline_base_table_is_the_same_sweep(small, tmp_path):
-    _, sweep = small
+    _, sweep, _ = small
     inline = write_sweep(tmp_path, SMALL_AXES, chunk_rows=5, inline_base=True)
     assert load_sweep(inline).sweep_hash == load_sweep(sweep).sweep_hash
     other = write_sweep(tmp_path, SMALL_AXES, chunk_rows=6, name="other.toml")
@@ -186,29 +219,32 @@ def test_inline_base_table_is_the_same_sweep(small, tmp_path):
 
 
 def test_different_sweep_into_same_dir_is_refused(small, tmp_path):
-    root, _ = small
+    root, _, fmt = small
     out = root / "inproc"
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     other = write_sweep(tmp_path, {"absorber.gear_ratio": [2, 3]}, chunk_rows=5)
-    r = run_cli([other, "--out", out])
-    assert r.returncode == 2, r.stderr
-    assert r.stderr.startswith("error: ") and r.stderr.count("\n") == 1
-    assert "different sweep" in r.stderr
+    for extra in ([], fmt_args(fmt)):
+        r = run_cli([other, "--out", out, *extra])
+        assert r.returncode == 2, r.stderr
+        assert r.stderr.startswith("error: ") and r.stderr.count("\n") == 1
+        assert "different sweep" in r.stderr
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
 
 
 # --------------------------------------------------------------------------- crash and resume
 
 
-def test_kill_9_then_rerun_completes_exactly_once(tmp_path):
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_kill_9_then_rerun_completes_exactly_once(tmp_path, fmt):
     """SIGKILL mid-sweep (>= 1 chunk written, not done); the rerun fills in the rest."""
+    fa = fmt_args(fmt)
     axes = {"absorber.gear_ratio": {"start": 3.0, "stop": 5.0, "num": 10},
             "absorber.mass": {"start": 1.0, "stop": 2.0, "num": 30}}
     sweep = write_sweep(tmp_path, axes, chunk_rows=3,
                         base=base_dict(simulation__t_end=1.0))
     n_rows, n_chunks = 300, 100
     out = tmp_path / "killed"
-    proc = subprocess.Popen(CLI + [str(sweep), "--out", str(out)], stdout=subprocess.DEVNULL,
+    proc = subprocess.Popen(CLI + [str(sweep), "--out", str(out), *fa], stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE)
     killed_with = None
     deadline = time.monotonic() + 120
@@ -223,51 +259,55 @@ def test_kill_9_then_rerun_completes_exactly_once(tmp_path):
     proc.wait(timeout=60)
     assert killed_with is not None and proc.returncode == -signal.SIGKILL, proc.stderr.read()
     assert json.loads((out / MANIFEST).read_text())["status"] == "running"
-    assert not (out / RESULTS).exists()
+    assert not results(out, fmt).exists()
     partial = len(chunk_files(out))
     assert 1 <= partial < n_chunks
 
-    r = run_cli([sweep, "--out", out])
+    r = run_cli([sweep, "--out", out, *fa])
     assert r.returncode == 0, r.stderr
-    assert f"({partial} already done)" in r.stdout
+    assert f"({partial} already done)" in r.stdout and f"format {fmt}" in r.stdout
     assert json.loads((out / MANIFEST).read_text())["status"] == "done"
     assert len(chunk_files(out)) == n_chunks and not list(out.glob(".tmp-*"))
-    df = read_results(out)
+    assert all(p.suffix == f".{fmt}" for p in chunk_files(out))
+    df = read_results(out, fmt)
     assert sorted(df["design_id"]) == list(range(n_rows)) and df["design_id"].is_unique
 
     ref = tmp_path / "uninterrupted"
-    assert main_sweep([str(sweep), "--out", str(ref)]) == 0
-    assert (out / RESULTS).read_text() == (ref / RESULTS).read_text()
+    assert main_sweep([str(sweep), "--out", str(ref), *fa]) == 0
+    assert results(out, fmt).read_bytes() == results(ref, fmt).read_bytes()
+    pd.testing.assert_frame_equal(df, read_results(ref, fmt), check_exact=True)
 
 
 def test_concurrent_run_is_refused(small, tmp_path, capsys):
     fcntl = pytest.importorskip("fcntl")
-    _, sweep = small
+    _, sweep, fmt = small
     out = tmp_path / "o"
     out.mkdir()
     with open(out / ".sweep.lock", "a+") as held:  # another run holds the directory
         fcntl.flock(held.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-        assert main_sweep([str(sweep), "--out", str(out)]) == 2
+        assert main_sweep([str(sweep), "--out", str(out), *fmt_args(fmt)]) == 2
     assert "another sweep is writing into this directory" in capsys.readouterr().err
     assert not chunk_files(out)
 
 
 def test_stale_temp_files_are_cleared(small, tmp_path):
-    _, sweep = small
+    root, sweep, fmt = small
     out = tmp_path / "o"
-    assert main_sweep([str(sweep), "--out", str(out)]) == 0
+    assert main_sweep([str(sweep), "--out", str(out), *fmt_args(fmt)]) == 0
     victim = chunk_files(out)[1]
     victim.unlink()  # as if killed before chunk 1 was replaced into place ...
     (out / f".tmp-{victim.name}.12345").write_text("design_id,absorber.gear")  # ... mid-write
     assert main_sweep([str(sweep), "--out", str(out)]) == 0
     assert victim.exists() and not list(out.glob(".tmp-*"))
-    assert (out / RESULTS).read_text() == (small[0] / "inproc" / RESULTS).read_text()
+    assert results(out, fmt).read_bytes() == results(root / "inproc", fmt).read_bytes()
 
 
 # --------------------------------------------------------------------------- 2000 rows
 
 
-def test_2000_rows_dask_local_equals_in_process(tmp_path):
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_2000_rows_dask_local_equals_in_process(tmp_path, fmt):
+    fa = fmt_args(fmt)
     # 0.3 s runs with a 64-sample window; a fast run-up to 25 Hz and off-tuning, so tuner.seed
     # matters and a row computed with another row's seed would show
     base = base_dict(simulation__t_end=0.3, tuner__window=64, tuner__off_tune=0.05,
@@ -276,13 +316,13 @@ def test_2000_rows_dask_local_equals_in_process(tmp_path):
             "absorber.mass": {"start": 1.0, "stop": 2.0, "num": 20},
             "tuner.seed": list(range(10))}
     sweep = write_sweep(tmp_path, axes, chunk_rows=250, base=base)
-    assert main_sweep([str(sweep), "--out", str(tmp_path / "a")]) == 0
+    assert main_sweep([str(sweep), "--out", str(tmp_path / "a"), *fa]) == 0
     assert main_sweep([str(sweep), "--out", str(tmp_path / "b"), "--scheduler", "local",
-                       "--workers", "2"]) == 0
-    a, b = read_results(tmp_path / "a"), read_results(tmp_path / "b")
+                       "--workers", "2", *fa]) == 0
+    a, b = read_results(tmp_path / "a", fmt), read_results(tmp_path / "b", fmt)
     assert len(a) == 2000 and a["design_id"].tolist() == list(range(2000))
     pd.testing.assert_frame_equal(a, b, check_exact=True)
-    assert (tmp_path / "a" / RESULTS).read_text() == (tmp_path / "b" / RESULTS).read_text()
+    assert results(tmp_path / "a", fmt).read_bytes() == results(tmp_path / "b", fmt).read_bytes()
     by_design = a.groupby(["absorber.gear_ratio", "absorber.mass"])["absorber.x_max_cm"]
     assert (by_design.nunique() == 10).mean() > 0.5  # the seed changes the result
 
@@ -360,7 +400,7 @@ def test_help_lists_options(capsys):
         main_sweep(["--help"])
     assert info.value.code == 0
     out = capsys.readouterr().out
-    assert "--out" in out and "--scheduler" in out and "--workers" in out
+    assert "--out" in out and "--scheduler" in out and "--workers" in out and "--format" in out
 
 
 def test_out_is_a_file(tmp_path, capsys):
@@ -372,12 +412,87 @@ def test_out_is_a_file(tmp_path, capsys):
 
 def test_chunk_ids_checked_on_resume(small, tmp_path):
     """A chunk file whose design_ids do not match its chunk is recomputed, not trusted."""
-    _, sweep = small
+    root, sweep, fmt = small
+    out = tmp_path / "o"
+    assert main_sweep([str(sweep), "--out", str(out), *fmt_args(fmt)]) == 0
+    victim = chunk_files(out)[0]
+    df = read_table(victim)
+    write_table(df.iloc[:2], victim)  # truncated: rows 2..4 of chunk 0 missing
+    half = chunk_files(out)[1]
+    half.write_bytes(half.read_bytes()[: half.stat().st_size // 2])  # cut mid-file
+    assert main_sweep([str(sweep), "--out", str(out)]) == 0
+    assert read_results(out, fmt)["design_id"].tolist() == list(range(12))
+    assert results(out, fmt).read_bytes() == results(root / "inproc", fmt).read_bytes()
+
+
+# --------------------------------------------------------------------------- file formats
+
+
+def test_csv_when_pyarrow_is_absent(tmp_path, capsys, monkeypatch):
+    no_pyarrow(monkeypatch)
+    sweep = write_sweep(tmp_path, {"absorber.gear_ratio": [2, 3]}, chunk_rows=1)
     out = tmp_path / "o"
     assert main_sweep([str(sweep), "--out", str(out)]) == 0
-    victim = chunk_files(out)[0]
-    df = pd.read_csv(victim)
-    df.iloc[:2].to_csv(victim, index=False)  # truncated: rows 2..4 of chunk 0 missing
+    assert "format csv (pyarrow not installed)" in capsys.readouterr().out
+    assert json.loads((out / MANIFEST).read_text())["file_format"] == "csv"
+    assert [p.suffix for p in chunk_files(out)] == [".csv", ".csv"]
+    assert (out / "results.csv").exists() and not (out / "results.parquet").exists()
+    # asking for Parquet without pyarrow: one line, nothing written
+    assert main_sweep([str(sweep), "--out", str(tmp_path / "p"), "--format", "parquet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "install the 'parquet' extra" in err
+    assert not (tmp_path / "p").exists()
+
+
+def test_parquet_sweep_resumed_without_pyarrow_is_refused(tmp_path, capsys, monkeypatch):
+    fa = fmt_args("parquet")
+    sweep = write_sweep(tmp_path, {"absorber.gear_ratio": [2, 3]}, chunk_rows=1)
+    out = tmp_path / "o"
+    assert main_sweep([str(sweep), "--out", str(out), *fa]) == 0
+    chunk_files(out)[1].unlink()
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    no_pyarrow(monkeypatch)
+    capsys.readouterr()
+    assert main_sweep([str(sweep), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "holds this sweep in parquet format" in err, err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_resume_keeps_the_manifest_format(tmp_path, capsys, fmt):
+    """A rerun never mixes formats: without --format it resumes in the manifest's; a --format
+    that differs is refused in one line."""
+    other = "csv" if fmt == "parquet" else "parquet"
+    fmt_args("parquet")
+    sweep = write_sweep(tmp_path, {"absorber.gear_ratio": [2, 3, 4]}, chunk_rows=1)
+    out, ref = tmp_path / "o", tmp_path / "ref"
+    assert main_sweep([str(sweep), "--out", str(ref), "--format", fmt]) == 0
+    assert main_sweep([str(sweep), "--out", str(out), "--format", fmt]) == 0
+    chunk_files(out)[1].unlink()
+    results(out, fmt).unlink()
+    capsys.readouterr()
+    assert main_sweep([str(sweep), "--out", str(out), "--format", other]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"holds this sweep in {fmt} format" in err, err
+    assert len(chunk_files(out)) == 2 and not results(out, other).exists()
     assert main_sweep([str(sweep), "--out", str(out)]) == 0
-    assert read_results(out)["design_id"].tolist() == list(range(12))
-    assert (out / RESULTS).read_text() == (small[0] / "inproc" / RESULTS).read_text()
+    assert f"(2 already done), in-process -> {out}, format {fmt}" in capsys.readouterr().out
+    assert {p.suffix for p in chunk_files(out)} == {f".{fmt}"} and not results(out, other).exists()
+    assert results(out, fmt).read_bytes() == results(ref, fmt).read_bytes()
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_floats_round_trip_exactly(tmp_path, fmt):
+    """Values with all 17 digits survive the chunk and results files bit for bit."""
+    from sartmd_sym.sweep import _write_chunk
+
+    fmt_args(fmt)
+    rng = np.random.default_rng(3)
+    x = np.concatenate([rng.standard_normal(200) * 10.0 ** rng.integers(-300, 300, 200),
+                        [0.1, 1 / 3, 2.0 ** -1074, np.finfo(float).max, -0.0]])
+    df = pd.DataFrame({"design_id": np.arange(len(x)), "v": x})
+    path = tmp_path / f"chunk.{fmt}"
+    _write_chunk(path, df)
+    back = read_table(path)
+    assert back["v"].to_numpy().tobytes() == x.tobytes()

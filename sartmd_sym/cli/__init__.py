@@ -6,7 +6,7 @@
     sartmd reproduce [--json PATH] [--figures DIR]   the paper's case, Tables 3-4 side by side
     sartmd design --primary-mass M --primary-frequency F --primary-damping-ratio Z --band LO HI
                   --mass-budget B [--json PATH] [--toml PATH]   a SARTMD proposal (Fig 7 as code)
-    sartmd sweep SWEEP.toml --out DIR [--workers N] [--scheduler ADDRESS|local]
+    sartmd sweep SWEEP.toml --out DIR [--workers N] [--scheduler ADDRESS|local] [--format parquet|csv]
 
 One module per command group (`derive`: derive and verify; `simulate`: simulate and reproduce;
 `design`; `sweep`), each with ``add_parser(subparsers)`` and one ``run_<command>_command(args)``
