@@ -1,4 +1,4 @@
-"""``make bench``: speed, measured beside the baseline a user would write, in the same run.
+"""``make bench``: speed, measured beside the baseline a user would write and a peer, in one run.
 
 Baseline: SymPy → ``lambdify`` of the derived mass matrix and forcing → ``scipy.integrate.
 solve_ivp`` over each control interval, with the STFT tuner as a Python loop (zero-order hold
@@ -8,6 +8,16 @@ Ours: the generated Numba right-hand side inside the compiled RK4 loop, one simu
 batch of designs. The time step is the largest of a few candidates for which every peak and RMS
 stays within 0.1 % of a DOP853 reference (rtol 1e-10, evaluated on a 0.1 ms grid); the errors
 are printed. Ratios are what to read: the machine is shared and noisy.
+
+Peer (the fixed-β case, a linear 2-DOF system): heyoka's SIMD batch Taylor integrator
+(``taylor_adaptive_batch``, the ``bench`` extra), its equations written from the generated model's
+state-space A and B (`runtime.linear.state_space`) and the start-up force in ``heyoka.time``,
+one integrator per phase of the run-up; peaks and RMS from ``propagate_grid`` on the 0.1 ms grid,
+its tolerance the largest within 0.1 % of its own 1e-12 run. Ours on the same designs through
+`batch.simulate_batch` with the fixed tuner, at the dt that meets 0.1 % against DOP853. The
+SIMD FMA peak is measured by a Numba microkernel (in a subprocess that lets LLVM use 512-bit
+vectors; its asm is checked for ``vfmadd`` on zmm). Without heyoka the bench says so and runs.
+The issue's targets are printed with met / NOT met and, when not, by how much and why.
 """
 
 from __future__ import annotations
@@ -152,12 +162,301 @@ def flops_per_simulation(cfg) -> dict:
     m = 5
     per_step = 4 * (rhs + 8) + 2 * 30 + m * 12 + 6 * 3  # 4 stages, 2 forces, RK combine, stats
     tun = cfg.tuner
-    nfft = tun.nfft or tun.window
-    k_lo, k_hi = stft.band_bins(tun.sample_rate, nfft, *tun.band)
-    updates = (int(round(cfg.simulation.t_end * tun.sample_rate)) - tun.window) // tun.hop + 1
-    per_update = tun.window * (k_hi - k_lo + 1) * 3 + tun.window * 3  # Goertzel: 3 per sample, bin
+    updates = per_update = 0
+    if tun.kind == "stft":
+        nfft = tun.nfft or tun.window
+        k_lo, k_hi = stft.band_bins(tun.sample_rate, nfft, *tun.band)
+        updates = (int(round(cfg.simulation.t_end * tun.sample_rate)) - tun.window) // tun.hop + 1
+        per_update = tun.window * (k_hi - k_lo + 1) * 3 + tun.window * 3  # Goertzel: 3 per sample, bin
     return {"ode": n_steps * per_step, "stft": updates * per_update,
             "total": n_steps * per_step + updates * per_update, "rhs_flops": rhs}
+
+
+# --- the fixed-β case and its peer: heyoka's SIMD batch Taylor integrator ------------------------
+
+FIXED_ROWS = 256
+GRID_DT = 1e-4  # s: the grid heyoka reports on and the DOP853 reference is sampled on
+HEYOKA_TOLS = (1e-3, 1e-4, 1e-6, 1e-8, 1e-10)  # candidates, largest first; checked against heyoka at 1e-12
+HEYOKA_MISSING = "heyoka not installed: pip install '.[bench]'"
+# batch column -> (state-space response, SI -> the column's unit)
+_COLUMN_OF = {f"{side}.{q}_{s}_{unit}": (f"{resp}_{s}", 100.0)
+              for side, names in (("primary", ("x", "x_dot", "x_ddot")), ("absorber", ("u", "u_dot", "u_ddot")))
+              for (q, unit), resp in zip((("x", "cm"), ("v", "cm_s"), ("a", "cm_s2")), names)
+              for s in ("max", "rms")}
+
+
+def fixed_base(dt: float | None = None):
+    """The paper case with the fixed tuner (β = 0.5) instead of the STFT tuner."""
+    d = paper_case_dict()
+    d["tuner"] = {"kind": "fixed", "beta": 0.5}
+    if dt is not None:
+        d["simulation"]["dt"] = dt
+    return config_from_dict(d)
+
+
+def fixed_designs(n: int):
+    """``n`` designs varying β in [0.3, 0.7] and the absorber's damping ratio in [0.002, 0.02];
+    the first four are the corners (the accuracy checks use them)."""
+    import pandas as pd
+
+    rng = np.random.default_rng(11)
+    beta = np.concatenate([[0.3, 0.3, 0.7, 0.7], rng.uniform(0.3, 0.7, max(n - 4, 0))])[:n]
+    zeta = np.concatenate([[0.002, 0.02, 0.002, 0.02], rng.uniform(0.002, 0.02, max(n - 4, 0))])[:n]
+    return pd.DataFrame({"tuner.beta": beta, "absorber.damping_ratio": zeta})
+
+
+def design_matrices(cfg, designs):
+    """A (n, 2m, 2m) and B (n, 2m) of every design, from the generated model (`linear`)."""
+    from sartmd_sym.runtime.linear import state_space
+
+    As, Bs = [], []
+    for beta, zeta in zip(designs["tuner.beta"], designs["absorber.damping_ratio"]):
+        ss = state_space(with_overrides(cfg, {"absorber.damping_ratio": float(zeta)}), float(beta))
+        As.append(ss.A)
+        Bs.append(ss.B[:, 0])
+    return np.array(As), np.array(Bs)
+
+
+def startup_force(ex, t):
+    """The machine start-up force P(t) (N) on an array of times (`runtime.excitation`, STARTUP)."""
+    t = np.asarray(t, dtype=float)
+    a, t_acc, w_max = ex.ramp_rate, ex.t_acc, 2 * math.pi * ex.f_max
+    ramp = t < t_acc
+    omega = np.where(ramp, 2 * math.pi * a * t, w_max)
+    phi = np.where(ramp, math.pi * a * t * t, math.pi * a * t_acc**2 + w_max * (t - t_acc))
+    domega = np.where(ramp, 2 * math.pi * a, 0.0) if ex.tangential else 0.0
+    return np.where(t >= 0, ex.unbalance_mass * ex.eccentricity * (omega**2 * np.sin(phi) - domega * np.cos(phi)), 0.0)
+
+
+def _stats(z: np.ndarray, acc: np.ndarray) -> dict:
+    """Peaks and RMS of x, ẋ, ẍ, u, u̇, ü from states z[k, 4] and accelerations acc[k, 2]."""
+    series = {"x": z[:, 0], "x_dot": z[:, 2], "x_ddot": acc[:, 0],
+              "u": z[:, 1], "u_dot": z[:, 3], "u_ddot": acc[:, 1]}
+    out = {f"{n}_max": float(np.abs(s).max()) for n, s in series.items()}
+    out.update({f"{n}_rms": float(np.sqrt(np.mean(s * s))) for n, s in series.items()})
+    return out
+
+
+def linear_reference(A, B, ex, t_end: float, grid_dt: float = GRID_DT, rtol: float = 1e-10) -> dict:
+    """DOP853 on ż = A z + B P(t), each phase of the start-up separately, sampled every
+    ``grid_dt``: the reference our time step and heyoka are checked against."""
+    from scipy.integrate import solve_ivp
+
+    t = np.arange(int(round(t_end / grid_dt)) + 1) * grid_dt
+    z0, zs = np.zeros(len(A)), []
+    for lo, hi in ((0.0, min(ex.t_acc, t_end)), (min(ex.t_acc, t_end), t_end)):
+        sel = (t > lo) & (t <= hi) if zs else (t >= lo) & (t <= hi)
+        if hi <= lo or not sel.any():
+            continue
+        sol = solve_ivp(lambda tt, z: A @ z + B * startup_force(ex, tt), (lo, hi), z0,
+                        method="DOP853", rtol=rtol, atol=rtol * 1e-6, t_eval=t[sel])
+        zs.append(sol.y.T)
+        z0 = sol.y[:, -1]
+    z = np.concatenate(zs)
+    acc = (z @ A.T + np.outer(startup_force(ex, t), B))[:, 2:]
+    return _stats(z, acc)
+
+
+def linear_heyoka_system(As, Bs, force):
+    """heyoka's ż = A z + B P for a batch of designs, written from A and B.
+
+    An entry equal in every design is a number in the expression (zeros dropped); one that
+    differs is a runtime parameter ``par[k]`` whose per-design values are returned.
+
+    Parameters
+    ----------
+    As, Bs : ndarray, (n, 2m, 2m) and (n, 2m)
+    force : heyoka expression
+        P(t), e.g. in ``heyoka.time``.
+
+    Returns
+    -------
+    (list of (variable, expression), ndarray (n_par, n))
+    """
+    import heyoka as hy
+
+    As, Bs = np.asarray(As, float), np.asarray(Bs, float)
+    n2 = As.shape[1]
+    z = hy.make_vars(*[f"z{i}" for i in range(n2)])
+    z = [z] if n2 == 1 else list(z)
+    values = []
+
+    def coef(v):
+        if np.all(v == v[0]):
+            return None if v[0] == 0.0 else hy.expression(float(v[0]))
+        values.append(v)
+        return hy.par[len(values) - 1]
+
+    eqs = []
+    for i in range(n2):
+        terms = []
+        for j, zj in enumerate(z):
+            c = coef(As[:, i, j])
+            if c is not None:
+                terms.append(c * zj)
+        c = coef(Bs[:, i])
+        if c is not None:
+            terms.append(c * force)
+        eqs.append((z[i], hy.sum(terms) if terms else hy.expression(0.0)))
+    return eqs, np.array(values).reshape(len(values), len(As))
+
+
+def _phase_forces(ex):
+    """heyoka expressions of P(t) before and after t_acc (the piecewise start-up force)."""
+    import heyoka as hy
+
+    t, a, t_acc = hy.time, ex.ramp_rate, ex.t_acc
+    w_max = 2 * math.pi * ex.f_max
+    mr = ex.unbalance_mass * ex.eccentricity
+    omega, phi = 2 * math.pi * a * t, math.pi * a * t * t
+    ramp = mr * (omega * omega * hy.sin(phi) - (2 * math.pi * a if ex.tangential else 0.0) * hy.cos(phi))
+    run = mr * w_max**2 * hy.sin(math.pi * a * t_acc**2 + w_max * (t - t_acc))
+    return ramp, run
+
+
+class HeyokaBatch:
+    """heyoka's batch integrator over the two phases of the start-up, compiled once per tol;
+    `run` returns every design's 12 peaks/RMS from the ``grid_dt`` grid."""
+
+    def __init__(self, As, Bs, ex, t_end: float, tol: float, grid_dt: float = GRID_DT):
+        import heyoka as hy
+
+        self.As, self.Bs, self.ex = np.asarray(As), np.asarray(Bs), ex
+        self.bs = hy.recommended_simd_size()
+        n2 = self.As.shape[1]
+        t0 = time.perf_counter()
+        self.phases = []
+        t = np.arange(int(round(t_end / grid_dt)) + 1) * grid_dt
+        t_acc = min(ex.t_acc, t_end)
+        for force, sel, start in zip(_phase_forces(ex), (t <= t_acc, t > t_acc), (0.0, t_acc)):
+            if not sel.any():
+                continue
+            eqs, pars = linear_heyoka_system(self.As, self.Bs, force)
+            ta = hy.taylor_adaptive_batch(eqs, np.zeros((n2, self.bs)),
+                                          pars=np.zeros((len(pars), self.bs)), tol=tol)
+            # the grid starts at the phase's start time (heyoka's rule); a point not on the
+            # output grid (t_acc is not, when it is not a multiple of grid_dt) is dropped
+            pts = t[sel]
+            skip = int(pts[0] != start)
+            pts = np.concatenate([[start], pts]) if skip else pts
+            self.phases.append((ta, pars, np.repeat(pts[:, None], self.bs, axis=1), start, skip))
+        self.t = t
+        self.P = startup_force(ex, t)
+        self.compile_s = time.perf_counter() - t0
+
+    def run(self) -> list[dict]:
+        n = len(self.As)
+        out = []
+        for s in range(0, n, self.bs):
+            lanes = np.minimum(np.arange(s, s + self.bs), n - 1)  # the last batch: repeat a design
+            state = np.zeros_like(self.phases[0][0].state)
+            zs = []
+            for ta, pars, grid, start, skip in self.phases:
+                ta.set_time(start)
+                ta.state[:] = state
+                ta.pars[:] = pars[:, lanes]
+                zs.append(ta.propagate_grid(grid)[1][skip:])
+                state = ta.state.copy()
+            z = np.concatenate(zs)  # (k, 2m, lanes)
+            for j, d in enumerate(lanes[: min(self.bs, n - s)]):
+                zj = z[:, :, j]
+                acc = (zj @ self.As[d].T + np.outer(self.P, self.Bs[d]))[:, 2:]
+                out.append(_stats(zj, acc))
+        return out
+
+
+def _rel_err_stats(got: dict, ref: dict) -> float:
+    return max(abs(got[k] / ref[k] - 1.0) for k in ref if ref[k] > 0)
+
+
+def _batch_stats(df) -> list[dict]:
+    """simulate_batch's columns back to the state-space names in SI."""
+    return [{resp: float(row[col]) / scale for col, (resp, scale) in _COLUMN_OF.items()}
+            for _, row in df.iterrows()]
+
+
+def simd_fma_peak(repeat: int = 3) -> dict:
+    """This CPU's SIMD FMA rate on one thread, measured now in a subprocess (Numba is told not
+    to prefer 256-bit vectors there, so LLVM uses AVX-512): 16 chained FMAs per element of a
+    float64 array in L1, independent across elements. Returns the best GFLOP/s of the zmm
+    kernel and of the default (ymm) one and whether the asm holds ``vfmadd`` on zmm."""
+    code = (
+        "import re, sys, time, json, numpy as np, numba\n"
+        "src = 'def k(a, b, c, n):\\n    for _ in range(n):\\n        for i in range(a.size):\\n"
+        "            x = a[i]\\n' + '            x = x * b + c\\n' * 16 + '            a[i] = x\\n"
+        "    return a[0]\\n'\n"
+        "ns = {}; exec(src, ns); k = numba.njit(fastmath=True)(ns['k'])\n"
+        "a = np.ones(512); k(a, 0.999999, 1e-9, 1)\n"
+        "asm = '\\n'.join(k.inspect_asm().values())\n"
+        "n = 20000; best = 1e9\n"
+        f"for _ in range({repeat}):\n"
+        "    t0 = time.perf_counter(); k(a, 0.999999, 1e-9, n); best = min(best, time.perf_counter() - t0)\n"
+        "print(json.dumps({'gflops': 2 * 16 * a.size * n / best / 1e9,\n"
+        "                  'zmm': bool(re.search(r'vfmadd\\w*\\s[^\\n]*zmm', asm)),\n"
+        "                  'ymm': bool(re.search(r'vfmadd\\w*\\s[^\\n]*ymm', asm))}))\n")
+    import json
+
+    import llvmlite.binding as llvm
+
+    features = llvm.get_host_cpu_features().flatten()
+    res = {}
+    for label, env in (("zmm", {"NUMBA_CPU_FEATURES": features + ",-prefer-256-bit"}), ("default", {})):
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           env={**os.environ, **env, "NUMBA_NUM_THREADS": "1"})
+        res[label] = json.loads(r.stdout) if r.returncode == 0 else {"gflops": float("nan"), "zmm": False, "ymm": False}
+    return res
+
+
+def fixed_beta_case() -> dict:
+    """The fixed-β bench: dt chosen against DOP853, ours single and batch, heyoka batch."""
+    from sartmd_sym.batch import simulate_batch
+
+    base = fixed_base()
+    designs = fixed_designs(FIXED_ROWS)
+    As, Bs = design_matrices(base, designs)
+    ex, t_end = base.excitation, base.simulation.t_end
+    corners = designs.iloc[:4]
+    t0 = time.perf_counter()
+    refs = [linear_reference(As[i], Bs[i], ex, t_end) for i in range(4)]
+    res = {"t_ref": time.perf_counter() - t0, "dt_rows": [], "rows": FIXED_ROWS}
+    chosen = None
+    for dt in CANDIDATE_DT:
+        got = _batch_stats(simulate_batch(corners, fixed_base(dt), progress=False))
+        err = max(_rel_err_stats(g, r) for g, r in zip(got, refs))
+        res["dt_rows"].append((dt, err))
+        if err <= REL_TOL and chosen is None:
+            chosen = dt
+    res["dt"] = chosen = chosen or CANDIDATE_DT[-1]
+    cfg = fixed_base(chosen)
+    plan = prepare(with_overrides(cfg, {"tuner.beta": float(designs["tuner.beta"][0])}))
+    run_plan(plan, record=False)
+    res["t_single"] = _time(lambda: run_plan(plan, record=False), 20)
+    simulate_batch(designs.iloc[:8], cfg, progress=False)
+    res["t_batch"] = _time(lambda: simulate_batch(designs, cfg, progress=False), 2)
+    res["flops"] = flops_per_simulation(cfg)
+    try:
+        import heyoka  # noqa: F401
+    except ImportError:
+        res["heyoka"] = None
+        return res
+    h = {}
+    ref12 = HeyokaBatch(As[:4], Bs[:4], ex, t_end, 1e-12)
+    own = ref12.run()
+    h["vs_dop853"] = max(_rel_err_stats(g, r) for g, r in zip(own, refs))
+    h["tol_rows"] = []
+    tol = None
+    for cand in HEYOKA_TOLS:
+        got = HeyokaBatch(As[:4], Bs[:4], ex, t_end, cand).run()
+        err = max(_rel_err_stats(g, r) for g, r in zip(got, own))
+        h["tol_rows"].append((cand, err))
+        if err <= REL_TOL and tol is None:
+            tol = cand
+    h["tol"] = tol = tol or 1e-12
+    hb = HeyokaBatch(As, Bs, ex, t_end, tol)
+    h["compile_s"], h["simd"] = hb.compile_s, hb.bs
+    h["t_batch"] = _time(hb.run, 2)
+    res["heyoka"] = h
+    return res
 
 
 # --- measurements --------------------------------------------------------------------------------
@@ -219,6 +518,12 @@ def main() -> int:
     base = config_from_dict(paper_case_dict())
     print("sartmd_sym benchmark — the paper case (4 s, STFT tuner in the loop, inertial coupling)")
     print(f"machine: {os.cpu_count()} cores; numba threads: {_numba_threads()}")
+    try:
+        import heyoka
+
+        print(f"peer: heyoka {heyoka.__version__}")
+    except ImportError:
+        print(HEYOKA_MISSING)
 
     fM, fF = _baseline_model()
     t0 = time.perf_counter()
@@ -265,38 +570,176 @@ def main() -> int:
     })
     simulate_batch(designs.iloc[:8], cfg)  # compile
     t_batch = _time(lambda: simulate_batch(designs, cfg, progress=False), 2)
-    tracemalloc.start()  # memory in a separate run: tracing slows every Python allocation
-    simulate_batch(designs, cfg, progress=False)
+    peak_small = _traced_peak(lambda: simulate_batch(designs.iloc[:MEMORY_SMALL_ROWS], cfg, progress=False))
+    peak_big = _traced_peak(lambda: simulate_batch(designs, cfg, progress=False))
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    t_threads = _thread_scaling(lambda: simulate_batch(designs.iloc[:THREAD_ROWS], cfg, progress=False))
+    t_sweep = _sweep_command(chosen)
+    fixed = fixed_beta_case()
+    simd = simd_fma_peak()
+    scalar = attainable_gflops()
+    _table(base_err=base_err, t_base=t_base, chosen=chosen, t_single=t_single, t_batch=t_batch,
+           fl=flops_per_simulation(cfg), peaks=(peak_small, peak_big), rss=rss,
+           t_threads=t_threads, t_sweep=t_sweep, fixed=fixed, simd=simd, scalar=scalar,
+           t_derive=_derive_time(), t_first=_import_and_first_sim())
+    return 0
+
+
+MEMORY_SMALL_ROWS = 250
+THREAD_ROWS = 500
+SWEEP_ROWS = 2000  # 10 gear ratios x 20 masses x 10 seeds
+
+
+def _traced_peak(fn) -> int:
+    """Peak bytes traced by tracemalloc while ``fn`` runs (a separate run: tracing slows every
+    Python allocation)."""
+    tracemalloc.start()
+    fn()
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return peak
 
-    fl = flops_per_simulation(cfg)
+
+def _thread_scaling(fn) -> dict:
+    """Best time of ``fn`` with 1 and 2 Numba threads (the setting is restored)."""
+    import numba
+
+    before = numba.get_num_threads()
+    out = {}
+    for n in (1, 2):
+        if n > numba.config.NUMBA_NUM_THREADS:
+            continue
+        numba.set_num_threads(n)
+        out[n] = _time(fn, 2)
+    numba.set_num_threads(before)
+    return out
+
+
+def _sweep_command(dt: float) -> float:
+    """Wall time of ``sartmd sweep`` over SWEEP_ROWS paper-case designs, process start included."""
+    from pathlib import Path
+
+    base = Path(__file__).with_name("paper_case.toml")
+    with tempfile.TemporaryDirectory() as tmp:
+        sweep = Path(tmp) / "sweep.toml"
+        sweep.write_text(f"base = {str(base)!r}\n[axes]\n\"simulation.dt\" = [{dt!r}]\n"
+                         "\"absorber.gear_ratio\" = {start = 3.0, stop = 5.0, num = 10}\n"
+                         "\"absorber.mass\" = {start = 1.4, stop = 1.7, num = 20}\n"
+                         f"\"tuner.seed\" = {list(range(SWEEP_ROWS // 200))}\n")
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "sartmd_sym.cli", "sweep", str(sweep), "--out",
+                        str(Path(tmp) / "out")], check=True, capture_output=True)
+        return time.perf_counter() - t0
+
+
+def _met(ok: bool) -> str:
+    return "met" if ok else "NOT met"
+
+
+def _table(*, base_err, t_base, chosen, t_single, t_batch, fl, peaks, rss, t_threads, t_sweep,
+           fixed, simd, scalar, t_derive, t_first) -> None:
     sims_batch = BATCH_ROWS / t_batch
-    print("\n| measurement | value |")
-    print("|---|---|")
-    print(f"| baseline (lambdify + solve_ivp per 1 ms interval, rtol 1e-6), one simulation | "
-          f"{t_base:.2f} s (error {100 * base_err:.3f} %) |")
-    print(f"| ours, one simulation (dt = {chosen:g} s) | {1e3 * t_single:.2f} ms |")
-    print(f"| ours, batch of {BATCH_ROWS} designs (+ uncontrolled references) | {t_batch:.2f} s = "
-          f"{sims_batch:.0f} sims/s |")
-    print(f"| speed-up per simulation, single run vs baseline | {t_base / t_single:.0f}x |")
-    print(f"| speed-up per simulation, batch vs baseline | {t_base * sims_batch:.0f}x |")
-    print(f"| peak traced memory during the batch / max RSS of this process | {peak / 2**20:.1f} MiB / {rss:.0f} MiB |")
-    print(f"| `make derive` (subprocess, from energies to generated/) | {_derive_time():.2f} s |")
-    print(f"| import + first simulation, warm Numba cache (subprocess) | {_import_and_first_sim():.2f} s |")
-    print(f"| flops per simulation (ODE {fl['ode'] / 1e6:.2f} M + STFT {fl['stft'] / 1e6:.2f} M) | "
-          f"{fl['total'] / 1e6:.2f} M |")
-    peak = attainable_gflops()
+    zmm = simd["zmm"]
+    peak1 = max(zmm["gflops"], simd["default"]["gflops"])  # one thread's SIMD FMA peak
+    threads = _numba_threads()
     single_rate = fl["total"] / t_single / 1e9
     batch_rate = fl["total"] * sims_batch / 1e9
-    print(f"| achieved, single run / batch (all threads) | {single_rate:.2f} / {batch_rate:.2f} GFLOP/s |")
-    print(f"| attainable scalar rate, one thread (4 FMA chains, measured now) | {peak:.2f} GFLOP/s |")
-    print(f"| single run as a fraction of that | {100 * single_rate / peak:.0f} % |")
+    f_rows, f_fl = fixed["rows"], fixed["flops"]["total"]
+    f_single, f_batch = fixed["t_single"], fixed["t_batch"] / f_rows  # s per simulation
+    h = fixed["heyoka"]
+    asm = ("vfmadd on zmm registers: yes (AVX-512)" if zmm["zmm"] else
+           "vfmadd on zmm registers: NO (this CPU/LLVM did not emit AVX-512)")
+    print("\ntime step vs the DOP853 reference, fixed-β case (4 corner designs, largest error):")
+    for dt, err in fixed["dt_rows"]:
+        print(f"  dt = {dt:.2e} s: {100 * err:.4f} %{'  <- used' if dt == fixed['dt'] else ''}")
+    if h is not None:
+        print(f"heyoka tolerance vs its own 1e-12 run (heyoka 1e-12 vs DOP853: "
+              f"{100 * h['vs_dop853']:.2e} %):")
+        for tol, err in h["tol_rows"]:
+            print(f"  tol = {tol:.0e}: {100 * err:.2e} %{'  <- used' if tol == h['tol'] else ''}")
+
+    print("\n| measurement | value |")
+    print("|---|---|")
+    print(f"| SciPy baseline (lambdify + solve_ivp per 1 ms interval, rtol 1e-6), paper case, one "
+          f"simulation | {t_base:.2f} s (error {100 * base_err:.3f} %) |")
+    print(f"| ours, paper case, one simulation (dt = {chosen:g} s) | {1e3 * t_single:.2f} ms |")
+    print(f"| ours, paper case, batch of {BATCH_ROWS} designs (+ uncontrolled references), "
+          f"{threads} threads | {t_batch:.2f} s = {sims_batch:.0f} sims/s |")
+    print(f"| ours vs SciPy per simulation, paper case: single / batch | {t_base / t_single:.0f}x / "
+          f"{t_base * sims_batch:.0f}x |")
+    print(f"| ours, fixed β, one simulation (dt = {fixed['dt']:g} s) | {1e3 * f_single:.2f} ms |")
+    print(f"| ours, fixed β, batch of {f_rows} designs (β in [0.3, 0.7], ζ in [0.002, 0.02]) | "
+          f"{fixed['t_batch']:.3f} s = {1e3 * f_batch:.3f} ms/sim |")
+    if h is None:
+        print(f"| heyoka, fixed β | {HEYOKA_MISSING} |")
+    else:
+        print(f"| heyoka taylor_adaptive_batch (SIMD batch {h['simd']}, tol {h['tol']:.0e}, "
+              f"propagate_grid on 0.1 ms, peaks/RMS from the grid), {f_rows} designs, 1 thread | "
+              f"{h['t_batch']:.3f} s = {1e3 * h['t_batch'] / f_rows:.3f} ms/sim (+ {h['compile_s']:.2f} s compile) |")
+        print(f"| ours vs heyoka per simulation, fixed β: batch / single | "
+              f"{h['t_batch'] / f_rows / f_batch:.1f}x / {h['t_batch'] / f_rows / f_single:.1f}x |")
+    print(f"| flops per simulation: paper case (ODE {fl['ode'] / 1e6:.2f} M + STFT "
+          f"{fl['stft'] / 1e6:.2f} M) / fixed β | {fl['total'] / 1e6:.2f} M / {f_fl / 1e6:.2f} M |")
+    print(f"| SIMD FMA peak, one thread (Numba microkernel, 16 FMA chains per float64 element, "
+          f"{asm}) | {zmm['gflops']:.1f} GFLOP/s zmm; {simd['default']['gflops']:.1f} GFLOP/s "
+          f"default (ymm) |")
+    print(f"| achieved, paper case: single / batch ({threads} threads) | {single_rate:.2f} / "
+          f"{batch_rate:.2f} GFLOP/s = {100 * single_rate / peak1:.1f} % / "
+          f"{100 * batch_rate / (threads * peak1):.1f} % of the SIMD FMA peak |")
+    print(f"| achieved, fixed β: single / batch | {f_fl / f_single / 1e9:.2f} / "
+          f"{f_fl / f_batch / 1e9:.2f} GFLOP/s = {100 * f_fl / f_single / 1e9 / peak1:.1f} % / "
+          f"{100 * f_fl / f_batch / 1e9 / (threads * peak1):.1f} % of the SIMD FMA peak |")
+    print(f"| scalar rate, one thread (4 FMA chains, measured now) | {scalar:.2f} GFLOP/s |")
+    if len(t_threads) == 2:
+        print(f"| paper case batch of {THREAD_ROWS}: 1 thread / 2 threads | {t_threads[1]:.2f} s / "
+              f"{t_threads[2]:.2f} s = {t_threads[1] / t_threads[2]:.2f}x |")
+    print(f"| `sartmd sweep`, {SWEEP_ROWS} paper-case designs, whole command (subprocess) | "
+          f"{t_sweep:.2f} s = {SWEEP_ROWS / t_sweep:.0f} sims/s |")
+    print(f"| peak traced memory, batch of {MEMORY_SMALL_ROWS} / {BATCH_ROWS} designs; max RSS | "
+          f"{peaks[0] / 2**20:.2f} / {peaks[1] / 2**20:.2f} MiB; {rss:.0f} MiB |")
+    print(f"| `make derive` (subprocess, from energies to generated/) | {t_derive:.2f} s |")
+    print(f"| import + first simulation, warm Numba cache (subprocess) | {t_first:.2f} s |")
+
+    # --- the issue's targets
+    need = 5000 * fl["total"] / 1e9
+    why_rate = (f"scalar code, one design per thread: {batch_rate:.2f} GFLOP/s = "
+                f"{100 * batch_rate / (threads * peak1):.1f} % of the {threads}-thread SIMD FMA peak; "
+                f"5000 sims/s needs {need:.1f} GFLOP/s = {100 * need / (threads * peak1):.0f} % of it "
+                f"(ODE {100 * fl['ode'] / fl['total']:.0f} % of the flops, STFT "
+                f"{100 * fl['stft'] / fl['total']:.0f} %); the SIMD lane kernel is future work")
+    print("\nTargets (issue 11):")
+    print(f"- >= 5000 paper-case sims/s in a batch of >= 2000 designs: {sims_batch:.0f} sims/s — "
+          f"{_met(sims_batch >= 5000)}" + ("" if sims_batch >= 5000 else
+                                          f", {5000 / sims_batch:.1f}x short: {why_rate}"))
     ratio = t_base * sims_batch
-    print(f"\nTargets: >= 300 sims/s in batch: {sims_batch:.0f} ({'met' if sims_batch >= 300 else 'NOT met'}); "
-          f">= 300x the baseline per simulation: {ratio:.0f}x ({'met' if ratio >= 300 else 'NOT met'}).")
-    return 0
+    print(f"- >= 3000x the SciPy baseline per simulation: {ratio:.0f}x — {_met(ratio >= 3000)}"
+          + ("" if ratio >= 3000 else f", {3000 / ratio:.1f}x short (same cause: the batch rate)"))
+    if h is None:
+        print(f"- >= 10x heyoka per simulation, fixed β: not measured ({HEYOKA_MISSING})")
+    else:
+        r = h["t_batch"] / f_rows / f_batch
+        print(f"- >= 10x heyoka per simulation, fixed β: {r:.1f}x — {_met(r >= 10)}"
+              + ("" if r >= 10 else
+                 f", {10 / r:.1f}x short: heyoka runs {h['simd']} designs per SIMD register on 1 "
+                 f"thread, ours one design per thread at {f_fl / f_batch / 1e9:.2f} GFLOP/s "
+                 f"(fixed-dt RK4, dt = {fixed['dt']:g} s, {f_fl / 1e6:.2f} Mflop/sim)"))
+    if len(t_threads) == 2:
+        s2 = t_threads[1] / t_threads[2]
+        print(f"- 2 threads >= 1.8x 1 thread: {s2:.2f}x — {_met(s2 >= 1.8)}"
+              + ("" if s2 >= 1.8 else ": the 2 cores are shared with other processes (noisy), and "
+                 "the Python part of simulate_batch (configs per row, pandas) runs on one"))
+    else:
+        print("- 2 threads >= 1.8x 1 thread: not measured (one Numba thread here)")
+    sw = SWEEP_ROWS / t_sweep
+    print(f"- {SWEEP_ROWS}-design `sartmd sweep`, whole command with process start, >= 3000 sims/s: "
+          f"{sw:.0f} sims/s — {_met(sw >= 3000)}" + ("" if sw >= 3000 else
+          f", {3000 / sw:.1f}x short: the batch rate ({sims_batch:.0f} sims/s) plus process start, "
+          f"imports and the Numba cache load ({t_sweep - SWEEP_ROWS / sims_batch:.1f} s of {t_sweep:.1f} s)"))
+    flat = peaks[1] <= 1.5 * peaks[0] + 2**20
+    print(f"- memory flat in the number of designs: {peaks[0] / 2**20:.2f} MiB at {MEMORY_SMALL_ROWS}, "
+          f"{peaks[1] / 2**20:.2f} MiB at {BATCH_ROWS} — {_met(flat)}" + ("" if flat else
+          f": {(peaks[1] - peaks[0]) / (BATCH_ROWS - MEMORY_SMALL_ROWS):.0f} B per design (the "
+          "result table and per-row configurations grow with the rows)"))
 
 
 def _numba_threads() -> int:
