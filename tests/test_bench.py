@@ -53,8 +53,9 @@ def test_heyoka_batch_matches_dop853_and_ours():
     designs = bench.fixed_designs(5)  # 5: the last SIMD batch is padded
     As, Bs = bench.design_matrices(cfg, designs)
     ex, t_end = cfg.excitation, cfg.simulation.t_end
-    got = bench.HeyokaBatch(As, Bs, ex, t_end, 1e-12).run()
-    assert len(got) == 5
+    hb = bench.HeyokaBatch(As, Bs, ex, t_end, 1e-12)
+    got = hb.run()
+    assert len(got) == 5 and hb.run(grid=False) == [] and hb.run(stats=False) == []
     refs = [bench.linear_reference(As[i], Bs[i], ex, t_end) for i in range(5)]
     assert max(bench._rel_err_stats(g, r) for g, r in zip(got, refs)) < 1e-6
     ours = bench._batch_stats(simulate_batch(designs, cfg, progress=False))
@@ -64,11 +65,12 @@ def test_heyoka_batch_matches_dop853_and_ours():
 def _fake_inputs(heyoka: dict | None) -> dict:
     fl = {"ode": 4e6, "stft": 1e6, "total": 5e6}
     fixed = {"rows": 256, "flops": {"total": 2e6}, "t_single": 1e-3, "t_batch": 0.2, "dt": 5e-4,
+             "kernel_share": 0.5,
              "dt_rows": [(1e-3, 2e-3), (5e-4, 6e-4)], "heyoka": heyoka}
     simd = {"zmm": {"gflops": 90.0, "zmm": True}, "default": {"gflops": 50.0}}
     return dict(base_err=1e-4, t_base=10.0, chosen=5e-4, t_single=2e-3, t_batch=4.0, fl=fl,
                 peaks=(2**20, 2**21), rss=300.0, t_threads={1: 2.0, 2: 1.2}, t_sweep=8.0,
-                fixed=fixed, simd=simd, scalar=8.0, t_derive=3.0, t_first=1.0)
+                fixed=fixed, simd=simd, scalar=8.0, t_derive=3.0, t_first=1.0, share=0.6)
 
 
 def test_table_without_heyoka_says_how_to_install(capsys):
@@ -81,7 +83,8 @@ def test_table_without_heyoka_says_how_to_install(capsys):
 
 def test_table_with_heyoka_prints_the_ratio(capsys):
     h = {"vs_dop853": 1e-10, "tol_rows": [(1e-6, 1e-7)], "tol": 1e-6, "compile_s": 0.1,
-         "simd": 4, "t_batch": 5.0}
+         "simd": 4, "t_batch": 5.0, "t_grid": 2.0,
+         "t_integrate": 1.0}
     bench._table(**_fake_inputs(h))
     out = capsys.readouterr().out
     assert "| ours vs heyoka per simulation, fixed β: batch / single | 25.0x / 19.5x |" in out
@@ -94,3 +97,4 @@ def test_fixed_beta_case_runs_without_heyoka(monkeypatch):
     monkeypatch.setattr(bench, "CANDIDATE_DT", (1e-3, 5e-4))
     res = bench.fixed_beta_case()
     assert res["heyoka"] is None and res["dt"] in (1e-3, 5e-4) and res["t_batch"] > 0
+    assert 0 < res["kernel_share"] < 1

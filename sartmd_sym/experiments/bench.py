@@ -344,19 +344,27 @@ class HeyokaBatch:
         self.P = startup_force(ex, t)
         self.compile_s = time.perf_counter() - t0
 
-    def run(self) -> list[dict]:
+    def run(self, grid: bool = True, stats: bool = True) -> list[dict]:
+        """Every design's stats. To show where heyoka's time goes: ``stats=False`` stops after
+        ``propagate_grid``; ``grid=False`` integrates only (``propagate_until`` the end of each
+        phase, no output grid, no stats). Both return []."""
         n = len(self.As)
         out = []
         for s in range(0, n, self.bs):
             lanes = np.minimum(np.arange(s, s + self.bs), n - 1)  # the last batch: repeat a design
             state = np.zeros_like(self.phases[0][0].state)
             zs = []
-            for ta, pars, grid, start, skip in self.phases:
+            for ta, pars, g, start, skip in self.phases:
                 ta.set_time(start)
                 ta.state[:] = state
                 ta.pars[:] = pars[:, lanes]
-                zs.append(ta.propagate_grid(grid)[1][skip:])
+                if grid:
+                    zs.append(ta.propagate_grid(g)[1][skip:])
+                else:
+                    ta.propagate_until(float(g[-1, 0]))
                 state = ta.state.copy()
+            if not (grid and stats):
+                continue
             z = np.concatenate(zs)  # (k, 2m, lanes)
             for j, d in enumerate(lanes[: min(self.bs, n - s)]):
                 zj = z[:, :, j]
@@ -373,6 +381,31 @@ def _batch_stats(df) -> list[dict]:
     """simulate_batch's columns back to the state-space names in SI."""
     return [{resp: float(row[col]) / scale for col, (resp, scale) in _COLUMN_OF.items()}
             for _, row in df.iterrows()]
+
+
+def kernel_share(fn) -> float:
+    """Fraction of ``fn``'s wall time spent in `batch`'s compiled kernel calls (the rest is the
+    Python around it: a configuration and a plan per row, packing, the result table)."""
+    from sartmd_sym import batch
+
+    inner = batch._run_packed
+    spent = [0.0]
+
+    def timed(pk):
+        t0 = time.perf_counter()
+        try:
+            return inner(pk)
+        finally:
+            spent[0] += time.perf_counter() - t0
+
+    batch._run_packed = timed
+    try:
+        t0 = time.perf_counter()
+        fn()
+        total = time.perf_counter() - t0
+    finally:
+        batch._run_packed = inner
+    return spent[0] / total
 
 
 def simd_fma_peak(repeat: int = 3) -> dict:
@@ -433,6 +466,7 @@ def fixed_beta_case() -> dict:
     res["t_single"] = _time(lambda: run_plan(plan, record=False), 20)
     simulate_batch(designs.iloc[:8], cfg, progress=False)
     res["t_batch"] = _time(lambda: simulate_batch(designs, cfg, progress=False), 2)
+    res["kernel_share"] = kernel_share(lambda: simulate_batch(designs, cfg, progress=False))
     res["flops"] = flops_per_simulation(cfg)
     try:
         import heyoka  # noqa: F401
@@ -455,6 +489,8 @@ def fixed_beta_case() -> dict:
     hb = HeyokaBatch(As, Bs, ex, t_end, tol)
     h["compile_s"], h["simd"] = hb.compile_s, hb.bs
     h["t_batch"] = _time(hb.run, 2)
+    h["t_grid"] = _time(lambda: hb.run(stats=False), 2)
+    h["t_integrate"] = _time(lambda: hb.run(grid=False), 2)
     res["heyoka"] = h
     return res
 
@@ -574,6 +610,7 @@ def main() -> int:
     peak_big = _traced_peak(lambda: simulate_batch(designs, cfg, progress=False))
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     t_threads = _thread_scaling(lambda: simulate_batch(designs.iloc[:THREAD_ROWS], cfg, progress=False))
+    share = kernel_share(lambda: simulate_batch(designs.iloc[:THREAD_ROWS], cfg, progress=False))
     t_sweep = _sweep_command(chosen)
     fixed = fixed_beta_case()
     simd = simd_fma_peak()
@@ -581,7 +618,7 @@ def main() -> int:
     _table(base_err=base_err, t_base=t_base, chosen=chosen, t_single=t_single, t_batch=t_batch,
            fl=flops_per_simulation(cfg), peaks=(peak_small, peak_big), rss=rss,
            t_threads=t_threads, t_sweep=t_sweep, fixed=fixed, simd=simd, scalar=scalar,
-           t_derive=_derive_time(), t_first=_import_and_first_sim())
+           t_derive=_derive_time(), t_first=_import_and_first_sim(), share=share)
     return 0
 
 
@@ -637,7 +674,7 @@ def _met(ok: bool) -> str:
 
 
 def _table(*, base_err, t_base, chosen, t_single, t_batch, fl, peaks, rss, t_threads, t_sweep,
-           fixed, simd, scalar, t_derive, t_first) -> None:
+           fixed, simd, scalar, t_derive, t_first, share) -> None:
     sims_batch = BATCH_ROWS / t_batch
     zmm = simd["zmm"]
     peak1 = max(zmm["gflops"], simd["default"]["gflops"])  # one thread's SIMD FMA peak
@@ -676,6 +713,11 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, fl, peaks, rss, t_thr
         print(f"| heyoka taylor_adaptive_batch (SIMD batch {h['simd']}, tol {h['tol']:.0e}, "
               f"propagate_grid on 0.1 ms, peaks/RMS from the grid), {f_rows} designs, 1 thread | "
               f"{h['t_batch']:.3f} s = {1e3 * h['t_batch'] / f_rows:.3f} ms/sim (+ {h['compile_s']:.2f} s compile) |")
+        print(f"| heyoka: propagate_grid without the stats / integration only (propagate_until, "
+              f"no grid) | {1e3 * h['t_grid'] / f_rows:.3f} / {1e3 * h['t_integrate'] / f_rows:.3f} "
+              f"ms/sim: the grid is {100 * (h['t_grid'] - h['t_integrate']) / h['t_batch']:.0f} %, "
+              f"the stats (NumPy) {100 * (h['t_batch'] - h['t_grid']) / h['t_batch']:.0f} % of "
+              f"heyoka's time |")
         print(f"| ours vs heyoka per simulation, fixed β: batch / single | "
               f"{h['t_batch'] / f_rows / f_batch:.1f}x / {h['t_batch'] / f_rows / f_single:.1f}x |")
     print(f"| flops per simulation: paper case (ODE {fl['ode'] / 1e6:.2f} M + STFT "
@@ -693,6 +735,9 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, fl, peaks, rss, t_thr
     if len(t_threads) == 2:
         print(f"| paper case batch of {THREAD_ROWS}: 1 thread / 2 threads | {t_threads[1]:.2f} s / "
               f"{t_threads[2]:.2f} s = {t_threads[1] / t_threads[2]:.2f}x |")
+    print(f"| time in the compiled kernel, simulate_batch: paper case {THREAD_ROWS} designs / fixed "
+          f"β {f_rows} | {100 * share:.0f} % / {100 * fixed['kernel_share']:.0f} % (the rest: Python "
+          f"per row — configuration, plan, packing, result table) |")
     print(f"| `sartmd sweep`, {SWEEP_ROWS} paper-case designs, whole command (subprocess) | "
           f"{t_sweep:.2f} s = {SWEEP_ROWS / t_sweep:.0f} sims/s |")
     print(f"| peak traced memory, batch of {MEMORY_SMALL_ROWS} / {BATCH_ROWS} designs; max RSS | "
@@ -706,7 +751,8 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, fl, peaks, rss, t_thr
                 f"{100 * batch_rate / (threads * peak1):.1f} % of the {threads}-thread SIMD FMA peak; "
                 f"5000 sims/s needs {need:.1f} GFLOP/s = {100 * need / (threads * peak1):.0f} % of it "
                 f"(ODE {100 * fl['ode'] / fl['total']:.0f} % of the flops, STFT "
-                f"{100 * fl['stft'] / fl['total']:.0f} %); the SIMD lane kernel is future work")
+                f"{100 * fl['stft'] / fl['total']:.0f} %), and {100 * (1 - share):.0f} % of the batch's "
+                "time is Python per row outside the kernel; the SIMD lane kernel is future work")
     print("\nTargets (issue 11):")
     print(f"- >= 5000 paper-case sims/s in a batch of >= 2000 designs: {sims_batch:.0f} sims/s — "
           f"{_met(sims_batch >= 5000)}" + ("" if sims_batch >= 5000 else
@@ -718,8 +764,12 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, fl, peaks, rss, t_thr
         print(f"- >= 10x heyoka per simulation, fixed β: not measured ({HEYOKA_MISSING})")
     else:
         r = h["t_batch"] / f_rows / f_batch
+        r_int = h["t_integrate"] / f_rows / f_batch
         print(f"- >= 10x heyoka per simulation, fixed β: {r:.1f}x — {_met(r >= 10)}"
-              + ("" if r >= 10 else
+              + (f" as measured (grid + stats); on the integration alone ours is {r_int:.2f}x "
+                 f"heyoka ({1e3 * h['t_integrate'] / f_rows:.3f} vs {1e3 * f_batch:.3f} ms/sim): "
+                 "the margin is heyoka's dense output on the 0.1 ms grid and the stats from it, "
+                 "which ours accumulates inside its step loop" if r >= 10 else
                  f", {10 / r:.1f}x short: heyoka runs {h['simd']} designs per SIMD register on 1 "
                  f"thread, ours one design per thread at {f_fl / f_batch / 1e9:.2f} GFLOP/s "
                  f"(fixed-dt RK4, dt = {fixed['dt']:g} s, {f_fl / 1e6:.2f} Mflop/sim)"))
@@ -727,7 +777,9 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, fl, peaks, rss, t_thr
         s2 = t_threads[1] / t_threads[2]
         print(f"- 2 threads >= 1.8x 1 thread: {s2:.2f}x — {_met(s2 >= 1.8)}"
               + ("" if s2 >= 1.8 else ": the 2 cores are shared with other processes (noisy), and "
-                 "the Python part of simulate_batch (configs per row, pandas) runs on one"))
+                 f"the Python part of simulate_batch ({100 * (1 - share):.0f} % of its time: a "
+                 "configuration and a plan per row, pandas) runs on one — Amdahl's bound at 2 "
+                 f"threads is {1 / ((1 - share) + share / 2):.2f}x"))
     else:
         print("- 2 threads >= 1.8x 1 thread: not measured (one Numba thread here)")
     sw = SWEEP_ROWS / t_sweep
