@@ -61,7 +61,7 @@ from typing import Any
 
 __all__ = ["main_sweep", "load_sweep", "run_sweep", "compute_chunk", "Sweep", "SweepError",
            "SweepRunError", "MANIFEST", "RESULTS", "DEFAULT_CHUNK_ROWS", "FILE_FORMATS",
-           "results_name", "parquet_available", "read_table"]
+           "results_name", "parquet_available", "read_table", "choose_format"]
 
 MANIFEST = "sweep.json"
 RESULTS = "results.csv"  # the CSV format's results file; see `results_name`

@@ -98,3 +98,11 @@ def test_fixed_beta_case_runs_without_heyoka(monkeypatch):
     res = bench.fixed_beta_case()
     assert res["heyoka"] is None and res["dt"] in (1e-3, 5e-4) and res["t_batch"] > 0
     assert 0 < res["kernel_share"] < 1
+
+
+def test_simd_microkernel_uses_zmm_where_the_cpu_has_avx512():
+    peak = bench.simd_fma_peak(repeat=1)
+    assert peak["zmm"]["gflops"] > 0 and peak["default"]["gflops"] > 0
+    flags = open("/proc/cpuinfo").read() if sys.platform.startswith("linux") else ""
+    if " avx512f" in flags:
+        assert peak["zmm"]["zmm"]

@@ -409,24 +409,10 @@ def kernel_share(fn) -> float:
 
 
 def simd_fma_peak(repeat: int = 3) -> dict:
-    """This CPU's SIMD FMA rate on one thread, measured now in a subprocess (Numba is told not
-    to prefer 256-bit vectors there, so LLVM uses AVX-512): 16 chained FMAs per element of a
-    float64 array in L1, independent across elements. Returns the best GFLOP/s of the zmm
-    kernel and of the default (ymm) one and whether the asm holds ``vfmadd`` on zmm."""
-    code = (
-        "import re, sys, time, json, numpy as np, numba\n"
-        "src = 'def k(a, b, c, n):\\n    for _ in range(n):\\n        for i in range(a.size):\\n"
-        "            x = a[i]\\n' + '            x = x * b + c\\n' * 16 + '            a[i] = x\\n"
-        "    return a[0]\\n'\n"
-        "ns = {}; exec(src, ns); k = numba.njit(fastmath=True)(ns['k'])\n"
-        "a = np.ones(512); k(a, 0.999999, 1e-9, 1)\n"
-        "asm = '\\n'.join(k.inspect_asm().values())\n"
-        "n = 20000; best = 1e9\n"
-        f"for _ in range({repeat}):\n"
-        "    t0 = time.perf_counter(); k(a, 0.999999, 1e-9, n); best = min(best, time.perf_counter() - t0)\n"
-        "print(json.dumps({'gflops': 2 * 16 * a.size * n / best / 1e9,\n"
-        "                  'zmm': bool(re.search(r'vfmadd\\w*\\s[^\\n]*zmm', asm)),\n"
-        "                  'ymm': bool(re.search(r'vfmadd\\w*\\s[^\\n]*ymm', asm))}))\n")
+    """This CPU's SIMD FMA rate on one thread, measured now (`experiments.simd_peak`, in a
+    subprocess): once with Numba told not to prefer 256-bit vectors, so LLVM uses AVX-512 on
+    CPUs that have it ("zmm"), and once as is ("default"). Each: best GFLOP/s and whether the
+    asm holds ``vfmadd`` on zmm / ymm registers."""
     import json
 
     import llvmlite.binding as llvm
@@ -434,9 +420,11 @@ def simd_fma_peak(repeat: int = 3) -> dict:
     features = llvm.get_host_cpu_features().flatten()
     res = {}
     for label, env in (("zmm", {"NUMBA_CPU_FEATURES": features + ",-prefer-256-bit"}), ("default", {})):
-        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+        r = subprocess.run([sys.executable, "-m", "sartmd_sym.experiments.simd_peak", str(repeat)],
+                           capture_output=True, text=True,
                            env={**os.environ, **env, "NUMBA_NUM_THREADS": "1"})
-        res[label] = json.loads(r.stdout) if r.returncode == 0 else {"gflops": float("nan"), "zmm": False, "ymm": False}
+        res[label] = (json.loads(r.stdout.strip().splitlines()[-1]) if r.returncode == 0 else
+                      {"gflops": float("nan"), "zmm": False, "ymm": False})
     return res
 
 
