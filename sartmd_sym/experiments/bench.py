@@ -366,10 +366,17 @@ class HeyokaBatch:
             if not (grid and stats):
                 continue
             z = np.concatenate(zs)  # (k, 2m, lanes)
-            for j, d in enumerate(lanes[: min(self.bs, n - s)]):
-                zj = z[:, :, j]
-                acc = (zj @ self.As[d].T + np.outer(self.P, self.Bs[d]))[:, 2:]
-                out.append(_stats(zj, acc))
+            # accelerations A z + B P of every lane at once (vectorized over the grid and lanes)
+            acc = (np.einsum("lij,kjl->kil", self.As[lanes][:, 2:], z)
+                   + self.P[:, None, None] * self.Bs[lanes][:, 2:].T[None])
+            series = {"x": z[:, 0], "x_dot": z[:, 2], "x_ddot": acc[:, 0],
+                      "u": z[:, 1], "u_dot": z[:, 3], "u_ddot": acc[:, 1]}
+            peak = {k: np.abs(v).max(axis=0) for k, v in series.items()}
+            rms = {k: np.sqrt(np.mean(v * v, axis=0)) for k, v in series.items()}
+            for j in range(min(self.bs, n - s)):
+                row = {f"{k}_max": float(v[j]) for k, v in peak.items()}
+                row.update({f"{k}_rms": float(v[j]) for k, v in rms.items()})
+                out.append(row)
         return out
 
 
