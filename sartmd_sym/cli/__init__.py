@@ -6,7 +6,7 @@
     sartmd reproduce [--json PATH] [--figures DIR]   the paper's case, Tables 3-4 side by side
     sartmd design --primary-mass M --primary-frequency F --primary-damping-ratio Z --band LO HI
                   --mass-budget B [--json PATH] [--toml PATH]   a SARTMD proposal (Fig 7 as code)
-    sartmd sweep SWEEP.toml --out DIR [--workers N] [--scheduler ADDRESS|local]
+    sartmd sweep SWEEP.toml --out DIR [--workers N] [--scheduler ADDRESS|local] [--format parquet|csv]
     sartmd optimize CONFIG.toml --objective hinf|h2 [--excitation force|base] [--json PATH]
     sartmd compare CONFIG.toml [--mass M] [--objective hinf|h2] [--json PATH]
 
