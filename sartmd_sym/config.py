@@ -205,6 +205,18 @@ FIELDS: tuple[Field, ...] = (
           "0 <= off_tune < 1 (-); default 0.", kinds=("stft", "ideal"), default=0.0, lo=0.0, hi=1.0, hi_open=True),
     Field("tuner", "seed", "int", "-", "Seed of the random tuning error (-), integer >= 0; default 0.",
           kinds=("stft", "ideal"), default=0, lo=0.0),
+    Field("tuner", "off_tune_model", "str", "-",
+          "How the tuning error enters (the paper does not say): 'white' a fresh draw off_tune x U(-1, 1) "
+          "at every tuner update (default, the paper case's numbers), 'held' one draw held for "
+          "off_tune_hold s, 'lowpass' first-order filtered white noise of correlation time off_tune_tau s "
+          "rescaled to the white draws' RMS off_tune/sqrt(3), 'bias' one draw for the whole run (-).",
+          kinds=("stft", "ideal"), default="white", choices=("white", "held", "lowpass", "bias")),
+    Field("tuner", "off_tune_hold", "float", "s",
+          "Time each draw of the 'held' tuning error is held (s), > 0; default 1.",
+          kinds=("stft", "ideal"), default=1.0, **_POS),
+    Field("tuner", "off_tune_tau", "float", "s",
+          "Correlation time of the 'lowpass' tuning error (s), > 0; default 1.",
+          kinds=("stft", "ideal"), default=1.0, **_POS),
     # [actuator]
     Field("actuator", "time_constant", "float", "s",
           "Time constant of the first-order actuator lag (s), > 0 and >= simulation.dt.", default=REQUIRED, **_POS),
@@ -218,6 +230,15 @@ FIELDS: tuple[Field, ...] = (
           "forcing frequency at t = 0; stft: the range end of the lowest frequency, held until the first "
           f"window is full); also spelled as the tunable's name + '0' ({', '.join(f'{n}0' for n in _TUNABLE_NAMES)}).",
           aliases=tuple(f"{n}0" for n in _TUNABLE_NAMES), **_POS),
+    Field("actuator", "force_max", "float", "N",
+          "Largest force the actuator can exert on the tunable's input, for the SARTMD its radius R2 (N), "
+          "> 0; default inf. A load beyond it stalls the actuator where moving would take positive "
+          "work (F r_dot > 0: the input is held, a self-locking drive); moving with the load is allowed.",
+          default=math.inf, allow_inf=True, **_POS),
+    Field("actuator", "power_max", "float", "W",
+          "Largest power the actuator can deliver (W), > 0; default inf. The rate is saturated at "
+          "|r_dot| <= power_max / |F| (F the load on the input r), in both directions.",
+          default=math.inf, allow_inf=True, **_POS),
     # [excitation]
     Field("excitation", "kind", "str", "-",
           "Excitation type (-): 'machine_startup' (rotating unbalance whose frequency ramps as f = "
@@ -743,6 +764,9 @@ class StftTuner:
         band: Frequency search band (f_lo, f_hi) (Hz), as given or the default from the device's achievable band.
         off_tune: Relative amplitude of the injected tuning error (-).
         seed: Seed of the random tuning error (-).
+        off_tune_model: 'white', 'held', 'lowpass' or 'bias': how the tuning error enters (-).
+        off_tune_hold: Hold time of the 'held' error (s).
+        off_tune_tau: Correlation time of the 'lowpass' error (s).
     """
 
     kind: str = "stft"
@@ -755,6 +779,9 @@ class StftTuner:
     band: tuple[float, float]
     off_tune: float = 0.0
     seed: int = 0
+    off_tune_model: str = "white"
+    off_tune_hold: float = 1.0
+    off_tune_tau: float = 1.0
 
     def __post_init__(self) -> None:
         if self.kind != "stft":
@@ -770,12 +797,18 @@ class IdealTuner:
         sample_rate: Controller sample rate (Hz); None means every integrator step.
         off_tune: Relative amplitude of the injected tuning error (-).
         seed: Seed of the random tuning error (-).
+        off_tune_model: 'white', 'held', 'lowpass' or 'bias': how the tuning error enters (-).
+        off_tune_hold: Hold time of the 'held' error (s).
+        off_tune_tau: Correlation time of the 'lowpass' error (s).
     """
 
     kind: str = "ideal"
     sample_rate: float | None = None
     off_tune: float = 0.0
     seed: int = 0
+    off_tune_model: str = "white"
+    off_tune_hold: float = 1.0
+    off_tune_tau: float = 1.0
 
     def __post_init__(self) -> None:
         if self.kind != "ideal":
@@ -793,11 +826,15 @@ class ActuatorConfig:
         time_constant: Time constant of the first-order lag (s).
         rate_max: Maximum rate of change of the tunable input (its unit per second, 1/s for beta); inf: no limit.
         initial: Initial value of the tunable input (its unit); None means the tuner's first command.
+        force_max: Largest force on the tunable's input (N); inf: no limit (stall rule in FIELDS).
+        power_max: Largest actuator power (W); inf: no limit (the rate saturates at power_max / |F|).
     """
 
     time_constant: float
     rate_max: float = math.inf
     initial: float | None = None
+    force_max: float = math.inf
+    power_max: float = math.inf
 
     @property
     def beta_rate_max(self) -> float:
@@ -1253,8 +1290,10 @@ def _parse_tuner(s: _Section, absorber: NoAbsorber | DeviceConfig) -> FixedTuner
         return FixedTuner(value=value)
     sample_rate = s.read(fs["sample_rate"], required=kind == "stft")
     off_tune, seed = s.read(fs["off_tune"]), s.read(fs["seed"])
+    noise = dict(off_tune=off_tune, seed=seed, off_tune_model=s.read(fs["off_tune_model"]),
+                 off_tune_hold=s.read(fs["off_tune_hold"]), off_tune_tau=s.read(fs["off_tune_tau"]))
     if kind == "ideal":
-        return IdealTuner(sample_rate=sample_rate, off_tune=off_tune, seed=seed)
+        return IdealTuner(sample_rate=sample_rate, **noise)
     signal = s.read(fs["signal"])
     window, hop = s.read(fs["window"]), s.read(fs["hop"])
     nfft = s.read(fs["nfft"])
@@ -1279,7 +1318,7 @@ def _parse_tuner(s: _Section, absorber: NoAbsorber | DeviceConfig) -> FixedTuner
     _require(k_lo <= k_hi, s.f("band"),
              f"{given} contains no DFT bin (bin spacing sample_rate / nfft = {_num(sample_rate / nfft)} Hz)")
     return StftTuner(signal=signal, sample_rate=sample_rate, window=window, hop=hop, nfft=nfft,
-                     interpolate=interpolate, band=(f_lo, f_hi), off_tune=off_tune, seed=seed)
+                     interpolate=interpolate, band=(f_lo, f_hi), **noise)
 
 
 def _default_band(s: _Section, absorber: NoAbsorber | DeviceConfig, sample_rate: float) -> tuple[float, float]:
@@ -1328,7 +1367,8 @@ def _parse_actuator(s: _Section, absorber: NoAbsorber | DeviceConfig) -> Actuato
     key = s.spelling(fs["initial"])
     initial = s.read(fs["initial"])
     _in_range(s.f(key), initial, absorber)
-    return ActuatorConfig(time_constant=tau, rate_max=rate, initial=initial)
+    return ActuatorConfig(time_constant=tau, rate_max=rate, initial=initial,
+                          force_max=s.read(fs["force_max"]), power_max=s.read(fs["power_max"]))
 
 
 def _parse_excitation(s: _Section) -> ExcitationConfig:
@@ -1669,7 +1709,8 @@ def config_to_dict(cfg: Config) -> dict[str, Any]:
         out["tuner"] = tuner
     if cfg.actuator is not None:
         ac = cfg.actuator
-        out["actuator"] = _section_to_dict(ac, ("rate_max",) if math.isinf(ac.rate_max) else ())
+        out["actuator"] = _section_to_dict(ac, tuple(k for k in ("rate_max", "force_max", "power_max")
+                                                      if math.isinf(getattr(ac, k))))
     out["excitation"] = _section_to_dict(cfg.excitation, ("samples",))
     out["simulation"] = _section_to_dict(cfg.simulation)
     return out

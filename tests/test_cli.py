@@ -26,6 +26,9 @@ def test_simulate_json_csv(tmp_path, capsys):
     assert set(data["primary"]) == keys and set(data["absorber"]) == keys
     assert set(data["pi"]) == {"d_max", "v_max", "a_max", "d_rms", "v_rms", "a_rms"}
     assert 0 < data["pi"]["d_max"] < 1
+    assert set(data["actuator"]) == {"peak_force_N", "peak_power_W", "energy_J", "net_energy_J", "limited_s"}
+    assert data["actuator"]["energy_J"] >= abs(data["actuator"]["net_energy_J"])
+    assert data["actuator"]["peak_power_W"] <= data["actuator"]["peak_force_N"] * 5.0 * 0.1  # |Ṙ2| <= 5/s x R1
     header = csv.read_text().splitlines()[0]
     assert header.startswith("t [s],x [m]") and "beta [-]" in header
     assert len(csv.read_text().splitlines()) == 20002
@@ -36,6 +39,8 @@ def test_simulate_json_csv(tmp_path, capsys):
     (("beta_min = 0.3", "beta_min = 0.8"), "absorber.beta_min"),
     (("stiffness = 2467420.0", "stifness = 2467420.0"), "primary"),
     (("dt = 2e-4", "dt = 2e-4\nt_endd = 3"), "simulation"),
+    (("time_constant = 0.02", "time_constant = 0.02\npower_max = -5.0"), "actuator.power_max"),
+    (("time_constant = 0.02", "time_constant = 0.02\nforce_max = 0"), "actuator.force_max"),
 ])
 def test_bad_config_is_one_line_exit_2(tmp_path, edit, field):
     text = PAPER_TOML.read_text().replace(*edit, 1)

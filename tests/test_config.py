@@ -337,6 +337,16 @@ BAD = [
     ("coupling-not-string", lambda t: paper(**{"absorber.coupling": 3}), "absorber.coupling", "must be a string"),
     ("gear-ratio-minus-zero", lambda t: paper(**{"absorber.gear_ratio": -0.0}), "absorber.gear_ratio", "nonzero"),
     ("tmd-no-damping", lambda t: tmd_dict(**{"absorber.damping": DELETE}), "absorber.damping_ratio", "give damping_ratio (-) or damping (N s/m)"),
+    # issue 12: the actuator's limits and the off-tuning models
+    ("force-max-negative", lambda t: paper(**{"actuator.force_max": -1.0}), "actuator.force_max", "must be > 0"),
+    ("force-max-zero", lambda t: paper(**{"actuator.force_max": 0.0}), "actuator.force_max", "must be > 0"),
+    ("power-max-string", lambda t: paper(**{"actuator.power_max": "lots"}), "actuator.power_max", "must be a number"),
+    ("power-max-nan", lambda t: paper(**{"actuator.power_max": math.nan}), "actuator.power_max", "nan"),
+    ("off-tune-model-unknown", lambda t: paper(**{"tuner.off_tune_model": "pink"}), "tuner.off_tune_model", "pink"),
+    ("off-tune-hold-zero", lambda t: paper(**{"tuner.off_tune_hold": 0.0}), "tuner.off_tune_hold", "must be > 0"),
+    ("off-tune-tau-negative", lambda t: paper(**{"tuner.off_tune_tau": -2.0}), "tuner.off_tune_tau", "must be > 0"),
+    ("off-tune-model-for-fixed", lambda t: paper(tuner={"kind": "fixed", "value": 0.5, "off_tune_model": "bias"}),
+     "tuner.off_tune_model", "only for kind"),
     ("top-level-not-mapping", lambda t: [1, 2], "<config>", "mapping"),
     ("non-string-key", lambda t: paper(**{"primary": {"mass": 1.0, 3: 2.0}}), "primary", "must be strings"),
 ]

@@ -14,8 +14,9 @@ TMD = {"kind": "tmd", "mass": 5.0, "stiffness": 123370.0, "damping_ratio": 0.005
 
 ALL_FIGURES = ("fig09_excitation.png", "fig11_tuning_frequency.png", "fig12_displacement.png",
                "fig13_velocity.png", "fig14_acceleration.png", "fig15_squared_response.png",
-               "fig16_beta_mass_damping.png", "fig_couplings.png")
-SARTMD_FIGURES = ("fig11_tuning_frequency.png", "fig16_beta_mass_damping.png", "fig_couplings.png")
+               "fig16_beta_mass_damping.png", "fig_couplings.png", "fig_actuator.png")
+SARTMD_FIGURES = ("fig11_tuning_frequency.png", "fig16_beta_mass_damping.png", "fig_couplings.png",
+                  "fig_actuator.png")
 
 
 @pytest.fixture(scope="module")

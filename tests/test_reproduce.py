@@ -85,7 +85,8 @@ def test_reproduce_json_equals_the_fixture_from_before_the_model_agnostic_runtim
     bit-identical where no tuning law runs (uncontrolled, TMD), else within 1e-12 relative."""
     old = dict(_numbers(json.loads(FIXTURE.read_text())))
     new = dict(_numbers(json.loads(json.dumps(rep.as_json()))))
-    assert set(old) == set(new)
+    assert set(old) <= set(new)
+    assert all("/actuator/" in key for key in set(new) - set(old))  # the budget is new (issue 12)
     for key, value in old.items():
         if key.startswith(("/cases/uncontrolled", "/cases/tmd", "/paper")):
             assert new[key] == value, key

@@ -77,6 +77,12 @@ def run_simulate_command(args) -> int:
         data["pi"] = performance_indices(result, reference)
         print("performance indices (controlled / uncontrolled): "
               + ", ".join(f"{k} = {v:.4f}" for k, v in data["pi"].items()))
+    if result.actuator is not None:
+        data["actuator"] = dict(result.actuator)
+        b = result.actuator
+        print(f"actuator: peak force {b['peak_force_N']:.4g} N, peak power {b['peak_power_W']:.4g} W, "
+              f"energy {b['energy_J']:.4g} J (integral of |P_act|), net {b['net_energy_J']:+.4g} J, "
+              f"force/power-limited {b['limited_s']:.4g} s")
     data = _checked(data)
     if args.json:
         write_output("json", args.json, _json_text(data))

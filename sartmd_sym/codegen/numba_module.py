@@ -23,7 +23,7 @@ from sympy.physics.mechanics import dynamicsymbols, msubs
 from sympy.printing.pycode import PythonCodePrinter
 
 from sartmd_sym.derivations.symbols import glossary, unit_of
-from sartmd_sym.symbolic.lagrange import DerivedModel
+from sartmd_sym.symbolic.lagrange import DerivedModel, actuator_force
 
 t = dynamicsymbols._t
 
@@ -343,6 +343,17 @@ def model_roles(derived: DerivedModel, device=None) -> dict:
     return roles
 
 
+def _tunable_force(derived: DerivedModel, device) -> sp.Expr:
+    """``lagrange.actuator_force`` for the device's tunable input, 0 for a model without one."""
+    tun = device.tunable if device is not None else None
+    if tun is None:
+        return sp.S.Zero
+    for s in derived.model.inputs:
+        if _name(s) == tun.input:
+            return actuator_force(derived.T, derived.U, s)
+    raise CodegenError(f"{derived.name}: tunable input {tun.input!r} is not an input of the model")
+
+
 def module_source(derived: DerivedModel, device=None, law=None) -> str:
     """The full text of ``generated/<model>.py``; with ``device`` (a DeviceSpec) and its tuning
     ``law``, the device's law in this model's parameter layout and the role constants."""
@@ -358,6 +369,9 @@ def module_source(derived: DerivedModel, device=None, law=None) -> str:
         "power_dissipation": ("Power of the dashpots P_diss (W, <= 0).", derived.P_diss),
         "power_actuator": ("Power the actuator of the specified inputs feeds in, P_act = -dL/dt at fixed x (W).",
                            derived.P_act),
+        "actuator_force": ("Force the actuator of the tunable input must exert on it, F = "
+                           "dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = "
+                           "F r_dot (N; 0 without a tunable).", _tunable_force(derived, device)),
         "effective_mass": ("Inertia coefficient of the last coordinate, M[n-1, n-1] (kg): the "
                            "absorber's effective mass M̄ (the primary's mass for an SDOF model).",
                            derived.mass_matrix[n - 1, n - 1]),

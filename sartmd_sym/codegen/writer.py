@@ -80,6 +80,7 @@ DISPATCHED = (
     ("tunable_for_frequency", "omega, p, s_lo, s_hi", "The tunable input for frequency omega.", True),
     ("device_mass", "s, p", "The device's effective mass M̄(s) (kg).", True),
     ("device_damping", "s, sdot, p", "The device's effective damping C̄(s, ṡ) (N s/m).", True),
+    ("actuator_force", "t, x, u, p", "Force on the tunable's input, F = dU/dr - dT/dr (N).", False),
 )
 
 

@@ -402,6 +402,36 @@ def _fig_couplings(sartmd, reference, path: Path, written: list[Path]):
     _save(fig, path, written)
 
 
+def _fig_actuator(case, budget, path: Path, written: list[Path]):
+    """Force and power of the radius actuator against time for one SARTMD case (the paper's)."""
+    name, h = case
+    force, power = _channel(h, "F_act"), _channel(h, "P_act")
+    if force is None or power is None:
+        return
+    fig, axes = _new_figure(2, height_per_row=2.8)
+    span = _time_span([h])
+    peak_f, peak_p = _peak(force), _peak(power)
+    _plot(axes[0], h["t"], force, color=_SARTMD_COLORS[0], lw=1.0,
+          label=f"{_label(name)} (peak |F| {_fmt(peak_f)} N)")
+    axes[0].set_ylabel("$F = \\partial U/\\partial R_2 - \\partial T/\\partial R_2$ (N)")
+    _panel_title(axes[0], 0, "Force on the flywheel radius R2 (negative: holding the rim masses in)")
+    note = ""
+    if budget is not None:
+        note = (f", energy $\\int|P|\\,dt$ = {_fmt(budget['energy_J'])} J, "
+                f"net $\\int P\\,dt$ = {_fmt(budget['net_energy_J'])} J")
+    _plot(axes[1], h["t"], power, color=_SARTMD_COLORS[1 % len(_SARTMD_COLORS)], lw=1.0,
+          label=f"peak |P| {_fmt(peak_p)} W{note}")
+    axes[1].axhline(0.0, color="0.5", lw=0.6)
+    axes[1].set_ylabel("$P_{act} = F\\,\\dot R_2$ (W)")
+    _panel_title(axes[1], 1, "Power the actuator feeds in (negative: the mechanics works on the drive)")
+    for ax in axes:
+        ax.legend(loc="upper left", fontsize=7)
+        _finish(ax, span)
+    axes[-1].set_xlabel("Time (s)")
+    fig.suptitle("Radius actuator: force and power from the derived P_act = -dL/dt")
+    _save(fig, path, written)
+
+
 # --------------------------------------------------------------------------- public API
 
 
@@ -424,7 +454,8 @@ def make_figures(results: dict, out_dir: Path, *, tmd_frequency_hz: float | None
     list[Path]
         The files written, among ``fig09_excitation.png``, ``fig11_tuning_frequency.png``,
         ``fig12_displacement.png``, ``fig13_velocity.png``, ``fig14_acceleration.png``,
-        ``fig15_squared_response.png``, ``fig16_beta_mass_damping.png``, ``fig_couplings.png``;
+        ``fig15_squared_response.png``, ``fig16_beta_mass_damping.png``, ``fig_couplings.png``,
+        ``fig_actuator.png`` (the first SARTMD case's actuator force and power);
         a figure the results cannot support is not written.
     """
     out = Path(out_dir)
@@ -448,6 +479,7 @@ def make_figures(results: dict, out_dir: Path, *, tmd_frequency_hz: float | None
     if sartmd:
         _fig16_beta(sartmd, out / "fig16_beta_mass_damping.png", written)
         _fig_couplings(sartmd, hists.get("uncontrolled"), out / "fig_couplings.png", written)
+        _fig_actuator(first, results[first[0]].actuator, out / "fig_actuator.png", written)
     return written
 
 

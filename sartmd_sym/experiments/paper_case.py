@@ -114,6 +114,8 @@ class Reproduction:
             entry = dict(res.summary())
             if name != "uncontrolled":
                 entry["pi"] = self.pis[name]
+            if res.actuator is not None:
+                entry["actuator"] = dict(res.actuator)
             cases[name] = entry
         paper = {
             "table3": {k: {b: dict(zip(COLUMNS, v)) for b, v in rows.items()} for k, rows in TABLE3.items()},
@@ -177,6 +179,13 @@ def format_report(rep: Reproduction) -> str:
         key = "tmd" if name == "tmd" else "sartmd"
         cells = [f"{pi[k]:7.3f} {p:7.3f} {_pct(pi[k], p):+7.1f}%" for k, p in zip(PI_KEYS, TABLE4[key])]
         lines.append(f"{name:<44}" + "".join(f"{c:>26}" for c in cells))
+    lines += ["", "Actuator budget of the radius R2 (F = dU/dR2 - dT/dR2 from the energies, P = F dR2/dt; "
+              "energy = integral of |P| dt, no regeneration; net = integral of P dt):"]
+    for name, res in rep.results.items():
+        b = res.actuator
+        if b is not None:
+            lines.append(f"  {name:<44} peak |F| {b['peak_force_N']:9.4g} N, peak |P| {b['peak_power_W']:9.4g} W, "
+                         f"energy {b['energy_J']:9.4g} J, net {b['net_energy_J']:+9.4g} J")
     v = rep.verdict()
     lines += ["", f"Verdict ({v['criterion']}):"]
     if v["reproducing"]:

@@ -19,11 +19,15 @@ State passed explicitly. The extended state is ``z = [x (2n), s]``: the device's
 
     ṡ = clip((s_cmd − s)/τ, −ṡ_max, ṡ_max),   input = s·scale,   input' = ṡ·scale,
 
+then, with force or power limits, saturated by the load F on the input (``actuator_force``):
+|ṡ·scale| ≤ P_max/|F|, and ṡ = 0 when |F| > F_max and F·ṡ > 0 (a self-locking drive stalls
+rather than do work beyond its force; moving with the load is free),
+
 (for the SARTMD the input is R2 = β R1), so the rate entering the equations of motion is always
 consistent with s. s_cmd is held (zero-order hold) between tuner updates and lies in
 [s_lo, s_hi], so s stays inside the range.
 
-Dimensions: n coordinates, 2n states, N = n_steps steps, H history rows, C = 1 + 3n + 6 history
+Dimensions: n coordinates, 2n states, N = n_steps steps, H history rows, C = 1 + 3n + 8 history
 channels (``channel_names``), 6n statistics (``stat_names``).
 """
 
@@ -64,6 +68,8 @@ CONTROL_FIELDS = (
     ("s0", np.float64, "initial tunable value"),
     ("tau", np.float64, "actuator lag time constant (s)"),
     ("rate", np.float64, "actuator rate limit (tunable unit/s; 1e300 = none)"),
+    ("force_max", np.float64, "actuator force limit on the tunable's input (N; 1e300 = none)"),
+    ("power_max", np.float64, "actuator power limit (W; 1e300 = none)"),
     ("tuner", np.int64, "schema.TunerKind"),
     ("s_fixed", np.float64, "command of the fixed tuner"),
     ("signal_coord", np.int64, "coordinate the STFT analyses; -1 = the excitation force"),
@@ -79,8 +85,16 @@ CONTROL_DTYPE = np.dtype([(name, dtype) for name, dtype, _ in CONTROL_FIELDS], a
 
 #: Entries of the per-coordinate statistics: max |.| of q, q̇, q̈, then their RMS.
 KINDS = ("", "_dot", "_ddot")
-#: info: [stamp, blow-up step (-1 if none), tuner updates, blow-up time, cause (1 state, 2 stats)]
-N_INFO = 5
+#: info: [stamp, blow-up step (-1 if none), tuner updates, blow-up time, cause (1 state, 2 stats),
+#: then the actuator's budget (``BUDGET_NAMES``, from index ``INFO_BUDGET``)]
+INFO_BUDGET = 5
+#: The actuator's budget of a run, accumulated in the loop over the samples t_i = i dt, i < N,
+#: with F = ``actuator_force`` and P = F·ṙ (ṙ the input's rate, the rate over [t_i, t_i + dt]
+#: after a tuner update at t_i): peak |F|, peak |P|, ∫|P| dt (no regeneration: energy the drive
+#: must supply or absorb), ∫P dt (net work into the mechanics), and the time the force or power
+#: limit held the rate below what the lag and the rate limit asked for.
+BUDGET_NAMES = ("peak_force_N", "peak_power_W", "energy_J", "net_energy_J", "limited_s")
+N_INFO = INFO_BUDGET + len(BUDGET_NAMES)
 INFO_STATE, INFO_STATISTICS = 1.0, 2.0
 
 
@@ -90,6 +104,9 @@ def new_control() -> np.ndarray:
     cp["signal_coord"] = -1
     cp["tunable_rate_input"] = -1
     cp["scale"] = 1.0
+    cp["rate"] = 1e300
+    cp["force_max"] = 1e300
+    cp["power_max"] = 1e300
     cp["sample_every"] = 1
     cp["hop"] = 1
     cp["stride"] = 1
@@ -111,12 +128,12 @@ def stat_names(model: str) -> tuple[str, ...]:
 
 def channel_names(model: str) -> tuple[str, ...]:
     """History channels of a run of ``model``: t, each coordinate's q, q̇, q̈, the tunable, f_d,
-    ω_p, M̄, C̄, P."""
+    ω_p, M̄, C̄, P, the actuator's force F_act and power P_act."""
     info = generated.registry.MODELS[model]
     coords = info["COORDS"]
     tunable = info["TUNABLE"] or "tunable"
     return (("t",) + tuple(f"{q}{k}" for q in coords for k in KINDS)
-            + (tunable, "f_d", "omega_p", "Mbar", "Cbar", "P"))
+            + (tunable, "f_d", "omega_p", "Mbar", "Cbar", "P", "F_act", "P_act"))
 
 
 def channel_units(model: str) -> tuple[str, ...]:
@@ -125,7 +142,7 @@ def channel_units(model: str) -> tuple[str, ...]:
     units = []
     for q, unit in zip(info["COORDS"], _coord_units(model)):
         units += [unit, f"{unit}/s", f"{unit}/s^2"]
-    return ("s",) + tuple(units) + ("-", "Hz", "rad/s", "kg", "N*s/m", "N")
+    return ("s",) + tuple(units) + ("-", "Hz", "rad/s", "kg", "N*s/m", "N", "N", "W")
 
 
 def _coord_units(model: str) -> tuple[str, ...]:
@@ -178,12 +195,39 @@ def _deriv(model_id, t, z, force, cmd, p, cp, u, dz):
         elif sdot < -rate:
             sdot = -rate
         u[cp.tunable_input] = z[n2] * cp.scale
+        if cp.force_max < 1e300 or cp.power_max < 1e300:
+            sdot = _limited_rate(model_id, t, z, u, p, cp, sdot)
         if cp.tunable_rate_input >= 0:
             u[cp.tunable_rate_input] = sdot * cp.scale
     if cp.force_input >= 0:
         u[cp.force_input] = force
     dispatch.rhs_out(model_id, t, z, u, p, dz)
     dz[n2] = sdot
+
+
+@njit(cache=True, inline="always")
+def _limited_rate(model_id, t, z, u, p, cp, sdot):
+    """ṡ saturated by the actuator's force and power limits at the load F on the input.
+
+    Power: |ṡ|·scale·|F| ≤ P_max. Force: for |F| > F_max the drive stalls (ṡ = 0) where moving
+    takes positive work, F·ṡ > 0; it may move with the load. F does not depend on ṡ here (a
+    model whose T has the input's rate would make this implicit).
+    """
+    force = dispatch.actuator_force(model_id, t, z, u, p)
+    if abs(force) > cp.force_max and force * sdot > 0.0:
+        return 0.0
+    work = abs(force) * cp.scale
+    if work * abs(sdot) > cp.power_max:
+        cap = cp.power_max / work
+        return cap if sdot > 0.0 else -cap
+    return sdot
+
+
+@njit(cache=True, inline="always")
+def _unlimited_rate(z, cmd, cp):
+    """The rate the lag and the rate limit alone ask for (to time the force/power saturation)."""
+    sdot = (cmd - z[2 * cp.n]) / cp.tau
+    return min(max(sdot, -cp.rate), cp.rate)
 
 
 @njit(cache=True, inline="always")
@@ -232,7 +276,8 @@ def simulate_core(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     noise : float64[U]      off-tuning draws, one per tuner update (off_tune folded in)
     hist : float64[H, C]    history rows every ``stride`` steps (H may be 0: no histories)
     stats : float64[6n]     out: max |.| of q, q̇, q̈ per coordinate, then their RMS
-    info : float64[5]       out: SOURCE_STAMP, blow-up step, tuner updates, blow-up time, cause
+    info : float64[N_INFO]  out: SOURCE_STAMP, blow-up step, tuner updates, blow-up time, cause,
+                            then the actuator's budget (``BUDGET_NAMES``)
     """
     return dispatch.specialize(model_id, _loop_args,
                                (x0, p, cp, e, rec, win, noise, hist, stats, info))
@@ -284,6 +329,10 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     info[1] = -1.0
     info[3] = math.nan
     info[4] = 0.0
+    for j in range(INFO_BUDGET, info.shape[0]):
+        info[j] = 0.0
+    limits = cp.force_max < 1e300 or cp.power_max < 1e300
+    rate_in = cp.tunable_rate_input
     h_rows = hist.shape[0]
 
     h2 = 0.5 * dt
@@ -331,6 +380,18 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
                 if a > stats[j]:
                     stats[j] = a
                 stats[n3 + j] += r * r
+        f_act = 0.0
+        p_act = 0.0
+        if has_tunable:  # u holds the inputs at (t, z) from the k1 evaluation
+            f_act = dispatch.actuator_force(model_id, t, z, u, p)
+            p_act = f_act * (u[rate_in] if rate_in >= 0 else k1[n2] * cp.scale)
+            if step < n_steps:
+                info[INFO_BUDGET] = max(info[INFO_BUDGET], abs(f_act))
+                info[INFO_BUDGET + 1] = max(info[INFO_BUDGET + 1], abs(p_act))
+                info[INFO_BUDGET + 2] += abs(p_act) * dt
+                info[INFO_BUDGET + 3] += p_act * dt
+                if limits and abs(k1[n2]) < abs(_unlimited_rate(z, cmd, cp)):
+                    info[INFO_BUDGET + 4] += dt
         if step % stride == 0 and step // stride < h_rows:
             row = step // stride
             s_now = z[n2]
@@ -346,6 +407,8 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
             hist[row, col + 3] = dispatch.device_mass(model_id, s_now, p)
             hist[row, col + 4] = dispatch.device_damping(model_id, s_now, k1[n2], p)
             hist[row, col + 5] = f0
+            hist[row, col + 6] = f_act if has_tunable else math.nan
+            hist[row, col + 7] = p_act if has_tunable else math.nan
         if step == n_steps:
             break
         # classical RK4 (the force at t + h/2 serves two stages, the one at t + h the next step)

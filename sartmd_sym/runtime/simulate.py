@@ -138,6 +138,43 @@ def _signal_coord(info: dict, signal: str) -> int:
     return info["STROKE"] if info["STROKE"] >= 0 else 0
 
 
+def off_tune_draws(tuner, n_updates: int, period: float) -> np.ndarray:
+    """The relative tuning errors of ``n_updates`` tuner updates ``period`` s apart.
+
+    ``tuner.off_tune_model``, a the amplitude ``off_tune`` and σ = a/√3 the RMS of the white
+    draws a·U(−1, 1) (the paper's "±a" read as uniform, the default):
+
+    - ``white``: a fresh a·U(−1, 1) at every update (the same draws as before the option);
+    - ``held``: a·U(−1, 1) drawn every ``off_tune_hold`` s and held in between (update k uses
+      draw ⌊k·period/hold⌋);
+    - ``lowpass``: the AR(1) sampling of a first-order (Ornstein-Uhlenbeck) process of correlation
+      time τ = ``off_tune_tau``, e_k = ρ e_(k−1) + √(1 − ρ²) σ w_k, ρ = exp(−period/τ), w_k and e_0
+      standard normal: stationary, Gaussian, with the white draws' RMS σ;
+    - ``bias``: one a·U(−1, 1) for the whole run.
+    """
+    rng = np.random.default_rng(tuner.seed)
+    a = tuner.off_tune
+    model = tuner.off_tune_model
+    if model == "white":
+        return a * rng.uniform(-1.0, 1.0, n_updates)
+    if model == "bias":
+        return np.full(n_updates, a * rng.uniform(-1.0, 1.0))
+    if model == "held":
+        which = np.floor(np.arange(n_updates) * period / tuner.off_tune_hold + 1e-9).astype(np.int64)
+        return (a * rng.uniform(-1.0, 1.0, int(which[-1]) + 1))[which]
+    if model == "lowpass":
+        sigma = a / math.sqrt(3.0)
+        rho = math.exp(-period / tuner.off_tune_tau)
+        w = rng.standard_normal(n_updates)
+        e = np.empty(n_updates)
+        e[0] = sigma * w[0]
+        gain = sigma * math.sqrt(1.0 - rho * rho)
+        for k in range(1, n_updates):
+            e[k] = rho * e[k - 1] + gain * w[k]
+        return e
+    raise ValueError(f"tuner.off_tune_model: unknown model {model!r}")
+
+
 def prepare(cfg: Config, stride: int = 1) -> Plan:
     """Validate what needs the equations (the time step) and build the run's arrays.
 
@@ -192,6 +229,8 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
         cp["w_at_hi"] = module.natural_frequency(hi, p)
         cp["tau"] = act.time_constant
         cp["rate"] = act.rate_max if math.isfinite(act.rate_max) else 1e300
+        cp["force_max"] = act.force_max if math.isfinite(act.force_max) else 1e300
+        cp["power_max"] = act.power_max if math.isfinite(act.power_max) else 1e300
         cp["tuner"] = TUNER_KINDS[tuner.kind]
         cp["sample_every"] = cfg.steps_per_sample or 1
         if tuner.kind == "fixed":
@@ -219,8 +258,8 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
             cp["interpolate"] = 1 if tuner.interpolate else 0
         if tuner.kind != "fixed" and tuner.off_tune:
             n_updates = n_steps // int(cp["sample_every"]) + 2
-            rng = np.random.default_rng(tuner.seed)
-            noise = tuner.off_tune * rng.uniform(-1.0, 1.0, n_updates)
+            period = float(cp["sample_every"]) * sim.dt * (int(cp["hop"]) if tuner.kind == "stft" else 1)
+            noise = off_tune_draws(tuner, n_updates, period)
         tunables = [lo, hi]
     check_time_step(cfg, stiffest_mode(module, p, tunables))
 
@@ -251,6 +290,9 @@ class Result:
         Number of tuning-law updates made.
     final_state : ndarray
         Extended state at t_end: [x (2n), tunable].
+    actuator : dict or None
+        The tunable's actuator budget (``integrator.BUDGET_NAMES``: peak force N, peak power W,
+        ∫|P_act| dt J, ∫P_act dt J, time force/power-limited s); None without a tunable.
     """
 
     model: str
@@ -258,6 +300,7 @@ class Result:
     history: dict | None
     tuner_updates: int
     final_state: np.ndarray
+    actuator: dict | None = None
 
     def summary(self) -> dict:
         """``{"primary": S, "absorber": S}`` in the paper's units (cm, cm/s, cm/s²): the host's
@@ -315,7 +358,15 @@ def run_plan(plan: Plan, record: bool = True) -> Result:
     history = None
     if record:
         history = {name: hist[:, j].copy() for j, name in enumerate(names)}
-    return Result(plan.model, dict(zip(keys, map(float, stats))), history, int(info[2]), z)
+    return Result(plan.model, dict(zip(keys, map(float, stats))), history, int(info[2]), z,
+                  actuator_budget(plan, info))
+
+
+def actuator_budget(plan: Plan, info: np.ndarray) -> dict | None:
+    """The actuator's budget of a run from the loop's ``info`` (None without a tunable input)."""
+    if int(plan.cp["has_tunable"]) == 0:
+        return None
+    return {name: float(info[core.INFO_BUDGET + j]) for j, name in enumerate(core.BUDGET_NAMES)}
 
 
 def simulate(cfg: Config, record: bool = True, stride: int = 1) -> Result:

@@ -108,6 +108,25 @@ def actuator_power(T: sp.Expr, specified: tuple, U: sp.Expr = sp.S.Zero) -> sp.E
     return sp.expand(total)
 
 
+def actuator_force(T: sp.Expr, U: sp.Expr, r) -> sp.Expr:
+    """The generalized force the actuator of the specified input ``r(t)`` must exert on it (N for
+    a length r): F = d/dt ∂T/∂ṙ − ∂T/∂r + ∂U/∂r at the motion's q, q̇ (Lagrange's equation of r
+    with r a coordinate), so that F·ṙ = −∂L/∂t = P_act when T has no ṙ terms.
+
+    The d/dt ∂T/∂ṙ term (a radial kinetic energy ½ M ṙ²) brings r̈ in; the caller maps it to an
+    input. Without such terms F = ∂U/∂r − ∂T/∂r: for the SARTMD the centrifugal pull of the rim
+    masses, −M2 r_g² R2 θ̇1² (negative: the masses pull outwards, the actuator holds them in).
+    """
+    dummy, dummy_dot = sp.Dummy("r"), sp.Dummy("r_dot")
+    rdot = r.diff(t)
+    T_ = T.subs(rdot, dummy_dot).subs(r, dummy)
+    U_ = U.subs(rdot, dummy_dot).subs(r, dummy)
+    dT_r = sp.diff(T_, dummy).subs(dummy_dot, rdot).subs(dummy, r)
+    dU_r = sp.diff(U_, dummy).subs(dummy_dot, rdot).subs(dummy, r)
+    p_r = sp.diff(T_, dummy_dot).subs(dummy_dot, rdot).subs(dummy, r)
+    return sp.expand(p_r.diff(t) - dT_r + dU_r)
+
+
 def derive(model: EnergyModel) -> DerivedModel:
     """Apply Lagrange's equations to ``model``; verify the energy balance closes."""
     T, U = model.T, sp.expand(model.U)

@@ -1,0 +1,139 @@
+"""The radius actuator's budget and limits (issue 12, item 5), against closed forms and the power balance.
+
+The load on the input r = R2 is F = ∂U/∂r − ∂T/∂r from the energies; for the inertial coupling
+T ⊃ ½ M2 r_g² R2² (ẋ + u̇)²/R1², so F = −M2 r_g² R2 (ẋ + u̇)²/R1² (the rim masses pull
+outwards). P_act = F·Ṙ2 must equal the separately generated −∂L/∂t, and the energy balance
+dE/dt = P_ext + P_diss + P_act must close along the compiled run with and without limits.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from sartmd_sym import generated
+from sartmd_sym.config import config_from_dict, paper_case_dict, with_overrides
+from sartmd_sym.runtime import integrator as core
+from sartmd_sym.runtime.simulate import prepare, run_plan
+
+
+def _cfg(beta_cmd, beta0, **overrides):
+    """The paper's design, harmonically forced for 0.5 s, the fixed tuner moving β0 → beta_cmd."""
+    d = paper_case_dict()
+    d["excitation"] = {"kind": "harmonic", "amplitude": 2000.0, "frequency": 5.0}
+    d["simulation"] = {**d["simulation"], "t_end": 0.5}
+    d["tuner"] = {"kind": "fixed", "value": beta_cmd}
+    cfg = with_overrides(config_from_dict(d), {"actuator.initial": beta0})
+    return with_overrides(cfg, overrides) if overrides else cfg
+
+
+def _run(cfg, v0=0.0):
+    plan = prepare(cfg)
+    if v0:
+        x0 = plan.x0.copy()
+        x0[len(x0) // 2] = v0  # the primary's velocity: ẋ + u̇ = v0 at t = 0
+        plan = dataclasses.replace(plan, x0=x0)
+    return plan, run_plan(plan)
+
+
+def _hand_force(cfg, beta, vabs):
+    ab = cfg.absorber
+    return -ab.m2 * ab.gear_ratio**2 * beta * vabs**2 / ab.r1
+
+
+def _beta_rate(cfg, h):
+    ab = cfg.absorber
+    return (h["Cbar"] - ab.c) / (2 * ab.m2 * ab.gear_ratio**2 * h["beta"])
+
+
+def _inputs(cfg, h, k):
+    r1 = cfg.absorber.r1
+    return np.array([h["P"][k], h["beta"][k] * r1, _beta_rate(cfg, h)[k] * r1])
+
+
+def _energy_terms(cfg, plan, h):
+    mod = getattr(generated, plan.model)
+    n = len(h["t"])
+    E, P = np.empty(n), np.empty(n)
+    for k in range(n):
+        x = np.array([h["x"][k], h["u"][k], h["x_dot"][k], h["u_dot"][k]])
+        u = _inputs(cfg, h, k)
+        E[k] = mod.kinetic_energy(0.0, x, u, plan.p) + mod.potential_energy(0.0, x, u, plan.p)
+        P[k] = (mod.power_external(0.0, x, u, plan.p) + mod.power_dissipation(0.0, x, u, plan.p)
+                + mod.power_actuator(0.0, x, u, plan.p))
+    return E, P
+
+
+def test_force_is_the_hand_centrifugal_load_and_power_is_minus_dL_dt():
+    cfg = _cfg(0.3, 0.6)
+    plan, res = _run(cfg, v0=0.8)
+    h = res.history
+    assert h["F_act"][0] == pytest.approx(_hand_force(cfg, 0.6, 0.8), rel=1e-13)
+    vabs = h["x_dot"] + h["u_dot"]
+    np.testing.assert_allclose(h["F_act"], _hand_force(cfg, h["beta"], vabs), rtol=1e-11, atol=1e-12)
+    mod = getattr(generated, plan.model)
+    p_gen = [mod.power_actuator(0.0, np.array([h["x"][k], h["u"][k], h["x_dot"][k], h["u_dot"][k]]),
+                                _inputs(cfg, h, k), plan.p) for k in range(0, len(h["t"]), 50)]
+    np.testing.assert_allclose(h["P_act"][::50], p_gen, rtol=1e-9, atol=1e-9 * np.max(np.abs(p_gen)))
+
+
+def test_budget_is_the_history_s_peaks_and_integrals():
+    cfg = _cfg(0.3, 0.7)
+    _, res = _run(cfg, v0=0.5)
+    h, b = res.history, res.actuator
+    dt = cfg.simulation.dt
+    assert b["peak_force_N"] == np.max(np.abs(h["F_act"][:-1]))
+    assert b["peak_power_W"] == np.max(np.abs(h["P_act"][:-1]))
+    assert b["energy_J"] == pytest.approx(np.sum(np.abs(h["P_act"][:-1])) * dt, rel=1e-12)
+    assert b["net_energy_J"] == pytest.approx(np.sum(h["P_act"][:-1]) * dt, rel=1e-12)
+    assert b["energy_J"] >= abs(b["net_energy_J"]) > 0
+    assert b["limited_s"] == 0.0
+
+
+def test_power_limit_saturates_the_rate_at_power_max_over_force():
+    # β from 0.6 down to 0.3: against the centrifugal load (F < 0, Ṙ2 < 0: P_act > 0)
+    cfg = _cfg(0.3, 0.6)
+    f0 = abs(_hand_force(cfg, 0.6, 1.0))
+    lag_rate = min(0.3 / cfg.actuator.time_constant, cfg.actuator.rate_max)  # 5 /s (rate limit)
+    p_max = 0.4 * lag_rate * f0 * cfg.absorber.r1  # the rate the power allows: 0.4 of it
+    _, res = _run(with_overrides(cfg, {"actuator.power_max": p_max}), v0=1.0)
+    h = res.history
+    assert _beta_rate(cfg, h)[0] == pytest.approx(-p_max / (f0 * cfg.absorber.r1), rel=1e-12)
+    assert h["P_act"][0] == pytest.approx(p_max, rel=1e-12)
+    assert np.all(np.abs(h["P_act"]) <= p_max * (1 + 1e-12))
+    assert res.actuator["peak_power_W"] == pytest.approx(p_max, rel=1e-12)
+    assert res.actuator["limited_s"] > 0
+
+
+def test_force_limit_stalls_against_the_load_not_with_it():
+    cfg = _cfg(0.3, 0.6)
+    f0 = abs(_hand_force(cfg, 0.6, 1.0))
+    _, against = _run(with_overrides(cfg, {"actuator.force_max": 0.5 * f0}), v0=1.0)
+    assert _beta_rate(cfg, against.history)[0] == 0.0 and against.history["P_act"][0] == 0.0
+    up = _cfg(0.7, 0.4, **{"actuator.force_max": 0.01 * f0})
+    _, along = _run(up, v0=1.0)
+    assert _beta_rate(cfg, along.history)[0] == pytest.approx(cfg.actuator.rate_max, rel=1e-12)
+    assert along.history["P_act"][0] < 0  # the masses move out: the mechanics works on the drive
+
+
+@pytest.mark.parametrize("limits", [{}, {"actuator.power_max": 2.0}, {"actuator.force_max": 20.0}])
+def test_power_balance_closes_with_and_without_limits(limits):
+    cfg = _cfg(0.3, 0.7, **limits)
+    plan, res = _run(cfg, v0=0.3)
+    h = res.history
+    E, P = _energy_terms(cfg, plan, h)
+    dt = cfg.simulation.dt
+    inflow = np.concatenate([[0.0], np.cumsum(0.5 * (P[1:] + P[:-1]) * dt)])
+    scale = np.max(np.abs(E))
+    # the stall switches the rate on and off inside a step (a discontinuous right-hand side that
+    # RK4 crosses at first order): its balance closes to 1e-3, the smooth cases to 1e-4
+    tol = 1e-3 if "actuator.force_max" in limits else 1e-4
+    assert np.max(np.abs(E - E[0] - inflow)) < tol * scale
+    assert abs(res.actuator["net_energy_J"]) > 1e-3 * scale  # the actuator's share is not negligible
+
+
+def test_no_limits_keep_the_control_record_default_inf():
+    cp = core.new_control()
+    assert cp["force_max"] == 1e300 and cp["power_max"] == 1e300
