@@ -212,11 +212,11 @@ FIELDS: tuple[Field, ...] = (
           "rescaled to the white draws' RMS off_tune/sqrt(3), 'bias' one draw for the whole run (-).",
           kinds=("stft", "ideal"), default="white", choices=("white", "held", "lowpass", "bias")),
     Field("tuner", "off_tune_hold", "float", "s",
-          "Time each draw of the 'held' tuning error is held (s), > 0; default 1.",
-          kinds=("stft", "ideal"), default=1.0, **_POS),
+          "Time each draw of the 'held' tuning error is held (s), > 0; default 0.1 (ten STFT updates of the paper case).",
+          kinds=("stft", "ideal"), default=0.1, **_POS),
     Field("tuner", "off_tune_tau", "float", "s",
-          "Correlation time of the 'lowpass' tuning error (s), > 0; default 1.",
-          kinds=("stft", "ideal"), default=1.0, **_POS),
+          "Correlation time of the 'lowpass' tuning error (s), > 0; default 0.1.",
+          kinds=("stft", "ideal"), default=0.1, **_POS),
     # [actuator]
     Field("actuator", "time_constant", "float", "s",
           "Time constant of the first-order actuator lag (s), > 0 and >= simulation.dt.", default=REQUIRED, **_POS),
@@ -780,8 +780,8 @@ class StftTuner:
     off_tune: float = 0.0
     seed: int = 0
     off_tune_model: str = "white"
-    off_tune_hold: float = 1.0
-    off_tune_tau: float = 1.0
+    off_tune_hold: float = 0.1
+    off_tune_tau: float = 0.1
 
     def __post_init__(self) -> None:
         if self.kind != "stft":
@@ -807,8 +807,8 @@ class IdealTuner:
     off_tune: float = 0.0
     seed: int = 0
     off_tune_model: str = "white"
-    off_tune_hold: float = 1.0
-    off_tune_tau: float = 1.0
+    off_tune_hold: float = 0.1
+    off_tune_tau: float = 0.1
 
     def __post_init__(self) -> None:
         if self.kind != "ideal":

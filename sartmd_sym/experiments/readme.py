@@ -37,6 +37,10 @@ def render_block() -> str:
     lines += [""]
     for f in report.findings:
         lines.append(f"- **{f.title}.** {f.text}")
+    from sartmd_sym.experiments import tmd_variants
+
+    tv = tmd_variants.finding()  # Table 3's TMD primary row against variants (~18 s)
+    lines.append(f"- **{tv.title}.** {tv.text}")
 
     rep = reproduce(record=False)
     v = rep.verdict()
@@ -57,6 +61,11 @@ def render_block() -> str:
               f"(the 5 kg TMD: {tmd_pi:.3f}); the paper's numbers need the inertial coupling "
               f"(PI_d,max = {inertial:.3f}, printed {TABLE4['sartmd'][0]:.3f}), i.e. a rotating "
               "inertia referenced to the ground, which a box riding on the primary does not have.", ""]
+    b = rep.results["sartmd/inertial/excitation"].actuator
+    lines += ["**Radius actuator** of the paper case (F = ∂U/∂R2 − ∂T/∂R2 from the energies, "
+              "P = F·Ṙ2 = −∂L/∂t; `simulate --json` → `actuator`, figure `fig_actuator.png`): "
+              f"peak |F| = {b['peak_force_N']:.3g} N, peak |P| = {b['peak_power_W']:.3g} W, "
+              f"∫|P| dt = {b['energy_J']:.3g} J (no regeneration), net ∫P dt = {b['net_energy_J']:.3g} J.", ""]
     lines += ["| case | primary: largest deviation | absorber: largest deviation | PI_d,max |",
               "|---|---|---|---|"]
     for name, d in v["distance_pct"].items():
