@@ -48,9 +48,16 @@ def _beta_rate(cfg, h):
     return (h["Cbar"] - ab.c) / (2 * ab.m2 * ab.gear_ratio**2 * h["beta"])
 
 
+def _beta_accel(cfg, h):
+    """β̈ of the lag at a held command: −β̇/τ where the lag sets the rate, 0 at the rate limit."""
+    lag = (cfg.tuner.value - h["beta"]) / cfg.actuator.time_constant  # the loop's own arithmetic
+    lagging = np.abs(lag) <= cfg.actuator.rate_max
+    return np.where(lagging, -lag / cfg.actuator.time_constant, 0.0)
+
+
 def _inputs(cfg, h, k):
     r1 = cfg.absorber.r1
-    return np.array([h["P"][k], h["beta"][k] * r1, _beta_rate(cfg, h)[k] * r1])
+    return np.array([h["P"][k], h["beta"][k] * r1, _beta_rate(cfg, h)[k] * r1, _beta_accel(cfg, h)[k] * r1])
 
 
 def _energy_terms(cfg, plan, h):
@@ -137,3 +144,43 @@ def test_power_balance_closes_with_and_without_limits(limits):
 def test_no_limits_keep_the_control_record_default_inf():
     cp = core.new_control()
     assert cp["force_max"] == 1e300 and cp["power_max"] == 1e300
+
+
+# --------------------------------------------------------------------------- item 4: what T leaves out
+
+
+RADIAL = {"absorber.radial_inertia": True, "absorber.ring_mass": 0.5, "absorber.link_ratio": 0.5}
+
+
+def test_radial_inertia_leaves_the_responses_bit_identical():
+    """R2 is prescribed: ½ M_rad Ṙ2² has no q, q̇ in it, so no equation of motion changes."""
+    base = _cfg(0.3, 0.7)
+    _, plain_run = _run(base, v0=0.5)
+    _, radial = _run(with_overrides(base, RADIAL), v0=0.5)
+    assert radial.stats == plain_run.stats
+    assert np.array_equal(radial.final_state, plain_run.final_state)
+
+
+def test_radial_inertia_adds_m_rad_times_the_radial_acceleration_to_the_force():
+    base = _cfg(0.3, 0.7)
+    _, plain_run = _run(base, v0=0.5)
+    _, radial = _run(with_overrides(base, RADIAL), v0=0.5)
+    ab, h = base.absorber, radial.history
+    m_rad = ab.m2 + RADIAL["absorber.ring_mass"] / RADIAL["absorber.link_ratio"] ** 2  # 0.77 + 2 kg
+    r2_ddot = _beta_accel(base, h) * ab.r1
+    np.testing.assert_allclose(h["F_act"] - plain_run.history["F_act"], m_rad * r2_ddot,
+                               rtol=1e-9, atol=1e-9 * np.max(np.abs(h["F_act"])))
+    assert np.any(r2_ddot != 0)
+
+
+def test_power_balance_closes_with_the_radial_kinetic_energy():
+    cfg = with_overrides(_cfg(0.3, 0.7), RADIAL)
+    plan, res = _run(cfg, v0=0.3)
+    E, P = _energy_terms(cfg, plan, res.history)
+    dt = cfg.simulation.dt
+    # R̈2 jumps where the rate limit lets go (0 to −ṡ/τ inside one step), a kink the trapezoid
+    # misses by at most dt·|ΔP| at that step; besides it the balance closes as without the terms
+    inflow = np.concatenate([[0.0], np.cumsum(0.5 * (P[1:] + P[:-1]) * dt)])
+    kink = dt * np.max(np.abs(np.diff(P)))
+    assert np.max(np.abs(E - E[0] - inflow)) < 1e-4 * np.max(np.abs(E)) + kink
+    assert kink < 2e-3 * np.max(np.abs(E))

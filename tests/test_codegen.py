@@ -90,7 +90,8 @@ def _energy_closure(mod, p, R0, Ramp, Om, x0, t_end=1.0, P_amp=0.0, P_om=0.0):
 
     def inputs(t):
         return np.array([P_amp * np.sin(P_om * t), R0 * (1 + Ramp * np.sin(Om * t)),
-                         R0 * Ramp * Om * np.cos(Om * t)])[: len(mod.INPUTS)]
+                         R0 * Ramp * Om * np.cos(Om * t),
+                         -R0 * Ramp * Om**2 * np.sin(Om * t)])[: len(mod.INPUTS)]
 
     def f(t, z):
         u = inputs(t)
@@ -116,10 +117,10 @@ def _energy_closure(mod, p, R0, Ramp, Om, x0, t_end=1.0, P_amp=0.0, P_om=0.0):
 def test_power_balance_closes_with_moving_radius(name):
     mod = gen(name)
     if name == "sartmd":
-        p = np.array([0.77, 0.77, 0.0, 0.1, 4.0, 123370.0, 7.86])
+        p = np.array([0.77, 0.77, 0.0, 0.1, 4.0, 123370.0, 7.86, 1.0, 0.3, 0.5])  # radial terms on
         x0 = [0.005, 0.0]
     else:
-        p = np.array([100.0, 2467420.0, 1570.8, 0.77, 0.77, 0.0, 0.1, 4.0, 123370.0, 7.86])
+        p = np.array([100.0, 2467420.0, 1570.8, 0.77, 0.77, 0.0, 0.1, 4.0, 123370.0, 7.86, 1.0, 0.3, 0.5])
         x0 = [0.001, 0.004, 0.0, 0.0]
     err, act = _energy_closure(mod, p, R0=0.05, Ramp=0.4, Om=2 * np.pi * 3, x0=x0, t_end=0.5,
                                P_amp=200.0, P_om=2 * np.pi * 25)
@@ -141,7 +142,7 @@ def test_paper_equations_violate_the_power_balance(derived):
     f = sp.lambdify([syms.get(nm, sp.Symbol(nm)) for nm in order], qdd_p, "numpy")
     mod = gen("sartmd_2dof_inertial")
     params_paper = [100.0, 2467420.0, 1570.8, 1.54, 0.1, 4.0, 123370.0, 0.0]
-    p = np.array([100.0, 2467420.0, 1570.8, 0.77, 0.77, 0.0, 0.1, 4.0, 123370.0, 0.0])
+    p = np.array([100.0, 2467420.0, 1570.8, 0.77, 0.77, 0.0, 0.1, 4.0, 123370.0, 0.0, 0.0, 0.0, 1.0])
 
     class Paper:
         STATES, INPUTS = mod.STATES, mod.INPUTS
@@ -151,7 +152,7 @@ def test_paper_equations_violate_the_power_balance(derived):
 
         @staticmethod
         def rhs(t, x, u, p_):
-            a = np.asarray(f(*x, *u, *params_paper), dtype=float).ravel()
+            a = np.asarray(f(*x, *u[:3], *params_paper), dtype=float).ravel()  # the paper has no R2_dot_dot
             return np.concatenate([x[2:], a])
 
     err_paper, _ = _energy_closure(Paper, p, 0.05, 0.4, 2 * np.pi * 3, [0.001, 0.004, 0.0, 0.0], 0.5)

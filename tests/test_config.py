@@ -345,6 +345,9 @@ BAD = [
     ("off-tune-model-unknown", lambda t: paper(**{"tuner.off_tune_model": "pink"}), "tuner.off_tune_model", "pink"),
     ("off-tune-hold-zero", lambda t: paper(**{"tuner.off_tune_hold": 0.0}), "tuner.off_tune_hold", "must be > 0"),
     ("off-tune-tau-negative", lambda t: paper(**{"tuner.off_tune_tau": -2.0}), "tuner.off_tune_tau", "must be > 0"),
+    ("radial-inertia-string", lambda t: paper(**{"absorber.radial_inertia": "yes"}), "absorber.radial_inertia", "boolean"),
+    ("ring-mass-negative", lambda t: paper(**{"absorber.ring_mass": -0.5}), "absorber.ring_mass", "must be >= 0"),
+    ("link-ratio-zero", lambda t: paper(**{"absorber.link_ratio": 0.0}), "absorber.link_ratio", "must be > 0"),
     ("off-tune-model-for-fixed", lambda t: paper(tuner={"kind": "fixed", "value": 0.5, "off_tune_model": "bias"}),
      "tuner.off_tune_model", "only for kind"),
     ("top-level-not-mapping", lambda t: [1, 2], "<config>", "mapping"),
@@ -488,7 +491,8 @@ def test_device_config_api():
     assert isinstance(ab, DeviceConfig) and ab.kind == "sartmd" and ab.spec.kind == "sartmd"
     assert ab.coupling == "inertial" and ab.model == "sartmd_2dof_inertial"
     assert dict(ab.params) == pytest.approx(
-        {"K": 123370.0, "r_g": 4.0, "R1": 0.1, "M1": 0.77, "M2": 0.77, "M_case": 0.0, "C": ab.c})
+        {"K": 123370.0, "r_g": 4.0, "R1": 0.1, "M1": 0.77, "M2": 0.77, "M_case": 0.0, "C": ab.c,
+         "iota_rad": 0.0, "m_ring": 0.0, "lambda_link": 1.0})  # issue 12's radial terms: off
     assert ab.values["m1"] == ab.m1 == 0.77 and ab.gear_ratio == 4.0 and ab.stiffness == 123370.0
     assert ab.damping is None  # optional key not given: None, not AttributeError
     with pytest.raises(AttributeError):

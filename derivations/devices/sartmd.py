@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from sympy.physics.mechanics import Point, ReferenceFrame
 
+import sympy as sp
+
 from sartmd_sym.derivations.energies import half, on_sdof_host
 from sartmd_sym.derivations.symbols import (
     C, K, M1, M2, M_case, P, R1, R2, r_g, theta1, theta2, u, x,
@@ -24,7 +26,13 @@ from sartmd_sym.schema import (
 )
 from sartmd_sym.symbolic.model import EnergyModel, Load
 
-SYMBOLS: dict = {}  # every SARTMD symbol is in the base glossary (derivations/symbols.py)
+#: What T leaves out unless asked (issue 12): the rim masses' radial motion and the linkage.
+iota_rad, m_ring, lambda_link = sp.symbols("iota_rad m_ring lambda_link", nonnegative=True)
+SYMBOLS: dict = {
+    "iota_rad": ("-", "switch (0 or 1) of the rim masses' radial kinetic energy ½ M2 Ṙ2²"),
+    "m_ring": ("kg", "mass of the umbrella linkage's sliding ring (translates with the stroke s)"),
+    "lambda_link": ("-", "linkage ratio dR2/ds of the umbrella (rim travel per ring stroke)"),
+}
 
 _POS = dict(lo=0.0, lo_open=True)
 
@@ -60,6 +68,19 @@ DEVICE = DeviceSpec(
         Field("absorber", "m_case", "float", "kg",
               "Mass M_case of the box and gearbox casing, translation only (kg), >= 0; default 0.",
               lo=0.0, default=0.0, symbol="M_case"),
+        Field("absorber", "radial_inertia", "bool", "-",
+              "Add the rim masses' radial kinetic energy ½ M2 Ṙ2² to T (-); default false (the paper's T). "
+              "R2(t) is prescribed, so it changes the actuator's force (by M2 R̈2), not the equations of motion.",
+              default=False, symbol="iota_rad"),
+        Field("absorber", "ring_mass", "float", "kg",
+              "Mass m_ring of the umbrella's sliding ring, which moves with the stroke s, R2 = R2(0) + "
+              "link_ratio s; T gains ½ m_ring ṡ² = ½ (m_ring / link_ratio²) Ṙ2² (kg), >= 0; default 0.",
+              lo=0.0, default=0.0, symbol="m_ring"),
+        Field("absorber", "link_ratio", "float", "-",
+              "Linkage ratio lambda = dR2/ds of the umbrella (-), > 0; default 1. A linear link: arms of "
+              "length l hinged on the ring give R2 = R0 + sqrt(l² − (h − s)²), i.e. lambda = (h − s)/(R2 − R0), "
+              "taken constant at its value in the working range.",
+              default=1.0, symbol="lambda_link", **_POS),
     ),
     couplings=(
         Coupling("inertial", "sartmd_2dof_inertial",
@@ -75,15 +96,20 @@ DEVICE = DeviceSpec(
     mass_split=MassSplit("mass", ("m1", "m2"), (0.5, 0.5)),
 )
 
-PARAMS = (M1, M2, M_case, R1, r_g, K, C)
+PARAMS = (M1, M2, M_case, R1, r_g, K, C, iota_rad, m_ring, lambda_link)
 
 
 def _kinetic(v_box, theta1_of):
     """T of the device: box + gear + flywheel translate at v_box; J1 = ½ M1 R1², J2 = M2 R2(t)²."""
     J1 = half * M1 * R1**2
     J2 = M2 * R2**2  # the expanding masses sit on a rim of radius R2 ("hollow disk")
+    # the radius actuator's own inertia: the rim masses' radial motion (switched by iota_rad) and
+    # the linkage's ring, ½ m_ring ṡ² with ṡ = Ṙ2/λ; R2 is prescribed, so these terms enter the
+    # actuator's force and power, not the equations of motion of x, u
+    M_radial = iota_rad * M2 + m_ring / lambda_link**2
     T = (half * (M1 + M2 + M_case) * v_box**2
-         + half * J1 * theta1.diff() ** 2 + half * J2 * theta2.diff() ** 2)
+         + half * J1 * theta1.diff() ** 2 + half * J2 * theta2.diff() ** 2
+         + half * M_radial * R2.diff() ** 2)
     return T, ((theta2, r_g * theta1), (theta1, theta1_of))
 
 

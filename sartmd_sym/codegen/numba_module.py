@@ -336,6 +336,7 @@ def model_roles(derived: DerivedModel, device=None) -> dict:
         "TUNABLE": tun.name if tun is not None else None,
         "TUNABLE_INPUT": _index(lay.inputs, tun.input) if tun is not None else -1,
         "TUNABLE_RATE_INPUT": _index(lay.inputs, tun.input + "_dot") if tun is not None else -1,
+        "TUNABLE_ACCEL_INPUT": _index(lay.inputs, tun.input + "_dot_dot") if tun is not None else -1,
         "TUNABLE_SCALE": _index(lay.params, tun.scale) if tun is not None and tun.scale else -1,
     }
     if tun is not None and roles["TUNABLE_INPUT"] < 0:

@@ -21,7 +21,11 @@ State passed explicitly. The extended state is ``z = [x (2n), s]``: the device's
 
 then, with force or power limits, saturated by the load F on the input (``actuator_force``):
 |ṡ·scale| ≤ P_max/|F|, and ṡ = 0 when |F| > F_max and F·ṡ > 0 (a self-locking drive stalls
-rather than do work beyond its force; moving with the load is free),
+rather than do work beyond its force; moving with the load is free). When the model's T has
+the input's own inertia (``absorber.radial_inertia``, ``ring_mass``) the input's acceleration
+is an input too: s̈ = −ṡ/τ where the lag sets the rate, 0 where a limit does. The lag's rate
+jumps at each tuner update (a step command), an impulse of s̈ that this leaves out: the
+budget then counts the smooth part, and ½ M_rad Ṙ2² changes by a jump at every update.
 
 (for the SARTMD the input is R2 = β R1), so the rate entering the equations of motion is always
 consistent with s. s_cmd is held (zero-order hold) between tuner updates and lies in
@@ -60,6 +64,7 @@ CONTROL_FIELDS = (
     ("has_tunable", np.int64, "1 when the device has a tunable input moved by the actuator"),
     ("tunable_input", np.int64, "index of the tunable's input (R2) in the inputs"),
     ("tunable_rate_input", np.int64, "index of the input's rate (R2_dot), -1 if absent"),
+    ("tunable_accel_input", np.int64, "index of the input's acceleration (R2_dot_dot), -1 if absent"),
     ("scale", np.float64, "input = tunable x scale (R1 for the SARTMD; 1 otherwise)"),
     ("s_lo", np.float64, "smallest tunable value (its unit)"),
     ("s_hi", np.float64, "largest tunable value"),
@@ -103,6 +108,7 @@ def new_control() -> np.ndarray:
     cp = np.zeros((), dtype=CONTROL_DTYPE)
     cp["signal_coord"] = -1
     cp["tunable_rate_input"] = -1
+    cp["tunable_accel_input"] = -1
     cp["scale"] = 1.0
     cp["rate"] = 1e300
     cp["force_max"] = 1e300
@@ -189,14 +195,22 @@ def _deriv(model_id, t, z, force, cmd, p, cp, u, dz):
     sdot = 0.0
     if cp.has_tunable > 0:
         sdot = (cmd - z[n2]) / cp.tau
+        sddot = -sdot / cp.tau  # d/dt of the lag's rate (cmd held between updates)
         rate = cp.rate
         if sdot > rate:
             sdot = rate
+            sddot = 0.0
         elif sdot < -rate:
             sdot = -rate
+            sddot = 0.0
         u[cp.tunable_input] = z[n2] * cp.scale
+        if cp.tunable_accel_input >= 0:
+            u[cp.tunable_accel_input] = sddot * cp.scale
         if cp.force_max < 1e300 or cp.power_max < 1e300:
-            sdot = _limited_rate(model_id, t, z, u, p, cp, sdot)
+            limited = _limited_rate(model_id, t, z, u, p, cp, sdot)
+            if limited != sdot and cp.tunable_accel_input >= 0:
+                u[cp.tunable_accel_input] = 0.0  # held at its cap (the cap's own change is neglected)
+            sdot = limited
         if cp.tunable_rate_input >= 0:
             u[cp.tunable_rate_input] = sdot * cp.scale
     if cp.force_input >= 0:

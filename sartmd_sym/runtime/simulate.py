@@ -223,6 +223,7 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
         cp["has_tunable"] = 1
         cp["tunable_input"] = info["TUNABLE_INPUT"]
         cp["tunable_rate_input"] = info["TUNABLE_RATE_INPUT"]
+        cp["tunable_accel_input"] = info.get("TUNABLE_ACCEL_INPUT", -1)
         cp["scale"] = p[info["TUNABLE_SCALE"]] if info["TUNABLE_SCALE"] >= 0 else 1.0
         cp["s_lo"], cp["s_hi"] = lo, hi
         cp["w_at_lo"] = module.natural_frequency(lo, p)

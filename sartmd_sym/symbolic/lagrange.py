@@ -97,14 +97,13 @@ class DerivedModel:
 
 
 def actuator_power(T: sp.Expr, specified: tuple, U: sp.Expr = sp.S.Zero) -> sp.Expr:
-    """−∂L/∂t = −∂T/∂t + ∂U/∂t at fixed q, q̇: the power the specified inputs (R2(t), a
-    stiffness k(t)) feed into the mechanical system."""
+    """Σ F_s ṡ over the specified inputs s (R2(t), a stiffness k(t)), F_s = ``actuator_force``:
+    the power the inputs' actuators feed into the mechanical system. Where T has no ṡ this is
+    −∂L/∂t = −∂T/∂t + ∂U/∂t at fixed q, q̇; a radial kinetic energy ½ M ṡ² adds M s̈ ṡ (the
+    actuator also accelerates its own inertia)."""
     total = sp.S.Zero
     for s in specified:
-        dummy = sp.Dummy(str(s.func))
-        dT = sp.diff(T.subs(s, dummy), dummy).subs(dummy, s)
-        dU = sp.diff(U.subs(s, dummy), dummy).subs(dummy, s)
-        total += (dU - dT) * s.diff(t)
+        total += actuator_force(T, U, s) * s.diff(t)
     return sp.expand(total)
 
 
@@ -142,6 +141,8 @@ def derive(model: EnergyModel) -> DerivedModel:
         inputs.append(s)
         if forcing.has(s.diff(t)) or mass.has(s.diff(t)) or P_act.has(s.diff(t)):
             inputs.append(s.diff(t))
+        if P_act.has(s.diff(t, 2)):  # the input's own inertia: its acceleration is an input too
+            inputs.append(s.diff(t, 2))
     derived = DerivedModel(
         model=model,
         mass_matrix=mass,

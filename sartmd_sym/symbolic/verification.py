@@ -172,8 +172,17 @@ PHYSICAL_RANGES = {
     "u_dot": ("normal", 1.0, None), "y_dot": ("normal", 1.0, None),
     "x_dot_dot": ("normal", 50.0, None), "u_dot_dot": ("normal", 150.0, None),
 }
+#: Ranges drawn after ``PHYSICAL_RANGES`` (so the earlier points are unchanged): the radius
+#: actuator's own inertia (issue 12), β̈ of the lag up to β̇_max/τ = 5/0.02. The rim masses'
+#: radial energy and the ring are off (0) at these points: the paper's T has neither, and they
+#: enter no equation of motion (R2 is prescribed); ``lagrange.derive`` checks their power balance.
+LATER_RANGES = {
+    "beta_dot_dot": ("uniform", -250.0, 250.0), "iota_rad": ("uniform", 0.0, 0.0),
+    "m_ring": ("uniform", 0.0, 0.0), "lambda_link": ("log", 0.5, 2.0),
+}
 #: Symbols sampled through others: R2 = β R1 and Ṙ2 = β̇ R1 keep β in its range.
-DEPENDENT = {"R2": lambda v: v["beta"] * v["R1"], "R2_dot": lambda v: v["beta_dot"] * v["R1"]}
+DEPENDENT = {"R2": lambda v: v["beta"] * v["R1"], "R2_dot": lambda v: v["beta_dot"] * v["R1"],
+             "R2_dot_dot": lambda v: v["beta_dot_dot"] * v["R1"]}
 
 
 def _draw(rng, law, a, b, n):
@@ -193,6 +202,7 @@ def _sample(symbols, rng, n, overrides=None):
     """
     overrides = overrides or {}
     base = {name: _draw(rng, *PHYSICAL_RANGES[name], n) for name in sorted(PHYSICAL_RANGES)}
+    base.update({name: _draw(rng, *LATER_RANGES[name], n) for name in sorted(LATER_RANGES)})
     for name, f in DEPENDENT.items():
         base[name] = f(base)
     for name in sorted(overrides):
@@ -311,7 +321,7 @@ def check_motion(cid, title, hand_eqs, eqs: Equations, coordinates=None, notes=N
 
     # numeric: relative difference of accelerations, and of the power balance
     items = [plain(e) for e in list(eqs.M) + list(eqs.F) + list(Mh) + list(Fh)]
-    syms = set().union(*[e.free_symbols for e in items])
+    syms = set().union(*[e.free_symbols for e in items + [plain(eqs.P_sum)]])
     rng = np.random.default_rng(SEED)
     vals = _sample(syms, rng, N_POINTS)
     ev = [_evaluate(e, vals, N_POINTS) for e in items]
@@ -581,7 +591,8 @@ def check_equivalent_tmd(cid: str, coupling: DerivedModel, tmd: DerivedModel,
     grounded = sp.cancel(ceq.M[0, 1] - mbar) == 0
     inerter_T = (M_p * xd**2 / 2 + translating * (xd + ud)**2 / 2
                  + b * ((xd + ud) if grounded else ud)**2 / 2)
-    inerter_res = sp.cancel(sp.expand(coupling.model.T - inerter_T))
+    frozen_T = coupling.model.T.subs(R2.diff(t), 0)  # frozen β: no radial motion (issue 12's terms)
+    inerter_res = sp.cancel(sp.expand(frozen_T - inerter_T))
     symbolic_zero = all(A.is_zero_matrix for A in congruence) and all(tf_same) and inerter_res == 0
 
     # numeric: FRFs at seeded physical points and forcing frequencies
