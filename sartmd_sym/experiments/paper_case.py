@@ -206,3 +206,18 @@ def format_report(rep: Reproduction) -> str:
 def tmd_frequency_hz() -> float:
     """The paper's TMD tuning frequency √(k/m)/2π (Hz)."""
     return math.sqrt(TMD["stiffness"] / TMD["mass"]) / (2 * math.pi)
+
+
+#: Issue 12's radial terms for the comparison: the rim masses' ½ M2 Ṙ2² and a 0.5 kg ring at λ = 1.
+RADIAL_OPTIONS = {"absorber.radial_inertia": True, "absorber.ring_mass": 0.5, "absorber.link_ratio": 1.0}
+
+
+def radial_inertia_effect(base: Config | None = None) -> dict:
+    """The paper case with and without what T leaves out (``RADIAL_OPTIONS``): the largest
+    relative change of any response statistic, and the actuator's budget of both runs."""
+    base = base or paper_config()
+    off = simulate(base, record=False)
+    on = simulate(with_overrides(base, RADIAL_OPTIONS), record=False)
+    change = max(abs(on.stats[k] - v) / abs(v) for k, v in off.stats.items() if v != 0.0)
+    return {"options": dict(RADIAL_OPTIONS), "max_response_change": change,
+            "actuator_off": off.actuator, "actuator_on": on.actuator}

@@ -66,6 +66,21 @@ def render_block() -> str:
               "P = F·Ṙ2 = −∂L/∂t; `simulate --json` → `actuator`, figure `fig_actuator.png`): "
               f"peak |F| = {b['peak_force_N']:.3g} N, peak |P| = {b['peak_power_W']:.3g} W, "
               f"∫|P| dt = {b['energy_J']:.3g} J (no regeneration), net ∫P dt = {b['net_energy_J']:.3g} J.", ""]
+    from sartmd_sym.experiments.paper_case import radial_inertia_effect
+
+    ri = radial_inertia_effect()
+    on, off = ri["actuator_on"], ri["actuator_off"]
+    pct = lambda key: 100 * (on[key] / off[key] - 1)  # noqa: E731
+    lines += ["**What T leaves out** (`absorber.radial_inertia = true`, `ring_mass = "
+              f"{ri['options']['absorber.ring_mass']:g}` kg, `link_ratio = {ri['options']['absorber.link_ratio']:g}`: "
+              "½ (M2 + m_ring/λ²) Ṙ2² added to T): R2 is prescribed, so no equation of motion changes — "
+              f"largest change of any response statistic {ri['max_response_change']:.3g} (relative) — but the "
+              f"actuator's force gains M_rad R̈2: peak |F| {off['peak_force_N']:.3g} → {on['peak_force_N']:.3g} N "
+              f"({pct('peak_force_N'):+.1f} %), peak |P| {off['peak_power_W']:.3g} → {on['peak_power_W']:.3g} W "
+              f"({pct('peak_power_W'):+.1f} %), ∫|P| dt {off['energy_J']:.3g} → {on['energy_J']:.3g} J "
+              f"({pct('energy_J'):+.1f} %), net {off['net_energy_J']:.3g} → {on['net_energy_J']:.3g} J "
+              f"({pct('net_energy_J'):+.1f} %). R̈2 is the lag's smooth part (−ṡ/τ); the rate's jumps at the "
+              "tuner's updates (impulses of R̈2) are not in these numbers.", ""]
     lines += ["| case | primary: largest deviation | absorber: largest deviation | PI_d,max |",
               "|---|---|---|---|"]
     for name, d in v["distance_pct"].items():
