@@ -92,7 +92,8 @@ def params_of(cfg, module):
         by_name.update(m=ab.mass, k=ab.stiffness, c=ab.c)
     elif ab.kind == "sartmd":
         by_name.update(M1=ab.m1, M2=ab.m2, M_case=ab.m_case, R1=ab.r1, r_g=ab.gear_ratio,
-                       K=ab.stiffness, C=ab.c)
+                       K=ab.stiffness, C=ab.c, iota_rad=float(ab.radial_inertia), m_ring=ab.ring_mass,
+                       lambda_link=ab.link_ratio)
     return np.array([float(by_name[name]) for name in module.PARAMS])
 
 
@@ -129,7 +130,7 @@ def reference(cfg, beta=None, rtol=1e-10, atol=1e-16):
     def inputs(t):
         u = np.zeros(n_in)
         u[0] = exc.force(t, kind, e, rec)
-        if n_in == 3:
+        if n_in >= 3:  # P, R2, R2_dot (and R2_dot_dot): the radius frozen
             u[1] = r2
         return u
 
