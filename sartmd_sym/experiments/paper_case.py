@@ -213,7 +213,7 @@ RADIAL_OPTIONS = {"absorber.radial_inertia": True, "absorber.ring_mass": 0.5, "a
 
 
 def radial_inertia_effect(base: Config | None = None) -> dict:
-    """The paper case with and without what T leaves out (``RADIAL_OPTIONS``): the largest
+    """The ``base`` case (default the paper's) with and without what T leaves out (``RADIAL_OPTIONS``): the largest
     relative change of any response statistic, and the actuator's budget of both runs."""
     base = base or paper_config()
     off = simulate(base, record=False)

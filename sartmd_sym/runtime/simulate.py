@@ -139,7 +139,8 @@ def _signal_coord(info: dict, signal: str) -> int:
 
 
 def off_tune_draws(tuner, n_updates: int, period: float) -> np.ndarray:
-    """The relative tuning errors of ``n_updates`` tuner updates ``period`` s apart.
+    """The relative tuning errors of ``n_updates`` tuner updates ``period`` s apart, for the
+    ``tuner`` section (its ``off_tune``, ``seed``, ``off_tune_model``, hold and correlation time).
 
     ``tuner.off_tune_model``, a the amplitude ``off_tune`` and σ = a/√3 the RMS of the white
     draws a·U(−1, 1) (the paper's "±a" read as uniform, the default):
@@ -364,7 +365,8 @@ def run_plan(plan: Plan, record: bool = True) -> Result:
 
 
 def actuator_budget(plan: Plan, info: np.ndarray) -> dict | None:
-    """The actuator's budget of a run from the loop's ``info`` (None without a tunable input)."""
+    """The actuator's budget of the run of ``plan`` from the loop's ``info`` (None when the
+    plan's model has no tunable input): ``integrator.BUDGET_NAMES`` to their values."""
     if int(plan.cp["has_tunable"]) == 0:
         return None
     return {name: float(info[core.INFO_BUDGET + j]) for j, name in enumerate(core.BUDGET_NAMES)}
