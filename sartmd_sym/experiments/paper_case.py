@@ -114,6 +114,8 @@ class Reproduction:
             entry = dict(res.summary())
             if name != "uncontrolled":
                 entry["pi"] = self.pis[name]
+            if res.actuator is not None:
+                entry["actuator"] = dict(res.actuator)
             cases[name] = entry
         paper = {
             "table3": {k: {b: dict(zip(COLUMNS, v)) for b, v in rows.items()} for k, rows in TABLE3.items()},
@@ -177,6 +179,13 @@ def format_report(rep: Reproduction) -> str:
         key = "tmd" if name == "tmd" else "sartmd"
         cells = [f"{pi[k]:7.3f} {p:7.3f} {_pct(pi[k], p):+7.1f}%" for k, p in zip(PI_KEYS, TABLE4[key])]
         lines.append(f"{name:<44}" + "".join(f"{c:>26}" for c in cells))
+    lines += ["", "Actuator budget of the radius R2 (F = dU/dR2 - dT/dR2 from the energies, P = F dR2/dt; "
+              "energy = integral of |P| dt, no regeneration; net = integral of P dt):"]
+    for name, res in rep.results.items():
+        b = res.actuator
+        if b is not None:
+            lines.append(f"  {name:<44} peak |F| {b['peak_force_N']:9.4g} N, peak |P| {b['peak_power_W']:9.4g} W, "
+                         f"energy {b['energy_J']:9.4g} J, net {b['net_energy_J']:+9.4g} J")
     v = rep.verdict()
     lines += ["", f"Verdict ({v['criterion']}):"]
     if v["reproducing"]:
@@ -197,3 +206,18 @@ def format_report(rep: Reproduction) -> str:
 def tmd_frequency_hz() -> float:
     """The paper's TMD tuning frequency √(k/m)/2π (Hz)."""
     return math.sqrt(TMD["stiffness"] / TMD["mass"]) / (2 * math.pi)
+
+
+#: Issue 12's radial terms for the comparison: the rim masses' ½ M2 Ṙ2² and a 0.5 kg ring at λ = 1.
+RADIAL_OPTIONS = {"absorber.radial_inertia": True, "absorber.ring_mass": 0.5, "absorber.link_ratio": 1.0}
+
+
+def radial_inertia_effect(base: Config | None = None) -> dict:
+    """The ``base`` case (default the paper's) with and without what T leaves out (``RADIAL_OPTIONS``): the largest
+    relative change of any response statistic, and the actuator's budget of both runs."""
+    base = base or paper_config()
+    off = simulate(base, record=False)
+    on = simulate(with_overrides(base, RADIAL_OPTIONS), record=False)
+    change = max(abs(on.stats[k] - v) / abs(v) for k, v in off.stats.items() if v != 0.0)
+    return {"options": dict(RADIAL_OPTIONS), "max_response_change": change,
+            "actuator_off": off.actuator, "actuator_on": on.actuator}

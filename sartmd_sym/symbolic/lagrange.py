@@ -88,39 +88,43 @@ class DerivedModel:
         qd = sp.Matrix(self.qd)
         return sp.cancel((qd.T * self.force_residual(qdd))[0, 0])
 
-    @property
-    def energy(self) -> sp.Expr:
-        """Jacobi's energy h = q̇·∂T/∂q̇ − T + U (J): T + U when T is quadratic in q̇ (every
-        model on a fixed ground); on a moving ground it is the energy relative to the ground."""
-        return sp.expand(sum(qd * sp.diff(self.T, qd) for qd in self.qd) - self.T + self.U)
-
     def energy_balance_identity(self) -> sp.Expr:
-        """dh/dt − ΣP − q̇ᵀ(M q̈ − F), with q̈ left symbolic: identically zero for a sound model
-        (h the Jacobi energy `energy`, T + U on a fixed ground)."""
+        """dE/dt − ΣP − q̇ᵀ(M q̈ − F), with q̈ left symbolic: identically zero for a sound model
+        (E = T + U; a moving ground's power is P_act, the ground being a specified input)."""
         qdd = sp.Matrix([qi.diff(t, 2) for qi in self.q])
         qd = sp.Matrix(self.qd)
-        balance = self.energy.diff(t) - (self.P_ext + self.P_diss + self.P_act)
+        balance = (self.T + self.U).diff(t) - (self.P_ext + self.P_diss + self.P_act)
         return sp.expand(balance - (qd.T * (self.mass_matrix * qdd - self.forcing))[0, 0])
 
 
 def actuator_power(T: sp.Expr, specified: tuple, U: sp.Expr = sp.S.Zero) -> sp.Expr:
-    """−∂L/∂t at fixed q, q̇: the power the specified inputs feed into the mechanical system, for
-    inputs in T or U and their rates in T (R2(t), a stiffness k(t), a ground velocity ẋ_g).
-
-    With L = T − U: −∂L/∂t = Σ_s [(∂U/∂s − ∂T/∂s) ṡ − ∂T/∂ṡ s̈].
-    """
-    L = T - U
+    """Σ F_s ṡ over the specified inputs s (R2(t), a stiffness k(t)), F_s = ``actuator_force``:
+    the power the inputs' actuators feed into the mechanical system. Where T has no ṡ this is
+    −∂L/∂t = −∂T/∂t + ∂U/∂t at fixed q, q̇; a radial kinetic energy ½ M ṡ² adds M s̈ ṡ (the
+    actuator also accelerates its own inertia)."""
     total = sp.S.Zero
     for s in specified:
-        rate, accel = s.diff(t), s.diff(t, 2)
-        d_s, d_rate = sp.Dummy(str(s.func)), sp.Dummy(str(s.func) + "_dot")
-        Ld = L.subs(rate, d_rate).subs(s, d_s)
-
-        def back(e):
-            return e.subs(d_rate, rate).subs(d_s, s)
-
-        total += -back(sp.diff(Ld, d_s)) * rate - back(sp.diff(Ld, d_rate)) * accel
+        total += actuator_force(T, U, s) * s.diff(t)
     return sp.expand(total)
+
+
+def actuator_force(T: sp.Expr, U: sp.Expr, r) -> sp.Expr:
+    """The generalized force the actuator of the specified input ``r(t)`` must exert on it (N for
+    a length r): F = d/dt ∂T/∂ṙ − ∂T/∂r + ∂U/∂r at the motion's q, q̇ (Lagrange's equation of r
+    with r a coordinate), so that F·ṙ = −∂L/∂t = P_act when T has no ṙ terms.
+
+    The d/dt ∂T/∂ṙ term (a radial kinetic energy ½ M ṙ²) brings r̈ in; the caller maps it to an
+    input. Without such terms F = ∂U/∂r − ∂T/∂r: for the SARTMD the centrifugal pull of the rim
+    masses, −M2 r_g² R2 θ̇1² (negative: the masses pull outwards, the actuator holds them in).
+    """
+    dummy, dummy_dot = sp.Dummy("r"), sp.Dummy("r_dot")
+    rdot = r.diff(t)
+    T_ = T.subs(rdot, dummy_dot).subs(r, dummy)
+    U_ = U.subs(rdot, dummy_dot).subs(r, dummy)
+    dT_r = sp.diff(T_, dummy).subs(dummy_dot, rdot).subs(dummy, r)
+    dU_r = sp.diff(U_, dummy).subs(dummy_dot, rdot).subs(dummy, r)
+    p_r = sp.diff(T_, dummy_dot).subs(dummy_dot, rdot).subs(dummy, r)
+    return sp.expand(p_r.diff(t) - dT_r + dU_r)
 
 
 def derive(model: EnergyModel) -> DerivedModel:
@@ -136,7 +140,7 @@ def derive(model: EnergyModel) -> DerivedModel:
     inputs = []
     for s in model.inputs:
         inputs.append(s)
-        for order in (1, 2):  # a rate or an acceleration that the equations or P_act contain
+        for order in (1, 2):  # a rate or an acceleration the equations or P_act contain
             d = s.diff(t, order)
             if forcing.has(d) or mass.has(d) or P_act.has(d):
                 inputs.append(d)
