@@ -87,8 +87,10 @@ def test_table_with_heyoka_prints_the_ratio(capsys):
          "t_integrate": 1.0}
     bench._table(**_fake_inputs(h))
     out = capsys.readouterr().out
-    assert "| ours vs heyoka per simulation, fixed β: batch / single | 25.0x / 19.5x |" in out
-    assert ">= 10x heyoka per simulation, fixed β: 25.0x — met" in out
+    assert ("| ours vs heyoka per simulation (heyoka's time / ours), fixed β: batch / single | "
+            "25.0x / 19.5x |") in out
+    assert ">= 10x heyoka per simulation, fixed β: 25.0x — met (as measured" in out
+    assert "On the integration alone heyoka is 0.2x faster than ours" in out
 
 
 def test_fixed_beta_case_runs_without_heyoka(monkeypatch):

@@ -713,7 +713,7 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, fl, peaks, rss, t_thr
               f"ms/sim: the grid is {100 * (h['t_grid'] - h['t_integrate']) / h['t_batch']:.0f} %, "
               f"the stats (NumPy) {100 * (h['t_batch'] - h['t_grid']) / h['t_batch']:.0f} % of "
               f"heyoka's time |")
-        print(f"| ours vs heyoka per simulation, fixed β: batch / single | "
+        print(f"| ours vs heyoka per simulation (heyoka's time / ours), fixed β: batch / single | "
               f"{h['t_batch'] / f_rows / f_batch:.1f}x / {h['t_batch'] / f_rows / f_single:.1f}x |")
     print(f"| flops per simulation: paper case (ODE {fl['ode'] / 1e6:.2f} M + STFT "
           f"{fl['stft'] / 1e6:.2f} M) / fixed β | {fl['total'] / 1e6:.2f} M / {f_fl / 1e6:.2f} M |")
@@ -761,13 +761,14 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, fl, peaks, rss, t_thr
         r = h["t_batch"] / f_rows / f_batch
         r_int = h["t_integrate"] / f_rows / f_batch
         print(f"- >= 10x heyoka per simulation, fixed β: {r:.1f}x — {_met(r >= 10)}"
-              + (f" as measured (grid + stats); on the integration alone ours is {r_int:.2f}x "
-                 f"heyoka ({1e3 * h['t_integrate'] / f_rows:.3f} vs {1e3 * f_batch:.3f} ms/sim): "
-                 "the margin is heyoka's dense output on the 0.1 ms grid and the stats from it, "
-                 "which ours accumulates inside its step loop" if r >= 10 else
-                 f", {10 / r:.1f}x short: heyoka runs {h['simd']} designs per SIMD register on 1 "
-                 f"thread, ours one design per thread at {f_fl / f_batch / 1e9:.2f} GFLOP/s "
-                 f"(fixed-dt RK4, dt = {fixed['dt']:g} s, {f_fl / 1e6:.2f} Mflop/sim)"))
+              + ("" if r >= 10 else f", {10 / r:.1f}x short")
+              + f" (as measured: heyoka's dense output on the 0.1 ms grid and the stats from it). "
+              f"On the integration alone heyoka is {1 / r_int:.1f}x faster than ours "
+              f"({1e3 * h['t_integrate'] / f_rows:.3f} vs {1e3 * f_batch:.3f} ms/sim): it takes "
+              f"adaptive high-order steps (tol {h['tol']:.0e}) on {h['simd']} designs per SIMD "
+              f"register, ours fixed-dt RK4 (dt = {fixed['dt']:g} s, {f_fl / 1e6:.2f} Mflop/sim) "
+              f"on one design per thread at {f_fl / f_batch / 1e9:.2f} GFLOP/s; ours wins only by "
+              "accumulating peaks and RMS inside its step loop")
     if len(t_threads) == 2:
         s2 = t_threads[1] / t_threads[2]
         print(f"- 2 threads >= 1.8x 1 thread: {s2:.2f}x — {_met(s2 >= 1.8)}"
