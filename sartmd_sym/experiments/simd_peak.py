@@ -24,26 +24,12 @@ N_FMA = 16  # chained FMAs per element and pass
 
 @numba.njit(fastmath=True)
 def fma_kernel(a, b, c, n):
-    """``n`` passes of 16 chained ``x = x*b + c`` over every element of ``a`` (in place)."""
+    """``n`` passes of `N_FMA` chained ``x = x*b + c`` over every element of ``a`` (in place)."""
     for _ in range(n):
         for i in range(a.size):
             x = a[i]
-            x = x * b + c
-            x = x * b + c
-            x = x * b + c
-            x = x * b + c
-            x = x * b + c
-            x = x * b + c
-            x = x * b + c
-            x = x * b + c
-            x = x * b + c
-            x = x * b + c
-            x = x * b + c
-            x = x * b + c
-            x = x * b + c
-            x = x * b + c
-            x = x * b + c
-            x = x * b + c
+            for _ in range(N_FMA):  # a constant trip count: LLVM unrolls it fully
+                x = x * b + c
             a[i] = x
     return a[0]
 
