@@ -32,28 +32,10 @@ def stamp():
     return 205236466032629
 
 
-@njit(cache=True, inline="always")
-def specialize(model_id, kernel, args):
-    """``kernel(<model_id as a literal>, args)`` for a runnable model (one with a host).
-
-    The trampoline a compiled caller with a run-time model id uses to reach a kernel compiled
-    per model (``numba.literally``) without re-typing on every call; ``args`` is a tuple.
-    """
-    if model_id == 1:  # primary_sdof
-        return kernel(1, args)
-    elif model_id == 3:  # sartmd_2dof_rack_on_primary
-        return kernel(3, args)
-    elif model_id == 4:  # sartmd_2dof_inertial
-        return kernel(4, args)
-    elif model_id == 6:  # tmd_2dof
-        return kernel(6, args)
-    elif model_id == 8:  # tmdi_2dof_ground
-        return kernel(8, args)
-    elif model_id == 9:  # tmdi_2dof_host
-        return kernel(9, args)
-    elif model_id == 11:  # vs_tmd_2dof
-        return kernel(11, args)
-    raise ValueError("model id is not a runnable model (no host coordinate)")
+#: ``RUNNABLE[model_id]``: the model has a host coordinate, so the loop can run it. The runtime
+#: compiles its kernels for one model at a time, the id a literal (``numba.literally``), the
+#: first time that model runs; the functions below are what those kernels call.
+RUNNABLE = (False, True, False, True, True, False, True, False, True, True, False, True,)
 
 
 @njit(cache=True, inline="always")

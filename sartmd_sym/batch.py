@@ -84,7 +84,6 @@ class BatchError(ValueError):
 # --------------------------------------------------------------------------- compiled kernel
 
 
-@numba.njit(cache=True, nogil=True)
 def _batch_kernel(model_id, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist,
                   STATS, n_stats, INFO):  # pragma: no cover - compiled
     """Run ``simulate_core`` on every row of padded 2-D arrays of one model, rows in parallel.
@@ -92,10 +91,12 @@ def _batch_kernel(model_id, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE
     Row ``i`` uses ``X0[i, :nx[i]]``, ``P[i, :n_p[i]]``, the control record ``CP[i]``, ``E[i]``,
     ``REC[i, :n_rec[i]]``, ``WIN[i, :n_win[i]]``, ``NOISE[i, :n_noise[i]]`` and writes
     ``STATS[i, :n_stats]`` and ``INFO[i]``; ``hist`` is shared and has 0 rows (no histories).
-    ``generated.dispatch.specialize`` forwards to the rows loop compiled for the model.
+    ``integrator.for_model`` forwards to the rows loop compiled for that model alone (compiled,
+    or loaded from the cache, the first time the model runs).
     """
-    dispatch.specialize(model_id, _rows_args, (X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win,
-                                               NOISE, n_noise, hist, STATS, n_stats, INFO))
+    args = (X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS, n_stats,
+            INFO)
+    core.for_model(_rows_args, model_id, args)(model_id, args)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -122,7 +123,6 @@ def _recompile_kernels() -> None:
     core.recompile_stale()
     _rows.recompile()
     _rows_args.recompile()
-    _batch_kernel.recompile()
 
 
 @dataclass

@@ -459,14 +459,14 @@ def test_time_step_refused_for_a_stiff_design():
 def test_stale_numba_cache_is_recompiled_once(monkeypatch):
     cfg = paper({"simulation.t_end": 0.2})
     plan = prepare(cfg)
-    original = core.simulate_core.recompile
+    original = core._loop_args.recompile
     calls = []
 
     def counting():
         calls.append(1)
         return original()
 
-    monkeypatch.setattr(core.simulate_core, "recompile", counting)
+    monkeypatch.setattr(core._loop_args, "recompile", counting)
     before = run_plan(plan)
     assert calls == []  # the stamp matches: no recompilation
     monkeypatch.setattr(core, "SOURCE_STAMP", core.SOURCE_STAMP + 1)  # as if a source changed

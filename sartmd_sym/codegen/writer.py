@@ -84,30 +84,18 @@ DISPATCHED = (
 )
 
 
-SPECIALIZE = '''
+RUNNABLE = '''
 
-@njit(cache=True, inline="always")
-def specialize(model_id, kernel, args):
-    """``kernel(<model_id as a literal>, args)`` for a runnable model (one with a host).
-
-    The trampoline a compiled caller with a run-time model id uses to reach a kernel compiled
-    per model (``numba.literally``) without re-typing on every call; ``args`` is a tuple.
-    """
-{branches}
-    raise ValueError("model id is not a runnable model (no host coordinate)")
-'''
+#: ``RUNNABLE[model_id]``: the model has a host coordinate, so the loop can run it. The runtime
+#: compiles its kernels for one model at a time, the id a literal (``numba.literally``), the
+#: first time that model runs; the functions below are what those kernels call.
+RUNNABLE = ({entries})'''
 
 
 def dispatch_source(sources: dict[str, str], has_law: dict[str, bool], digest: str, stamp: int,
                     runnable: dict[str, bool]) -> str:
     names = tuple(sources)
-    branches, first = [], True
-    for i, n in enumerate(names):
-        if runnable[n]:
-            branches.append(f"    {'if' if first else 'elif'} model_id == {i}:  # {n}\n"
-                            f"        return kernel({i}, args)")
-            first = False
-    functions = [SPECIALIZE.format(branches="\n".join(branches)).rstrip("\n")]
+    functions = [RUNNABLE.format(entries=", ".join(str(runnable[n]) for n in names) + ",")]
     for fname, args, doc, device_only in DISPATCHED:
         lines = ["", "", '@njit(cache=True, inline="always")', f"def {fname}(model_id, {args}):",
                  f'    """{doc}"""']

@@ -43,7 +43,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from numba import literally, njit
+import numba
+from numba import literally, njit, types
 
 from sartmd_sym import generated
 from sartmd_sym.generated import dispatch
@@ -304,13 +305,13 @@ def parabola_peak(y0, y1, y2):
     return abs(y1)
 
 
-@njit(cache=True)
 def simulate_core(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     """Run one simulation of model ``model_id``; write histories, statistics and run information.
 
-    ``model_id`` is a run-time integer: ``generated.dispatch.specialize`` forwards the call to the
-    loop compiled for that model (its id a literal, so the generated right-hand side is called
-    directly and every other model's branch is pruned), without re-typing per call.
+    ``model_id`` is a run-time integer: :func:`for_model` forwards the call to the loop compiled
+    for that model alone (its id a literal, so the generated right-hand
+    side is called directly and every other model's branch is pruned), without re-typing per
+    call; a model is compiled (or loaded from the cache) the first time it runs.
 
     Parameters
     ----------
@@ -328,13 +329,39 @@ def simulate_core(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     info : float64[N_INFO]  out: SOURCE_STAMP, blow-up step, tuner updates, blow-up time, cause,
                             then the actuator's budget (``BUDGET_NAMES``)
     """
-    return dispatch.specialize(model_id, _loop_args,
-                               (x0, p, cp, e, rec, win, noise, hist, stats, info))
+    args = (x0, p, cp, e, rec, win, noise, hist, stats, info)
+    return for_model(_loop_args, model_id, args)(model_id, args)
+
+
+def tune_at(model_id, f_hz, p, cp):
+    """:func:`tune` called from Python: compiled for model ``model_id`` alone."""
+    args = (f_hz, p, cp)
+    return for_model(_tune_args, model_id, args)(model_id, args)
+
+
+def for_model(kernel, model_id, args):
+    """The entry point of ``kernel(model_id, args)`` compiled for the id as a literal and these
+    argument types: loaded from the cache, or compiled, the first time a model runs, so a process
+    compiles only the models it runs. (Calling a ``literally`` kernel from Python would re-type it
+    on every call.)"""
+    if not (0 <= model_id < len(dispatch.RUNNABLE) and dispatch.RUNNABLE[model_id]):
+        raise ValueError(f"model id {model_id} is not a runnable model (no host coordinate)")
+    sig = (types.literal(model_id), numba.typeof(args))
+    compiled = kernel.overloads.get(sig)
+    return compiled.entry_point if compiled is not None else kernel.compile(sig)
+
+
+@njit(cache=True)
+def _tune_args(model_id, args):
+    """:func:`tune` with its arguments in a tuple, ``model_id`` a literal."""
+    model_id = literally(model_id)
+    f_hz, p, cp = args
+    return tune(model_id, f_hz, p, cp)
 
 
 @njit(cache=True)
 def _loop_args(model_id, args):
-    """``_loop`` with its arguments in a tuple (what ``dispatch.specialize`` passes)."""
+    """``_loop`` with its arguments in a tuple (what :func:`for_model` passes)."""
     model_id = literally(model_id)
     x0, p, cp, e, rec, win, noise, hist, stats, info = args
     return _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info)
@@ -527,7 +554,8 @@ def recompile_stale() -> None:
     caller seeing a different stamp calls this.
     """
     tune.recompile()
+    _tune_args.recompile()
     _loop.recompile()
     _loop_args.recompile()
-    simulate_core.recompile()
     compiled_stamp.recompile()
+

@@ -253,4 +253,4 @@ def tuned_beta(cfg: Config, frequency_hz: float) -> float:
     if rng is None:
         raise ValueError(f"tuned_beta applies to a tunable device only (absorber.kind is {cfg.absorber.kind!r})")
     plan = prepare(cfg)
-    return float(core.tune(int(plan.cp["model"]), float(frequency_hz), plan.p, plan.cp[()]))
+    return float(core.tune_at(int(plan.cp["model"]), float(frequency_hz), plan.p, plan.cp[()]))

@@ -241,7 +241,7 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
             s0 = tuner.value
         elif tuner.kind == "ideal":
             f0 = exc.frequency_hz(0.0, kind, e)
-            s0 = float(core.tune(cp["model"][()], f0 if f0 == f0 and f0 > 0 else 0.0, p, cp[()]))
+            s0 = float(core.tune_at(int(cp["model"][()]), f0 if f0 == f0 and f0 > 0 else 0.0, p, cp[()]))
         else:
             s0 = lo if cp["w_at_lo"] <= cp["w_at_hi"] else hi  # no estimate yet: lowest frequency
         if act.initial is not None:
