@@ -25,8 +25,9 @@ check: $(STAMP)
 verify: $(STAMP)
 	$(BIN)/sartmd verify --json out/verification.json --md-dir out
 
+# one worker per core, a test file's tests in one worker (its module fixtures built once)
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto --dist loadfile
 
 # the main job: the paper's case from the generated equations, Tables 3-4 and figures in out/
 reproduce: $(STAMP)
