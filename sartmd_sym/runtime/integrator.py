@@ -334,7 +334,15 @@ def simulate_core(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
 
 
 def tune_at(model_id, f_hz, p, cp):
-    """:func:`tune` called from Python: compiled for model ``model_id`` alone."""
+    """:func:`tune` called from Python: compiled for model ``model_id`` alone.
+
+    Parameters
+    ----------
+    model_id : int          generated.MODEL_IDS of a runnable model
+    f_hz : float            the frequency to tune to (Hz)
+    p : float64[n_p]        model parameters, in the generated module's PARAMS order
+    cp : CONTROL_DTYPE      control record (its range and band fields are read)
+    """
     args = (f_hz, p, cp)
     return for_model(_tune_args, model_id, args)(model_id, args)
 
@@ -343,7 +351,15 @@ def for_model(kernel, model_id, args):
     """The entry point of ``kernel(model_id, args)`` compiled for the id as a literal and these
     argument types: loaded from the cache, or compiled, the first time a model runs, so a process
     compiles only the models it runs. (Calling a ``literally`` kernel from Python would re-type it
-    on every call.)"""
+    on every call.)
+
+    Parameters
+    ----------
+    kernel : numba dispatcher   a kernel ``kernel(model_id, args)`` that asks for
+                                ``literally(model_id)``
+    model_id : int              generated.MODEL_IDS of a runnable model
+    args : tuple                the kernel's arguments (their types select the overload)
+    """
     if not (0 <= model_id < len(dispatch.RUNNABLE) and dispatch.RUNNABLE[model_id]):
         raise ValueError(f"model id {model_id} is not a runnable model (no host coordinate)")
     sig = (types.literal(model_id), numba.typeof(args))
