@@ -85,36 +85,42 @@ def primary_sdof() -> EnergyModel:
     )
 
 
-def _two_dof_loads(frame, spring_damper_c):
-    """P and the primary's dashpot on the primary; the absorber dashpot acts on the stroke u̇."""
+def _two_dof_loads(frame, spring_damper_c, device_loads=None):
+    """P and the primary's dashpot on the primary; the absorber dashpot acts on the stroke u̇
+    (or ``device_loads(frame, primary)``, the device's own loads, replace it)."""
     primary = Point("S")
     primary.set_vel(frame, x.diff() * frame.x)
+    host_loads = (Load("P", "external", primary, P * frame.x),
+                  Load("damper C_p", "dissipative", primary, -C_p * x.diff() * frame.x))
+    if device_loads is not None:
+        return host_loads + tuple(device_loads(frame, primary))
     box = Point("B")
     box.set_vel(frame, (x.diff() + u.diff()) * frame.x)
     f_abs = -spring_damper_c * u.diff() * frame.x  # on the box; reaction on the primary
-    return (
-        Load("P", "external", primary, P * frame.x),
-        Load("damper C_p", "dissipative", primary, -C_p * x.diff() * frame.x),
+    return host_loads + (
         Load("absorber damper (box)", "dissipative", box, f_abs),
         Load("absorber damper (primary)", "dissipative", primary, -f_abs),
     )
 
 
 def on_sdof_host(name: str, title: str, source: str, *, T_dev, constraints, U_dev, damper,
-                 inputs: tuple, params: tuple, notes: tuple = ()) -> EnergyModel:
+                 inputs: tuple, params: tuple, notes: tuple = (), stroke=u,
+                 device_loads=None) -> EnergyModel:
     """A device on the SDOF primary: q = (x, u), x the primary's absolute displacement, u the
-    device's stroke relative to it.
+    device's stroke relative to it (``stroke``: another coordinate, the pendulum's angle).
 
     ``T_dev`` and ``U_dev`` are the device's energies written with the box velocity ẋ + u̇;
     ``damper`` is the coefficient of the dashpot across the stroke; the primary brings
-    ½ M_p ẋ², ½ K_p x², its dashpot C_p and the force P.
+    ½ M_p ẋ², ½ K_p x², its dashpot C_p and the force P. ``device_loads(frame, primary)``, when
+    given, returns the device's own loads in the host's frame (``primary`` the host's point)
+    instead of the dashpot.
     """
     frame = ReferenceFrame("N")
     return EnergyModel(
-        name=name, title=title, source=source, q=(x, u),
+        name=name, title=title, source=source, q=(x, stroke),
         T_raw=half * M_p * x.diff() ** 2 + T_dev, constraints=constraints,
-        U=half * K_p * x**2 + U_dev, loads=_two_dof_loads(frame, damper), frame=frame,
-        inputs=inputs, params=(M_p, K_p, C_p) + tuple(params), notes=notes, host=x, stroke=u,
+        U=half * K_p * x**2 + U_dev, loads=_two_dof_loads(frame, damper, device_loads), frame=frame,
+        inputs=inputs, params=(M_p, K_p, C_p) + tuple(params), notes=notes, host=x, stroke=stroke,
     )
 
 

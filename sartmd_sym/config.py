@@ -700,7 +700,8 @@ class DeviceConfig:
 
     @property
     def tunable_mid(self) -> float | None:
-        """Middle of the tunable range (its unit); None for a passive device."""
+        """The nominal tunable value (``Tunable.nominal``), else the middle of the tunable range
+        (its unit); None for a passive device."""
         return _tunable_mid(self.spec, self.values)
 
     @property
@@ -1161,9 +1162,12 @@ def _check_damping_given(s: _Section, rule: DampingRule, fields: Mapping[str, Fi
 
 
 def _tunable_mid(spec: DeviceSpec, values: Mapping[str, Any]) -> float | None:
-    """The middle of a device's tunable range (the tunable's unit); None for a passive device."""
+    """The device's nominal tunable value (``Tunable.nominal``'s key when given), else the middle
+    of its tunable range (the tunable's unit); None for a passive device."""
     if spec.tunable is None:
         return None
+    if spec.tunable.nominal and values.get(spec.tunable.nominal) is not None:
+        return float(values[spec.tunable.nominal])
     lo, hi = spec.tunable.range_keys
     return 0.5 * (float(values[lo]) + float(values[hi]))
 
@@ -1214,6 +1218,9 @@ def _parse_absorber(s: _Section) -> NoAbsorber | DeviceConfig:
         lo_key, hi_key = t.range_keys
         lo, hi = values[lo_key], values[hi_key]
         _require(lo < hi, s.f(lo_key), f"must be < absorber.{hi_key} (got {_num(lo)} >= {_num(hi)})")
+        nom = values.get(t.nominal) if t.nominal else None
+        _require(nom is None or lo <= nom <= hi, s.f(t.nominal or lo_key),
+                 f"must lie in [absorber.{lo_key}, absorber.{hi_key}] = [{_num(lo)}, {_num(hi)}] (got {_num(nom or 0.0)})")
     _check_device_laws(spec, values, params)
     if rule is not None:
         if values[rule.coefficient] is not None:

@@ -193,6 +193,9 @@ class Tunable:
         The device's TOML keys of its smallest and largest value (``("beta_min", "beta_max")``).
     doc : str
         One line: what it is physically.
+    nominal : str or None
+        The device's TOML key of its nominal value (``"length"``), where a linear analysis freezes
+        it and a damping ratio refers to; None, or the key not given: the middle of the range.
     """
 
     name: str
@@ -201,6 +204,7 @@ class Tunable:
     scale: str | None
     range_keys: tuple
     doc: str = ""
+    nominal: str | None = None
 
 
 @dataclass(frozen=True)

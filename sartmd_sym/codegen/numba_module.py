@@ -82,13 +82,13 @@ def layout(derived: DerivedModel) -> Layout:
     return Layout(tuple(states), tuple(inputs), tuple(params), subs, tuple(unpack))
 
 
-def _plain(expr, lay: Layout, what: str) -> sp.Expr:
-    """Substitute the arguments into ``expr``; refuse any symbol left unmapped."""
+def _plain(expr, lay: Layout, what: str, allowed: tuple = ()) -> sp.Expr:
+    """Substitute the arguments into ``expr``; refuse any symbol left unmapped (but ``allowed``)."""
     ordered = sorted(lay.subs.items(), key=lambda kv: 0 if isinstance(kv[0], sp.Derivative) else 1)
     out = expr
     for old, new in ordered:
         out = msubs(out, {old: new}) if isinstance(old, sp.Derivative) else out.subs(old, new)
-    allowed = set(lay.subs.values())
+    allowed = set(lay.subs.values()) | set(allowed)
     leftover = {s for s in out.free_symbols if s not in allowed}
     leftover |= {f for f in out.atoms(sp.Function) if isinstance(f, sp.core.function.AppliedUndef)}
     leftover |= out.atoms(sp.Derivative)
@@ -377,7 +377,12 @@ def module_source(derived: DerivedModel, device=None, law=None) -> str:
                            "absorber's effective mass M̄ (the primary's mass for an SDOF model).",
                            derived.mass_matrix[n - 1, n - 1]),
     }
-    scalars = {k: (doc, _plain(e, lay, f"{derived.name}: {k}")) for k, (doc, e) in scalars.items()}
+    # a scalar with accelerations q'' in it (the pendulum's actuator force: its T couples L_dot to the
+    # host's velocity) is evaluated at the model's own accelerations a = M^-1 F, solved first
+    qdd = {qi.diff(t, 2): sp.Symbol(f"a{i}") for i, qi in enumerate(derived.q)}
+    needs_acc = {k for k, (_, e) in scalars.items() if any(e.has(d) for d in qdd)}
+    scalars = {k: (doc, _plain(e.xreplace(qdd), lay, f"{derived.name}: {k}", allowed=tuple(qdd.values())))
+               for k, (doc, e) in scalars.items()}
 
     mf = [(f"M{i}{j}", Mp[i][j]) for i in range(n) for j in range(n)] + [(f"F{i}", Fp[i]) for i in range(n)]
     roles = model_roles(derived, device)
@@ -428,7 +433,8 @@ def module_source(derived: DerivedModel, device=None, law=None) -> str:
         _emit([(f"F{i}", Fp[i]) for i in range(n)]), "np.array([" + ", ".join(f"F{i}" for i in range(n)) + "])",
     ))
     for fname, (doc, expr) in scalars.items():
-        parts.append(_function(fname, doc, lay, _emit([("value", expr)]), "value"))
+        pre = mf_lines + solve if fname in needs_acc else []
+        parts.append(_function(fname, doc, lay, pre + _emit([("value", expr)]), "value"))
     if law_text:
         parts.append(law_text)
     return "\n".join(parts) + "\n"

@@ -95,7 +95,8 @@ class Mode:
 def default_beta(cfg: Config) -> float | None:
     """The tunable value a linear analysis of ``cfg`` freezes when none is given (its unit).
 
-    The fixed tuner's value, else the middle of the device's range; None for a configuration
+    The fixed tuner's value, else the device's nominal value (``absorber.tunable_mid``: the middle
+    of its range unless it declares a nominal key, the pendulum's ``length``); None for a configuration
     without a tunable device (the name keeps the SARTMD's β; any device's tunable works).
     """
     rng = cfg.absorber.tunable_range if cfg.absorber.kind != "none" else None
@@ -103,7 +104,7 @@ def default_beta(cfg: Config) -> float | None:
         return None
     if cfg.tuner is not None and cfg.tuner.kind == "fixed":
         return float(cfg.tuner.value)
-    return 0.5 * (rng[0] + rng[1])
+    return float(cfg.absorber.tunable_mid)
 
 
 def state_space(cfg: Config, beta: float | None = None) -> StateSpace:
