@@ -38,8 +38,10 @@ from sartmd_sym.runtime.simulate import (
     Plan,
     Result,
     blowup_message,
+    model_name,
     performance_indices,
     prepare,
+    summary_keys,
     uncontrolled,
 )
 
@@ -232,15 +234,16 @@ def _result(model: str, stats_row: np.ndarray, updates: float) -> Result:
                   int(updates), np.zeros(0))
 
 
-def result_columns() -> list[str]:
+def result_columns(base: Config | None = None) -> list[str]:
     """Names of the columns `simulate_batch` adds, in order.
 
     ``primary.<s>`` and ``absorber.<s>`` for each key ``s`` of ``Result.summary()`` (paper units:
-    cm, cm/s, cm/s²), ``pi.<k>`` for each performance index in ``PI_KEYS`` (-), then
+    cm, cm/s, cm/s²; an angle stroke, the pendulum's, in rad, rad/s, rad/s² when ``base`` runs
+    such a device), ``pi.<k>`` for each performance index in ``PI_KEYS`` (-), then
     ``tuner_updates`` (-).
     """
-    summary = Result("", {}, None, 0, np.zeros(0)).summary()
-    cols = [f"{block}.{key}" for block, values in summary.items() for key in values]
+    keys = summary_keys(model_name(base) if base is not None else "")
+    cols = [f"{block}.{key}" for block, (names, _) in keys.items() for key in names]
     return cols + [f"pi.{k}" for k in PI_KEYS] + ["tuner_updates"]
 
 
@@ -329,7 +332,7 @@ def simulate_batch(designs: pd.DataFrame, base: Config, *, progress: bool | None
     chunk_rows = int(chunk_rows)
     n_rows = len(designs)
 
-    cols = result_columns()
+    cols = result_columns(base)
     out_values = np.zeros((n_rows, len(cols) - 1))
     updates = np.zeros(n_rows, dtype=np.int64)
     references: dict[tuple, Result] = {}
@@ -366,9 +369,14 @@ def _run_chunk(chunk: pd.DataFrame, base: Config, references: dict, state: dict)
     """Prepare, pack and run one chunk (plus the references it needs that are not known yet)."""
     labels, plans, keys = [], [], []
     new_refs: dict[tuple, tuple] = {}  # key -> (plan, label of the first row needing it)
+    units = summary_keys(model_name(base))
     for label, overrides in _row_overrides(chunk):
         cfg = _row_config(base, label, overrides)
         plans.append(_row_plan(cfg, label))
+        if summary_keys(plans[-1].model) != units:
+            raise BatchError(label, "absorber.kind", f"its stroke is in other units than the base configuration's "
+                             f"({plans[-1].model} vs {model_name(base)}): a batch has one set of columns; "
+                             "run these devices in separate batches")
         labels.append(label)
         key = _reference_key(cfg)
         keys.append(key)
@@ -394,7 +402,7 @@ def _run_chunk(chunk: pd.DataFrame, base: Config, references: dict, state: dict)
     for j, key in enumerate(ref_keys):
         _check_blowup(info[n + j], new_refs[key][1], "uncontrolled reference: ")
         references[key] = _result(all_plans[n + j].model, stats[n + j], info[n + j, 2])
-    values = np.empty((n, len(result_columns()) - 1))
+    values = np.empty((n, len(result_columns(base)) - 1))
     for i in range(n):
         res = _result(plans[i].model, stats[i], info[i, 2])
         summary = res.summary()

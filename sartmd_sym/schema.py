@@ -271,6 +271,10 @@ class DeviceSpec:
         The coordinate of the device's stroke (relative to its host) in its models.
     coupling_key : str
         The ``[absorber]`` key that selects the coupling (``"coupling"``; the TMDI's ``"reference"``).
+    stroke_lever : str or None
+        For a stroke that is an angle: the input or parameter ℓ (m) with the device's translation
+        ℓ × stroke near rest (the pendulum's L: the bob travels L θ), so its translational mass is
+        M̄ / ℓ² (kg); None for a stroke that is a length.
     """
 
     kind: str
@@ -284,6 +288,7 @@ class DeviceSpec:
     mass_split: MassSplit | None = None
     notes: tuple = field(default=())
     coupling_key: str = "coupling"
+    stroke_lever: str | None = None
 
     def coupling(self, name: str | None) -> Coupling:
         if name is None:

@@ -71,6 +71,7 @@ DEVICE = DeviceSpec(
     tunable=Tunable("length", "m", input="L", scale=None, range_keys=("length_min", "length_max"),
                     doc="pendulum length L, pivot to bob", nominal="length"),
     damping=DampingRule(symbol="c_theta", stiffness=None),
+    stroke_lever="L",
 )
 
 PARAMS = (m, g, c_theta)

@@ -33,7 +33,11 @@ def _stats_table(summary: dict) -> str:
 
     rows = [f"{'':<10}" + "".join(f"{c:>14}" for c in COLUMNS)]
     for block, values in summary.items():
-        rows.append(f"{block:<10}" + "".join(f"{values[c]:>14.5g}" for c in COLUMNS))
+        if tuple(values) == COLUMNS:
+            rows.append(f"{block:<10}" + "".join(f"{values[c]:>14.5g}" for c in COLUMNS))
+        else:  # another unit (an angle stroke): its own header line
+            rows.append(f"{'':<10}" + "".join(f"{c:>14}" for c in values))
+            rows.append(f"{block:<10}" + "".join(f"{v:>14.5g}" for v in values.values()))
     return "\n".join(rows)
 
 

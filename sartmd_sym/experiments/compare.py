@@ -15,8 +15,25 @@ Templates (stated in each row's ``note``):
 - ``vs_tmd``: mass M, stiffness range [M (ω_lo)², M (ω_hi)²] spanning the configured tuner band
   (the excitation's frequency ÷/× 1.5 when there is none), the configured actuator's time
   constant and no rate limit (a configured rate limit is in another device's unit);
+- ``pendulum``: bob mass M, length range [g/ω_hi², g/ω_lo²] spanning the same band (the
+  length ω = √(g/L) needs), nominal length at the band's geometric middle, the configured
+  tuner, the actuator's time constant only;
 - ``sartmd``: the configured SARTMD with its total mass set to M (a SARTMD needs a design,
   ``sartmd design``, so it is compared only when the configuration holds one).
+
+Buildability (`buildable`), checked before a device is run; a device that fails it is a row with
+``status = "not built"`` and the reason:
+
+- the pendulum is modelled as a point mass on a massless arm; a real bob of mass m is at least a
+  steel sphere of radius r = (3 m / (4 π ρ))^(1/3), ρ = `STEEL_DENSITY`, whose own rotational
+  inertia (2/5) m r² adds (2/5)(r/L)² to m L². The model (and the tuning law ω = √(g/L)) holds
+  to `POINT_MASS_ERROR` = 0.4 % only for L ≥ 10 r: a pendulum whose shortest needed length
+  g/ω_hi² is below `MIN_LENGTH_PER_RADIUS` × r is not built (at 25 Hz, L = g/ω² ≈ 0.4 mm);
+- every device: the values its template needs are finite and positive (else the reason is the
+  configuration error naming the field), and its run finishes.
+
+The stroke is reported in the device's own coordinate, ``stroke_max`` with ``stroke_unit``: a
+length in m (the table prints cm), the pendulum's angle in rad.
 """
 
 from __future__ import annotations
@@ -25,9 +42,34 @@ import math
 
 from sartmd_sym.config import Config, ConfigError, DeviceConfig, config_to_dict, config_from_dict
 from sartmd_sym.experiments import optimize as opt
-from sartmd_sym.runtime.simulate import SimulationError, performance_indices, simulate, uncontrolled
+from sartmd_sym.runtime.simulate import (SimulationError, coordinate_unit, performance_indices, simulate,
+                                         uncontrolled)
 
-__all__ = ["compare", "format_table"]
+__all__ = ["compare", "format_table", "buildable", "STEEL_DENSITY", "MIN_LENGTH_PER_RADIUS"]
+
+#: Density of the densest common bob material, steel (kg/m³): the smallest bob of a given mass.
+STEEL_DENSITY = 7850.0
+#: Shortest arm per bob radius for the point-mass pendulum model (-): (2/5)(1/10)² = 0.4 % inertia error.
+MIN_LENGTH_PER_RADIUS = 10.0
+POINT_MASS_ERROR = 0.4 * MIN_LENGTH_PER_RADIUS**-2
+#: Standard gravity (m/s²), the pendulum's ``gravity`` default.
+_G = 9.80665
+
+
+def buildable(absorber: dict) -> tuple[bool, str]:
+    """Whether the device ``absorber`` (an ``[absorber]`` table) can be built as modelled, and why
+    not (the rule: the module docstring). Devices without a geometric rule are buildable."""
+    if absorber.get("kind") == "pendulum":
+        m, l_min = float(absorber["mass"]), float(absorber["length_min"])
+        r = (3.0 * m / (4.0 * math.pi * STEEL_DENSITY)) ** (1.0 / 3.0)
+        if l_min < MIN_LENGTH_PER_RADIUS * r:
+            g = float(absorber.get("gravity", _G))
+            f_hi = math.sqrt(g / l_min) / (2 * math.pi)
+            return False, (f"pendulum: tuning to {f_hi:.3g} Hz needs L = g/omega^2 = {1e3 * l_min:.3g} mm, "
+                           f"shorter than {MIN_LENGTH_PER_RADIUS:g} x the radius {1e3 * r:.3g} mm of a steel bob "
+                           f"of {m:g} kg (a point-mass pendulum needs L >= {1e3 * MIN_LENGTH_PER_RADIUS * r:.3g} mm, "
+                           f"i.e. f <= {math.sqrt(g / (MIN_LENGTH_PER_RADIUS * r)) / (2 * math.pi):.3g} Hz)")
+    return True, ""
 
 
 def _band_hz(cfg: Config) -> tuple[float, float]:
@@ -64,6 +106,11 @@ def _templates(cfg: Config, mass: float) -> dict:
                    f"mass M, k_v in [M (2 pi {lo:.3g} Hz)^2, M (2 pi {hi:.3g} Hz)^2], tuner {tuner['kind']}, "
                    "actuator time constant only (no rate limit)"),
     }
+    g = _G
+    out["pendulum"] = ({"kind": "pendulum", "mass": mass, "length_min": g / w(hi), "length_max": g / w(lo),
+                        "length": g / w(math.sqrt(lo * hi)), "damping_ratio": 0.1}, (tuner, other_actuator),
+                       f"bob mass M, L in [g/(2 pi {hi:.3g} Hz)^2, g/(2 pi {lo:.3g} Hz)^2], tuner {tuner['kind']}, "
+                       "actuator time constant only (no rate limit)")
     if cfg.absorber.kind == "sartmd":
         ab = dict(base["absorber"])
         ab.pop("m1", None), ab.pop("m2", None)
@@ -93,6 +140,10 @@ def compare(cfg: Config, mass: float | None = None, objective: str = "hinf") -> 
                          "(a SARTMD needs a design: give a configuration with one)"})
             continue
         ab, semi, note = templates[kind]
+        ok, why = buildable(ab)
+        if not ok:
+            rows.append({**row, "status": "not built", "reason": why})
+            continue
         d = {**base, "absorber": ab}
         d.pop("tuner", None), d.pop("actuator", None)
         try:
@@ -108,11 +159,12 @@ def compare(cfg: Config, mass: float | None = None, objective: str = "hinf") -> 
         except (ConfigError, SimulationError, ValueError) as err:
             rows.append({**row, "status": "not built", "reason": " ".join(str(err).split())})
             continue
-        stroke = res.stats.get(f"{registry.MODELS[res.model]['COORDS'][registry.MODELS[res.model]['STROKE']]}_max")
+        info = registry.MODELS[res.model]
+        stroke = res.stats.get(f"{info['COORDS'][info['STROKE']]}_max")
         rows.append({**row, "status": "ok", "note": note, "mass_ratio": best.mass_ratio,
                      "frequency_ratio": best.frequency_ratio, "damping_ratio": best.damping_ratio,
                      "semi_active": semi is not None, "pi": performance_indices(res, ref),
-                     "stroke_max_m": stroke})
+                     "stroke_max": stroke, "stroke_unit": coordinate_unit(res.model, info["STROKE"])})
     return rows
 
 
@@ -122,15 +174,17 @@ def _mid(ab: dict, spec) -> float:
 
 
 def format_table(rows: list[dict]) -> str:
-    """The rows as a plain-text table (PIs of eqs 34-39, stroke in cm)."""
+    """The rows as a plain-text table (PIs of eqs 34-39, stroke in cm, or rad for an angle)."""
     keys = ("d_max", "d_rms", "a_max", "a_rms")
-    head = f"{'device':<8} {'mu':>7} {'f':>7} {'zeta':>7} " + " ".join(f"{k:>7}" for k in keys) + f" {'stroke cm':>9}"
+    head = f"{'device':<8} {'mu':>7} {'f':>7} {'zeta':>7} " + " ".join(f"{k:>7}" for k in keys) + f" {'stroke':>13}"
     lines = [head]
     for r in rows:
         if r["status"] != "ok":
             lines.append(f"{r['device']:<8} not built: {r['reason']}")
             continue
         pis = " ".join(f"{r['pi'].get(k, math.nan):7.3f}" for k in keys)
+        stroke = (f"{100 * r['stroke_max']:9.4f} cm " if r["stroke_unit"] == "m"
+                  else f"{r['stroke_max']:9.4f} {r['stroke_unit']}")
         lines.append(f"{r['device']:<8} {r['mass_ratio']:7.4f} {r['frequency_ratio']:7.4f} "
-                     f"{r['damping_ratio']:7.4f} {pis} {100 * r['stroke_max_m']:9.4f}")
+                     f"{r['damping_ratio']:7.4f} {pis} {stroke}")
     return "\n".join(lines)

@@ -8,8 +8,10 @@ fixed stiffness, a SARTMD at a fixed β; any coupling) the two design variables 
 - ``damping_ratio`` ζ = c/(2 m_d ω_d);
 
 with m_d the absorber's own inertia: its derived effective mass on a rigid host at the frozen
-tunable input (m for a TMD; m + b for a TMDI, either reference; M̄(β) for the SARTMD). The mass
-ratio is μ = m_d/M_p. The device realises (f, ζ) with k = m_d (f ω_1)² (its stiffness key, or its
+tunable input (m for a TMD; m + b for a TMDI, either reference; M̄(β) for the SARTMD; m L² in
+kg·m² for the pendulum, whose k is m g L in N·m/rad and c its pivot's N·m·s/rad). The mass ratio
+is μ = m_d/(M_p ℓ²), ℓ = 1 for a stroke that is a length and the lever ``DeviceSpec.stroke_lever``
+for an angle (the pendulum's L: μ = m/M_p). The device realises (f, ζ) with k = m_d (f ω_1)² (its stiffness key, or its
 tunable when the stiffness is the tunable) and c = 2 ζ m_d f ω_1.
 
 Objectives (the host displacement x under a force P on the host, from `linear.state_space`):
@@ -86,6 +88,20 @@ def absorber_inertia(cfg: Config) -> float:
     """m_d (kg): the device's derived effective mass on a rigid host at its frozen tunable input."""
     s0 = _frozen_value(cfg)
     return float(cfg.absorber.effective_mass(0.0 if s0 is None else s0))
+
+
+def mass_ratio(cfg: Config) -> float:
+    """μ = m_d/(M_p ℓ²) (-): ℓ the device's stroke lever (m) at its frozen input, 1 for a length stroke."""
+    ab = cfg.absorber
+    lever = 1.0
+    if ab.spec.stroke_lever is not None:
+        t = ab.spec.tunable
+        if t is not None and ab.spec.stroke_lever == t.input:
+            s0 = _frozen_value(cfg)
+            lever = s0 * (ab.params[t.scale] if t.scale else 1.0)
+        else:
+            lever = float(ab.params[ab.spec.stroke_lever])
+    return absorber_inertia(cfg) / (cfg.primary.mass * lever**2)
 
 
 def _omega1(cfg: Config) -> float:
@@ -181,7 +197,7 @@ def optimize(cfg: Config, objective: str = "hinf", excitation: str = "force") ->
     Optimum
     """
     ab = _check(cfg, objective, excitation)
-    mu = absorber_inertia(cfg) / cfg.primary.mass
+    mu = mass_ratio(cfg)
     start = (math.log(1.0 / (1.0 + mu)), math.log(math.sqrt(3.0 * mu / (8.0 * (1.0 + mu) ** 3))))
 
     def cost(z):

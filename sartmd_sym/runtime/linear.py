@@ -1,11 +1,13 @@
 """Linear analysis at a fixed radius ratio β: state space (eq 26), receptances and modes.
 
 At a constant flywheel radius (Ṙ2 = 0) every model is a linear time-invariant system
-``ż = A z + B P`` with ``z = [q; q̇]`` (the paper's eq 26). The matrices are read off the
-*generated* right-hand sides, never typed in: column j of A is ``rhs`` at the unit state e_j with
-P = 0, and B is ``rhs`` at z = 0 with P = 1 (inputs R2 = β R1, Ṙ2 = 0). The equations are linear
-in (z, P), which `state_space` checks at one more point before returning, so a model that is not
-is refused instead of being analysed wrongly.
+``ż = A z + B P`` with ``z = [q; q̇]`` (the paper's eq 26); a model nonlinear in the state (the
+pendulum's full sin θ) is linearized about rest. The matrices are read off the *generated*
+right-hand sides, never typed in: column j of A is the central difference of ``rhs`` along the
+state e_j at the amplitude ``simulate.LINEARIZATION_STEP`` with P = 0 (exactly ``rhs(e_j)`` for a
+linear model), and B is ``rhs`` at z = 0 with P = 1 (inputs R2 = β R1, Ṙ2 = 0). The equations are
+linear in (z, P) near rest, which `state_space` checks at one more point of that amplitude before
+returning, so a model that is not is refused instead of being analysed wrongly.
 
 No SymPy: this module needs the generated Numba modules and NumPy only.
 """
@@ -20,7 +22,8 @@ import numpy as np
 from sartmd_sym import generated
 from sartmd_sym.config import Config
 from sartmd_sym.runtime import integrator as core
-from sartmd_sym.runtime.simulate import frozen_inputs, model_name, model_params, state_matrix
+from sartmd_sym.runtime.simulate import (LINEARIZATION_STEP, frozen_inputs, model_name, model_params,
+                                         state_matrix)
 
 __all__ = ["StateSpace", "Mode", "state_space", "frf", "modes", "default_beta"]
 
@@ -158,12 +161,12 @@ def state_space(cfg: Config, beta: float | None = None) -> StateSpace:
     free = np.asarray(module.rhs(0.0, zero, u0, p), dtype=float)
     b = b - free
     # linearity: rhs(z, P) = A z + B P at a point that is neither a unit vector nor zero
-    z = np.linspace(0.7, -1.3, n2)
+    z = np.linspace(0.7, -1.3, n2) * (8.0 * LINEARIZATION_STEP)  # near rest (a pendulum is linear there)
     u_t = u0.copy()
-    u_t[force] = 0.37
+    u_t[force] = 0.37 * 8.0 * LINEARIZATION_STEP
     got = np.asarray(module.rhs(0.0, z, u_t, p), dtype=float)
-    want = A @ z + 0.37 * b
-    scale = np.abs(A) @ np.abs(z) + 0.37 * np.abs(b) + 1e-300
+    want = A @ z + u_t[force] * b
+    scale = np.abs(A) @ np.abs(z) + abs(u_t[force]) * np.abs(b) + 1e-300
     if np.any(np.abs(free) > _LINEARITY_RTOL * scale) or np.any(np.abs(got - want) > _LINEARITY_RTOL * scale):
         raise ValueError(f"{name}: the generated equations are not linear in (z, P) at a frozen tunable input")
     return StateSpace(model=name, states=tuple(module.STATES), A=_frozen(A),

@@ -70,15 +70,26 @@ def frozen_inputs(module, p: np.ndarray, s: float | None) -> np.ndarray:
     return u
 
 
+#: The state amplitude the linearization about rest is read at, a power of two (-, in the
+#: states' units): ``rhs(LINEARIZATION_STEP e_j) / LINEARIZATION_STEP`` is bit-identical to
+#: ``rhs(e_j)`` for equations linear in the state and within ~1e-12 (relative) of the Jacobian for
+#: smooth nonlinear ones (the pendulum's sin θ).
+LINEARIZATION_STEP = 2.0**-20
+
+
 def state_matrix(module, p: np.ndarray, u: np.ndarray) -> np.ndarray:
     """A (2n × 2n) of the generated ``module`` at parameters ``p`` and inputs ``u`` (P = 0, the
-    tunable's rate 0, so the equations are linear in the state x).
+    tunable's rate 0): the equations linearized about rest z = 0.
 
-    Column j is ``rhs`` at the unit state e_j: the equations are linear in the state at a frozen
-    tunable input, and ``sartmd_sym.runtime.linear.state_space`` checks that they are.
+    Column j is ``(rhs(h e_j) − rhs(−h e_j)) / 2h`` with h = `LINEARIZATION_STEP`: exactly
+    ``rhs(e_j)`` when the equations are linear in the state at a frozen tunable input, the central
+    difference (error O(h²)) when they are not (the full sin θ of a pendulum);
+    ``sartmd_sym.runtime.linear.state_space`` checks the linearization at a small state.
     """
-    eye = np.eye(len(module.STATES))
-    return np.column_stack([module.rhs(0.0, np.ascontiguousarray(col), u, p) for col in eye])
+    h = LINEARIZATION_STEP
+    eye = np.eye(len(module.STATES)) * h
+    return np.column_stack([(module.rhs(0.0, np.ascontiguousarray(col), u, p)
+                             - module.rhs(0.0, np.ascontiguousarray(-col), u, p)) / (2.0 * h) for col in eye])
 
 
 def stiffest_mode(module, p: np.ndarray, tunables) -> float:
@@ -274,6 +285,28 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
 #: Result.summary() blocks: the host ("primary") and the device's stroke ("absorber").
 SUMMARY_BLOCKS = (("primary", "HOST"), ("absorber", "STROKE"))
 _SUMMARY_KEYS = (("x", "", "cm"), ("v", "_dot", "cm_s"), ("a", "_ddot", "cm_s2"))
+#: A coordinate's summary keys and factor by its SI unit: a length in the paper's cm (×100), an
+#: angle (the pendulum's stroke θ) in rad, rad/s, rad/s² (×1).
+SUMMARY_UNITS = {"m": (_SUMMARY_KEYS, 100.0),
+                 "rad": ((("x", "", "rad"), ("v", "_dot", "rad_s"), ("a", "_ddot", "rad_s2")), 1.0)}
+
+
+def coordinate_unit(model: str, index: int) -> str:
+    """SI unit of coordinate ``index`` of the generated ``model`` ("m" for none or no model)."""
+    if not model or index < 0:
+        return "m"
+    return getattr(generated, model).STATE_UNITS[index]
+
+
+def summary_keys(model: str = "") -> dict:
+    """``{block: (keys, factor)}`` of ``Result.summary()`` for the generated ``model``: each
+    block's keys (``x_max_cm``, ... or ``x_max_rad``, ... for an angle) and the factor from SI."""
+    info = model_info(model) if model else {"HOST": 0, "STROKE": 1}
+    out = {}
+    for block, role in SUMMARY_BLOCKS:
+        keys, factor = SUMMARY_UNITS[coordinate_unit(model, info[role])]
+        out[block] = (tuple(f"{short}_{stat}_{unit}" for short, _, unit in keys for stat in ("max", "rms")), factor)
+    return out
 
 
 @dataclass(frozen=True)
@@ -307,17 +340,19 @@ class Result:
 
     def summary(self) -> dict:
         """``{"primary": S, "absorber": S}`` in the paper's units (cm, cm/s, cm/s²): the host's
-        coordinate and the device's stroke (zeros for a model without one)."""
+        coordinate and the device's stroke (zeros for a model without one); a stroke that is an
+        angle (the pendulum's θ) in rad, rad/s, rad/s² (keys ``x_max_rad``, ...: `summary_keys`)."""
         info = model_info(self.model) if self.model else {"COORDS": ("x", "u"), "HOST": 0, "STROKE": 1}
         out = {}
         for block, role in SUMMARY_BLOCKS:
             index = info[role]
             q = info["COORDS"][index] if index >= 0 else None
+            keys, factor = SUMMARY_UNITS[coordinate_unit(self.model, index)]
             values = {}
-            for short, kind, unit in _SUMMARY_KEYS:
+            for short, kind, unit in keys:
                 for stat in ("max", "rms"):
                     key = f"{q}{kind}_{stat}"
-                    values[f"{short}_{stat}_{unit}"] = 100.0 * self.stats[key] if q and key in self.stats else 0.0
+                    values[f"{short}_{stat}_{unit}"] = factor * self.stats[key] if q and key in self.stats else 0.0
             out[block] = values
         return out
 
