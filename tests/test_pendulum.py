@@ -1,0 +1,282 @@
+"""Issue 13: the pendulum TMD of variable length L(t), from its energies only.
+
+Checked against independent forms (never hard-coded results):
+
+- the small-angle frequency √(g/L): the derived law, the linear analysis on a stiff host against
+  the generalized eigenproblem of the hand-written mass and stiffness matrices, and a free decay
+  simulated with the full equations;
+- the power balance with L(t) moving: the actuator's work equals the energy change plus what the
+  dashpots dissipate (and the force P brings), within the quadrature's bound;
+- the full nonlinear equations at a large amplitude, L(t) moving, against scipy's DOP853 on the
+  hand-written equations of a pendulum of variable length on a sprung host (a small-angle model
+  is far off there);
+- every tuner through simulate, the batch and a sweep; bad inputs one line naming the field.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+import scipy.integrate
+import scipy.linalg
+
+from sartmd_sym import generated
+from sartmd_sym.cli import main
+from sartmd_sym.config import ConfigError, config_from_dict
+from sartmd_sym.runtime import linear
+from sartmd_sym.runtime.simulate import prepare, run_plan, simulate
+
+G = 9.80665
+MP, KP = 100.0, 3.0e4  # host: f_1 = 2.76 Hz
+M, L0, LMIN, LMAX = 5.0, 0.033, 0.02, 0.06  # the pendulum spans 2.0 to 3.5 Hz
+PEND = {"kind": "pendulum", "mass": M, "length_min": LMIN, "length_max": LMAX, "length": L0, "damping_ratio": 0.05}
+BASE = {"primary": {"mass": MP, "stiffness": KP, "damping_ratio": 0.02},
+        "excitation": {"kind": "harmonic", "amplitude": 20.0, "frequency": 2.75},
+        "simulation": {"t_end": 2.0, "dt": 5e-4}}
+ACT = {"time_constant": 0.02}
+
+
+def cfg_of(absorber=None, tuner=None, actuator=None, **sections):
+    ab = {k: v for k, v in {**PEND, **(absorber or {})}.items() if v is not None}  # None: key left out
+    d = {**BASE, "absorber": ab, "tuner": tuner or {"kind": "ideal"},
+         "actuator": actuator or ACT, **sections}
+    return config_from_dict(d)
+
+
+# --------------------------------------------------------------------------- small-angle frequency
+
+def test_tuning_law_is_the_small_angle_pendulum():
+    cfg = cfg_of()
+    ab = cfg.absorber
+    for ell in (LMIN, L0, LMAX):
+        assert ab.natural_frequency(ell) == pytest.approx(math.sqrt(G / ell), rel=1e-14)
+        assert ab.effective_mass(ell) == pytest.approx(M * ell**2, rel=1e-14)  # kg·m², m L²
+    law = generated.registry.LAWS["pendulum"]
+    assert law["tunable_for_frequency"](7.0, dict(ab.params)) == pytest.approx(G / 49.0, rel=1e-14)
+    # damping_ratio at the nominal length: c_theta = 2 zeta m L0² sqrt(g/L0) (N m s/rad)
+    assert ab.c == pytest.approx(2 * 0.05 * M * L0**2 * math.sqrt(G / L0), rel=1e-14)
+    assert ab.tunable_mid == L0 and linear.default_beta(cfg) == L0
+
+
+def test_linear_analysis_against_the_hand_matrices():
+    """Modes of the linearized coupled model = the generalized eigenproblem of M = [[M_p + m, m L],
+    [m L, m L²]], K = diag(K_p, m g L) (undamped); on a stiff host the pendulum's is √(g/L)."""
+    undamped = {"primary": {"mass": MP, "stiffness": KP, "damping_ratio": 0.0}}
+    cfg = cfg_of({"damping": 0.0, "damping_ratio": None}, **undamped)
+    ell = 0.04
+    got = sorted(md.frequency_hz for md in linear.modes(linear.state_space(cfg, ell)))
+    mass = np.array([[MP + M, M * ell], [M * ell, M * ell**2]])
+    stiff = np.diag([KP, M * G * ell])
+    want = sorted(np.sqrt(scipy.linalg.eigh(stiff, mass, eigvals_only=True)) / (2 * math.pi))
+    assert got == pytest.approx(want, rel=1e-9)
+    stiff_host = cfg_of({"damping": 0.0, "damping_ratio": None},
+                        primary={"mass": MP, "stiffness": 1e8, "damping_ratio": 0.0})
+    low = min(md.frequency_hz for md in linear.modes(linear.state_space(stiff_host, ell)))
+    assert low * 2 * math.pi == pytest.approx(math.sqrt(G / ell), rel=1e-5)
+
+
+def _free_run(cfg, theta0, stride=1):
+    plan = prepare(cfg, stride)
+    x0 = np.zeros_like(plan.x0)
+    x0[1] = theta0
+    return plan, run_plan(dataclasses.replace(plan, x0=x0))
+
+
+def _period(t, y):
+    """Mean period from the upward zero crossings (linear interpolation)."""
+    i = np.nonzero((y[:-1] < 0) & (y[1:] >= 0))[0]
+    tc = t[i] - y[i] * (t[i + 1] - t[i]) / (y[i + 1] - y[i])
+    return float(np.mean(np.diff(tc)))
+
+
+FREE = {"excitation": {"kind": "harmonic", "amplitude": 0.0, "frequency": 2.75},
+        "primary": {"mass": MP, "stiffness": 1e8, "damping_ratio": 0.0}}
+
+
+def test_free_decay_at_a_small_angle_swings_at_sqrt_g_over_l():
+    cfg = cfg_of({"damping": 0.0, "damping_ratio": None}, {"kind": "fixed", "value": 0.04},
+                 {**ACT, "initial": 0.04}, **FREE, simulation={"t_end": 2.0, "dt": 1e-4})
+    _, res = _free_run(cfg, 1e-3)
+    period = _period(res.history["t"], res.history["theta_p"])
+    assert 2 * math.pi / period == pytest.approx(math.sqrt(G / 0.04), rel=1e-4)
+    assert np.ptp(res.history["length"]) == 0.0
+
+
+# --------------------------------------------------------------------------- nonlinear, L(t) moving
+
+def _hand_rhs(p, l_of):
+    """The hand-written equations of a point mass m on an arm of length L(t) hung from a host
+    M_p on K_p, C_p, a pivot torque −c θ̇ (independent of the derivation):
+
+        (M_p + m) ẍ + m (L̈ sin θ + 2 L̇ θ̇ cos θ + L θ̈ cos θ − L θ̇² sin θ) + C_p ẋ + K_p x = 0
+        m L² θ̈ + 2 m L L̇ θ̇ + m L ẍ cos θ + m g L sin θ + c θ̇ = 0
+    """
+    Mp, Kp, Cp, m, g, c = p
+
+    def rhs(t, z):
+        x, th, xd, thd = z
+        ell, elld, elldd = l_of(t)
+        s, co = math.sin(th), math.cos(th)
+        A = np.array([[Mp + m, m * ell * co], [m * ell * co, m * ell**2]])
+        b = np.array([-Cp * xd - Kp * x - m * (elldd * s + 2 * elld * thd * co - ell * thd**2 * s),
+                      -2 * m * ell * elld * thd - m * g * ell * s - c * thd])
+        xdd, thdd = np.linalg.solve(A, b)
+        return [xd, thd, xdd, thdd]
+
+    return rhs
+
+
+def test_full_sin_theta_at_a_large_amplitude_with_l_moving_matches_dop853():
+    """θ0 = 1.2 rad, L from 0.06 m to 0.03 m through the actuator's lag (fixed tuner: L(t) =
+    L_cmd + (L_0 − L_cmd) e^(−t/τ), L̇ and L̈ in closed form): RK4 of the generated equations
+    against DOP853 (rtol 1e-11) of the hand-written ones; the small-angle model is far off."""
+    tau, l_cmd, l_start = 0.3, 0.03, 0.06
+    cfg = cfg_of({"damping": 0.002, "damping_ratio": None}, {"kind": "fixed", "value": l_cmd},
+                 {"time_constant": tau, "initial": l_start},
+                 excitation={"kind": "harmonic", "amplitude": 0.0, "frequency": 2.75},
+                 simulation={"t_end": 1.5, "dt": 1e-4})
+    plan, res = _free_run(cfg, 1.2, stride=10)
+    h = res.history
+    t = h["t"]
+
+    def l_of(tt):
+        e = math.exp(-tt / tau)
+        return l_cmd + (l_start - l_cmd) * e, -(l_start - l_cmd) * e / tau, (l_start - l_cmd) * e / tau**2
+
+    p = [MP, KP, cfg.primary.c, M, G, 0.002]
+    sol = scipy.integrate.solve_ivp(_hand_rhs(p, l_of), (0, t[-1]), [0, 1.2, 0, 0], method="DOP853",
+                                    t_eval=t, rtol=1e-11, atol=1e-13)
+    assert np.max(np.abs(h["length"] - [l_of(tt)[0] for tt in t])) < 1e-9
+    assert np.max(np.abs(h["theta_p"] - sol.y[1])) < 1e-6 * np.max(np.abs(sol.y[1]))
+    assert np.max(np.abs(h["x"] - sol.y[0])) < 1e-5 * np.max(np.abs(sol.y[0]))
+
+    def small(tt, z):  # sin θ → θ, cos θ → 1, θ̇² terms dropped: the linearized model
+        x, th, xd, thd = z
+        ell, elld, elldd = l_of(tt)
+        A = np.array([[MP + M, M * ell], [M * ell, M * ell**2]])
+        b = np.array([-p[2] * xd - KP * x - M * (elldd * th + 2 * elld * thd),
+                      -2 * M * ell * elld * thd - M * G * ell * th - 0.002 * thd])
+        return [xd, thd, *np.linalg.solve(A, b)]
+
+    lin = scipy.integrate.solve_ivp(small, (0, t[-1]), [0, 1.2, 0, 0], method="DOP853", t_eval=t, rtol=1e-10)
+    assert np.max(np.abs(h["theta_p"] - lin.y[1])) > 0.3  # rad: not a small-angle model
+
+
+def test_power_balance_closes_with_l_moving():
+    """E(t) − E(0) = ∫ (P_ext + P_diss + P_act) dt along a forced run whose L(t) moves smoothly
+    over the whole range (the fixed tuner's lag: L̇ = (L_cmd − L)/τ, L̈ = −L̇/τ, no rate jumps):
+    the actuator's work is the energy change minus the dissipation and the force's work; with
+    P_act left out the balance is far off."""
+    tau = 0.4
+    cfg = cfg_of({"damping_ratio": 0.05}, {"kind": "fixed", "value": LMIN}, {"time_constant": tau, "initial": LMAX},
+                 simulation={"t_end": 2.0, "dt": 2e-4})
+    plan = prepare(cfg)
+    h = run_plan(plan).history
+    mod = getattr(generated, plan.model)
+    p = plan.p
+    X = np.column_stack([h["x"], h["theta_p"], h["x_dot"], h["theta_p_dot"]])
+    t, ell, force = h["t"], h["length"], h["P"]
+    elld = (LMIN - ell) / tau
+    n = len(t)
+    E, Pc, Pa, Fv = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    for k in range(n):
+        u = np.array([force[k], ell[k], elld[k], -elld[k] / tau])
+        E[k] = mod.kinetic_energy(t[k], X[k], u, p) + mod.potential_energy(t[k], X[k], u, p)
+        Pc[k] = mod.power_external(t[k], X[k], u, p) + mod.power_dissipation(t[k], X[k], u, p)
+        Pa[k] = mod.power_actuator(t[k], X[k], u, p)
+        Fv[k] = mod.actuator_force(t[k], X[k], u, p) * elld[k]
+    dt = t[1] - t[0]
+    assert np.max(np.abs(Fv - Pa)) <= 1e-9 * np.max(np.abs(Pa))  # P_act = F L̇
+    assert np.max(np.abs(Pa - h["P_act"])) <= 1e-9 * np.max(np.abs(Pa))  # the loop's own budget
+    cum = lambda y: np.concatenate([[0.0], np.cumsum(0.5 * dt * (y[:-1] + y[1:]))])  # noqa: E731
+    work = cum(Pc + Pa)
+    P = Pc + Pa
+    bound = dt / 12.0 * np.sum(np.abs(P[2:] - 2 * P[1:-1] + P[:-2]))
+    resid = np.max(np.abs(E - E[0] - work))
+    assert np.ptp(ell) > 0.9 * (LMAX - LMIN)  # L really moves over the range
+    assert resid <= bound and resid <= 1e-5 * np.max(np.abs(cum(Pa)))
+    assert np.max(np.abs(E - E[0] - cum(Pc))) > 100 * max(resid, bound)
+
+
+# --------------------------------------------------------------------------- tuners, batch, sweep
+
+STFT = {"kind": "stft", "signal": "excitation", "sample_rate": 200.0, "window": 128, "hop": 10,
+        "nfft": 512}
+
+
+def test_every_tuner_through_simulate():
+    f = BASE["excitation"]["frequency"]
+    ideal = simulate(cfg_of(), record=True)
+    assert ideal.final_state[-1] == pytest.approx(G / (2 * math.pi * f) ** 2, rel=1e-9)
+    assert ideal.summary()["absorber"]["x_max_rad"] > 0 and "x_max_cm" not in ideal.summary()["absorber"]
+    fixed = simulate(cfg_of(tuner={"kind": "fixed", "value": 0.05}), record=False)
+    assert fixed.final_state[-1] == pytest.approx(0.05, rel=1e-9)
+    stft = simulate(cfg_of(tuner=STFT, simulation={"t_end": 4.0, "dt": 5e-4}), record=False)
+    assert stft.final_state[-1] == pytest.approx(G / (2 * math.pi * f) ** 2, rel=0.05)
+    assert stft.tuner_updates > 10
+
+
+def test_batch_and_sweep_run_the_pendulum(tmp_path):
+    import pandas as pd
+
+    from sartmd_sym.batch import BatchError, result_columns, simulate_batch
+    from sartmd_sym.runtime.simulate import performance_indices, uncontrolled
+
+    base = cfg_of()
+    table = simulate_batch(pd.DataFrame({"absorber.mass": [M, 2 * M], "tuner.kind": ["ideal", "ideal"]}), base)
+    assert "absorber.x_max_rad" in table.columns and list(table.columns)[2:] == result_columns(base)
+    single = simulate(base, record=False)
+    assert table["pi.d_max"].iloc[0] == performance_indices(single, simulate(uncontrolled(base), record=False))["d_max"]
+    assert table["absorber.x_max_rad"].iloc[0] == single.stats["theta_p_max"]
+    with pytest.raises(BatchError, match="absorber.kind"):  # one batch, one stroke unit
+        simulate_batch(pd.DataFrame({"absorber.kind": ["tmd"], "absorber.stiffness": [1e4],
+                                     "absorber.length_min": [None], "absorber.length_max": [None],
+                                     "absorber.length": [None]}), base)
+    lines = "\n".join(f"{k} = {v!r}".replace("'", '"') for k, v in PEND.items())
+    (tmp_path / "base.toml").write_text(
+        "[primary]\nmass = 100.0\nstiffness = 3.0e4\ndamping_ratio = 0.02\n[absorber]\n" + lines
+        + "\n[tuner]\nkind = \"ideal\"\n[actuator]\ntime_constant = 0.02\n[excitation]\nkind = \"harmonic\"\n"
+        "amplitude = 20.0\nfrequency = 2.75\n[simulation]\nt_end = 1.0\ndt = 5e-4\n", encoding="utf-8")
+    (tmp_path / "sweep.toml").write_text('base = "base.toml"\n[axes]\n"absorber.mass" = [2.0, 5.0]\n', encoding="utf-8")
+    assert main(["sweep", str(tmp_path / "sweep.toml"), "--out", str(tmp_path / "out")]) == 0
+
+
+# --------------------------------------------------------------------------- bad input
+
+BAD = [
+    ({"length_min": 0.1, "length_max": 0.05, "length": None}, "absorber.length_min", "must be <"),
+    ({"length_min": 0.0}, "absorber.length_min", "> 0"),
+    ({"length_max": -1.0}, "absorber.length_max", "> 0"),
+    ({"length": 0.5}, "absorber.length", "must lie in"),
+    ({"length": -0.03}, "absorber.length", "> 0"),
+    ({"mass": 0.0}, "absorber.mass", "> 0"),
+    ({"damping": -1.0}, "absorber.damping", ">= 0"),
+    ({"damping_ratio": 1.0}, "absorber.damping_ratio", "1"),
+    ({"damping_ratio": None}, "absorber.damping_ratio", "missing"),
+    ({"gravity": 0.0}, "absorber.gravity", "> 0"),
+    ({"length_min": None}, "absorber.length_min", "missing"),
+    ({"stiffness": 1e4}, "absorber.stiffness", "only for"),
+]
+
+
+@pytest.mark.parametrize("absorber, field, text", BAD)
+def test_bad_input_names_the_field(absorber, field, text):
+    with pytest.raises(ConfigError) as info:
+        cfg_of(absorber)
+    assert info.value.field == field
+    line = str(info.value)
+    assert "\n" not in line and text in line and field in line
+
+
+def test_bad_input_from_the_cli_exits_2(tmp_path, capsys):
+    (tmp_path / "bad.toml").write_text(
+        '[primary]\nmass = 100.0\nstiffness = 3.0e4\ndamping_ratio = 0.02\n[absorber]\nkind = "pendulum"\n'
+        'mass = 5.0\nlength_min = 0.3\nlength_max = 0.2\ndamping = 0.1\n[tuner]\nkind = "ideal"\n'
+        '[actuator]\ntime_constant = 0.02\n[excitation]\nkind = "harmonic"\namplitude = 1.0\nfrequency = 1.0\n'
+        '[simulation]\nt_end = 1.0\ndt = 1e-3\n', encoding="utf-8")
+    assert main(["simulate", str(tmp_path / "bad.toml")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "absorber.length_min" in err and "traceback" not in err.lower()
