@@ -9,15 +9,26 @@ from sartmd_sym.cli._common import write_output
 
 def add_parser(subparsers) -> None:
     """Register ``optimize`` and ``compare`` on an ``argparse`` subparsers object."""
+    from sartmd_sym.experiments import time_domain
     from sartmd_sym.experiments.optimize import EXCITATIONS, OBJECTIVES
 
     p = subparsers.add_parser("optimize", help="H-infinity or H2 optimal frequency and damping ratios "
-                                               "of the configured (passive or frozen) device")
+                                               "of the configured (passive or frozen) device, or a "
+                                               "time-domain PI over chosen fields (--vary)")
     p.add_argument("config", metavar="CONFIG.toml")
-    p.add_argument("--objective", choices=OBJECTIVES, required=True,
-                   help="hinf: peak of |K_p H_x|; h2: K_p^2 var(x) / omega_1 under white-noise force")
+    p.add_argument("--objective", choices=OBJECTIVES + time_domain.OBJECTIVES, required=True,
+                   help="hinf: peak of |K_p H_x|; h2: K_p^2 var(x) / omega_1 under white-noise force; "
+                        "pi_d_max (or pi_<k>): the configured run's performance index, minimised over --vary "
+                        "by differential evolution on the batch")
     p.add_argument("--excitation", choices=EXCITATIONS, default="force",
                    help="force on the host (default); base is not available in this version")
+    p.add_argument("--vary", metavar="KEY,KEY", help="pi_*: dotted float fields to vary, comma-separated")
+    p.add_argument("--bounds", metavar="KEY=LO:HI,...",
+                   help="pi_*: bounds of varied fields; default base value x [0.5, 1.5] within the field's bounds")
+    p.add_argument("--mass-budget", type=float, metavar="KG", help="pi_*: largest physical mass of a design (kg)")
+    p.add_argument("--maxiter", type=int, default=20, help="pi_*: generations (default 20)")
+    p.add_argument("--popsize", type=int, default=8, help="pi_*: population per varied field (default 8)")
+    p.add_argument("--seed", type=int, default=0, help="pi_*: seed of the evolution (default 0)")
     p.add_argument("--json", metavar="PATH", help="write the optimum as JSON")
     p.set_defaults(func=run_optimize_command)
 
@@ -34,14 +45,47 @@ CONVENTIONS = ("frequency_ratio = omega_d/omega_1, omega_d = sqrt(k/m_d), omega_
                "(m; m + b for a TMDI; Mbar(beta) for the SARTMD); mass_ratio = m_d/M_p")
 
 
+def _parse_bounds(text: str | None) -> dict:
+    from sartmd_sym.config import ConfigError
+
+    out = {}
+    for item in filter(None, (text or "").split(",")):
+        key, eq, span = item.partition("=")
+        lo, colon, hi = span.partition(":")
+        try:
+            if not (eq and colon):
+                raise ValueError
+            out[key.strip()] = (float(lo), float(hi))
+        except ValueError:
+            raise ConfigError("--bounds", f"expected KEY=LO:HI, got {item!r}") from None
+    return out
+
+
 def run_optimize_command(args) -> int:
-    from sartmd_sym.config import load_config
+    from sartmd_sym.config import ConfigError, load_config
+    from sartmd_sym.experiments import time_domain
     from sartmd_sym.experiments.optimize import optimize
 
-    best = optimize(load_config(args.config), args.objective, args.excitation)
+    td = args.objective in time_domain.OBJECTIVES
+    if not td and (args.vary or args.bounds or args.mass_budget is not None):
+        raise ConfigError("--vary", f"--vary, --bounds and --mass-budget apply to the time-domain objectives "
+                                    f"({', '.join(time_domain.OBJECTIVES)}), not {args.objective!r}")
+    if td:
+        if not args.vary:
+            raise ConfigError("--vary", f"--objective {args.objective} needs --vary KEY,KEY (the fields to optimise)")
+        for name in ("maxiter", "popsize"):
+            if getattr(args, name) < 1:
+                raise ConfigError(f"--{name}", f"must be >= 1 (got {getattr(args, name)})")
+        best = time_domain.optimize_time_domain(
+            load_config(args.config), [k.strip() for k in args.vary.split(",") if k.strip()],
+            objective=args.objective, bounds=_parse_bounds(args.bounds), mass_budget=args.mass_budget,
+            maxiter=args.maxiter, popsize=args.popsize, seed=args.seed)
+    else:
+        best = optimize(load_config(args.config), args.objective, args.excitation)
     data = best.as_json()
     for k, v in data.items():
-        print(f"{k:>16}: {v}")
+        if k != "evaluated_masses":
+            print(f"{k:>16}: {v}")
     print(f"conventions: {CONVENTIONS}")
     if args.json:
         write_output("json", args.json, json.dumps({**data, "conventions": CONVENTIONS}, indent=2) + "\n")
