@@ -1,0 +1,165 @@
+"""Design-space maps through the batch: contour maps over two design variables, Pareto fronts.
+
+- `contour_map(cfg, x, y, ...)`: PI_d,max and the stroke (any batch column) over the grid of two
+  design variables, every grid point one row of one `simulate_batch` call (50 × 50 = 2500
+  designs is one batch). An axis is ``{field: values}``: one field (``absorber.gear_ratio``), or
+  several moving together, e.g. a β range of width w about 0.5 as
+  ``{"absorber.beta_min": 0.5 − w/2, "absorber.beta_max": 0.5 + w/2}`` (its label is the first
+  field unless ``label`` is given).
+- `pareto_mask(points)`: the non-dominated rows of a set of objective vectors, every objective
+  minimised: row i is dominated when some row j is ≤ in every objective and < in one.
+- `device_front(cfg, kind, masses, damping_ratios)`: one device (the templates of
+  `sartmd_sym.experiments.compare`, passive ones tuned at their H∞-optimal frequency ratio for each
+  mass) over physical mass × absorber damping ratio in one batch; its points (PI_d,max, physical
+  mass kg, peak stroke in the device's unit: m, or rad for the pendulum) and their Pareto front.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sartmd_sym.config import Config, ConfigError, config_from_dict, config_to_dict
+
+__all__ = ["DesignMap", "Front", "contour_map", "pareto_mask", "device_front", "stroke_column"]
+
+
+@dataclass(frozen=True)
+class DesignMap:
+    """Batch results on a grid: ``values[name][i, j]`` at ``y[i]``, ``x[j]`` (the column's unit)."""
+
+    x_label: str
+    y_label: str
+    x: np.ndarray
+    y: np.ndarray
+    values: dict
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (len(self.y), len(self.x))
+
+
+@dataclass(frozen=True)
+class Front:
+    """A device's designs and their Pareto front (``on_front`` a boolean mask over the rows).
+
+    ``pi`` (-), ``mass`` (kg), ``stroke`` (``stroke_unit``), ``damping_ratio`` (-) per design.
+    """
+
+    device: str
+    pi: np.ndarray
+    mass: np.ndarray
+    stroke: np.ndarray
+    stroke_unit: str
+    damping_ratio: np.ndarray
+    on_front: np.ndarray
+
+
+def pareto_mask(points) -> np.ndarray:
+    """Boolean mask of the non-dominated rows of ``points`` (n × k, every column minimised).
+
+    Duplicated points are all kept (none is strictly better than the other); NaN rows are never
+    on the front.
+    """
+    p = np.asarray(points, dtype=float)
+    if p.ndim != 2:
+        raise ValueError(f"points must be a 2-D array (n designs × k objectives), got shape {p.shape}")
+    finite = np.all(np.isfinite(p), axis=1)
+    le = np.all(p[:, None, :] >= p[None, :, :], axis=2)  # le[i, j]: j is <= i everywhere
+    lt = np.any(p[:, None, :] > p[None, :, :], axis=2)  # j is < i somewhere
+    dominated = np.any(le & lt & finite[None, :], axis=1)
+    return finite & ~dominated
+
+
+def stroke_column(table) -> str:
+    """The batch column of the peak stroke (``absorber.x_max_cm``, or ``absorber.x_max_rad``)."""
+    return next(c for c in table.columns if c.startswith("absorber.x_max_"))
+
+
+def _axis(axis: dict, label: str | None) -> tuple[str, dict]:
+    if not isinstance(axis, dict) or not axis:
+        raise ConfigError("axis", "an axis is {field: values} with at least one field")
+    cols = {k: np.asarray(v, dtype=float).ravel() for k, v in axis.items()}
+    n = {len(v) for v in cols.values()}
+    if len(n) != 1 or 0 in n:
+        raise ConfigError("axis", f"the fields of an axis need the same, nonzero number of values (got {sorted(n)})")
+    return (label or next(iter(cols))), cols
+
+
+def contour_map(cfg: Config, x: dict, y: dict, *, x_label: str | None = None, y_label: str | None = None,
+                columns: tuple | None = None, progress: bool | None = False) -> DesignMap:
+    """Batch columns (default ``pi.d_max`` and the peak stroke) over the grid ``y`` × ``x``.
+
+    ``x`` and ``y`` are axes ``{field: values}`` (the module docstring); the batch runs
+    ``len(x) × len(y)`` designs from ``cfg``. A design the configuration refuses makes the whole
+    call fail with its `BatchError` (row and field), never a silent hole in the map.
+    """
+    import pandas as pd
+
+    from sartmd_sym.batch import simulate_batch
+
+    xl, xc = _axis(x, x_label)
+    yl, yc = _axis(y, y_label)
+    nx, ny = len(next(iter(xc.values()))), len(next(iter(yc.values())))
+    jj, ii = np.meshgrid(np.arange(nx), np.arange(ny))
+    data = {k: v[jj.ravel()] for k, v in xc.items()}
+    data.update({k: v[ii.ravel()] for k, v in yc.items()})
+    table = simulate_batch(pd.DataFrame(data), cfg, progress=progress)
+    cols = columns or ("pi.d_max", stroke_column(table))
+    values = {c: table[c].to_numpy(dtype=float).reshape(ny, nx) for c in cols}
+    return DesignMap(x_label=xl, y_label=yl, x=next(iter(xc.values())), y=next(iter(yc.values())),
+                     values=values)
+
+
+def device_front(cfg: Config, kind: str, masses, damping_ratios, objective: str = "hinf") -> Front:
+    """Designs of device ``kind`` over physical mass × damping ratio and their Pareto front in
+    (PI_d,max, mass, stroke), through one batch (the module docstring)."""
+    import pandas as pd
+
+    from sartmd_sym.batch import simulate_batch
+    from sartmd_sym.experiments import compare as cmp
+    from sartmd_sym.experiments import optimize as opt
+    from sartmd_sym.generated import registry
+
+    masses = np.asarray(masses, dtype=float).ravel()
+    zetas = np.asarray(damping_ratios, dtype=float).ravel()
+    base = config_to_dict(cfg)
+    rows, bases = [], None
+    for mass in masses:
+        templates = cmp._templates(cfg, float(mass))
+        if kind not in templates:
+            raise ConfigError("absorber.kind", f"{kind!r} has no template at this mass (compare's templates)")
+        ab, semi, _ = templates[kind]
+        ok, why = cmp.buildable(ab)
+        if not ok:
+            raise ConfigError("absorber.kind", why)
+        d = {**base, "absorber": ab}
+        d.pop("tuner", None), d.pop("actuator", None)
+        if semi is None:  # passive: tuned at its H∞ optimum for this mass, the damping ratio varied
+            best = opt.optimize(config_from_dict(d), objective)
+            tuned, _ = opt.realize(config_from_dict(d), best.frequency_ratio, best.damping_ratio)
+            ab = {**config_to_dict(tuned)["absorber"]}
+            w_d, m_d = best.frequency_ratio * opt._omega1(tuned), opt.absorber_inertia(tuned)
+            for z in zetas:
+                rows.append({"absorber.mass": float(mass), "absorber.stiffness": ab["stiffness"],
+                             "absorber.damping": 2.0 * z * m_d * w_d})
+        else:
+            d.update({"tuner": semi[0], "actuator": semi[1]})
+            for z in zetas:
+                row = {f"absorber.{k}": v for k, v in ab.items() if k != "kind" and isinstance(v, float)}
+                rows.append({**row, "absorber.damping_ratio": float(z)})
+        bases = bases or d
+    if semi is None:
+        bases["absorber"] = {k: v for k, v in ab.items() if k != "damping_ratio"}
+    base_cfg = config_from_dict(bases)
+    table = simulate_batch(pd.DataFrame(rows), base_cfg, progress=False)
+    stroke = stroke_column(table)
+    unit = stroke.rsplit("_", 1)[-1]
+    factor = 0.01 if unit == "cm" else 1.0  # to SI
+    pi = table["pi.d_max"].to_numpy(dtype=float)
+    mass = np.repeat(masses, len(zetas))
+    strokes = table[stroke].to_numpy(dtype=float) * factor
+    on = pareto_mask(np.column_stack([pi, mass, strokes]))
+    return Front(device=kind, pi=pi, mass=mass, stroke=strokes, stroke_unit="m" if unit == "cm" else unit,
+                 damping_ratio=np.tile(zetas, len(masses)), on_front=on)
