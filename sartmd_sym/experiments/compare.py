@@ -42,10 +42,10 @@ import math
 
 from sartmd_sym.config import Config, ConfigError, DeviceConfig, config_to_dict, config_from_dict
 from sartmd_sym.experiments import optimize as opt
-from sartmd_sym.runtime.simulate import (SimulationError, coordinate_unit, performance_indices, simulate,
-                                         uncontrolled)
+from sartmd_sym.runtime.simulate import (SimulationError, coordinate_unit, performance_indices, prepare,
+                                         simulate, uncontrolled)
 
-__all__ = ["compare", "format_table", "buildable", "STEEL_DENSITY", "MIN_LENGTH_PER_RADIUS"]
+__all__ = ["compare", "designs", "format_table", "buildable", "STEEL_DENSITY", "MIN_LENGTH_PER_RADIUS"]
 
 #: Density of the densest common bob material, steel (kg/m³): the smallest bob of a given mass.
 STEEL_DENSITY = 7850.0
@@ -119,8 +119,11 @@ def _templates(cfg: Config, mass: float) -> dict:
     return out
 
 
-def compare(cfg: Config, mass: float | None = None, objective: str = "hinf") -> list[dict]:
-    """One row per device of the registry (see the module docstring)."""
+def designs(cfg: Config, mass: float | None = None, objective: str = "hinf") -> dict:
+    """Every device of the registry built at the physical mass ``mass`` (the module docstring):
+    ``{kind: row}``, a row with ``status`` ("ok" with the device's run ``config`` and its
+    ``note``, ``mass_ratio``, ``frequency_ratio``, ``damping_ratio``, ``semi_active``; or "not
+    built" with the ``reason``). Nothing is simulated but the time-step check."""
     from sartmd_sym.generated import registry
 
     if mass is None:
@@ -129,20 +132,19 @@ def compare(cfg: Config, mass: float | None = None, objective: str = "hinf") -> 
         mass = float(cfg.absorber.values["mass"])
     if not (math.isfinite(mass) and mass > 0):
         raise ConfigError("--mass", f"must be > 0 kg (got {mass!r})")
-    ref = simulate(uncontrolled(cfg), record=False)
     base = config_to_dict(cfg)
     templates = _templates(cfg, mass)
-    rows = []
+    out = {}
     for kind in registry.DEVICES:
         row = {"device": kind, "mass": mass}
         if kind not in templates:
-            rows.append({**row, "status": "not built", "reason": f"{kind}: no template at this mass "
-                         "(a SARTMD needs a design: give a configuration with one)"})
+            out[kind] = {**row, "status": "not built", "reason": f"{kind}: no template at this mass "
+                         "(a SARTMD needs a design: give a configuration with one)"}
             continue
         ab, semi, note = templates[kind]
         ok, why = buildable(ab)
         if not ok:
-            rows.append({**row, "status": "not built", "reason": why})
+            out[kind] = {**row, "status": "not built", "reason": why}
             continue
         d = {**base, "absorber": ab}
         d.pop("tuner", None), d.pop("actuator", None)
@@ -155,16 +157,38 @@ def compare(cfg: Config, mass: float | None = None, objective: str = "hinf") -> 
             else:
                 ab = {**ab, "damping_ratio": best.damping_ratio}
                 run_cfg = config_from_dict({**d, "absorber": ab, "tuner": semi[0], "actuator": semi[1]})
-            res = simulate(run_cfg, record=False)
-        except (ConfigError, SimulationError, ValueError) as err:
-            rows.append({**row, "status": "not built", "reason": " ".join(str(err).split())})
+            prepare(run_cfg)  # the time-step check
+        except (ConfigError, ValueError) as err:
+            out[kind] = {**row, "status": "not built", "reason": " ".join(str(err).split())}
             continue
-        info = registry.MODELS[res.model]
-        stroke = res.stats.get(f"{info['COORDS'][info['STROKE']]}_max")
-        rows.append({**row, "status": "ok", "note": note, "mass_ratio": best.mass_ratio,
+        out[kind] = {**row, "status": "ok", "config": run_cfg, "note": note, "mass_ratio": best.mass_ratio,
                      "frequency_ratio": best.frequency_ratio, "damping_ratio": best.damping_ratio,
-                     "semi_active": semi is not None, "pi": performance_indices(res, ref),
-                     "stroke_max": stroke, "stroke_unit": coordinate_unit(res.model, info["STROKE"])})
+                     "semi_active": semi is not None}
+    return out
+
+
+def compare(cfg: Config, mass: float | None = None, objective: str = "hinf") -> list[dict]:
+    """One row per device of the registry (see the module docstring), each built by `designs`
+    and simulated on the configured excitation (JSON-ready: no ``config``)."""
+    from sartmd_sym.generated import registry
+
+    built = designs(cfg, mass, objective)
+    ref = simulate(uncontrolled(cfg), record=False)
+    rows = []
+    for kind, row in built.items():
+        row = dict(row)
+        run_cfg = row.pop("config", None)
+        if row["status"] == "ok":
+            try:
+                res = simulate(run_cfg, record=False)
+            except SimulationError as err:
+                rows.append({"device": kind, "mass": row["mass"], "status": "not built",
+                             "reason": " ".join(str(err).split())})
+                continue
+            info = registry.MODELS[res.model]
+            row.update(pi=performance_indices(res, ref), stroke_max=res.stats.get(f"{info['COORDS'][info['STROKE']]}_max"),
+                       stroke_unit=coordinate_unit(res.model, info["STROKE"]))
+        rows.append(row)
     return rows
 
 
