@@ -48,8 +48,9 @@ _GRID = 4000
 
 
 @dataclass(frozen=True)
-class Optimum:
-    """The optimum of one device on one structure (conventions: the module docstring)."""
+class TunedDesign:
+    """What every optimum reports (conventions: the module docstring): the device, the objective
+    and excitation, μ, the frequency and damping ratios, and the objective's value."""
 
     device: str
     objective: str
@@ -58,6 +59,12 @@ class Optimum:
     frequency_ratio: float
     damping_ratio: float
     value: float
+
+
+@dataclass(frozen=True)
+class Optimum(TunedDesign):
+    """The optimum of one device on one structure (conventions: the module docstring)."""
+
     coupling: str
     tunable_value: float | None
     within_range: bool

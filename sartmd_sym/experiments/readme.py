@@ -81,6 +81,7 @@ def render_block() -> str:
               f"({pct('energy_J'):+.1f} %), net {off['net_energy_J']:.3g} → {on['net_energy_J']:.3g} J "
               f"({pct('net_energy_J'):+.1f} %). R̈2 is the lag's smooth part (−ṡ/τ); the rate's jumps at the "
               "tuner's updates (impulses of R̈2) are not in these numbers.", ""]
+    lines += [_rivals_paragraph(), ""]
     lines += ["| case | primary: largest deviation | absorber: largest deviation | PI_d,max |",
               "|---|---|---|---|"]
     for name, d in v["distance_pct"].items():
@@ -88,6 +89,29 @@ def render_block() -> str:
                      f"{rep.pis[name]['d_max']:.3f} |")
     lines.append(f"| paper (Table 4, printed) | | | {TABLE4['sartmd'][0]:.3f} |")
     return "\n".join(lines)
+
+
+def _rivals_paragraph() -> str:
+    """Every device at the SARTMD's physical mass on the paper's start-up (`compare`, notebook 07)."""
+    from sartmd_sym.experiments.compare import compare
+    from sartmd_sym.experiments.paper_case import paper_config
+
+    cfg = paper_config()
+    rows = compare(cfg)
+    ok = sorted((r for r in rows if r["status"] == "ok"), key=lambda r: r["pi"]["d_max"])
+    parts = []
+    for r in ok:
+        stroke = (f"{100 * r['stroke_max']:.3g} cm" if r["stroke_unit"] == "m"
+                  else f"{r['stroke_max']:.3g} {r['stroke_unit']}")
+        parts.append(f"{r['device']} {r['pi']['d_max']:.3f} (μ = {r['mass_ratio']:.4f}, peak stroke {stroke})")
+    off = [f"{r['device']} not built — {r['reason']}" for r in rows if r["status"] != "ok"]
+    return ("**Rivals at the same physical mass** (`sartmd compare`, notebook `07_rivals`): on the paper's "
+            f"start-up, every device at M = {cfg.absorber.mass:g} kg, passive ones at their H∞ optimum, semi-active "
+            f"ones with the paper's {cfg.tuner.kind.upper()} tuner; PI_d,max: " + "; ".join(parts) + ". "
+            + " ".join(f"{o}." for o in off)
+            + " Notebook 07 adds a harmonic frequency sweep, off-tuning robustness, 50 × 50 contour maps of "
+              "PI_d,max and stroke over r_g × M and β range × M, and each device's Pareto front of PI against "
+              "mass and stroke; its Kanai–Tajimi scenario waits for base excitation (issue 10).")
 
 
 def render_field_reference() -> str:

@@ -32,6 +32,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from sartmd_sym.config import Config, ConfigError, DeviceConfig, all_fields, config_to_dict, with_overrides
+from sartmd_sym.experiments.optimize import TunedDesign
 from sartmd_sym.runtime.simulate import PI_KEYS
 
 __all__ = ["TimeDomainOptimum", "OBJECTIVES", "optimize_time_domain", "physical_mass", "default_bounds"]
@@ -42,7 +43,7 @@ DEFAULT_SPAN = 0.5
 
 
 @dataclass(frozen=True)
-class TimeDomainOptimum:
+class TimeDomainOptimum(TunedDesign):
     """The best design found (JSON: the passive optimum's keys plus the varied values).
 
     ``frequency_ratio`` and ``damping_ratio`` are those of the optimum at its nominal tunable
@@ -50,13 +51,6 @@ class TimeDomainOptimum:
     (kg) of every design simulated; ``start_value`` the objective of the base design.
     """
 
-    device: str
-    objective: str
-    excitation: str
-    mass_ratio: float
-    frequency_ratio: float
-    damping_ratio: float
-    value: float
     start_value: float
     varied: dict
     bounds: dict
