@@ -16,6 +16,7 @@ Checked against independent forms (never hard-coded results):
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 
 import numpy as np
@@ -242,6 +243,12 @@ def test_batch_and_sweep_run_the_pendulum(tmp_path):
         "amplitude = 20.0\nfrequency = 2.75\n[simulation]\nt_end = 1.0\ndt = 5e-4\n", encoding="utf-8")
     (tmp_path / "sweep.toml").write_text('base = "base.toml"\n[axes]\n"absorber.mass" = [2.0, 5.0]\n', encoding="utf-8")
     assert main(["sweep", str(tmp_path / "sweep.toml"), "--out", str(tmp_path / "out")]) == 0
+    out = tmp_path / "run.json"
+    assert main(["simulate", str(tmp_path / "base.toml"), "--json", str(out), "--plot", str(tmp_path / "run.png")]) == 0
+    data = json.loads(out.read_text())
+    assert set(data["absorber"]) == {"x_max_rad", "x_rms_rad", "v_max_rad_s", "v_rms_rad_s", "a_max_rad_s2",
+                                     "a_rms_rad_s2"}  # the stroke is an angle: rad, not cm
+    assert (tmp_path / "run.png").stat().st_size > 0
 
 
 # --------------------------------------------------------------------------- bad input

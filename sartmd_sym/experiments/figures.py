@@ -485,12 +485,25 @@ def make_figures(results: dict, out_dir: Path, *, tmd_frequency_hz: float | None
 
 def plot_run(result, reference, path: Path) -> Path:
     """One run at a glance (``sartmd simulate --plot``): primary displacement against the
-    uncontrolled ``reference`` (may be None), the absorber stroke, and β when it moves."""
+    uncontrolled ``reference`` (may be None), the absorber stroke (cm, or rad for an angle such as
+    the pendulum's θ), and the tunable input (β, L, k_v) when it moves."""
+    from sartmd_sym.generated import registry
+    from sartmd_sym.runtime.simulate import coordinate_unit
+
     hist = _history(result)
     if hist is None:
         raise ValueError("plot_run needs a result with histories (simulate(..., record=True))")
     ref = _history(reference) if reference is not None else None
-    beta = _channel(hist, "beta")
+    info = registry.MODELS[result.model]
+    stroke_q = info["COORDS"][info["STROKE"]] if info["STROKE"] >= 0 else "u"
+    angle = coordinate_unit(result.model, info["STROKE"]) == "rad"
+    s_factor, s_unit = (1.0, "rad") if angle else (100.0, "cm")
+    tun = info["TUNABLE"]
+    spec = registry.DEVICES.get(info["DEVICE"]) if info["DEVICE"] else None
+    tun_unit = spec.tunable.unit if spec is not None and spec.tunable is not None else "-"
+    beta = _channel(hist, tun) if tun else None
+    moving = beta is not None and np.nanmax(beta) > np.nanmin(beta)
+    beta = beta if (tun == "beta" or moving) else None
     rows = 2 + (beta is not None)
     fig, axes = _new_figure(rows)
     t = np.asarray(hist["t"])
@@ -505,16 +518,18 @@ def plot_run(result, reference, path: Path) -> Path:
     axes[0].set_ylabel("x (cm)")
     _panel_title(axes[0], 0, "Primary displacement")
     axes[0].legend(loc="upper left", fontsize=8)
-    u = _channel(hist, "u", 100.0)
+    u = _channel(hist, stroke_q, s_factor)
     if u is not None:
-        _plot(axes[1], t, u, color="tab:purple", lw=0.8, label=f"peak {_fmt(_peak(u))} cm")
+        _plot(axes[1], t, u, color="tab:purple", lw=0.8, label=f"peak {_fmt(_peak(u))} {s_unit}")
         axes[1].legend(loc="upper left", fontsize=8)
-    axes[1].set_ylabel("u (cm)")
+    axes[1].set_ylabel(f"{'θ' if angle else 'u'} ({s_unit})")
     _panel_title(axes[1], 1, "Absorber stroke (relative to the primary)")
     if beta is not None:
         _plot(axes[2], t, beta, color="tab:green", lw=1.0)
-        axes[2].set_ylabel("β (-)")
-        _panel_title(axes[2], 2, f"Radius ratio β: {_fmt(np.nanmin(beta))}–{_fmt(np.nanmax(beta))}")
+        name = "β" if tun == "beta" else tun
+        axes[2].set_ylabel(f"{name} ({tun_unit})")
+        what = "Radius ratio β" if tun == "beta" else (spec.tunable.doc or tun)
+        _panel_title(axes[2], 2, f"{what}: {_fmt(np.nanmin(beta))}–{_fmt(np.nanmax(beta))}")
     for ax in axes:
         _finish(ax, (float(t[0]), float(t[-1])))
     axes[-1].set_xlabel("t (s)")
