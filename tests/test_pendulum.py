@@ -79,6 +79,29 @@ def test_linear_analysis_against_the_hand_matrices():
     assert low * 2 * math.pi == pytest.approx(math.sqrt(G / ell), rel=1e-5)
 
 
+def test_linearized_pendulum_is_a_tmd_of_its_bob_and_den_hartog_holds():
+    """About θ = 0 with y = L θ the pendulum on a host is exactly a TMD of mass m, stiffness
+    m g/L and damping c_θ/L² (FRFs equal to 1e-9); so its H∞ optimum on an undamped primary is
+    the TMD's: μ = m/M_p, f = 1/(1 + μ) (Den Hartog) to 3 significant figures, peak ≥ √(1 + 2/μ)."""
+    from sartmd_sym.experiments import optimize as opt
+
+    ell, c_th = 0.04, 0.03
+    cfg = cfg_of({"damping": c_th, "damping_ratio": None})
+    tmd = config_from_dict({**BASE, "absorber": {"kind": "tmd", "mass": M, "stiffness": M * G / ell,
+                                                 "damping": c_th / ell**2}})
+    freqs = np.linspace(0.5, 6.0, 400)
+    got = linear.frf(linear.state_space(cfg, ell), freqs)["x"]
+    want = linear.frf(linear.state_space(tmd), freqs)["x"]
+    assert np.max(np.abs(got / want - 1.0)) < 1e-9
+    undamped = cfg_of(primary={"mass": MP, "stiffness": KP, "damping_ratio": 0.0})
+    best = opt.optimize(undamped, "hinf")
+    mu = M / MP
+    assert best.mass_ratio == pytest.approx(mu, rel=1e-12)
+    assert f"{best.frequency_ratio:.3g}" == f"{1 / (1 + mu):.3g}"
+    assert best.value >= math.sqrt(1 + 2 / mu)
+    assert best.tunable_value == pytest.approx(G / (best.frequency_ratio ** 2 * KP / MP), rel=1e-12)  # L = g/ω_d²
+
+
 def _free_run(cfg, theta0, stride=1):
     plan = prepare(cfg, stride)
     x0 = np.zeros_like(plan.x0)
@@ -227,11 +250,15 @@ def test_batch_and_sweep_run_the_pendulum(tmp_path):
     from sartmd_sym.runtime.simulate import performance_indices, uncontrolled
 
     base = cfg_of()
-    table = simulate_batch(pd.DataFrame({"absorber.mass": [M, 2 * M], "tuner.kind": ["ideal", "ideal"]}), base)
-    assert "absorber.x_max_rad" in table.columns and list(table.columns)[2:] == result_columns(base)
+    table = simulate_batch(pd.DataFrame({"absorber.mass": [M, 2 * M]}), base)
+    assert "absorber.x_max_rad" in table.columns and list(table.columns)[1:] == result_columns(base)
     single = simulate(base, record=False)
     assert table["pi.d_max"].iloc[0] == performance_indices(single, simulate(uncontrolled(base), record=False))["d_max"]
     assert table["absorber.x_max_rad"].iloc[0] == single.stats["theta_p_max"]
+    for tuner in ({"kind": "fixed", "value": 0.04}, STFT):  # every tuner through the batch
+        other = cfg_of(tuner=tuner)
+        row = simulate_batch(pd.DataFrame({"absorber.mass": [M]}), other)
+        assert row["absorber.x_max_rad"].iloc[0] == simulate(other, record=False).stats["theta_p_max"]
     with pytest.raises(BatchError, match="absorber.kind"):  # one batch, one stroke unit
         simulate_batch(pd.DataFrame({"absorber.kind": ["tmd"], "absorber.stiffness": [1e4],
                                      "absorber.length_min": [None], "absorber.length_max": [None],
