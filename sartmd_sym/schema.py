@@ -193,6 +193,9 @@ class Tunable:
         The device's TOML keys of its smallest and largest value (``("beta_min", "beta_max")``).
     doc : str
         One line: what it is physically.
+    nominal : str or None
+        The device's TOML key of its nominal value (``"length"``), where a linear analysis freezes
+        it and a damping ratio refers to; None, or the key not given: the middle of the range.
     """
 
     name: str
@@ -201,6 +204,7 @@ class Tunable:
     scale: str | None
     range_keys: tuple
     doc: str = ""
+    nominal: str | None = None
 
 
 @dataclass(frozen=True)
@@ -267,6 +271,10 @@ class DeviceSpec:
         The coordinate of the device's stroke (relative to its host) in its models.
     coupling_key : str
         The ``[absorber]`` key that selects the coupling (``"coupling"``; the TMDI's ``"reference"``).
+    stroke_lever : str or None
+        For a stroke that is an angle: the input or parameter ℓ (m) with the device's translation
+        ℓ × stroke near rest (the pendulum's L: the bob travels L θ), so its translational mass is
+        M̄ / ℓ² (kg); None for a stroke that is a length.
     """
 
     kind: str
@@ -280,6 +288,7 @@ class DeviceSpec:
     mass_split: MassSplit | None = None
     notes: tuple = field(default=())
     coupling_key: str = "coupling"
+    stroke_lever: str | None = None
 
     def coupling(self, name: str | None) -> Coupling:
         if name is None:
