@@ -5,8 +5,12 @@ dotted configuration names, e.g. ``absorber.gear_ratio``), validates every row a
 configuration is validated (``with_overrides`` then ``prepare``, which also checks the time step),
 and runs the rows ``chunk_rows`` at a time through ``_batch_kernel``: a ``numba.prange`` loop over
 the rows of padded 2-D arrays that calls ``integrator.simulate_core`` on each row's slices, with
-no histories kept. The uncontrolled reference of each distinct (primary, excitation, simulation)
-combination is run once, in the same kernel, and gives the performance indices.
+no histories kept. There is no configuration per row: the rows are grouped by their structural
+columns, one template per group goes through ``with_overrides`` and ``prepare``, and the numeric
+columns are applied to the template's packed arrays and validated column-wise (`columns`); a row
+those checks do not clear takes the scalar path, which names its error. The uncontrolled
+reference of each distinct (primary, excitation, simulation) combination is run once, in the same
+kernel, and gives the performance indices; the result table is built column-wise.
 
 A row's numbers depend only on its own configuration (the tuner's random draws come from the
 row's ``tuner.seed``), so running a row alone, in another chunk, on another worker or through
@@ -18,6 +22,7 @@ a block of zipped random axes.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 import numbers
@@ -29,16 +34,20 @@ import numba
 import numpy as np
 import pandas as pd
 
+from sartmd_sym import columns
 from sartmd_sym import config as _config
 from sartmd_sym.config import Config, ConfigError, with_overrides
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime.simulate import (
     PI_KEYS,
+    PI_STATS,
+    SUMMARY_BLOCKS,
+    SUMMARY_KEYS,
+    model_info as _model_info,
     Plan,
     Result,
     blowup_message,
-    performance_indices,
     prepare,
     uncontrolled,
 )
@@ -175,21 +184,6 @@ def _run_packed(pk: _Packed) -> tuple[np.ndarray, np.ndarray]:
     return stats, info
 
 
-def _run_plans(plans: list[Plan]) -> tuple[list[np.ndarray], np.ndarray]:
-    """Run plans of any models, one kernel call per model; stats rows and info in plan order."""
-    stats: list = [None] * len(plans)
-    info = np.zeros((len(plans), core.N_INFO))
-    groups: dict[str, list[int]] = {}
-    for i, pl in enumerate(plans):
-        groups.setdefault(pl.model, []).append(i)
-    for idx in groups.values():
-        st, inf = _run_packed(_pack([plans[i] for i in idx]))
-        for j, i in enumerate(idx):
-            stats[i] = st[j]
-            info[i] = inf[j]
-    return stats, info
-
-
 # --------------------------------------------------------------------------- helpers
 
 
@@ -198,14 +192,6 @@ def _plain(value):
     if isinstance(value, np.generic):
         return value.item()
     return value
-
-
-def _row_overrides(designs: pd.DataFrame):
-    """Yield (label, {column: value}) per row, keeping each column's own dtype."""
-    columns = [str(c) for c in designs.columns]
-    values = [designs.iloc[:, j].tolist() for j in range(designs.shape[1])]
-    for k, label in enumerate(designs.index):
-        yield label, {c: _plain(v[k]) for c, v in zip(columns, values)}
 
 
 def _row_config(base: Config, label, overrides: dict) -> Config:
@@ -225,11 +211,6 @@ def _row_plan(cfg: Config, label) -> Plan:
 def _reference_key(cfg: Config) -> tuple:
     """What the uncontrolled reference run depends on."""
     return (cfg.primary, cfg.excitation, cfg.simulation)
-
-
-def _result(model: str, stats_row: np.ndarray, updates: float) -> Result:
-    return Result(model, dict(zip(core.stat_names(model), map(float, stats_row))), None,
-                  int(updates), np.zeros(0))
 
 
 def result_columns() -> list[str]:
@@ -277,8 +258,7 @@ def validate_designs(designs: pd.DataFrame, base: Config) -> None:
     BatchError
         For the first invalid row, naming its index label and the field.
     """
-    for label, overrides in _row_overrides(designs):
-        _row_config(base, label, overrides)
+    _prepared_groups(designs, base, {}, run=False)
 
 
 def simulate_batch(designs: pd.DataFrame, base: Config, *, progress: bool | None = None,
@@ -363,46 +343,253 @@ def simulate_batch(designs: pd.DataFrame, base: Config, *, progress: bool | None
 
 
 def _run_chunk(chunk: pd.DataFrame, base: Config, references: dict, state: dict):
-    """Prepare, pack and run one chunk (plus the references it needs that are not known yet)."""
-    labels, plans, keys = [], [], []
-    new_refs: dict[tuple, tuple] = {}  # key -> (plan, label of the first row needing it)
-    for label, overrides in _row_overrides(chunk):
-        cfg = _row_config(base, label, overrides)
-        plans.append(_row_plan(cfg, label))
-        labels.append(label)
-        key = _reference_key(cfg)
-        keys.append(key)
-        if key not in references and key not in new_refs:
-            new_refs[key] = (_row_plan(uncontrolled(cfg), label), label)
+    """Prepare (column-wise, `columns`), pack and run one chunk, plus the references it needs
+    that are not known yet."""
+    configs = state.setdefault("configs", {})
+    groups = _prepared_groups(chunk, base, configs)
+    n = len(chunk)
+    # the reference keys, deduplicated by identity first (hashing a key hashes its sections)
+    row_key = np.empty(n, dtype=np.int64)
+    distinct: list = []
+    seen: dict = {}
+    blocks: dict[str, list] = {}  # model -> [(positions, _Packed)]
+    for pos, key, pk in groups:
+        for p, k in zip(pos, key):
+            ident = (id(k[0]), id(k[1]), id(k[2]))
+            j = seen.get(ident)
+            if j is None:
+                j = seen[ident] = len(distinct)
+                distinct.append((k, p))
+            row_key[p] = j
+        blocks.setdefault(pk.model, []).append((pos, pk))
+    # the uncontrolled references: one per distinct (primary, excitation, simulation)
+    new_refs: dict[tuple, tuple] = {}  # key -> (plan, position of the first row needing it)
+    for key, p in sorted(distinct, key=lambda kp: kp[1]):
+        if key in references or key in new_refs:
+            continue
+        cfg = dataclasses.replace(configs[key], primary=key[0])
+        new_refs[key] = (_row_plan(uncontrolled(cfg), chunk.index[p]), p)
     ref_keys = list(new_refs)
-    all_plans = plans + [new_refs[k][0] for k in ref_keys]
+    for key in ref_keys:
+        blocks.setdefault(new_refs[key][0].model, []).append(
+            (np.array([n + ref_keys.index(key)]), _pack([new_refs[key][0]])))
     if not state["recompiled"] and core.is_stale():  # rebuild a cache older than its sources
         _recompile_kernels()
         state["recompiled"] = True
-    stats, info = _run_plans(all_plans)
+    stats, info = _run_blocks(blocks, n + len(ref_keys))
     if (info[:, 0] != float(core.SOURCE_STAMP)).any():  # the kernel was built from older sources
         if not state["recompiled"]:
             _recompile_kernels()
             state["recompiled"] = True
-            stats, info = _run_plans(all_plans)
+            stats, info = _run_blocks(blocks, n + len(ref_keys))
         if (info[:, 0] != float(core.SOURCE_STAMP)).any():
             raise RuntimeError("the compiled batch kernel does not match its sources "
                                f"(stamp {core.SOURCE_STAMP}) even after recompiling")
-    n = len(plans)
-    for i, label in enumerate(labels):
-        _check_blowup(info[i], label)
-    for j, key in enumerate(ref_keys):
-        _check_blowup(info[n + j], new_refs[key][1], "uncontrolled reference: ")
-        references[key] = _result(all_plans[n + j].model, stats[n + j], info[n + j, 2])
-    values = np.empty((n, len(result_columns()) - 1))
     for i in range(n):
-        res = _result(plans[i].model, stats[i], info[i, 2])
-        summary = res.summary()
-        row = [v for block in summary.values() for v in block.values()]
-        pis = performance_indices(res, references[keys[i]])
-        row += [pis[k] for k in PI_KEYS]
-        values[i] = row
+        _check_blowup(info[i], chunk.index[i])
+    for j, key in enumerate(ref_keys):
+        _check_blowup(info[n + j], chunk.index[new_refs[key][1]], "uncontrolled reference: ")
+        references[key] = (new_refs[key][0].model, stats[n + j])
+    values = np.empty((n, len(result_columns()) - 1))
+    refs = [references[key] for key, _ in distinct]
+    for model, bl in blocks.items():
+        rows = np.concatenate([pos for pos, _ in bl])
+        rows = rows[rows < n]
+        if rows.size:
+            values[rows] = _result_values(model, stats[rows], row_key[rows], refs)
     return values, info[:n, 2].astype(np.int64)
+
+
+def _run_blocks(blocks: dict, total: int) -> tuple[np.ndarray, np.ndarray]:
+    """One kernel call per model over its blocks' rows (in position order); stats and info of
+    every position (stats padded to the widest model)."""
+    width = max(len(core.stat_names(m)) for m in blocks)
+    stats = np.zeros((total, width))
+    info = np.zeros((total, core.N_INFO))
+    for model, bl in blocks.items():
+        pos = np.concatenate([b[0] for b in bl])
+        pk = _concat([b[1] for b in bl], np.argsort(pos, kind="stable"))
+        order = np.sort(pos)
+        st, inf = _run_packed(pk)
+        stats[order, :st.shape[1]] = st
+        info[order] = inf
+    return stats, info
+
+
+def _concat(packs: list[_Packed], order: np.ndarray) -> _Packed:
+    """Packed arrays of several blocks of one model, rows taken in ``order``."""
+    if len(packs) == 1 and (order == np.arange(order.shape[0])).all():
+        return packs[0]
+
+    def stack(name):
+        arrays = [getattr(pk, name) for pk in packs]
+        cols = max(a.shape[1] for a in arrays)
+        out = np.zeros((sum(a.shape[0] for a in arrays), cols))
+        r = 0
+        for a in arrays:
+            out[r:r + a.shape[0], :a.shape[1]] = a
+            r += a.shape[0]
+        return np.ascontiguousarray(out[order])
+
+    def cat(name):
+        return np.ascontiguousarray(np.concatenate([getattr(pk, name) for pk in packs])[order])
+
+    return _Packed(packs[0].model, stack("X0"), cat("nx"), stack("P"), cat("n_p"), cat("CP"),
+                   stack("E"), stack("REC"), cat("n_rec"), stack("WIN"), cat("n_win"),
+                   stack("NOISE"), cat("n_noise"))
+
+
+def _result_values(model: str, stats: np.ndarray, ref_of_row: np.ndarray, refs: list) -> np.ndarray:
+    """The result table's values (``result_columns()`` but tuner_updates) of rows of ``model``
+    from their statistics and their references ``refs[ref_of_row]`` ((model, stats) each):
+    ``Result.summary`` and ``performance_indices``, column-wise."""
+    names = core.stat_names(model)
+    info = _model_info(model)
+    cols = []
+    for block, role in SUMMARY_BLOCKS:
+        index = info[role]
+        q = info["COORDS"][index] if index >= 0 else None
+        for _short, kind, _unit in SUMMARY_KEYS:
+            for stat in ("max", "rms"):
+                key = f"{q}{kind}_{stat}"
+                cols.append(100.0 * stats[:, names.index(key)] if q and key in names
+                            else np.zeros(stats.shape[0]))
+    host = info["COORDS"][info["HOST"]]
+    ref_hosts = []
+    for ref_model, _ in refs:
+        ref_info = _model_info(ref_model)
+        ref_hosts.append((core.stat_names(ref_model), ref_info["COORDS"][ref_info["HOST"]]))
+    for kind, stat in PI_STATS:
+        num = stats[:, names.index(f"{host}{kind}_{stat}")]
+        per_ref = np.array([ref[1][rn.index(f"{rh}{kind}_{stat}")]
+                            for ref, (rn, rh) in zip(refs, ref_hosts)])
+        den = per_ref[ref_of_row]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cols.append(np.where(den != 0.0, num / np.where(den != 0.0, den, 1.0), math.nan))
+    return np.column_stack(cols)
+
+
+class _RowOverrides:
+    """Row ``p``'s {column: value} (each column's own dtype, NumPy scalars as Python ones)."""
+
+    def __init__(self, frame: pd.DataFrame) -> None:
+        self.columns = [str(c) for c in frame.columns]
+        self.values = [frame.iloc[:, j].tolist() for j in range(frame.shape[1])]
+
+    def __getitem__(self, p: int) -> dict:
+        return {c: _plain(v[p]) for c, v in zip(self.columns, self.values)}
+
+
+def _group_positions(raw: dict, names: list, n: int) -> list[np.ndarray]:
+    """Positions 0..n-1 grouped by their values in the columns ``names`` (groups in the order
+    of their first row; one group when there are none)."""
+    if not names or n == 0:
+        return [np.arange(n)] if n else []
+    codes = []
+    for c in names:
+        try:
+            codes.append(pd.factorize(raw[c], use_na_sentinel=False)[0])
+        except TypeError:  # unhashable values (lists): by their repr
+            codes.append(pd.factorize(np.array([repr(v) for v in raw[c]], dtype=object))[0])
+    _, first, inverse = np.unique(np.stack(codes, axis=1), axis=0, return_index=True,
+                                  return_inverse=True)
+    inverse = inverse.reshape(-1)
+    return [np.flatnonzero(inverse == g) for g in np.argsort(first, kind="stable")]
+
+
+def _pack_columns(plan: Plan, cp, rows: np.ndarray) -> _Packed:
+    """The packed arrays of the rows ``rows`` of a column-wise plan ``cp`` on template ``plan``."""
+    k = rows.shape[0]
+
+    def rep(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        out = np.zeros((k, max(a.shape[0], 1)))
+        out[:, :a.shape[0]] = a
+        return out, np.full(k, a.shape[0], dtype=np.int64)
+
+    X0, nx = rep(plan.x0)
+    E = np.ascontiguousarray(np.repeat(plan.e.reshape(1, -1), k, axis=0))
+    REC, n_rec = rep(plan.rec)
+    WIN, n_win = rep(plan.win)
+    noise = cp.noise[rows] if cp.noise.shape[1] else np.zeros((k, 1))
+    return _Packed(plan.model, X0, nx, np.ascontiguousarray(cp.P[rows]),
+                   np.full(k, cp.P.shape[1], dtype=np.int64), np.ascontiguousarray(cp.CP[rows]), E,
+                   REC, n_rec, WIN, n_win, np.ascontiguousarray(noise), cp.n_noise[rows])
+
+
+def _prepared_groups(chunk: pd.DataFrame, base: Config, configs: dict, run: bool = True):
+    """The chunk's rows as [(positions, reference keys, _Packed)]: rows that differ from their
+    group's template only in numeric columns packed column-wise (`columns.column_plan`), the
+    others (and rows the column-wise checks did not clear) through ``with_overrides`` and
+    ``prepare``. ``configs`` receives a configuration of every reference key met. Raises the
+    `BatchError` of the first invalid row. ``run=False``: validate the configurations only
+    (``with_overrides``, no time-step check) and return nothing."""
+    names = [str(c) for c in chunk.columns]
+    n = len(chunk)
+    raw = {c: chunk.iloc[:, j].to_numpy() for j, c in enumerate(names)}
+    numeric = [c for c in names if raw[c].dtype.kind in "iuf"]
+    structural = [c for c in names if c not in numeric]
+    out, errors, scalar_rows = [], [], []
+    overrides = _RowOverrides(chunk)
+
+    def template(p):
+        cfg = _row_config(base, chunk.index[p], overrides[p])
+        try:
+            return cfg, _row_plan(cfg, chunk.index[p])
+        except BatchError:
+            if run:
+                raise
+            return cfg, None
+
+    for pos in _group_positions(raw, structural, n):
+        tmpl = plan = None
+        for p in pos:  # the template: the group's first valid row
+            try:
+                tmpl, plan = template(p)
+                break
+            except BatchError as err:
+                errors.append((p, err))
+        if tmpl is None:
+            continue
+        tdict = _config.config_to_dict(tmpl)
+        roles = {c: columns.numeric_role(c, tmpl, tdict) for c in numeric}
+        fixed = [c for c in numeric if roles[c] is None]
+        for sub in _group_positions({c: raw[c][pos] for c in fixed}, fixed, len(pos)):
+            sub_pos = pos[sub]
+            t2, p2 = tmpl, plan
+            if sub_pos[0] != pos[0]:
+                try:
+                    t2, p2 = template(sub_pos[0])
+                except BatchError:
+                    scalar_rows.extend(sub_pos)
+                    continue
+            if p2 is None:
+                scalar_rows.extend(sub_pos)
+                continue
+            cols = {c: (roles[c], raw[c][sub_pos]) for c in numeric if roles[c] is not None}
+            cp = columns.column_plan(t2, p2, cols, len(sub_pos))
+            good = np.flatnonzero(cp.ok)
+            scalar_rows.extend(sub_pos[~cp.ok])
+            if good.size and run:
+                keys = [(cp.primary[i], t2.excitation, t2.simulation) for i in good]
+                out.append((sub_pos[good], keys, _pack_columns(p2, cp, good)))
+                for key in {id(k[0]): k for k in keys}.values():  # one per distinct primary
+                    configs.setdefault(key, t2)
+    for p in sorted(scalar_rows):
+        label = chunk.index[p]
+        try:
+            cfg = _row_config(base, label, overrides[p])
+            if run:
+                pl = _row_plan(cfg, label)
+        except BatchError as err:
+            errors.append((p, err))
+            break
+        if run:
+            key = _reference_key(cfg)
+            configs.setdefault(key, cfg)
+            out.append((np.array([p]), [key], _pack([pl])))
+    if errors:
+        raise min(errors, key=lambda e: e[0])[1]
+    return out
 
 
 # --------------------------------------------------------------------------- design tables

@@ -9,7 +9,8 @@ import pandas as pd
 import pytest
 
 from sartmd_sym import batch, generated
-from sartmd_sym.batch import BatchError, designs_from_axes, result_columns, simulate_batch
+from sartmd_sym.batch import (BatchError, designs_from_axes, result_columns, simulate_batch,
+                               validate_designs)
 from sartmd_sym.config import ConfigError, config_from_dict, paper_case_dict, with_overrides
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
@@ -290,3 +291,68 @@ def test_axes_validation(axes, field, text):
         designs_from_axes(axes)
     assert info.value.field == field and text in info.value.message
     assert "\n" not in str(info.value)
+
+
+# --------------------------------------------------------------------------- column-wise path
+
+
+def _count_configs(monkeypatch):
+    calls = []
+    real = batch.with_overrides
+
+    def counting(cfg, overrides, **kw):
+        calls.append(dict(overrides))
+        return real(cfg, overrides, **kw)
+
+    monkeypatch.setattr(batch, "with_overrides", counting)
+    return calls
+
+
+@pytest.mark.parametrize("tuner", ["stft", "fixed"])
+def test_numeric_columns_are_applied_column_wise_and_bit_identical(base, monkeypatch, tuner):
+    """Rows differing in numeric fields only (device, damping ratio, primary, actuator, tuner):
+    one configuration for the whole table (the template), every row equal to its own run."""
+    rng = np.random.default_rng(3)
+    n = 5
+    d = pd.DataFrame({"absorber.mass": rng.uniform(1.3, 1.8, n),
+                      "absorber.damping_ratio": rng.uniform(0.002, 0.02, n),
+                      "absorber.gear_ratio": rng.uniform(3.0, 5.0, n),
+                      "primary.stiffness": rng.uniform(2.3e6, 2.6e6, n),
+                      "actuator.time_constant": rng.uniform(0.01, 0.05, n),
+                      "actuator.beta_rate_max": rng.uniform(2.0, 8.0, n)},
+                     index=pd.Index([5, 1, 9, 2, 7], name="case"))
+    if tuner == "stft":
+        d["tuner.off_tune"] = rng.uniform(0.0, 0.2, n)
+        d["tuner.seed"] = np.arange(n) + 3
+        cfg = base
+    else:
+        d["tuner.beta"] = rng.uniform(0.3, 0.7, n)
+        cfg = with_overrides(base, {"tuner": {"kind": "fixed", "beta": 0.5}})
+    calls = _count_configs(monkeypatch)
+    out = simulate_batch(d, cfg)
+    assert len(calls) == 1  # the template; every other row column-wise
+    assert out.attrs["uncontrolled_runs"] == n  # primary.stiffness differs in every row
+    monkeypatch.undo()
+    for k in range(n):
+        want = expected_row(row_config(cfg, d, k))
+        for name, value in want.items():
+            assert out.iloc[k][name] == value, (k, name)  # bit-identical
+
+
+def test_column_wise_errors_are_the_rows_own(base):
+    """A numeric column's bad value is refused with the scalar path's one-line error, for the
+    first bad row in table order, whichever check catches it."""
+    fixed = with_overrides(base, {"tuner": {"kind": "fixed", "beta": 0.5}})
+    d = pd.DataFrame({"tuner.beta": [0.5, 0.6, 0.9, 0.5],
+                      "actuator.time_constant": [0.02, 1e-5, 0.02, -1.0]}, index=[4, 3, 2, 1])
+    with pytest.raises(BatchError) as info:
+        simulate_batch(d, fixed)
+    assert str(info.value) == ("row 3: actuator.time_constant: must be >= simulation.dt = 0.0002 s "
+                               "so the integrator resolves the lag (got 1e-05)")
+    with pytest.raises(BatchError, match=r"^row 2: tuner.beta: must lie in \[absorber.beta_min, "
+                                         r"absorber.beta_max\] = \[0.3, 0.7\] \(got 0.9\)$"):
+        simulate_batch(d.iloc[[0, 2, 3]], fixed)
+    with pytest.raises(BatchError, match=r"^row 1: actuator.time_constant: must be > 0"):
+        validate_designs(d.iloc[[3]], fixed)
+    with pytest.raises(BatchError, match=r"^row 0: absorber.mass: must be a finite number \(got nan\)$"):
+        simulate_batch(pd.DataFrame({"absorber.mass": [np.nan]}), base)

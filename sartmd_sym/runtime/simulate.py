@@ -273,7 +273,7 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
 
 #: Result.summary() blocks: the host ("primary") and the device's stroke ("absorber").
 SUMMARY_BLOCKS = (("primary", "HOST"), ("absorber", "STROKE"))
-_SUMMARY_KEYS = (("x", "", "cm"), ("v", "_dot", "cm_s"), ("a", "_ddot", "cm_s2"))
+SUMMARY_KEYS = (("x", "", "cm"), ("v", "_dot", "cm_s"), ("a", "_ddot", "cm_s2"))
 
 
 @dataclass(frozen=True)
@@ -314,7 +314,7 @@ class Result:
             index = info[role]
             q = info["COORDS"][index] if index >= 0 else None
             values = {}
-            for short, kind, unit in _SUMMARY_KEYS:
+            for short, kind, unit in SUMMARY_KEYS:
                 for stat in ("max", "rms"):
                     key = f"{q}{kind}_{stat}"
                     values[f"{short}_{stat}_{unit}"] = 100.0 * self.stats[key] if q and key in self.stats else 0.0
@@ -388,6 +388,9 @@ def uncontrolled(cfg: Config) -> Config:
 
 
 PI_KEYS = ("d_max", "v_max", "a_max", "d_rms", "v_rms", "a_rms")
+#: (rate suffix, statistic) of each of ``PI_KEYS``
+PI_STATS = (("", "max"), ("_dot", "max"), ("_ddot", "max"), ("", "rms"), ("_dot", "rms"),
+            ("_ddot", "rms"))
 
 
 def performance_indices(controlled: Result, reference: Result) -> dict:
@@ -399,8 +402,7 @@ def performance_indices(controlled: Result, reference: Result) -> dict:
     host = model_info(controlled.model)["COORDS"][model_info(controlled.model)["HOST"]]
     ref_host = model_info(reference.model)["COORDS"][model_info(reference.model)["HOST"]]
     out = {}
-    for key, (kind, stat) in zip(PI_KEYS, (("", "max"), ("_dot", "max"), ("_ddot", "max"),
-                                           ("", "rms"), ("_dot", "rms"), ("_ddot", "rms"))):
+    for key, (kind, stat) in zip(PI_KEYS, PI_STATS):
         num, den = controlled.stats[f"{host}{kind}_{stat}"], reference.stats[f"{ref_host}{kind}_{stat}"]
         out[key] = num / den if den != 0.0 else math.nan
     return out

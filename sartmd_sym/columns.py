@@ -1,0 +1,334 @@
+"""Design overrides and run preparation over a table's columns (no configuration per row).
+
+`simulate_batch` groups a chunk's rows by the values of their *structural* columns (strings,
+booleans, the simulation and excitation settings, the tunable range, anything not listed below)
+and builds one template configuration per group through the scalar path (``with_overrides`` and
+``prepare``). The remaining *numeric* columns are applied to the template's packed arrays
+column-wise, in NumPy:
+
+- ``primary.mass``, ``primary.stiffness``, ``primary.damping_ratio``, ``primary.damping``;
+- a device's float fields that are model parameters (``absorber.gear_ratio``, ``absorber.r1``,
+  ...), its mass-split total (``absorber.mass``, the parts its default fractions of it), its
+  damping ratio or coefficient;
+- the fixed tuner's value (``tuner.beta``), and ``tuner.off_tune``, ``tuner.seed`` (the off-tuning
+  draws) of the other tuners;
+- ``actuator.time_constant``, ``actuator.rate_max``, ``actuator.force_max``, ``actuator.power_max``.
+
+Validation is column-wise and conservative: a row passes only when every check the scalar path
+would make holds for it — the field's type and bounds (from the one field table,
+`config.FIELDS` / the device's fields), the device's laws finite over the tunable range and the
+tunable changing its frequency, the damping coefficient, the mass ratio, the fixed value in the
+tunable range, the actuator's lag at least dt, and RK4's time-step limit on every design's state
+matrices. A row that fails (or that a check cannot clear) goes through the scalar path, which
+raises its one-line ``row N: field: message`` error or, if it is valid after all, gives its plan.
+The arrays are computed with the same floating-point operations in the same order as
+``config`` and ``prepare``, so a row's numbers are bit-identical to its scalar run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from sartmd_sym import config as _config
+from sartmd_sym import generated
+from sartmd_sym.config import Config, FixedTuner, StftTuner
+from sartmd_sym.runtime import integrator as core
+from sartmd_sym.runtime.simulate import Plan, frozen_inputs, model_info, off_tune_draws
+
+__all__ = ["numeric_role", "ColumnPlan", "column_plan"]
+
+_PRIMARY_KEYS = ("mass", "stiffness", "damping_ratio", "damping")
+_ACTUATOR_KEYS = ("time_constant", "rate_max", "force_max", "power_max")
+_NOISE_KEYS = ("off_tune", "seed")
+
+
+def _device_field(cfg: Config, key: str):
+    ab = cfg.absorber
+    if not isinstance(ab, _config.DeviceConfig):
+        return None
+    return next((f for f in ab.spec.fields if key in _config._spellings(f)), None)
+
+
+def numeric_role(name: str, tmpl: Config, tmpl_dict: dict) -> tuple | None:
+    """How column ``name`` enters the packed arrays of runs derived from ``tmpl`` column-wise:
+    ``(section, canonical key, field)``, or None when the column is structural (a template per
+    distinct value). ``tmpl_dict`` is ``config_to_dict(tmpl)``."""
+    section, _, key = name.partition(".")
+    if section == "primary":
+        f = _config._lookup("primary", key)
+        return ("primary", f.name, f) if f is not None and f.name in _PRIMARY_KEYS else None
+    if section == "absorber":
+        f = _device_field(tmpl, key)
+        if f is None or f.type != "float":
+            return None
+        spec = tmpl.absorber.spec
+        t, ms, rule = spec.tunable, spec.mass_split, spec.damping
+        if t is not None and f.name in t.range_keys:
+            return None  # moves s_lo, s_hi, the band: structural
+        if ms is not None and f.name in ms.parts:
+            return None
+        if ms is not None and f.name == ms.total and any(p in tmpl_dict["absorber"] for p in ms.parts):
+            return None  # a non-default split: the total must equal its parts
+        if rule is not None and f.name in (rule.ratio, rule.coefficient):
+            return ("absorber", f.name, f)
+        if isinstance(tmpl.tuner, StftTuner) and "band" not in tmpl_dict.get("tuner", {}):
+            return None  # the default band follows the device: structural
+        if f.symbol is None and not (ms is not None and f.name == ms.total):
+            return None
+        return ("absorber", f.name, f)
+    if section == "tuner" and tmpl.tuner is not None:
+        f = _config._lookup("tuner", key)
+        if f is None:
+            return None
+        if isinstance(tmpl.tuner, FixedTuner):
+            return ("tuner", "value", f) if f.name == "value" else None
+        return ("tuner", f.name, f) if f.name in _NOISE_KEYS else None
+    if section == "actuator" and tmpl.actuator is not None:
+        f = _config._lookup("actuator", key)
+        return ("actuator", f.name, f) if f is not None and f.name in _ACTUATOR_KEYS else None
+    return None
+
+
+def _field_ok(f, raw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(ok, value as the scalar path reads it) of a numeric column for field ``f`` (type, finiteness,
+    bounds: ``config._Section._number/_integer/_bounds``)."""
+    if raw.dtype.kind not in "iuf":
+        return np.zeros(raw.shape, bool), np.zeros(raw.shape)
+    x = raw.astype(np.float64)
+    with np.errstate(invalid="ignore"):
+        if f.type == "int":
+            ok = np.isfinite(x) & (x == np.floor(x)) & (np.abs(x) <= 2.0**62)
+        else:
+            ok = np.isfinite(x) | (f.allow_inf & (x == np.inf))
+        if f.lo is not None:
+            ok &= (x > f.lo) if f.lo_open else (x >= f.lo)
+        if f.hi is not None:
+            ok &= (x < f.hi) if f.hi_open else (x <= f.hi)
+    return ok, x
+
+
+@numba.njit(cache=True)
+def _scalar_of_rows(fn, s, P):  # pragma: no cover - compiled
+    """fn(s, P[i]) for every row i (a generated law of the model's parameter vector)."""
+    out = np.empty(P.shape[0])
+    for i in range(P.shape[0]):
+        out[i] = fn(s, P[i])
+    return out
+
+
+@dataclass
+class ColumnPlan:
+    """Packed run arrays of a group's rows (``rows`` of them, every array with one row per row)."""
+
+    model: str
+    ok: np.ndarray  # rows that passed the column-wise checks (the others go the scalar way)
+    P: np.ndarray
+    CP: np.ndarray
+    noise: np.ndarray  # (rows, U); U = 0 without off-tuning
+    n_noise: np.ndarray  # draws of each row (0: none)
+    primary: list  # PrimaryConfig of every row (the reference's key)
+
+
+def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarray]],
+                rows: int) -> ColumnPlan:
+    """Apply the numeric columns ``cols`` (name -> (role, values)) to the template ``tmpl`` with
+    its prepared ``plan``: every row's parameters, control record and off-tuning draws."""
+    name = plan.model
+    module = getattr(generated, name)
+    info = model_info(name)
+    ok = np.ones(rows, bool)
+    vals: dict[tuple[str, str], np.ndarray] = {}
+    for role, raw in cols.values():
+        section, key, f = role
+        good, x = _field_ok(f, raw)
+        ok &= good
+        vals[(section, key)] = x
+    x_of = lambda section, key, default: vals.get((section, key), default)  # noqa: E731
+
+    # primary (config.PrimaryConfig.c)
+    pr = tmpl.primary
+    M = x_of("primary", "mass", np.full(rows, pr.mass))
+    K = x_of("primary", "stiffness", np.full(rows, pr.stiffness))
+    zeta_p = x_of("primary", "damping_ratio", None)
+    c_given = x_of("primary", "damping", None)
+    with np.errstate(all="ignore"):
+        if c_given is not None:
+            Cp = c_given
+        elif pr.damping is not None:
+            Cp = np.full(rows, pr.damping)
+        else:
+            z = zeta_p if zeta_p is not None else np.full(rows, pr.damping_ratio or 0.0)
+            Cp = 2.0 * z * np.sqrt(K * M)
+        ok &= np.isfinite(K / M) & np.isfinite(Cp)
+    host = {"M_p": M, "K_p": K, "C_p": Cp}
+
+    # the device's parameters (config._parse_absorber, _check_device_laws)
+    params: dict[str, np.ndarray] = {}
+    ab = tmpl.absorber
+    t = None
+    if isinstance(ab, _config.DeviceConfig):
+        spec = ab.spec
+        t, ms, rule = spec.tunable, spec.mass_split, spec.damping
+        values = dict(ab.values)
+        for (section, key), x in vals.items():
+            if section == "absorber":
+                values[key] = x
+        if ms is not None and ("absorber", ms.total) in vals:
+            for part, frac in zip(ms.parts, ms.fractions):
+                values[part] = frac * vals[("absorber", ms.total)]
+        for f in spec.fields:
+            if f.symbol and values[f.name] is not None:
+                v = values[f.name]
+                params[f.symbol] = np.asarray(v, float) if isinstance(v, np.ndarray) else float(v)
+        laws = generated.registry.LAWS[spec.kind]
+        ends = (0.0, 0.0) if t is None else ab.tunable_range
+        with np.errstate(all="ignore"):
+            m_ends = [np.broadcast_to(np.asarray(laws["mass"](s, params), float), (rows,)) for s in ends]
+            k_ends = [np.broadcast_to(np.asarray(laws["stiffness"](s, params), float), (rows,)) for s in ends]
+            for m in m_ends:
+                ok &= np.isfinite(m)
+            if t is not None and t.scale is not None and t.scale in params:
+                m0 = np.asarray(laws["mass"](0.0, params), float)
+                ok &= np.isfinite((m_ends[1] - m0) / (params[t.scale] * ends[1]) ** 2)
+            w = [k / m for k, m in zip(k_ends, m_ends)]
+            ok &= np.isfinite(w[0]) & np.isfinite(w[1])
+            if t is not None:
+                ok &= w[0] != w[1]
+            if rule is not None:
+                if values[rule.coefficient] is not None:
+                    c = np.broadcast_to(np.asarray(values[rule.coefficient], float), (rows,))
+                else:
+                    mid = _config._tunable_mid(spec, ab.values)
+                    mid = 0.0 if mid is None else mid
+                    c = 2.0 * np.asarray(values[rule.ratio], float) * np.sqrt(
+                        np.asarray(laws["stiffness"](mid, params), float)
+                        * np.asarray(laws["mass"](mid, params), float))
+                    c = np.broadcast_to(c, (rows,))
+                ok &= np.isfinite(c)
+                params[rule.symbol] = c
+            m_hi = np.maximum(m_ends[0], m_ends[1])
+            ok &= m_hi <= _config._MAX_MASS_RATIO * M  # config._check_derived
+    P = np.empty((rows, len(module.PARAMS)))
+    for j, sym in enumerate(module.PARAMS):
+        P[:, j] = host[sym] if sym in host else params[sym]
+    P = np.ascontiguousarray(P)
+
+    CP = np.repeat(plan.cp.reshape(1), rows)
+    sim = tmpl.simulation
+    if int(plan.cp["has_tunable"]):
+        lo, hi = ab.tunable_range
+        if info["TUNABLE_SCALE"] >= 0:
+            CP["scale"] = P[:, info["TUNABLE_SCALE"]]
+        CP["w_at_lo"] = _scalar_of_rows(module.natural_frequency, lo, P)
+        CP["w_at_hi"] = _scalar_of_rows(module.natural_frequency, hi, P)
+        act = tmpl.actuator
+        if ("actuator", "time_constant") in vals:
+            CP["tau"] = vals[("actuator", "time_constant")]
+            ok &= vals[("actuator", "time_constant")] >= sim.dt
+        for key, field in (("rate_max", "rate"), ("force_max", "force_max"), ("power_max", "power_max")):
+            if ("actuator", key) in vals:
+                x = vals[("actuator", key)]
+                CP[field] = np.where(np.isfinite(x), x, 1e300)
+        tuner = tmpl.tuner
+        if isinstance(tuner, FixedTuner):
+            if ("tuner", "value") in vals:
+                x = vals[("tuner", "value")]
+                ok &= (lo <= x) & (x <= hi)
+                CP["s_fixed"] = x
+                if act.initial is None:
+                    CP["s0"] = x
+        elif tuner.kind == "ideal":
+            if vals and act.initial is None:
+                for i in range(rows):  # the tuning law at the first frequency, per design
+                    pl = dataclasses.replace(plan, p=P[i], cp=CP[i])
+                    CP["s0"][i] = _ideal_s0(tmpl, pl)
+        elif act.initial is None:
+            CP["s0"] = np.where(CP["w_at_lo"] <= CP["w_at_hi"], lo, hi)
+    # RK4's time-step limit (config.check_time_step with prepare's stiffest mode)
+    tunables = [ab.tunable_range[0], ab.tunable_range[1]] if t is not None else [None]
+    worst = np.zeros(rows)
+    for s in tunables:
+        u = frozen_inputs(module, plan.p, s)
+        A = _matrices(module, P, u, info, s)
+        with np.errstate(all="ignore"):
+            worst = np.maximum(worst, np.max(np.abs(np.linalg.eigvals(A)), axis=1))
+    limit = _config.RK4_REAL_AXIS_LIMIT * _config.RK4_SAFETY
+    ok &= np.isfinite(worst) & (worst * sim.dt <= limit * (1.0 - 1e-12))
+
+    # off-tuning draws (runtime.simulate.prepare)
+    noise = np.zeros((rows, plan.noise.shape[0]))
+    noise[:] = plan.noise
+    n_noise = np.full(rows, plan.noise.shape[0], dtype=np.int64)
+    if ("tuner", "off_tune") in vals or ("tuner", "seed") in vals:
+        tuner = tmpl.tuner
+        n_updates = plan.n_steps // int(plan.cp["sample_every"]) + 2
+        period = float(plan.cp["sample_every"]) * sim.dt * (int(plan.cp["hop"]) if tuner.kind == "stft" else 1)
+        off = x_of("tuner", "off_tune", np.full(rows, tuner.off_tune))
+        seed = x_of("tuner", "seed", np.full(rows, tuner.seed))
+        draws = [None] * rows
+        noise_fields = {k: getattr(tuner, k) for k in ("off_tune_model", "off_tune_hold", "off_tune_tau")}
+        for i in range(rows):
+            if ok[i] and off[i]:
+                tu = types.SimpleNamespace(**{**noise_fields, "off_tune": float(off[i]),
+                                              "seed": int(seed[i])})
+                draws[i] = off_tune_draws(tu, n_updates, period)
+        width = max((d.shape[0] for d in draws if d is not None), default=0)
+        noise = np.zeros((rows, width))
+        n_noise = np.zeros(rows, dtype=np.int64)
+        for i, d in enumerate(draws):
+            if d is not None:
+                noise[i, :d.shape[0]] = d
+                n_noise[i] = d.shape[0]
+    primaries = _primaries(pr, vals, rows)
+    return ColumnPlan(name, ok, P, CP, noise, n_noise, primaries)
+
+
+def _ideal_s0(tmpl: Config, plan: Plan) -> float:
+    from sartmd_sym.runtime import excitation as exc
+
+    f0 = exc.frequency_hz(0.0, int(plan.cp["exc"]), plan.e)
+    return float(core.tune_at(int(plan.cp["model"]), f0 if f0 == f0 and f0 > 0 else 0.0, plan.p,
+                              plan.cp[()]))
+
+
+def _matrices(module, P, u, info, s):
+    """State matrices of every parameter row (``simulate.state_matrix``, the tunable frozen at
+    ``s`` with its scale from the row's parameters)."""
+    rows = P.shape[0]
+    n2 = len(module.STATES)
+    U = np.repeat(u.reshape(1, -1), rows, axis=0)
+    if s is not None and module.TUNABLE_INPUT >= 0:
+        scale = P[:, module.TUNABLE_SCALE] if module.TUNABLE_SCALE >= 0 else 1.0
+        U[:, module.TUNABLE_INPUT] = s * scale
+    return _rhs_columns(module.rhs, P, U, n2)
+
+
+@numba.njit(cache=True)
+def _rhs_columns(rhs, P, U, n2):  # pragma: no cover - compiled
+    A = np.empty((P.shape[0], n2, n2))
+    for i in range(P.shape[0]):
+        for j in range(n2):
+            e = np.zeros(n2)
+            e[j] = 1.0
+            A[i, :, j] = rhs(0.0, e, U[i], P[i])
+    return A
+
+
+def _primaries(pr, vals, rows):
+    keys = [k for k in _PRIMARY_KEYS if ("primary", k) in vals]
+    if not keys:
+        return [pr] * rows
+    cols = [vals[("primary", k)] for k in keys]
+    cache: dict[tuple, object] = {}
+    out = []
+    for i in range(rows):
+        v = tuple(float(c[i]) for c in cols)
+        if v not in cache:
+            cache[v] = dataclasses.replace(pr, **dict(zip(keys, v)))
+        out.append(cache[v])
+    return out
