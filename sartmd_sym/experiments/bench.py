@@ -45,6 +45,7 @@ RESPONSES = ("x", "x_dot", "x_ddot", "u", "u_dot", "u_ddot")
 REL_TOL = 1e-3  # every peak/RMS within 0.1 % of the reference
 CANDIDATE_DT = (1e-3, 5e-4, 2.5e-4, 2e-4)
 BATCH_ROWS = 2000
+PEAKS = "interpolated"  # simulation.peaks of every run of ours: the step's extremum, not the sample's
 
 
 # --- the baseline a user would write -------------------------------------------------------------
@@ -188,9 +189,20 @@ _COLUMN_OF = {f"{side}.{q}_{s}_{unit}": (f"{resp}_{s}", 100.0)
               for s in ("max", "rms")}
 
 
-def fixed_base(dt: float | None = None):
-    """The paper case with the fixed tuner (β = 0.5) instead of the STFT tuner."""
+def paper_base(dt: float | None = None):
+    """The paper case, peaks interpolated within each step (``simulation.peaks``), so a larger
+    dt keeps them within 0.1 %."""
     d = paper_case_dict()
+    d["simulation"]["peaks"] = PEAKS
+    if dt is not None:
+        d["simulation"]["dt"] = dt
+    return config_from_dict(d)
+
+
+def fixed_base(dt: float | None = None):
+    """`paper_base` with the fixed tuner (β = 0.5) instead of the STFT tuner."""
+    d = paper_case_dict()
+    d["simulation"]["peaks"] = PEAKS
     d["tuner"] = {"kind": "fixed", "beta": 0.5}
     if dt is not None:
         d["simulation"]["dt"] = dt
@@ -549,7 +561,7 @@ def _import_and_first_sim() -> float:
 
 
 def main() -> int:
-    base = config_from_dict(paper_case_dict())
+    base = paper_base()
     print("sartmd_sym benchmark — the paper case (4 s, STFT tuner in the loop, inertial coupling)")
     print(f"machine: {os.cpu_count()} cores; numba threads: {_numba_threads()}")
     try:
@@ -575,7 +587,8 @@ def main() -> int:
         rows.append((dt, err))
         if err <= REL_TOL and chosen is None:
             chosen = dt
-    print("\ntime step vs the reference (largest relative error over the 12 peaks and RMS):")
+    print(f"\ntime step vs the reference (largest relative error over the 12 peaks and RMS; "
+          f"simulation.peaks = {PEAKS!r}):")
     for dt, err in rows:
         mark = "  <- used" if dt == chosen else ""
         print(f"  dt = {dt:.2e} s: {100 * err:.4f} %{mark}")
@@ -658,6 +671,7 @@ def _sweep_command(dt: float) -> float:
     with tempfile.TemporaryDirectory() as tmp:
         sweep = Path(tmp) / "sweep.toml"
         sweep.write_text(f"base = {str(base)!r}\n[axes]\n\"simulation.dt\" = [{dt!r}]\n"
+                         f"\"simulation.peaks\" = [{PEAKS!r}]\n"
                          "\"absorber.gear_ratio\" = {start = 3.0, stop = 5.0, num = 10}\n"
                          "\"absorber.mass\" = {start = 1.4, stop = 1.7, num = 20}\n"
                          f"\"tuner.seed\" = {list(range(SWEEP_ROWS // 200))}\n")
