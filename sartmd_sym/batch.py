@@ -39,6 +39,7 @@ from sartmd_sym import config as _config
 from sartmd_sym.config import Config, ConfigError, with_overrides
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import integrator as core
+from sartmd_sym.runtime import lanes
 from sartmd_sym.runtime.simulate import (
     PI_KEYS,
     PI_STATS,
@@ -52,9 +53,11 @@ from sartmd_sym.runtime.simulate import (
     uncontrolled,
 )
 
-__all__ = ["BatchError", "simulate_batch", "validate_designs", "designs_from_axes",
+__all__ = ["BatchError", "simulate_batch", "validate_designs", "designs_from_axes", "lane_min_rows",
            "result_columns", "settable_fields", "PROGRESS_MIN_ROWS"]
 
+#: ``simulate_batch``'s kernel choices
+KERNELS = ("auto", "lanes", "scalar")
 #: Default ``progress=None`` shows a progress bar only above this many rows (and on a TTY).
 PROGRESS_MIN_ROWS = 2000
 
@@ -132,6 +135,7 @@ def _recompile_kernels() -> None:
     core.recompile_stale()
     _rows.recompile()
     _rows_args.recompile()
+    lanes.recompile()
 
 
 @dataclass
@@ -151,6 +155,7 @@ class _Packed:
     n_win: np.ndarray
     NOISE: np.ndarray
     n_noise: np.ndarray
+    kernel: str = "auto"  # simulate_batch's kernel choice
 
 
 def _ragged(arrays: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -173,15 +178,34 @@ def _pack(plans: list[Plan]) -> _Packed:
 
 
 def _run_packed(pk: _Packed) -> tuple[np.ndarray, np.ndarray]:
-    """Call the kernel; return (STATS, INFO) with one row per packed row."""
+    """Call the kernel (`lanes` when ``pk.kernel`` asks for it and it can run these rows, else
+    the scalar one); return (STATS, INFO) with one row per packed row."""
     rows = pk.X0.shape[0]
     n_stats = len(core.stat_names(pk.model))
+    model_id = int(pk.CP[0]["model"])
+    if _use_lanes(pk):
+        return lanes.run(model_id, pk.X0, pk.P, pk.CP, pk.E, pk.REC, pk.n_rec, pk.n_win, pk.NOISE,
+                         pk.n_noise, n_stats)
     stats = np.zeros((rows, n_stats))
     info = np.zeros((rows, core.N_INFO))
     hist = np.empty((0, len(core.channel_names(pk.model))))
-    _batch_kernel(int(pk.CP[0]["model"]), pk.X0, pk.nx, pk.P, pk.n_p, pk.CP, pk.E, pk.REC, pk.n_rec,
+    _batch_kernel(model_id, pk.X0, pk.nx, pk.P, pk.n_p, pk.CP, pk.E, pk.REC, pk.n_rec,
                   pk.WIN, pk.n_win, pk.NOISE, pk.n_noise, hist, stats, n_stats, info)
     return stats, info
+
+
+def lane_min_rows() -> int:
+    """Rows of one model from which ``kernel="auto"`` takes the lane kernel: two lane groups per
+    Numba thread (fewer leave a thread idle or a group mostly padding)."""
+    return 2 * lanes.LANES * numba.get_num_threads()
+
+
+def _use_lanes(pk: _Packed) -> bool:
+    if pk.kernel == "scalar":
+        return False
+    if pk.kernel == "auto" and pk.X0.shape[0] < lane_min_rows():
+        return False
+    return lanes.supports(pk.CP, pk.E, pk.REC, pk.n_rec, 0)
 
 
 # --------------------------------------------------------------------------- helpers
@@ -262,7 +286,7 @@ def validate_designs(designs: pd.DataFrame, base: Config) -> None:
 
 
 def simulate_batch(designs: pd.DataFrame, base: Config, *, progress: bool | None = None,
-                   chunk_rows: int = 256) -> pd.DataFrame:
+                   chunk_rows: int = 256, kernel: str = "auto") -> pd.DataFrame:
     """Simulate every design row in compiled code, rows in parallel; no histories kept.
 
     Parameters
@@ -280,6 +304,12 @@ def simulate_batch(designs: pd.DataFrame, base: Config, *, progress: bool | None
     chunk_rows : int, optional
         Design rows per kernel call (>= 1); the working arrays are O(chunk_rows), independent of
         the number of rows.
+    kernel : {"auto", "lanes", "scalar"}, optional
+        ``"lanes"``: the lane kernel (`runtime.lanes`, designs in SIMD lanes) wherever it can run
+        a kernel call's rows (one model, dt, number of steps and excitation), the scalar kernel
+        otherwise; ``"scalar"``: one design per thread (``integrator._loop``); ``"auto"``
+        (default): the lane kernel for calls of at least `lane_min_rows` rows. The results are
+        bit-identical either way.
 
     Returns
     -------
@@ -307,13 +337,15 @@ def simulate_batch(designs: pd.DataFrame, base: Config, *, progress: bool | None
     if isinstance(chunk_rows, bool) or not isinstance(chunk_rows, numbers.Integral) or chunk_rows < 1:
         raise ValueError(f"chunk_rows must be an integer >= 1 (got {chunk_rows!r})")
     chunk_rows = int(chunk_rows)
+    if kernel not in KERNELS:
+        raise ValueError(f"kernel must be one of {', '.join(map(repr, KERNELS))} (got {kernel!r})")
     n_rows = len(designs)
 
     cols = result_columns()
     out_values = np.zeros((n_rows, len(cols) - 1))
     updates = np.zeros(n_rows, dtype=np.int64)
     references: dict[tuple, Result] = {}
-    state = {"recompiled": False}
+    state = {"recompiled": False, "kernel": kernel}
 
     starts = range(0, n_rows, chunk_rows)
     bar = None
@@ -376,12 +408,12 @@ def _run_chunk(chunk: pd.DataFrame, base: Config, references: dict, state: dict)
     if not state["recompiled"] and core.is_stale():  # rebuild a cache older than its sources
         _recompile_kernels()
         state["recompiled"] = True
-    stats, info = _run_blocks(blocks, n + len(ref_keys))
+    stats, info = _run_blocks(blocks, n + len(ref_keys), state["kernel"])
     if (info[:, 0] != float(core.SOURCE_STAMP)).any():  # the kernel was built from older sources
         if not state["recompiled"]:
             _recompile_kernels()
             state["recompiled"] = True
-            stats, info = _run_blocks(blocks, n + len(ref_keys))
+            stats, info = _run_blocks(blocks, n + len(ref_keys), state["kernel"])
         if (info[:, 0] != float(core.SOURCE_STAMP)).any():
             raise RuntimeError("the compiled batch kernel does not match its sources "
                                f"(stamp {core.SOURCE_STAMP}) even after recompiling")
@@ -400,7 +432,7 @@ def _run_chunk(chunk: pd.DataFrame, base: Config, references: dict, state: dict)
     return values, info[:n, 2].astype(np.int64)
 
 
-def _run_blocks(blocks: dict, total: int) -> tuple[np.ndarray, np.ndarray]:
+def _run_blocks(blocks: dict, total: int, kernel: str) -> tuple[np.ndarray, np.ndarray]:
     """One kernel call per model over its blocks' rows (in position order); stats and info of
     every position (stats padded to the widest model)."""
     width = max(len(core.stat_names(m)) for m in blocks)
@@ -409,6 +441,7 @@ def _run_blocks(blocks: dict, total: int) -> tuple[np.ndarray, np.ndarray]:
     for model, bl in blocks.items():
         pos = np.concatenate([b[0] for b in bl])
         pk = _concat([b[1] for b in bl], np.argsort(pos, kind="stable"))
+        pk.kernel = kernel
         order = np.sort(pos)
         st, inf = _run_packed(pk)
         stats[order, :st.shape[1]] = st
@@ -419,7 +452,7 @@ def _run_blocks(blocks: dict, total: int) -> tuple[np.ndarray, np.ndarray]:
 def _concat(packs: list[_Packed], order: np.ndarray) -> _Packed:
     """Packed arrays of several blocks of one model, rows taken in ``order``."""
     if len(packs) == 1 and (order == np.arange(order.shape[0])).all():
-        return packs[0]
+        return dataclasses.replace(packs[0])
 
     def stack(name):
         arrays = [getattr(pk, name) for pk in packs]

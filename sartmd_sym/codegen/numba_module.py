@@ -29,10 +29,32 @@ t = dynamicsymbols._t
 
 #: Codegen options; they are part of the hash.
 OPTIONS = {"numba": "njit(cache=True)", "rhs_out": "inline always", "cse": "per function",
-           "solve": "closed-form on M, F (n <= 2), else Gaussian elimination", "template": 3}
+           "solve": "closed-form on M, F (n <= 2), else Gaussian elimination", "template": 3,
+           "rhs_lanes": "structure of arrays (entry, lane), a loop over the lanes"}
 #: rhs_out is inlined into its callers at Numba IR level: the integrator calls it four times a
 #: step, and an out-of-line call with array arguments costs more than the arithmetic.
 RHS_DECORATOR = '@njit(cache=True, inline="always")'
+
+
+_ENTRY = re.compile(r"\b(x|u|p|out)\[(\d+)\]")
+
+
+def _lanes_function(lay: Layout, body: list[str], n: int) -> str:
+    """``rhs_lanes``: ``rhs_out`` on structure-of-arrays ``(entry, lane)`` arrays, one loop over
+    the lanes whose body is the straight-line right-hand side with every entry indexed
+    ``[entry, l]`` -- the loop LLVM vectorizes, a lane per SIMD element (the lane count is a
+    run-time trip count so that the loop vectorizer, not full unrolling, gets it). A model
+    solved by Gaussian elimination (n > 2, local arrays) calls ``rhs_out`` on each lane's column."""
+    head = ["", "", RHS_DECORATOR, "def rhs_lanes(t, x, u, p, out):",
+            '    """``rhs_out`` for every lane l: x (2n, L), u (n_u, L), p (n_p, L) -> out (2n, L)."""']
+    if n > 2:
+        return "\n".join(head + ["    for l in range(x.shape[1]):",
+                                 "        rhs_out(t, x[:, l], u[:, l], p[:, l], out[:, l])",
+                                 "    return out"])
+    used = set(_LOCAL.findall("\n".join(body)))
+    unpack = [line for line in lay.unpack if line.split("=")[0].strip() in used]
+    inner = ["    " + _ENTRY.sub(r"\1[\2, l]", line) for line in unpack + body]
+    return "\n".join(head + ["    for l in range(x.shape[1]):"] + inner + ["    return out"])
 
 
 class CodegenError(ValueError):
@@ -404,12 +426,13 @@ def module_source(derived: DerivedModel, device=None, law=None) -> str:
     parts = [text.rstrip("\n")]
     if n > 2:
         parts.append(GAUSS_SOLVE.rstrip("\n"))
+    rhs_body = (mf_lines + solve + [f"    out[{i}] = s_{lay.states[n + i]}" for i in range(n)]
+                + [f"    out[{n + i}] = a{i}" for i in range(n)])
     parts.append(_function(
-        "rhs_out", "Write dx/dt into ``out`` (float64[2n]) and return it.", lay,
-        mf_lines + solve + [f"    out[{i}] = s_{lay.states[n + i]}" for i in range(n)]
-        + [f"    out[{n + i}] = a{i}" for i in range(n)], "out", extra_args=", out",
-        decorator=RHS_DECORATOR,
+        "rhs_out", "Write dx/dt into ``out`` (float64[2n]) and return it.", lay, rhs_body, "out",
+        extra_args=", out", decorator=RHS_DECORATOR,
     ))
+    parts.append(_lanes_function(lay, rhs_body, n))
     parts.append("\n".join([
         "", "", "@njit(cache=True)", "def rhs(t, x, u, p):", '    """dx/dt (float64[2n]), a new array."""',
         f"    return rhs_out(t, x, u, p, np.empty({2 * n}))",

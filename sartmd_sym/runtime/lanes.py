@@ -1,0 +1,443 @@
+"""The lane kernel: designs of one model integrated side by side in SIMD lanes.
+
+The batch's rows are taken ``LANES`` at a time (``LANES`` = the CPU's float64 SIMD lanes: 8 with
+AVX-512, 4 with AVX2, 2 otherwise), a *lane group*, and one loop advances the whole group: the
+extended state, the RK4 stages, the model's inputs and parameters are structure-of-arrays
+``(entry, lane)`` arrays, and every stage is a loop over the lanes whose body is the generated
+right-hand side (``dispatch.rhs_out``, inlined) on lane ``l``'s column — straight-line code that
+LLVM's loop vectorizer turns into packed instructions, one lane per vector element
+(`vector_report` counts them in the assembly). ``numba.prange`` runs the lane groups in parallel.
+
+Each lane keeps its own tuner (fixed, STFT as a sliding DFT, or ideal, with its own off-tuning
+draws), actuator state (lag, rate, force and power limits) and statistics (peaks, interpolated
+peaks, RMS, the actuator's budget, blow-up information); those parts run lane by lane (their
+branches do not vectorize) and call the very functions the scalar loop calls.
+
+Equal to the scalar kernel: every lane performs the floating-point operations of
+``integrator._loop`` in the same order (no fast-math, so no contraction into FMAs and no
+reassociation), so the statistics and the run information are bit-identical to the scalar
+kernel's; `tests/test_lanes.py` checks it on a batch mixing tuners and varied parameters. The
+one difference: this kernel uses NumPy's error model, so a zero divisor gives inf/NaN (reported
+as a blow-up) where the scalar loop would raise ZeroDivisionError. A lane that blows up stops
+accumulating at the step its state became non-finite, as the scalar loop stops there.
+
+Scope: batch runs without histories, every row of a call with the same model, time step, number
+of steps and excitation (`supports`); `batch` falls back to the scalar kernel otherwise.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numba
+import numpy as np
+from numba import literally, njit
+
+from sartmd_sym.generated import dispatch
+from sartmd_sym.runtime import excitation as exc
+from sartmd_sym.runtime import integrator as core
+from sartmd_sym.runtime import stft
+from sartmd_sym.schema import TunerKind
+
+
+def _float64_lanes() -> int:
+    """float64 elements per SIMD register of this CPU (8 with AVX-512F, 4 with AVX, else 2)."""
+    import llvmlite.binding as llvm
+
+    features = llvm.get_host_cpu_features()
+    if features.get("avx512f"):
+        return 8
+    if features.get("avx"):
+        return 4
+    return 2
+
+
+#: float64 lanes per group (a compile-time constant of the kernel)
+LANES = _float64_lanes()
+
+
+def supports(CP: np.ndarray, E: np.ndarray, REC: np.ndarray, n_rec: np.ndarray, hist_rows: int) -> bool:
+    """True when the lane kernel can run these packed rows (else use the scalar kernel): no
+    histories, one model, one dt, one number of steps, one excitation (kind, parameters and
+    record)."""
+    if hist_rows or CP.shape[0] == 0:
+        return False
+    first = CP[0]
+    for name in ("model", "n", "n_inputs", "force_input", "has_tunable", "tunable_input",
+                 "tunable_rate_input", "tunable_accel_input", "n_steps", "exc"):
+        if (CP[name] != first[name]).any():
+            return False
+    if (CP["dt"] != first["dt"]).any():
+        return False
+    if (E != E[0]).any() or (n_rec != n_rec[0]).any() or (REC != REC[0]).any():
+        return False
+    return True
+
+
+def run(model_id: int, X0, P, CP, E, REC, n_rec, n_win, NOISE, n_noise, n_stats: int):
+    """Run the packed rows (as ``batch._Packed``) in lane groups; returns (STATS, INFO), one row
+    per packed row. The caller checks `supports` first."""
+    rows = X0.shape[0]
+    groups = -(-rows // LANES)
+    padded = groups * LANES
+    take = np.minimum(np.arange(padded), rows - 1)  # the last group: repeat the last design
+
+    def lanes(a):  # (rows, k) -> (groups, k, LANES): a lane group's column per design
+        return np.ascontiguousarray(a[take].reshape(groups, LANES, -1).transpose(0, 2, 1))
+
+    stats = np.zeros((groups, n_stats, LANES))
+    info = np.zeros((groups, core.N_INFO, LANES))
+    cps = np.ascontiguousarray(CP[take])
+    noise = np.ascontiguousarray(NOISE[take])
+    args = (lanes(X0), lanes(P), cps, np.ascontiguousarray(E[0]),
+            np.ascontiguousarray(REC[0, :n_rec[0]]), np.ascontiguousarray(n_win[take]),
+            noise, np.ascontiguousarray(n_noise[take]), stats, info)
+    core.for_model(_groups_args, model_id, args)(model_id, args)
+    out_stats = stats.transpose(0, 2, 1).reshape(padded, n_stats)[:rows]
+    out_info = info.transpose(0, 2, 1).reshape(padded, core.N_INFO)[:rows]
+    return np.ascontiguousarray(out_stats), np.ascontiguousarray(out_info)
+
+
+@njit(cache=True, nogil=True)
+def _groups_args(model_id, args):  # pragma: no cover - compiled
+    model_id = literally(model_id)
+    X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO = args
+    _groups(model_id, X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO)
+
+
+@njit(parallel=True, cache=True, nogil=True)
+def _groups(model_id, X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO):  # pragma: no cover
+    """The lane groups in parallel (arrays passed one by one: see batch._rows)."""
+    model_id = literally(model_id)
+    for g in numba.prange(X0.shape[0]):
+        _group(model_id, X0[g], P[g], CP[g * LANES:(g + 1) * LANES], e, rec,
+               n_win[g * LANES:(g + 1) * LANES],
+               NOISE[g * LANES:(g + 1) * LANES], n_noise[g * LANES:(g + 1) * LANES], STATS[g],
+               INFO[g])
+
+
+@njit(cache=True, error_model="numpy")
+def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  # pragma: no cover
+    """``integrator._loop`` for the ``LANES`` designs of one group, lane ``l`` in column ``l`` of
+    ``x0`` (2n, L), ``p`` (n_p, L), ``stats`` (6n, L), ``info`` (N_INFO, L); ``cps`` their control
+    records, ``n_win`` their STFT window lengths (the window itself is applied in the frequency
+    domain), ``noises`` their padded off-tuning draws (``n_noise`` each)."""
+    model_id = literally(model_id)
+    L = x0.shape[1]  # LANES, as a run-time trip count: LLVM's loop vectorizer takes the lane loops
+    c0 = cps[0]
+    n = c0.n
+    n2 = 2 * n
+    n3 = 3 * n
+    m = n2 + 1
+    dt = c0.dt
+    n_steps = c0.n_steps
+    exc_kind = c0.exc
+    has_tunable = c0.has_tunable > 0
+    ti, ri, ai, fi = c0.tunable_input, c0.tunable_rate_input, c0.tunable_accel_input, c0.force_input
+    n_in = max(c0.n_inputs, 1)
+
+    # per-lane parameters of the actuator and the tuner
+    tau = np.empty(L)
+    rate = np.empty(L)
+    scale = np.empty(L)
+    fmax = np.empty(L)
+    pmax = np.empty(L)
+    cmd = np.empty(L)
+    limits = np.zeros(L, np.bool_)
+    any_limits = False
+    for l in range(L):
+        cp = cps[l]
+        tau[l], rate[l], scale[l] = cp.tau, cp.rate, cp.scale
+        fmax[l], pmax[l] = cp.force_max, cp.power_max
+        cmd[l] = cp.s_fixed if cp.tuner == TunerKind.FIXED else cp.s0
+        limits[l] = cp.force_max < 1e300 or cp.power_max < 1e300
+        any_limits = any_limits or limits[l]
+
+    Z = np.empty((m, L))
+    for j in range(n2):
+        for l in range(L):
+            Z[j, l] = x0[j, l]
+    for l in range(L):
+        Z[n2, l] = cps[l].s0
+    K1, K2, K3, K4, ZT = (np.empty((m, L)), np.empty((m, L)), np.empty((m, L)), np.empty((m, L)),
+                          np.empty((m, L)))
+    U = np.zeros((n_in, L))
+    ucol = np.zeros(n_in)
+    pcol = np.empty(p.shape[0])
+    zcol = np.empty(m)
+    prev = np.zeros((n3, L))
+    prev2 = np.zeros((n3, L))
+    alive = np.ones(L, np.bool_)
+    n_upd = np.zeros(L, np.int64)
+    f_d = np.full(L, math.nan)
+
+    # the STFT tuners' sliding DFTs (lane by lane: their own window, band and length)
+    w_max = 1
+    for l in range(L):
+        w_max = max(w_max, n_win[l])
+    a_max = 1
+    b_max = 1
+    for l in range(L):
+        cp = cps[l]
+        rot, tail, E, idx = stft.sliding_setup(max(n_win[l], 1), max(cp.nfft, 1), cp.k_lo,
+                                               max(cp.k_hi, cp.k_lo))
+        a_max = max(a_max, rot.shape[1])
+        b_max = max(b_max, idx.shape[0])
+    ROT = np.zeros((L, 2, a_max))
+    TAIL = np.zeros((L, 2, a_max))
+    EE = np.zeros((L, 2, a_max))
+    IDX = np.zeros((L, b_max, 3), np.int64)
+    n_ang = np.zeros(L, np.int64)
+    n_bin = np.zeros(L, np.int64)
+    for l in range(L):
+        cp = cps[l]
+        rot, tail, E, idx = stft.sliding_setup(max(n_win[l], 1), max(cp.nfft, 1), cp.k_lo,
+                                               max(cp.k_hi, cp.k_lo))
+        n_ang[l] = rot.shape[1]
+        n_bin[l] = idx.shape[0]
+        ROT[l, :, :n_ang[l]] = rot
+        TAIL[l, :, :n_ang[l]] = tail
+        EE[l, :, :n_ang[l]] = E
+        IDX[l, :n_bin[l]] = idx
+    Y = np.zeros((L, 2, a_max))
+    PH = np.zeros((L, 2, a_max))
+    PH[:, 0, :] = 1.0
+    BUF = np.zeros((L, w_max))
+    count = np.zeros(L, np.int64)
+    total = np.zeros(L)
+
+    for j in range(stats.shape[0]):
+        for l in range(L):
+            stats[j, l] = 0.0
+    for l in range(L):
+        info[0, l] = core.SOURCE_STAMP
+        info[1, l] = -1.0
+        info[3, l] = math.nan
+        info[4, l] = 0.0
+        for j in range(core.INFO_BUDGET, info.shape[0]):
+            info[j, l] = 0.0
+
+    h2 = 0.5 * dt
+    f0 = exc.force(0.0, exc_kind, e, rec)
+    for step in range(n_steps + 1):
+        t = step * dt
+        # sampled-data tuners, lane by lane (as integrator._loop)
+        if has_tunable:
+            for l in range(L):
+                cp = cps[l]
+                if cp.tuner == TunerKind.FIXED or step % cp.sample_every != 0 or not alive[l]:
+                    continue
+                noise = noises[l, :n_noise[l]]
+                if cp.tuner == TunerKind.STFT:
+                    window = max(n_win[l], 1)
+                    s = Z[cp.signal_coord, l] if cp.signal_coord >= 0 else f0
+                    count[l], total[l] = stft.sliding_push(
+                        Y[l, :, :n_ang[l]], ROT[l, :, :n_ang[l]], TAIL[l, :, :n_ang[l]],
+                        PH[l, :, :n_ang[l]], BUF[l, :window], count[l], total[l], s)
+                    if count[l] >= window and (count[l] - window) % cp.hop == 0:
+                        fs = 1.0 / (cp.sample_every * dt)
+                        f = stft.sliding_dominant_frequency(
+                            Y[l, :, :n_ang[l]], EE[l, :, :n_ang[l]], IDX[l, :n_bin[l]], count[l],
+                            total[l], window, fs, max(cp.nfft, 1), cp.k_lo, cp.interpolate > 0)
+                        if f == f:
+                            f_d[l] = f
+                            f_p = f * (1.0 + noise[n_upd[l] % noise.shape[0]]) if noise.shape[0] else f
+                            for j in range(pcol.shape[0]):
+                                pcol[j] = p[j, l]
+                            cmd[l] = core.tune(model_id, f_p, pcol, cp)
+                            n_upd[l] += 1
+                else:
+                    f = exc.frequency_hz(t, exc_kind, e)
+                    if f == f and f > 0.0:
+                        f_d[l] = f
+                        f_p = f * (1.0 + noise[n_upd[l] % noise.shape[0]]) if noise.shape[0] else f
+                        for j in range(pcol.shape[0]):
+                            pcol[j] = p[j, l]
+                        cmd[l] = core.tune(model_id, f_p, pcol, cp)
+                        n_upd[l] += 1
+
+        _stage(model_id, t, Z, f0, cmd, p, U, K1, tau, rate, scale, limits, any_limits, fmax, pmax,
+               ucol, pcol, zcol, n2, ti, ri, ai, fi, has_tunable)
+        # statistics at t, lane by lane
+        for l in range(L):
+            if not alive[l]:
+                continue
+            finite = True
+            for j in range(m):
+                if not math.isfinite(Z[j, l]) or not math.isfinite(K1[j, l]):
+                    finite = False
+            if not finite:
+                alive[l] = False
+                info[1, l] = step
+                info[3, l] = t
+                info[4, l] = core.INFO_STATE
+                continue
+            peaks = cps[l].peaks > 0
+            for c in range(n):
+                for k in range(3):
+                    r = Z[c, l] if k == 0 else (Z[n + c, l] if k == 1 else K1[n + c, l])
+                    a = abs(r)
+                    j = 3 * c + k
+                    if a > stats[j, l]:
+                        stats[j, l] = a
+                    stats[n3 + j, l] += r * r
+                if peaks and step >= 1:
+                    j = 3 * c
+                    a = core.hermite_peak(prev[j, l], prev[j + 1, l] * dt, Z[c, l], Z[n + c, l] * dt)
+                    if a > stats[j, l]:
+                        stats[j, l] = a
+                    a = core.hermite_peak(prev[j + 1, l], prev[j + 2, l] * dt, Z[n + c, l],
+                                          K1[n + c, l] * dt)
+                    if a > stats[j + 1, l]:
+                        stats[j + 1, l] = a
+                    if step >= 2:
+                        a = core.parabola_peak(prev2[j + 2, l], prev[j + 2, l], K1[n + c, l])
+                        if a > stats[j + 2, l]:
+                            stats[j + 2, l] = a
+            if peaks:
+                for c in range(n):
+                    j = 3 * c
+                    prev2[j + 2, l] = prev[j + 2, l]
+                    prev[j, l], prev[j + 1, l], prev[j + 2, l] = Z[c, l], Z[n + c, l], K1[n + c, l]
+            if has_tunable:  # U holds the inputs at (t, z) from the k1 stage
+                for j in range(m):
+                    zcol[j] = Z[j, l]
+                for j in range(n_in):
+                    ucol[j] = U[j, l]
+                for j in range(pcol.shape[0]):
+                    pcol[j] = p[j, l]
+                f_act = dispatch.actuator_force(model_id, t, zcol, ucol, pcol)
+                p_act = f_act * (ucol[ri] if ri >= 0 else K1[n2, l] * scale[l])
+                if step < n_steps:
+                    b = core.INFO_BUDGET
+                    info[b, l] = max(info[b, l], abs(f_act))
+                    info[b + 1, l] = max(info[b + 1, l], abs(p_act))
+                    info[b + 2, l] += abs(p_act) * dt
+                    info[b + 3, l] += p_act * dt
+                    if limits[l]:
+                        sd = (cmd[l] - Z[n2, l]) / tau[l]
+                        if abs(K1[n2, l]) < abs(min(max(sd, -rate[l]), rate[l])):
+                            info[b + 4, l] += dt
+        if step == n_steps:
+            break
+        fh = exc.force(t + h2, exc_kind, e, rec)
+        f1 = exc.force(t + dt, exc_kind, e, rec)
+        for j in range(m):
+            for l in range(L):
+                ZT[j, l] = Z[j, l] + h2 * K1[j, l]
+        _stage(model_id, t + h2, ZT, fh, cmd, p, U, K2, tau, rate, scale, limits, any_limits, fmax,
+               pmax, ucol, pcol, zcol, n2, ti, ri, ai, fi, has_tunable)
+        for j in range(m):
+            for l in range(L):
+                ZT[j, l] = Z[j, l] + h2 * K2[j, l]
+        _stage(model_id, t + h2, ZT, fh, cmd, p, U, K3, tau, rate, scale, limits, any_limits, fmax,
+               pmax, ucol, pcol, zcol, n2, ti, ri, ai, fi, has_tunable)
+        for j in range(m):
+            for l in range(L):
+                ZT[j, l] = Z[j, l] + dt * K3[j, l]
+        _stage(model_id, t + dt, ZT, f1, cmd, p, U, K4, tau, rate, scale, limits, any_limits, fmax,
+               pmax, ucol, pcol, zcol, n2, ti, ri, ai, fi, has_tunable)
+        f0 = f1
+        for j in range(m):
+            for l in range(L):
+                Z[j, l] += dt / 6.0 * (K1[j, l] + 2.0 * K2[j, l] + 2.0 * K3[j, l] + K4[j, l])
+
+    n_samples = n_steps + 1
+    for l in range(L):
+        for j in range(n3):
+            stats[n3 + j, l] = math.sqrt(stats[n3 + j, l] / n_samples)
+        if info[1, l] < 0:
+            for j in range(2 * n3):
+                if not math.isfinite(stats[j, l]):
+                    info[1, l] = n_steps
+                    info[3, l] = n_steps * dt
+                    info[4, l] = core.INFO_STATISTICS
+                    break
+        info[2, l] = n_upd[l]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits, fmax, pmax,
+           ucol, pcol, zcol, n2, ti, ri, ai, fi, has_tunable):  # pragma: no cover - compiled
+    """dz/dt of every lane (``integrator._deriv``): the actuator's rate and the model's inputs,
+    then the generated right-hand side on each lane's column — the loop LLVM vectorizes."""
+    L = Z.shape[1]
+    SD = np.empty(L)
+    if has_tunable:
+        for l in range(L):
+            sdot = (cmd[l] - Z[n2, l]) / tau[l]
+            sddot = -sdot / tau[l]
+            if sdot > rate[l]:
+                sdot = rate[l]
+                sddot = 0.0
+            elif sdot < -rate[l]:
+                sdot = -rate[l]
+                sddot = 0.0
+            U[ti, l] = Z[n2, l] * scale[l]
+            if ai >= 0:
+                U[ai, l] = sddot * scale[l]
+            SD[l] = sdot
+        if any_limits:  # force/power limits: lane by lane (integrator._limited_rate)
+            for l in range(L):
+                if not limits[l]:
+                    continue
+                for j in range(n2 + 1):
+                    zcol[j] = Z[j, l]
+                for j in range(U.shape[0]):
+                    ucol[j] = U[j, l]
+                for j in range(pcol.shape[0]):
+                    pcol[j] = p[j, l]
+                f = dispatch.actuator_force(model_id, t, zcol, ucol, pcol)
+                sdot = SD[l]
+                limited = sdot
+                if abs(f) > fmax[l] and f * sdot > 0.0:
+                    limited = 0.0
+                else:
+                    work = abs(f) * scale[l]
+                    if work * abs(sdot) > pmax[l]:
+                        cap = pmax[l] / work
+                        limited = cap if sdot > 0.0 else -cap
+                if limited != sdot and ai >= 0:
+                    U[ai, l] = 0.0
+                SD[l] = limited
+        if ri >= 0:
+            for l in range(L):
+                U[ri, l] = SD[l] * scale[l]
+    else:
+        for l in range(L):
+            SD[l] = 0.0
+    if fi >= 0:
+        for l in range(L):
+            U[fi, l] = force
+    dispatch.rhs_lanes(model_id, t, Z, U, p, K)  # the generated lane loop (vectorized)
+    for l in range(L):
+        K[n2, l] = SD[l]
+
+
+# --------------------------------------------------------------------------- vectorization report
+
+_PACKED = re.compile(r"^\s*(v(?:fmadd|fmsub|fnmadd|fnmsub)\w*pd|vmulpd|vaddpd|vsubpd|vdivpd)\s+"
+                     r"[^\n]*?\b(zmm|ymm|xmm)\d+", re.M)
+
+
+def vector_report(model_id: int, args: tuple) -> dict:
+    """Packed float64 instructions in the compiled lane group of ``model_id`` for these argument
+    types: counts by kind and register width (zmm 512, ymm 256, xmm 128 bit), from Numba's
+    ``inspect_asm`` of ``_group`` (compiled afresh: Numba cannot inspect cached code)."""
+    fresh = njit(error_model="numpy")(_group.py_func)
+    sig = (numba.types.literal(model_id),) + tuple(numba.typeof(a) for a in args)
+    fresh.compile(sig)
+    asm = fresh.inspect_asm(sig)
+    counts: dict[str, int] = {}
+    for op, reg in _PACKED.findall(asm):
+        kind = "fma" if op.startswith("vf") else op[1:4]
+        counts[f"{kind}/{reg}"] = counts.get(f"{kind}/{reg}", 0) + 1
+    return counts
+
+
+def recompile() -> None:
+    """Drop the cached lane kernels (built from older sources, see integrator.recompile_stale)."""
+    _group.recompile()
+    _groups.recompile()
+    _groups_args.recompile()

@@ -1,0 +1,74 @@
+"""The lane kernel (sartmd_sym.runtime.lanes): designs in SIMD lanes, bit-identical to the scalar
+kernel on a batch mixing tuners, peak modes, actuator limits and varied parameters."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sartmd_sym import batch
+from sartmd_sym.batch import simulate_batch
+from sartmd_sym.config import config_from_dict, paper_case_dict, with_overrides
+from sartmd_sym.runtime import lanes
+
+
+@pytest.fixture(scope="module")
+def base():
+    return with_overrides(config_from_dict(paper_case_dict()),
+                          {"simulation.t_end": 0.4, "simulation.dt": 5e-4, "tuner.off_tune": 0.1,
+                           "excitation.ramp_rate": 60.0, "excitation.t_acc": 0.4})
+
+
+@pytest.fixture(scope="module")
+def mixed(base):
+    """19 designs of one model (3 lane groups with AVX-512, the last padded): STFT, fixed and
+    ideal tuners, sampled and interpolated peaks, a force limit on some, numeric fields varied."""
+    stft = dict(paper_case_dict()["tuner"], off_tune=0.1)
+    tuners = [stft, {"kind": "fixed", "beta": 0.45}, {"kind": "ideal", "sample_rate": 1000.0,
+                                                      "off_tune": 0.05}]
+    rng = np.random.default_rng(5)
+    n = 19
+    return pd.DataFrame({
+        "tuner": [tuners[i % 3] for i in range(n)],
+        "simulation.peaks": ["interpolated" if i % 2 else "samples" for i in range(n)],
+        "absorber.mass": rng.uniform(1.3, 1.8, n),
+        "absorber.gear_ratio": rng.uniform(3.0, 5.0, n),
+        "absorber.damping_ratio": rng.uniform(0.002, 0.02, n),
+        "primary.stiffness": rng.uniform(2.3e6, 2.6e6, n),
+        "actuator.time_constant": rng.uniform(0.01, 0.04, n),
+        "actuator.force_max": np.where(np.arange(n) % 4 == 1, 2.0, np.inf),
+    })
+
+
+def test_lanes_equal_the_scalar_kernel_bit_for_bit(mixed, base, monkeypatch):
+    calls = []
+    real = lanes.run
+    monkeypatch.setattr(lanes, "run", lambda *a: calls.append(a[1].shape[0]) or real(*a))
+    got = simulate_batch(mixed, base, kernel="lanes")
+    assert calls and max(calls) == len(mixed)  # every design row in one lane-kernel call
+    monkeypatch.undo()
+    want = simulate_batch(mixed, base, kernel="scalar")
+    pd.testing.assert_frame_equal(got, want, check_exact=True)
+    # the mix matters: tuners, limits and parameters change the response
+    assert got["primary.x_max_cm"].nunique() == len(mixed)
+    assert (got["tuner_updates"][1::3] == 0).all() and (got["tuner_updates"][0::3] > 0).all()
+
+
+def test_supports_only_one_dt_steps_and_excitation():
+    cp = np.zeros(3, dtype=batch.core.CONTROL_DTYPE)
+    e, rec, n_rec = np.zeros((3, 9)), np.zeros((3, 1)), np.zeros(3, np.int64)
+    assert lanes.supports(cp, e, rec, n_rec, 0)
+    assert not lanes.supports(cp, e, rec, n_rec, 10)  # histories: the scalar kernel
+    other = cp.copy()
+    other["dt"][1] = 1e-3
+    assert not lanes.supports(other, e, rec, n_rec, 0)
+    e2 = e.copy()
+    e2[2, 0] = 1.0
+    assert not lanes.supports(cp, e2, rec, n_rec, 0)
+
+
+def test_kernel_argument(base):
+    with pytest.raises(ValueError, match="kernel must be one of 'auto', 'lanes', 'scalar'"):
+        simulate_batch(pd.DataFrame({"absorber.mass": [1.5]}), base, kernel="simd")
+    assert batch.lane_min_rows() == 2 * lanes.LANES * batch.numba.get_num_threads()
