@@ -224,7 +224,7 @@ def test_memory_flat_and_no_histories(monkeypatch):
     monkeypatch.setattr(batch, "_batch_kernel", spy)
     tracemalloc.start()
     try:
-        out = simulate_batch(designs, base, chunk_rows=256)
+        out = simulate_batch(designs, base, chunk_rows=256, kernel="scalar")  # the lanes' own: test_lanes
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()

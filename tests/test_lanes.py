@@ -72,3 +72,19 @@ def test_kernel_argument(base):
     with pytest.raises(ValueError, match="kernel must be one of 'auto', 'lanes', 'scalar'"):
         simulate_batch(pd.DataFrame({"absorber.mass": [1.5]}), base, kernel="simd")
     assert batch.lane_min_rows() == 2 * lanes.LANES * batch.numba.get_num_threads()
+
+
+def test_lane_kernel_memory_is_per_call(base, monkeypatch):
+    """The lane kernel's working arrays are O(rows of a call): a 64-row call allocates a few
+    times its packed input, not histories (a 0.4 s run's would be 801 x 13 x 8 B per design)."""
+    import tracemalloc
+
+    d = pd.DataFrame({"absorber.mass": np.linspace(1.3, 1.8, 64)})
+    simulate_batch(d.iloc[:2], base, kernel="lanes")
+    tracemalloc.start()
+    try:
+        simulate_batch(d, base, kernel="lanes")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 64 * 801 * 13 * 8 / 4, f"peak traced memory {peak / 1e6:.2f} MB"

@@ -407,7 +407,7 @@ def _batch_stats(df) -> list[dict]:
 
 def kernel_share(fn) -> float:
     """Fraction of ``fn``'s wall time spent in `batch`'s compiled kernel calls (the rest is the
-    Python around it: a configuration and a plan per row, packing, the result table)."""
+    Python around it: the templates and column-wise plans, packing, the result table)."""
     from sartmd_sym import batch
 
     inner = batch._run_packed
@@ -616,7 +616,10 @@ def main() -> int:
         "tuner.seed": np.arange(BATCH_ROWS),
     })
     simulate_batch(designs.iloc[:8], cfg)  # compile
-    t_batch = _time(lambda: simulate_batch(designs, cfg, progress=False), 2)
+    t_batch = _time(lambda: simulate_batch(designs, cfg, progress=False), 2)  # the lane kernel
+    simulate_batch(designs.iloc[:8], cfg, kernel="scalar")
+    t_batch_scalar = _time(lambda: simulate_batch(designs, cfg, progress=False, kernel="scalar"), 2)
+    vec = lane_vectorization(cfg)
     peak_small = _traced_peak(lambda: simulate_batch(designs.iloc[:MEMORY_SMALL_ROWS], cfg, progress=False))
     peak_big = _traced_peak(lambda: simulate_batch(designs, cfg, progress=False))
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -627,6 +630,7 @@ def main() -> int:
     simd = simd_fma_peak()
     scalar = attainable_gflops()
     _table(base_err=base_err, t_base=t_base, chosen=chosen, t_single=t_single, t_batch=t_batch,
+           t_batch_scalar=t_batch_scalar, vec=vec,
            fl=flops_per_simulation(cfg), peaks=(peak_small, peak_big), rss=rss,
            t_threads=t_threads, t_sweep=t_sweep, fixed=fixed, simd=simd, scalar=scalar,
            t_derive=_derive_time(), t_first=_import_and_first_sim(), share=share)
@@ -685,7 +689,7 @@ def _met(ok: bool) -> str:
     return "met" if ok else "NOT met"
 
 
-def _table(*, base_err, t_base, chosen, t_single, t_batch, fl, peaks, rss, t_threads, t_sweep,
+def _table(*, base_err, t_base, chosen, t_single, t_batch, t_batch_scalar, vec, fl, peaks, rss, t_threads, t_sweep,
            fixed, simd, scalar, t_derive, t_first, share) -> None:
     sims_batch = BATCH_ROWS / t_batch
     zmm = simd["zmm"]
@@ -714,6 +718,11 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, fl, peaks, rss, t_thr
     print(f"| ours, paper case, one simulation (dt = {chosen:g} s) | {1e3 * t_single:.2f} ms |")
     print(f"| ours, paper case, batch of {BATCH_ROWS} designs (+ uncontrolled references), "
           f"{threads} threads | {t_batch:.2f} s = {sims_batch:.0f} sims/s |")
+    print(f"| the same batch: lane kernel ({vec['lanes']} designs per group, SIMD lanes) / scalar "
+          f"kernel (one design per thread) | {sims_batch:.0f} / {BATCH_ROWS / t_batch_scalar:.0f} sims/s "
+          f"= {t_batch_scalar / t_batch:.2f}x |")
+    print(f"| lane kernel's compiled group loop (inspect_asm of runtime.lanes._group): packed float64 "
+          f"instructions | {_vec_text(vec)} |")
     print(f"| ours vs SciPy per simulation, paper case: single / batch | {t_base / t_single:.0f}x / "
           f"{t_base * sims_batch:.0f}x |")
     print(f"| ours, fixed β, one simulation (dt = {fixed['dt']:g} s) | {1e3 * f_single:.2f} ms |")
@@ -749,7 +758,8 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, fl, peaks, rss, t_thr
               f"{t_threads[2]:.2f} s = {t_threads[1] / t_threads[2]:.2f}x |")
     print(f"| time in the compiled kernel, simulate_batch: paper case {THREAD_ROWS} designs / fixed "
           f"β {f_rows} | {100 * share:.0f} % / {100 * fixed['kernel_share']:.0f} % (the rest: Python "
-          f"per row — configuration, plan, packing, result table) |")
+          f"— a template per group, the column-wise plans and off-tuning draws, packing, the result "
+          f"table) |")
     print(f"| `sartmd sweep`, {SWEEP_ROWS} paper-case designs, whole command (subprocess) | "
           f"{t_sweep:.2f} s = {SWEEP_ROWS / t_sweep:.0f} sims/s |")
     print(f"| peak traced memory, batch of {MEMORY_SMALL_ROWS} / {BATCH_ROWS} designs; max RSS | "
@@ -759,12 +769,14 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, fl, peaks, rss, t_thr
 
     # --- the issue's targets
     need = 5000 * fl["total"] / 1e9
-    why_rate = (f"scalar code, one design per thread: {batch_rate:.2f} GFLOP/s = "
+    why_rate = (f"the lane kernel vectorizes the RK4 stages and the generated right-hand side "
+                f"({t_batch_scalar / t_batch:.2f}x the scalar kernel), but each lane's tuner, "
+                f"interpolated peaks and actuator budget still run lane by lane: {batch_rate:.2f} GFLOP/s = "
                 f"{100 * batch_rate / (threads * peak1):.1f} % of the {threads}-thread SIMD FMA peak; "
                 f"5000 sims/s needs {need:.1f} GFLOP/s = {100 * need / (threads * peak1):.0f} % of it "
                 f"(ODE {100 * fl['ode'] / fl['total']:.0f} % of the flops, STFT "
                 f"{100 * fl['stft'] / fl['total']:.0f} %), and {100 * (1 - share):.0f} % of the batch's "
-                "time is Python per row outside the kernel; the SIMD lane kernel is future work")
+                "time is Python outside the kernel")
     print("\nTargets (issue 11):")
     print(f"- >= 5000 paper-case sims/s in a batch of >= 2000 designs: {sims_batch:.0f} sims/s — "
           f"{_met(sims_batch >= 5000)}" + ("" if sims_batch >= 5000 else
@@ -790,8 +802,8 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, fl, peaks, rss, t_thr
         s2 = t_threads[1] / t_threads[2]
         print(f"- 2 threads >= 1.8x 1 thread: {s2:.2f}x — {_met(s2 >= 1.8)}"
               + ("" if s2 >= 1.8 else ": the 2 cores are shared with other processes (noisy), and "
-                 f"the Python part of simulate_batch ({100 * (1 - share):.0f} % of its time: a "
-                 "configuration and a plan per row, pandas) runs on one — Amdahl's bound at 2 "
+                 f"the Python part of simulate_batch ({100 * (1 - share):.0f} % of its time: templates, "
+                 "column-wise plans, off-tuning draws, pandas) runs on one — Amdahl's bound at 2 "
                  f"threads is {1 / ((1 - share) + share / 2):.2f}x"))
     else:
         print("- 2 threads >= 1.8x 1 thread: not measured (one Numba thread here)")
@@ -805,6 +817,43 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, fl, peaks, rss, t_thr
           f"{peaks[1] / 2**20:.2f} MiB at {BATCH_ROWS} — {_met(flat)}" + ("" if flat else
           f": {(peaks[1] - peaks[0]) / (BATCH_ROWS - MEMORY_SMALL_ROWS):.0f} B per design (the "
           "result table and per-row configurations grow with the rows)"))
+
+
+def lane_vectorization(cfg) -> dict:
+    """What LLVM made of the lane kernel for ``cfg``'s model, in this process's build (Numba's
+    default CPU features, under which LLVM prefers 256-bit vectors on AVX-512 CPUs):
+    `runtime.lanes.vector_report` counts by kind/register, the lane count, and the packed FMAs
+    (none expected: without fast-math LLVM does not contract, which keeps every lane
+    bit-identical to the scalar kernel)."""
+    import pandas as pd
+
+    from sartmd_sym import batch
+    from sartmd_sym.runtime import lanes
+
+    pk = batch._prepared_groups(pd.DataFrame({"absorber.mass": [cfg.absorber.mass]}), cfg, {})[0][2]
+    L = lanes.LANES
+    cp = np.repeat(pk.CP[:1], L)
+    args = (np.zeros((pk.X0.shape[1], L)), np.zeros((pk.P.shape[1], L)), cp, pk.E[0].copy(),
+            np.zeros(0), np.repeat(pk.n_win[:1], L), np.repeat(pk.NOISE[:1], L, axis=0),
+            np.repeat(pk.n_noise[:1], L), np.zeros((len(batch.core.stat_names(pk.model)), L)),
+            np.zeros((batch.core.N_INFO, L)))
+    counts = lanes.vector_report(int(pk.CP[0]["model"]), args)
+    return {"lanes": L, "counts": counts}
+
+
+def _vec_text(vec: dict) -> str:
+    counts = vec["counts"]
+    if not counts:
+        return "none: the lane loops were NOT vectorized"
+    by_reg: dict[str, int] = {}
+    for key, k in counts.items():
+        by_reg[key.split("/")[1]] = by_reg.get(key.split("/")[1], 0) + k
+    wide = "zmm" if by_reg.get("zmm") else "ymm" if by_reg.get("ymm") else "xmm"
+    fma = sum(k for key, k in counts.items() if key.startswith("fma/"))
+    parts = ", ".join(f"{k} {key}" for key, k in sorted(counts.items(), key=lambda kv: -kv[1]))
+    return (f"vectorized: {parts} ({wide} = {dict(zmm=8, ymm=4, xmm=2)[wide]} lanes per "
+            f"instruction); packed FMA: {fma} (no contraction without fast-math: kept so every lane "
+            "is bit-identical to the scalar kernel)")
 
 
 def _numba_threads() -> int:

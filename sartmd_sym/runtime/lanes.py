@@ -164,7 +164,8 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                           np.empty((m, L)))
     U = np.zeros((n_in, L))
     ucol = np.zeros(n_in)
-    pcol = np.empty(p.shape[0])
+    SD = np.empty(L)  # the lanes' actuator rates in a stage
+    PT = np.ascontiguousarray(p.T)  # each lane's parameters as a row (the scalar calls take them)
     zcol = np.empty(m)
     prev = np.zeros((n3, L))
     prev2 = np.zeros((n3, L))
@@ -243,22 +244,18 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                         if f == f:
                             f_d[l] = f
                             f_p = f * (1.0 + noise[n_upd[l] % noise.shape[0]]) if noise.shape[0] else f
-                            for j in range(pcol.shape[0]):
-                                pcol[j] = p[j, l]
-                            cmd[l] = core.tune(model_id, f_p, pcol, cp)
+                            cmd[l] = core.tune(model_id, f_p, PT[l], cp)
                             n_upd[l] += 1
                 else:
                     f = exc.frequency_hz(t, exc_kind, e)
                     if f == f and f > 0.0:
                         f_d[l] = f
                         f_p = f * (1.0 + noise[n_upd[l] % noise.shape[0]]) if noise.shape[0] else f
-                        for j in range(pcol.shape[0]):
-                            pcol[j] = p[j, l]
-                        cmd[l] = core.tune(model_id, f_p, pcol, cp)
+                        cmd[l] = core.tune(model_id, f_p, PT[l], cp)
                         n_upd[l] += 1
 
         _stage(model_id, t, Z, f0, cmd, p, U, K1, tau, rate, scale, limits, any_limits, fmax, pmax,
-               ucol, pcol, zcol, n2, ti, ri, ai, fi, has_tunable)
+               ucol, PT, zcol, SD, n2, ti, ri, ai, fi, has_tunable)
         # statistics at t, lane by lane
         for l in range(L):
             if not alive[l]:
@@ -305,9 +302,7 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                     zcol[j] = Z[j, l]
                 for j in range(n_in):
                     ucol[j] = U[j, l]
-                for j in range(pcol.shape[0]):
-                    pcol[j] = p[j, l]
-                f_act = dispatch.actuator_force(model_id, t, zcol, ucol, pcol)
+                f_act = dispatch.actuator_force(model_id, t, zcol, ucol, PT[l])
                 p_act = f_act * (ucol[ri] if ri >= 0 else K1[n2, l] * scale[l])
                 if step < n_steps:
                     b = core.INFO_BUDGET
@@ -327,17 +322,17 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
             for l in range(L):
                 ZT[j, l] = Z[j, l] + h2 * K1[j, l]
         _stage(model_id, t + h2, ZT, fh, cmd, p, U, K2, tau, rate, scale, limits, any_limits, fmax,
-               pmax, ucol, pcol, zcol, n2, ti, ri, ai, fi, has_tunable)
+               pmax, ucol, PT, zcol, SD, n2, ti, ri, ai, fi, has_tunable)
         for j in range(m):
             for l in range(L):
                 ZT[j, l] = Z[j, l] + h2 * K2[j, l]
         _stage(model_id, t + h2, ZT, fh, cmd, p, U, K3, tau, rate, scale, limits, any_limits, fmax,
-               pmax, ucol, pcol, zcol, n2, ti, ri, ai, fi, has_tunable)
+               pmax, ucol, PT, zcol, SD, n2, ti, ri, ai, fi, has_tunable)
         for j in range(m):
             for l in range(L):
                 ZT[j, l] = Z[j, l] + dt * K3[j, l]
         _stage(model_id, t + dt, ZT, f1, cmd, p, U, K4, tau, rate, scale, limits, any_limits, fmax,
-               pmax, ucol, pcol, zcol, n2, ti, ri, ai, fi, has_tunable)
+               pmax, ucol, PT, zcol, SD, n2, ti, ri, ai, fi, has_tunable)
         f0 = f1
         for j in range(m):
             for l in range(L):
@@ -359,11 +354,10 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits, fmax, pmax,
-           ucol, pcol, zcol, n2, ti, ri, ai, fi, has_tunable):  # pragma: no cover - compiled
+           ucol, PT, zcol, SD, n2, ti, ri, ai, fi, has_tunable):  # pragma: no cover - compiled
     """dz/dt of every lane (``integrator._deriv``): the actuator's rate and the model's inputs,
     then the generated right-hand side on each lane's column — the loop LLVM vectorizes."""
     L = Z.shape[1]
-    SD = np.empty(L)
     if has_tunable:
         for l in range(L):
             sdot = (cmd[l] - Z[n2, l]) / tau[l]
@@ -386,9 +380,7 @@ def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_li
                     zcol[j] = Z[j, l]
                 for j in range(U.shape[0]):
                     ucol[j] = U[j, l]
-                for j in range(pcol.shape[0]):
-                    pcol[j] = p[j, l]
-                f = dispatch.actuator_force(model_id, t, zcol, ucol, pcol)
+                f = dispatch.actuator_force(model_id, t, zcol, ucol, PT[l])
                 sdot = SD[l]
                 limited = sdot
                 if abs(f) > fmax[l] and f * sdot > 0.0:
