@@ -88,3 +88,37 @@ def test_lane_kernel_memory_is_per_call(base, monkeypatch):
     finally:
         tracemalloc.stop()
     assert peak < 64 * 801 * 13 * 8 / 4, f"peak traced memory {peak / 1e6:.2f} MB"
+
+
+def test_uniform_peaks_take_the_vectorized_statistics(mixed, base):
+    """All lanes alive and one peak mode: the branch-free statistics (selects), still equal."""
+    d = mixed.drop(columns=["simulation.peaks"]).iloc[:9]
+    cfg = with_overrides(base, {"simulation.peaks": "interpolated"})
+    pd.testing.assert_frame_equal(simulate_batch(d, cfg, kernel="lanes"),
+                                  simulate_batch(d, cfg, kernel="scalar"), check_exact=True)
+
+
+def test_branch_free_peaks_equal_the_loop_s():
+    from sartmd_sym.runtime import integrator as core
+
+    rng = np.random.default_rng(1)
+    cases = [tuple(rng.standard_normal(4)) for _ in range(300)]
+    cases += [(1.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 0.0), (1.0, 1.0, 2.0, 1.0),  # a = 0, b = 0
+              (1.0, 2.0, 1.0, -2.0), (0.5, 3.0, 0.2, -3.0), (-1.0, 0.0, 1.0, 6.0)]
+    for c in cases:
+        assert lanes._hermite_peak(*c) == core.hermite_peak(*c), c
+        assert lanes._parabola_peak(*c[:3]) == core.parabola_peak(*c[:3]), c
+    assert lanes._parabola_peak(1.0, 2.0, 3.0) == core.parabola_peak(1.0, 2.0, 3.0)  # curv = 0
+
+
+def test_shared_stft_of_the_excitation_is_each_lane_s_own(base):
+    """Every lane runs the same STFT of the excitation force (one sliding DFT for the group),
+    with its own off-tuning draws, design and tuning law: still the scalar kernel's numbers."""
+    rng = np.random.default_rng(9)
+    n = 11
+    d = pd.DataFrame({"absorber.gear_ratio": rng.uniform(3.0, 5.0, n),
+                      "absorber.mass": rng.uniform(1.3, 1.8, n),
+                      "tuner.off_tune": rng.uniform(0.0, 0.2, n), "tuner.seed": np.arange(n)})
+    got = simulate_batch(d, base, kernel="lanes")
+    pd.testing.assert_frame_equal(got, simulate_batch(d, base, kernel="scalar"), check_exact=True)
+    assert got["tuner_updates"].min() > 0 and got["primary.x_max_cm"].nunique() == n

@@ -9,7 +9,8 @@ LLVM's loop vectorizer turns into packed instructions, one lane per vector eleme
 (`vector_report` counts them in the assembly). ``numba.prange`` runs the lane groups in parallel.
 
 Each lane keeps its own tuner (fixed, STFT as a sliding DFT, or ideal, with its own off-tuning
-draws), actuator state (lag, rate, force and power limits) and statistics (peaks, interpolated
+draws; when every lane of a group runs the same STFT of the excitation force, the group computes
+that one sliding DFT once and each lane applies its own draw and tuning law), actuator state (lag, rate, force and power limits) and statistics (peaks, interpolated
 peaks, RMS, the actuator's budget, blow-up information); those parts run lane by lane (their
 branches do not vectorize) and call the very functions the scalar loop calls.
 
@@ -170,6 +171,12 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     prev = np.zeros((n3, L))
     prev2 = np.zeros((n3, L))
     alive = np.ones(L, np.bool_)
+    n_alive = L
+    CHK = np.zeros(L)
+    peaks0 = cps[0].peaks > 0
+    uniform_peaks = True
+    for l in range(L):
+        uniform_peaks = uniform_peaks and (cps[l].peaks > 0) == peaks0
     n_upd = np.zeros(L, np.int64)
     f_d = np.full(L, math.nan)
 
@@ -201,6 +208,15 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
         TAIL[l, :, :n_ang[l]] = tail
         EE[l, :, :n_ang[l]] = E
         IDX[l, :n_bin[l]] = idx
+    # one STFT for the whole group when every lane's is the same analysis of the excitation
+    shared = has_tunable
+    for l in range(L):
+        cp = cps[l]
+        shared = shared and (cp.tuner == TunerKind.STFT and cp.signal_coord < 0
+                             and n_win[l] == n_win[0] and cp.nfft == c0.nfft
+                             and cp.k_lo == c0.k_lo and cp.k_hi == c0.k_hi and cp.hop == c0.hop
+                             and cp.sample_every == c0.sample_every
+                             and cp.interpolate == c0.interpolate)
     Y = np.zeros((L, 2, a_max))
     PH = np.zeros((L, 2, a_max))
     PH[:, 0, :] = 1.0
@@ -223,8 +239,29 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     f0 = exc.force(0.0, exc_kind, e, rec)
     for step in range(n_steps + 1):
         t = step * dt
-        # sampled-data tuners, lane by lane (as integrator._loop)
-        if has_tunable:
+        # sampled-data tuners (as integrator._loop)
+        if shared and step % c0.sample_every == 0:
+            # every lane analyses the same excitation force with the same STFT: one sliding DFT
+            # for the group (lane 0's), each lane its own off-tuning draw and tuning law
+            window = max(n_win[0], 1)
+            count[0], total[0] = stft.sliding_push(
+                Y[0, :, :n_ang[0]], ROT[0, :, :n_ang[0]], TAIL[0, :, :n_ang[0]],
+                PH[0, :, :n_ang[0]], BUF[0, :window], count[0], total[0], f0)
+            if count[0] >= window and (count[0] - window) % c0.hop == 0:
+                fs = 1.0 / (c0.sample_every * dt)
+                f = stft.sliding_dominant_frequency(
+                    Y[0, :, :n_ang[0]], EE[0, :, :n_ang[0]], IDX[0, :n_bin[0]], count[0],
+                    total[0], window, fs, max(c0.nfft, 1), c0.k_lo, c0.interpolate > 0)
+                if f == f:
+                    for l in range(L):
+                        if not alive[l]:
+                            continue
+                        noise = noises[l, :n_noise[l]]
+                        f_d[l] = f
+                        f_p = f * (1.0 + noise[n_upd[l] % noise.shape[0]]) if noise.shape[0] else f
+                        cmd[l] = core.tune(model_id, f_p, PT[l], cps[l])
+                        n_upd[l] += 1
+        elif has_tunable and not shared:
             for l in range(L):
                 cp = cps[l]
                 if cp.tuner == TunerKind.FIXED or step % cp.sample_every != 0 or not alive[l]:
@@ -256,47 +293,91 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
 
         _stage(model_id, t, Z, f0, cmd, p, U, K1, tau, rate, scale, limits, any_limits, fmax, pmax,
                ucol, PT, zcol, SD, n2, ti, ri, ai, fi, has_tunable)
-        # statistics at t, lane by lane
+        # statistics at t: every lane alive and one peak mode -> loops over the lanes that
+        # vectorize (branch-free selects, the same comparisons as integrator._loop); else lane
+        # by lane
+        fast = n_alive == L and uniform_peaks
+        if fast:
+            for l in range(L):
+                CHK[l] = 0.0
+            for j in range(m):  # x * 0 is NaN exactly when x is not finite
+                for l in range(L):
+                    CHK[l] += Z[j, l] * 0.0 + K1[j, l] * 0.0
+            for l in range(L):
+                if CHK[l] != CHK[l]:
+                    fast = False
+        if fast:
+            hermite = peaks0 and step >= 1
+            parabola = peaks0 and step >= 2
+            for c in range(n):
+                j = 3 * c
+                for l in range(L):
+                    r0, r1, r2 = Z[c, l], Z[n + c, l], K1[n + c, l]
+                    s0, s1, s2 = stats[j, l], stats[j + 1, l], stats[j + 2, l]
+                    a = abs(r0)
+                    s0 = a if a > s0 else s0
+                    a = abs(r1)
+                    s1 = a if a > s1 else s1
+                    a = abs(r2)
+                    s2 = a if a > s2 else s2
+                    stats[n3 + j, l] += r0 * r0
+                    stats[n3 + j + 1, l] += r1 * r1
+                    stats[n3 + j + 2, l] += r2 * r2
+                    if hermite:
+                        a = _hermite_peak(prev[j, l], prev[j + 1, l] * dt, r0, r1 * dt)
+                        s0 = a if a > s0 else s0
+                        a = _hermite_peak(prev[j + 1, l], prev[j + 2, l] * dt, r1, r2 * dt)
+                        s1 = a if a > s1 else s1
+                    if parabola:
+                        a = _parabola_peak(prev2[j + 2, l], prev[j + 2, l], r2)
+                        s2 = a if a > s2 else s2
+                    stats[j, l], stats[j + 1, l], stats[j + 2, l] = s0, s1, s2
+                if peaks0:
+                    for l in range(L):
+                        prev2[j + 2, l] = prev[j + 2, l]
+                        prev[j, l], prev[j + 1, l], prev[j + 2, l] = Z[c, l], Z[n + c, l], K1[n + c, l]
         for l in range(L):
             if not alive[l]:
                 continue
-            finite = True
-            for j in range(m):
-                if not math.isfinite(Z[j, l]) or not math.isfinite(K1[j, l]):
-                    finite = False
-            if not finite:
-                alive[l] = False
-                info[1, l] = step
-                info[3, l] = t
-                info[4, l] = core.INFO_STATE
-                continue
-            peaks = cps[l].peaks > 0
-            for c in range(n):
-                for k in range(3):
-                    r = Z[c, l] if k == 0 else (Z[n + c, l] if k == 1 else K1[n + c, l])
-                    a = abs(r)
-                    j = 3 * c + k
-                    if a > stats[j, l]:
-                        stats[j, l] = a
-                    stats[n3 + j, l] += r * r
-                if peaks and step >= 1:
-                    j = 3 * c
-                    a = core.hermite_peak(prev[j, l], prev[j + 1, l] * dt, Z[c, l], Z[n + c, l] * dt)
-                    if a > stats[j, l]:
-                        stats[j, l] = a
-                    a = core.hermite_peak(prev[j + 1, l], prev[j + 2, l] * dt, Z[n + c, l],
-                                          K1[n + c, l] * dt)
-                    if a > stats[j + 1, l]:
-                        stats[j + 1, l] = a
-                    if step >= 2:
-                        a = core.parabola_peak(prev2[j + 2, l], prev[j + 2, l], K1[n + c, l])
-                        if a > stats[j + 2, l]:
-                            stats[j + 2, l] = a
-            if peaks:
+            if not fast:
+                finite = True
+                for j in range(m):
+                    if not math.isfinite(Z[j, l]) or not math.isfinite(K1[j, l]):
+                        finite = False
+                if not finite:
+                    alive[l] = False
+                    n_alive -= 1
+                    info[1, l] = step
+                    info[3, l] = t
+                    info[4, l] = core.INFO_STATE
+                    continue
+                peaks = cps[l].peaks > 0
                 for c in range(n):
-                    j = 3 * c
-                    prev2[j + 2, l] = prev[j + 2, l]
-                    prev[j, l], prev[j + 1, l], prev[j + 2, l] = Z[c, l], Z[n + c, l], K1[n + c, l]
+                    for k in range(3):
+                        r = Z[c, l] if k == 0 else (Z[n + c, l] if k == 1 else K1[n + c, l])
+                        a = abs(r)
+                        j = 3 * c + k
+                        if a > stats[j, l]:
+                            stats[j, l] = a
+                        stats[n3 + j, l] += r * r
+                    if peaks and step >= 1:
+                        j = 3 * c
+                        a = core.hermite_peak(prev[j, l], prev[j + 1, l] * dt, Z[c, l], Z[n + c, l] * dt)
+                        if a > stats[j, l]:
+                            stats[j, l] = a
+                        a = core.hermite_peak(prev[j + 1, l], prev[j + 2, l] * dt, Z[n + c, l],
+                                              K1[n + c, l] * dt)
+                        if a > stats[j + 1, l]:
+                            stats[j + 1, l] = a
+                        if step >= 2:
+                            a = core.parabola_peak(prev2[j + 2, l], prev[j + 2, l], K1[n + c, l])
+                            if a > stats[j + 2, l]:
+                                stats[j + 2, l] = a
+                if peaks:
+                    for c in range(n):
+                        j = 3 * c
+                        prev2[j + 2, l] = prev[j + 2, l]
+                        prev[j, l], prev[j + 1, l], prev[j + 2, l] = Z[c, l], Z[n + c, l], K1[n + c, l]
             if has_tunable:  # U holds the inputs at (t, z) from the k1 stage
                 for j in range(m):
                     zcol[j] = Z[j, l]
@@ -350,6 +431,39 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                     info[4, l] = core.INFO_STATISTICS
                     break
         info[2, l] = n_upd[l]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _hermite_peak(p0, m0, p1, m1):  # pragma: no cover - compiled
+    """``integrator.hermite_peak`` without branches (selects), so a loop over lanes vectorizes:
+    the same candidates, the same arithmetic, the same comparisons, hence the same value."""
+    a = 2.0 * (p0 - p1) + m0 + m1
+    b = 3.0 * (p1 - p0) - 2.0 * m0 - m1
+    x0, x1 = abs(p0), abs(p1)
+    best = x1 if x1 > x0 else x0
+    disc = b * b - 3.0 * a * m0
+    root = math.sqrt(disc) if disc >= 0.0 else 0.0
+    cubic = (a != 0.0) & (disc >= 0.0)
+    den = 3.0 * a if a != 0.0 else 1.0
+    s = (-b + root) / den
+    v = abs(((a * s + b) * s + m0) * s + p0)
+    best = v if cubic & (0.0 < s) & (s < 1.0) & (v > best) else best
+    s = (-b - root) / den
+    v = abs(((a * s + b) * s + m0) * s + p0)
+    best = v if cubic & (0.0 < s) & (s < 1.0) & (v > best) else best
+    s = -m0 / (2.0 * b if b != 0.0 else 1.0)
+    v = abs((b * s + m0) * s + p0)
+    best = v if (a == 0.0) & (b != 0.0) & (0.0 < s) & (s < 1.0) & (v > best) else best
+    return best
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _parabola_peak(y0, y1, y2):  # pragma: no cover - compiled
+    """``integrator.parabola_peak`` without branches (selects)."""
+    a1 = abs(y1)
+    curv = y0 - 2.0 * y1 + y2
+    v = abs(y1 - (y2 - y0) * (y2 - y0) / (8.0 * (curv if curv != 0.0 else 1.0)))
+    return v if (a1 >= abs(y0)) & (a1 >= abs(y2)) & (curv != 0.0) else a1
 
 
 @njit(cache=True, inline="always", error_model="numpy")
