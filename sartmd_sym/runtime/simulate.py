@@ -284,10 +284,10 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
 
 #: Result.summary() blocks: the host ("primary") and the device's stroke ("absorber").
 SUMMARY_BLOCKS = (("primary", "HOST"), ("absorber", "STROKE"))
-_SUMMARY_KEYS = (("x", "", "cm"), ("v", "_dot", "cm_s"), ("a", "_ddot", "cm_s2"))
+SUMMARY_KEYS = (("x", "", "cm"), ("v", "_dot", "cm_s"), ("a", "_ddot", "cm_s2"))
 #: A coordinate's summary keys and factor by its SI unit: a length in the paper's cm (×100), an
 #: angle (the pendulum's stroke θ) in rad, rad/s, rad/s² (×1).
-SUMMARY_UNITS = {"m": (_SUMMARY_KEYS, 100.0),
+SUMMARY_UNITS = {"m": (SUMMARY_KEYS, 100.0),
                  "rad": ((("x", "", "rad"), ("v", "_dot", "rad_s"), ("a", "_ddot", "rad_s2")), 1.0)}
 
 
@@ -423,6 +423,9 @@ def uncontrolled(cfg: Config) -> Config:
 
 
 PI_KEYS = ("d_max", "v_max", "a_max", "d_rms", "v_rms", "a_rms")
+#: (rate suffix, statistic) of each of ``PI_KEYS``
+PI_STATS = (("", "max"), ("_dot", "max"), ("_ddot", "max"), ("", "rms"), ("_dot", "rms"),
+            ("_ddot", "rms"))
 
 
 def performance_indices(controlled: Result, reference: Result) -> dict:
@@ -434,8 +437,7 @@ def performance_indices(controlled: Result, reference: Result) -> dict:
     host = model_info(controlled.model)["COORDS"][model_info(controlled.model)["HOST"]]
     ref_host = model_info(reference.model)["COORDS"][model_info(reference.model)["HOST"]]
     out = {}
-    for key, (kind, stat) in zip(PI_KEYS, (("", "max"), ("_dot", "max"), ("_ddot", "max"),
-                                           ("", "rms"), ("_dot", "rms"), ("_ddot", "rms"))):
+    for key, (kind, stat) in zip(PI_KEYS, PI_STATS):
         num, den = controlled.stats[f"{host}{kind}_{stat}"], reference.stats[f"{ref_host}{kind}_{stat}"]
         out[key] = num / den if den != 0.0 else math.nan
     return out

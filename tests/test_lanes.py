@@ -1,0 +1,124 @@
+"""The lane kernel (sartmd_sym.runtime.lanes): designs in SIMD lanes, bit-identical to the scalar
+kernel on a batch mixing tuners, peak modes, actuator limits and varied parameters."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sartmd_sym import batch
+from sartmd_sym.batch import simulate_batch
+from sartmd_sym.config import config_from_dict, paper_case_dict, with_overrides
+from sartmd_sym.runtime import lanes
+
+
+@pytest.fixture(scope="module")
+def base():
+    return with_overrides(config_from_dict(paper_case_dict()),
+                          {"simulation.t_end": 0.4, "simulation.dt": 5e-4, "tuner.off_tune": 0.1,
+                           "excitation.ramp_rate": 60.0, "excitation.t_acc": 0.4})
+
+
+@pytest.fixture(scope="module")
+def mixed(base):
+    """19 designs of one model (3 lane groups with AVX-512, the last padded): STFT, fixed and
+    ideal tuners, sampled and interpolated peaks, a force limit on some, numeric fields varied."""
+    stft = dict(paper_case_dict()["tuner"], off_tune=0.1)
+    tuners = [stft, {"kind": "fixed", "beta": 0.45}, {"kind": "ideal", "sample_rate": 1000.0,
+                                                      "off_tune": 0.05}]
+    rng = np.random.default_rng(5)
+    n = 19
+    return pd.DataFrame({
+        "tuner": [tuners[i % 3] for i in range(n)],
+        "simulation.peaks": ["interpolated" if i % 2 else "samples" for i in range(n)],
+        "absorber.mass": rng.uniform(1.3, 1.8, n),
+        "absorber.gear_ratio": rng.uniform(3.0, 5.0, n),
+        "absorber.damping_ratio": rng.uniform(0.002, 0.02, n),
+        "primary.stiffness": rng.uniform(2.3e6, 2.6e6, n),
+        "actuator.time_constant": rng.uniform(0.01, 0.04, n),
+        "actuator.force_max": np.where(np.arange(n) % 4 == 1, 2.0, np.inf),
+    })
+
+
+def test_lanes_equal_the_scalar_kernel_bit_for_bit(mixed, base, monkeypatch):
+    calls = []
+    real = lanes.run
+    monkeypatch.setattr(lanes, "run", lambda *a: calls.append(a[1].shape[0]) or real(*a))
+    got = simulate_batch(mixed, base, kernel="lanes")
+    assert calls and max(calls) == len(mixed)  # every design row in one lane-kernel call
+    monkeypatch.undo()
+    want = simulate_batch(mixed, base, kernel="scalar")
+    pd.testing.assert_frame_equal(got, want, check_exact=True)
+    # the mix matters: tuners, limits and parameters change the response
+    assert got["primary.x_max_cm"].nunique() == len(mixed)
+    assert (got["tuner_updates"][1::3] == 0).all() and (got["tuner_updates"][0::3] > 0).all()
+
+
+def test_supports_only_one_dt_steps_and_excitation():
+    cp = np.zeros(3, dtype=batch.core.CONTROL_DTYPE)
+    e, rec, n_rec = np.zeros((3, 9)), np.zeros((3, 1)), np.zeros(3, np.int64)
+    assert lanes.supports(cp, e, rec, n_rec, 0)
+    assert not lanes.supports(cp, e, rec, n_rec, 10)  # histories: the scalar kernel
+    other = cp.copy()
+    other["dt"][1] = 1e-3
+    assert not lanes.supports(other, e, rec, n_rec, 0)
+    e2 = e.copy()
+    e2[2, 0] = 1.0
+    assert not lanes.supports(cp, e2, rec, n_rec, 0)
+
+
+def test_kernel_argument(base):
+    with pytest.raises(ValueError, match="kernel must be one of 'auto', 'lanes', 'scalar'"):
+        simulate_batch(pd.DataFrame({"absorber.mass": [1.5]}), base, kernel="simd")
+    assert batch.lane_min_rows() == 2 * lanes.LANES * batch.numba.get_num_threads()
+
+
+def test_lane_kernel_memory_is_per_call(base, monkeypatch):
+    """The lane kernel's working arrays are O(rows of a call): a 64-row call allocates a few
+    times its packed input, not histories (a 0.4 s run's would be 801 x 13 x 8 B per design)."""
+    import tracemalloc
+
+    d = pd.DataFrame({"absorber.mass": np.linspace(1.3, 1.8, 64)})
+    simulate_batch(d.iloc[:2], base, kernel="lanes")
+    tracemalloc.start()
+    try:
+        simulate_batch(d, base, kernel="lanes")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 64 * 801 * 13 * 8 / 4, f"peak traced memory {peak / 1e6:.2f} MB"
+
+
+def test_uniform_peaks_take_the_vectorized_statistics(mixed, base):
+    """All lanes alive and one peak mode: the branch-free statistics (selects), still equal."""
+    d = mixed.drop(columns=["simulation.peaks"]).iloc[:9]
+    cfg = with_overrides(base, {"simulation.peaks": "interpolated"})
+    pd.testing.assert_frame_equal(simulate_batch(d, cfg, kernel="lanes"),
+                                  simulate_batch(d, cfg, kernel="scalar"), check_exact=True)
+
+
+def test_branch_free_peaks_equal_the_loop_s():
+    from sartmd_sym.runtime import integrator as core
+
+    rng = np.random.default_rng(1)
+    cases = [tuple(rng.standard_normal(4)) for _ in range(300)]
+    cases += [(1.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 0.0), (1.0, 1.0, 2.0, 1.0),  # a = 0, b = 0
+              (1.0, 2.0, 1.0, -2.0), (0.5, 3.0, 0.2, -3.0), (-1.0, 0.0, 1.0, 6.0)]
+    for c in cases:
+        assert lanes._hermite_peak(*c) == core.hermite_peak(*c), c
+        assert lanes._parabola_peak(*c[:3]) == core.parabola_peak(*c[:3]), c
+    assert lanes._parabola_peak(1.0, 2.0, 3.0) == core.parabola_peak(1.0, 2.0, 3.0)  # curv = 0
+
+
+def test_shared_stft_of_the_excitation_is_each_lane_s_own(base):
+    """Every lane runs the same STFT of the excitation force (one sliding DFT for the group),
+    with its own off-tuning draws, design and tuning law: still the scalar kernel's numbers."""
+    rng = np.random.default_rng(9)
+    n = 11
+    d = pd.DataFrame({"absorber.gear_ratio": rng.uniform(3.0, 5.0, n),
+                      "absorber.mass": rng.uniform(1.3, 1.8, n),
+                      "tuner.off_tune": rng.uniform(0.0, 0.2, n), "tuner.seed": np.arange(n)})
+    got = simulate_batch(d, base, kernel="lanes")
+    pd.testing.assert_frame_equal(got, simulate_batch(d, base, kernel="scalar"), check_exact=True)
+    assert got["tuner_updates"].min() > 0 and got["primary.x_max_cm"].nunique() == n
