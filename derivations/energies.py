@@ -19,19 +19,35 @@ brackets):
   θ1 = (x + u)/R1: the "equivalent TMD of mass M̄" the paper reasons with (at frozen β exactly a
   TMD of mass M̄; the reconstructed reading of eqs 20-25 is neither coupling, see verification)
 
-The two-degree-of-freedom models all use q = (x, u): x the primary's absolute displacement and
-u the absorber's stroke relative to it, so the runtime treats them alike.
+The two-degree-of-freedom models all use q = (x, u): x the primary's displacement relative to the
+ground and u the absorber's stroke relative to the primary, so the runtime treats them alike. The
+ground's displacement x_g(t) is a specified input (``on_sdof_host``, ``primary_sdof``): kinetic
+energies use absolute velocities (host ẋ_g + ẋ, box ẋ_g + ẋ + u̇), so a base motion's inertial
+load −m ẍ_g on every mass comes out of Lagrange's equations; springs, dashpots, the rack and an
+inerter act on relative motions. With x_g ≡ 0 the equations are those of a fixed ground.
 """
 
 from __future__ import annotations
 
+import dataclasses
+
 import sympy as sp
 from sympy.physics.mechanics import Point, ReferenceFrame
 
-from sartmd_sym.derivations.symbols import C, C_p, K, K_p, M, M_p, P, R, theta0, u, u0, x
+from sartmd_sym.derivations.symbols import C, C_p, K, K_p, M, M_p, P, R, theta0, u, u0, x, x_g, x_r
 from sartmd_sym.symbolic.model import EnergyModel, Load
 
 half = sp.Rational(1, 2)
+
+
+def host_velocity():
+    """Absolute velocity of the host, ẋ_g + ẋ (m/s): x is relative to the ground."""
+    return x_g.diff() + x.diff()
+
+
+def box_velocity():
+    """Absolute velocity of a device's box riding on the host, ẋ_g + ẋ + u̇ (m/s)."""
+    return host_velocity() + u.diff()
 
 
 def _frame_and_point(name: str, velocity) -> tuple[ReferenceFrame, Point]:
@@ -64,14 +80,16 @@ def rolling_sdof() -> EnergyModel:
 
 
 def primary_sdof() -> EnergyModel:
-    """The primary structure alone (translational SDOF): the uncontrolled reference."""
+    """The primary structure alone (translational SDOF): the uncontrolled reference; x relative
+    to the ground, whose displacement x_g(t) is an input (the load points move with ẋ, the
+    ground being the frame the dashpot and the force act in)."""
     frame, primary = _frame_and_point("S", x.diff())
     return EnergyModel(
         name="primary_sdof",
         title="primary structure alone (uncontrolled)",
         source="Section 5",
         q=(x,),
-        T_raw=half * M_p * x.diff() ** 2,
+        T_raw=half * M_p * host_velocity() ** 2,
         constraints=(),
         U=half * K_p * x**2,
         loads=(
@@ -79,9 +97,10 @@ def primary_sdof() -> EnergyModel:
             Load("damper C_p", "dissipative", primary, -C_p * x.diff() * frame.x),
         ),
         frame=frame,
-        inputs=(P,),
+        inputs=(P, x_g),
         params=(M_p, K_p, C_p),
         host=x,
+        ground=x_g,
     )
 
 
@@ -102,20 +121,34 @@ def _two_dof_loads(frame, spring_damper_c):
 
 def on_sdof_host(name: str, title: str, source: str, *, T_dev, constraints, U_dev, damper,
                  inputs: tuple, params: tuple, notes: tuple = ()) -> EnergyModel:
-    """A device on the SDOF primary: q = (x, u), x the primary's absolute displacement, u the
-    device's stroke relative to it.
+    """A device on the SDOF primary: q = (x, u), x the primary's displacement relative to the
+    ground, u the device's stroke relative to the primary.
 
-    ``T_dev`` and ``U_dev`` are the device's energies written with the box velocity ẋ + u̇;
-    ``damper`` is the coefficient of the dashpot across the stroke; the primary brings
-    ½ M_p ẋ², ½ K_p x², its dashpot C_p and the force P.
+    ``T_dev`` and ``U_dev`` are the device's energies written with the box's absolute velocity
+    ``box_velocity()`` = ẋ_g + ẋ + u̇ (what is referenced to the ground, a rack or an inerter,
+    with ẋ + u̇); ``damper`` is the coefficient of the dashpot across the stroke; the primary
+    brings ½ M_p (ẋ_g + ẋ)², ½ K_p x², its dashpot C_p and the force P. The ground's
+    displacement x_g is the last input (its acceleration ẍ_g enters the equations).
     """
     frame = ReferenceFrame("N")
     return EnergyModel(
         name=name, title=title, source=source, q=(x, u),
-        T_raw=half * M_p * x.diff() ** 2 + T_dev, constraints=constraints,
+        T_raw=half * M_p * host_velocity() ** 2 + T_dev, constraints=constraints,
         U=half * K_p * x**2 + U_dev, loads=_two_dof_loads(frame, damper), frame=frame,
-        inputs=inputs, params=(M_p, K_p, C_p) + tuple(params), notes=notes, host=x, stroke=u,
+        inputs=tuple(inputs) + (x_g,), params=(M_p, K_p, C_p) + tuple(params), notes=notes,
+        host=x, stroke=u, ground=x_g,
     )
+
+
+def on_sdof_host_referenced(name: str, title: str, source: str, *, T_dev, constraints, U_dev, damper,
+                            inputs: tuple, params: tuple, notes: tuple = ()) -> EnergyModel:
+    """``on_sdof_host`` with a third coordinate: q = (x, x_r, u), x_r the displacement (relative
+    to the ground) of the structure the device's rotation is referenced to, another floor of a
+    frame. Nothing of the reference's own (mass, spring) is in the model: a frame brings it
+    (``runtime.integrator._frame_rhs``); the device's energies hold x_r where its rack sits."""
+    base = on_sdof_host(name, title, source, T_dev=T_dev, constraints=constraints, U_dev=U_dev,
+                        damper=damper, inputs=inputs, params=params, notes=notes)
+    return dataclasses.replace(base, q=(x, x_r, u), reference=x_r)
 
 
 def alone_on_rigid_host(name: str, title: str, source: str, *, T, U, damper, inputs: tuple,

@@ -20,7 +20,7 @@ from sympy.physics.mechanics import Point, ReferenceFrame, dynamicsymbols
 from sartmd_sym.symbolic.model import EnergyModel, Load
 
 x_lo, x_up = dynamicsymbols("x_lo x_up")  # floor below and floor above, relative to the ground
-x_g = dynamicsymbols("x_g")  # ground displacement (absolute), a specified input
+from sartmd_sym.derivations.symbols import x_g  # noqa: E402  ground displacement, a specified input
 m_s, k_s, c_s = sp.symbols("m_s k_s c_s", positive=True)  # floor mass, storey stiffness, dashpot
 
 SYMBOLS = {

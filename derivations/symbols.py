@@ -19,12 +19,14 @@ t = dynamicsymbols._t
 u0, theta0 = dynamicsymbols("u0 theta0")  # rolling cylinder: centre displacement, rotation
 u, theta1, theta2 = dynamicsymbols("u theta1 theta2")  # absorber: box displacement, gear, flywheel
 x = dynamicsymbols("x")  # primary displacement (absolute)
+x_r = dynamicsymbols("x_r")  # a reference floor's displacement (relative to the ground)
 y = dynamicsymbols("y")  # absorber box, absolute (= x + u): the coordinate of the reconstructed eqs 20-25
 
 # --- inputs (specified functions of time) -------------------------------------------------------
 P = dynamicsymbols("P")  # external force
 R2 = dynamicsymbols("R2")  # flywheel radius, set by the umbrella mechanism
 beta = dynamicsymbols("beta")  # radius ratio R2/R1 (the paper's form of the same input)
+x_g = dynamicsymbols("x_g")  # ground displacement (absolute); the coordinates are relative to it
 
 # --- parameters ---------------------------------------------------------------------------------
 pos = dict(positive=True)
@@ -44,9 +46,11 @@ GLOSSARY: dict[str, tuple[str, str]] = {
     "theta1": ("rad", "rotation of the rolling gear M1"),
     "theta2": ("rad", "rotation of the flywheel M2"),
     "x": ("m", "primary displacement"),
+    "x_r": ("m", "displacement of the floor a device's rack or inerter is referenced to"),
     "y": ("m", "absorber box displacement, absolute (y = x + u)"),
     "P": ("N", "external force on the primary (on the device when it stands alone)"),
     "R2": ("m", "flywheel radius R2(t)"),
+    "x_g": ("m", "ground displacement"),
     "beta": ("-", "radius ratio β = R2/R1"),
     "M": ("kg", "mass of the rolling cylinder / total physical mass of the SARTMD"),
     "R": ("m", "radius of the rolling cylinder"),

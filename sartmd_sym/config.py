@@ -51,6 +51,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import functools
+import io
 import math
 import numbers
 import os
@@ -122,11 +123,17 @@ RK4_SAFETY = 0.75
 BAND_MARGIN = 0.25
 
 _RECORD_SUFFIXES = (".npy", ".csv", ".txt")
+_GROUND_SUFFIXES = (".csv", ".at2")
+G_ACCEL = 9.80665  # standard gravity (m/s²): PEER .AT2 records are in g
+MAX_STOREYS = 50
+_BASE_KINDS = tuple(k.toml for k in ExcitationKind if k.is_base)
+_FORCE_KINDS = tuple(k.toml for k in ExcitationKind if not k.is_base)
+_REFERENCED = tuple(k for k, spec in registry.DEVICES.items() if any(c.reference for c in spec.couplings))
 _INT_MAX = 2**63 - 1
 _REL_TOL = 1e-9
 _MAX_STEPS = 10**9  # integrator steps per run
 _MAX_MASS_RATIO = 1e9  # absorber effective mass / primary mass
-_SECTIONS = ("primary", "absorber", "tuner", "actuator", "excitation", "simulation")
+_SECTIONS = ("primary", "structure", "absorber", "tuner", "actuator", "excitation", "simulation")
 _DERIVED = ("excitation.samples",)  # dataclass attributes a document cannot set
 
 
@@ -147,6 +154,8 @@ def _coupling_fields() -> tuple[Field, ...]:
     more than one coupling (``coupling``; the TMDI's ``reference``)."""
     out = []
     for key in dict.fromkeys(registry.DEVICES[k].coupling_key for k in _MULTI_COUPLING):
+        if key == "reference":  # the common absorber.reference (FIELDS) selects these couplings
+            continue
         kinds = tuple(k for k in _MULTI_COUPLING if registry.DEVICES[k].coupling_key == key)
         names = tuple(dict.fromkeys(c.name for k in kinds for c in registry.DEVICES[k].couplings))
         listing = "; ".join(f"{k}: " + ", ".join(repr(c.name) for c in registry.DEVICES[k].couplings) for k in kinds)
@@ -184,12 +193,37 @@ FIELDS: tuple[Field, ...] = (
           "give it or damping.", lo=0.0, hi=1.0, hi_open=True),
     Field("primary", "damping", "float", "N*s/m",
           "Viscous damping coefficient C of the primary (N s/m), >= 0; overrides damping_ratio.", lo=0.0),
+    # [structure]: kind "sdof" reads the [primary] keys (below, copied with section "structure")
+    Field("structure", "kind", "str", "-",
+          "Structure the absorber is on (-): 'sdof' (the single-degree-of-freedom primary; its keys are "
+          "those of [primary], which stays accepted) or 'shear_frame' (N storeys, floor 1 the lowest, floor 0 "
+          "the ground; 1 <= N <= 50).", choices=("sdof", "shear_frame"), default=REQUIRED),
+    Field("structure", "masses", "list", "kg", "Floor masses, floor 1 first (kg), each > 0; one per storey.",
+          kinds=("shear_frame",), default=REQUIRED, **_POS),
+    Field("structure", "stiffnesses", "list", "N/m",
+          "Storey stiffnesses (N/m), each > 0; storey i joins floor i-1 to floor i; one per storey.",
+          kinds=("shear_frame",), default=REQUIRED, **_POS),
+    Field("structure", "storey_damping", "list", "N*s/m",
+          "A dashpot per storey (N s/m), each >= 0; give it or damping_ratios.", kinds=("shear_frame",), lo=0.0),
+    Field("structure", "damping_ratios", "pair", "-",
+          "Rayleigh damping C = a M + b K fitted to the damping ratios [zeta1, zeta2] of modes 1 and 2 (-), "
+          "each 0 <= zeta < 1, N >= 2; the absorber's own elements get none; give it or storey_damping.",
+          kinds=("shear_frame",)),
     # [absorber], common to every device
     Field("absorber", "kind", "str", "-",
           f"Absorber type (-), one of {', '.join(repr(k) for k in _ABSORBER_KINDS)}; a device's "
           "other keys are its own (see the device fields below).",
           choices=_ABSORBER_KINDS, default=REQUIRED),
     *_COUPLING_FIELDS,
+    Field("absorber", "floor", "int", "-",
+          "Floor j the absorber sits on (its host), 1 <= j <= N (-); default the top floor (1 on an SDOF).",
+          lo=1.0),
+    Field("absorber", "reference", "str", "-",
+          "What the device's rotating inertia or inerter is referenced to (-): 'ground', 'host' (the host "
+          "floor: the SARTMD's rack_on_primary, the TMDI's 'host'), or 'floor:k' (floor k != absorber.floor "
+          "of a shear frame; the SARTMD only); selects the coupling, default the device's first. For the "
+          "SARTMD also spelled with coupling ('inertial' = 'ground', 'rack_on_primary' = 'host').",
+          kinds=_REFERENCED),
     # [tuner]
     Field("tuner", "kind", "str", "-",
           "Tuning law (-): 'fixed' holds the tunable, 'stft' tunes to the dominant frequency of "
@@ -261,9 +295,15 @@ FIELDS: tuple[Field, ...] = (
           default=math.inf, allow_inf=True, **_POS),
     # [excitation]
     Field("excitation", "kind", "str", "-",
-          "Excitation type (-): 'machine_startup' (rotating unbalance whose frequency ramps as f = "
-          "ramp_rate t up to f_max), 'harmonic' (amplitude sin(2 pi frequency t)) or 'record' "
-          "(a sampled force, linearly interpolated).", choices=ExcitationKind.names(), default=REQUIRED),
+          "Excitation type (-): forces on a floor, 'machine_startup' (rotating unbalance whose frequency "
+          "ramps as f = ramp_rate t up to f_max), 'harmonic' (amplitude sin(2 pi frequency t)) or 'record' "
+          "(a sampled force, linearly interpolated); ground motions (the ground's acceleration, entering "
+          "through the energies), 'base_harmonic' (amplitude sin(2 pi frequency t) in m/s^2), 'base_record' "
+          "(an acceleration record from file) or 'kanai_tajimi' (seeded filtered white noise).",
+          choices=ExcitationKind.names(), default=REQUIRED),
+    Field("excitation", "floor", "int", "-",
+          "Floor i the force acts on, 1 <= i <= N (-); default the absorber's host floor; force kinds only.",
+          kinds=_FORCE_KINDS, lo=1.0),
     Field("excitation", "unbalance_mass", "float", "kg", "Unbalanced rotating mass m of the machine (kg), > 0.",
           kinds=("machine_startup",), default=REQUIRED, **_POS),
     Field("excitation", "eccentricity", "float", "m", "Eccentricity r of the unbalanced mass (m), > 0.",
@@ -279,15 +319,42 @@ FIELDS: tuple[Field, ...] = (
     Field("excitation", "tangential", "bool", "-",
           "Include the tangential force term -m r domega/dt cos(phi) (-); default false.",
           kinds=("machine_startup",), default=False),
-    Field("excitation", "amplitude", "float", "N", "Amplitude of the harmonic force (N), finite.",
-          kinds=("harmonic",), default=REQUIRED),
+    Field("excitation", "amplitude", "float", "N or m/s^2",
+          "Amplitude of the harmonic force (N), or of the ground's acceleration for base_harmonic (m/s^2), finite.",
+          kinds=("harmonic", "base_harmonic"), default=REQUIRED),
     Field("excitation", "frequency", "float", "Hz",
-          "Frequency of the harmonic force (Hz), 0 < frequency <= 1 / (2 simulation.dt).",
-          kinds=("harmonic",), default=REQUIRED, **_POS),
+          "Frequency of the harmonic force or ground acceleration (Hz), 0 < frequency <= 1 / (2 simulation.dt).",
+          kinds=("harmonic", "base_harmonic"), default=REQUIRED, **_POS),
     Field("excitation", "file", "path", "path",
-          "Path of the force record (path), relative to the config file: .npy or a one-column .csv/.txt, "
-          "in N; may be shorter than the run (force 0 after the last sample).",
-          kinds=("record",), default=REQUIRED),
+          "Path of the record (path), relative to the config file. record: the force, .npy or a one-column "
+          ".csv/.txt, in N. base_record: the ground's acceleration, a two-column .csv (t in s, uniform "
+          "steps; a in m/s^2) or a PEER NGA .AT2 file (header NPTS, DT; values in g). Either may be shorter "
+          "than the run (0 after the last sample).",
+          kinds=("record", "base_record"), default=REQUIRED),
+    Field("excitation", "scale", "float", "-",
+          "Factor on the ground-acceleration record (-), finite, != 0; default 1.", kinds=("base_record",),
+          default=1.0),
+    Field("excitation", "omega_g", "float", "rad/s", "Kanai-Tajimi ground (soil) frequency omega_g (rad/s), > 0.",
+          kinds=("kanai_tajimi",), default=REQUIRED, **_POS),
+    Field("excitation", "zeta_g", "float", "-", "Kanai-Tajimi ground damping ratio zeta_g (-), > 0.",
+          kinds=("kanai_tajimi",), default=REQUIRED, **_POS),
+    Field("excitation", "s0", "float", "m^2/s^3",
+          "Two-sided PSD s0 of the bedrock white noise (m^2/s^3, per rad/s), > 0; the ground acceleration's "
+          "PSD is s0 (omega_g^4 + 4 zeta_g^2 omega_g^2 w^2) / ((omega_g^2 - w^2)^2 + 4 zeta_g^2 omega_g^2 w^2), "
+          "sampled at 1 / simulation.dt over t_end.",
+          kinds=("kanai_tajimi",), default=REQUIRED, **_POS),
+    Field("excitation", "seed", "int", "-", "Seed of the Kanai-Tajimi sample's random phases (-), >= 0; default 0.",
+          kinds=("kanai_tajimi",), default=0, lo=0.0),
+    Field("excitation", "envelope", "str", "-",
+          "Envelope of the Kanai-Tajimi sample (-): 'none' (stationary) or 'jennings' ((t/t1)^2 up to t1, 1 up "
+          "to t2, exp(-decay (t - t2)) after); default 'none'.",
+          kinds=("kanai_tajimi",), default="none", choices=("none", "jennings")),
+    Field("excitation", "t1", "float", "s", "End of the Jennings envelope's rise (s), > 0.",
+          kinds=("kanai_tajimi",), **_POS),
+    Field("excitation", "t2", "float", "s", "End of the Jennings envelope's plateau (s), >= t1.",
+          kinds=("kanai_tajimi",), **_POS),
+    Field("excitation", "decay", "float", "1/s", "Decay rate of the Jennings envelope after t2 (1/s), > 0.",
+          kinds=("kanai_tajimi",), **_POS),
     Field("excitation", "sample_rate", "float", "Hz", "Sample rate of the force record (Hz), > 0.",
           kinds=("record",), default=REQUIRED, **_POS),
     # [simulation]
@@ -304,6 +371,10 @@ FIELDS: tuple[Field, ...] = (
           "accelerations), which keeps the peaks accurate at a larger dt; default 'samples'.",
           choices=("samples", "interpolated"), default="samples"),
 )
+
+#: ``structure.kind = "sdof"``: the [primary] keys, declared once above, read from [structure].
+FIELDS += tuple(dataclasses.replace(f, section="structure", kinds=("sdof",)) for f in FIELDS
+                if f.section == "primary")
 
 _PRIMARY_DAMPING = DampingRule(symbol="C_p")
 
@@ -595,6 +666,30 @@ class PrimaryConfig:
 
 
 @dataclass(frozen=True)
+class StructureConfig:
+    """A shear frame (``[structure] kind = "shear_frame"``); an SDOF structure is `PrimaryConfig`.
+
+    Attributes:
+        kind: Always 'shear_frame' (-).
+        masses: Floor masses, floor 1 (the lowest) first (kg).
+        stiffnesses: Storey stiffnesses, storey i joining floor i-1 to floor i (N/m).
+        storey_damping: A dashpot per storey (N s/m); None if damping_ratios is given.
+        damping_ratios: Rayleigh damping ratios (zeta1, zeta2) of modes 1 and 2 (-); None if storey_damping is given.
+    """
+
+    kind: str
+    masses: tuple
+    stiffnesses: tuple
+    storey_damping: tuple | None = None
+    damping_ratios: tuple | None = None
+
+    @property
+    def n(self) -> int:
+        """Number of storeys N (-)."""
+        return len(self.masses)
+
+
+@dataclass(frozen=True)
 class NoAbsorber:
     """No absorber (``absorber.kind = "none"``): the primary alone.
 
@@ -610,6 +705,8 @@ class NoAbsorber:
 
     spec = None
     coupling = None
+    floor = None
+    reference_floor = None
     tunable_range = None
     tunable_mid = None
     beta_mid = None
@@ -665,6 +762,8 @@ class DeviceConfig:
         spec: The device's declaration (DeviceSpec).
         values: Read-only mapping key -> value of every device key (SI; None if optional and not given).
         params: Read-only mapping model-parameter symbol -> value (SI) of every key with a symbol and of the damping coefficient.
+        floor: The host floor j, 1-based (-); None: the top floor (an SDOF's only one).
+        reference_floor: The floor k the device is referenced to (reference = 'floor:k'), 1-based (-); None otherwise.
     """
 
     kind: str
@@ -672,9 +771,12 @@ class DeviceConfig:
     spec: DeviceSpec = field(repr=False)
     values: Mapping[str, Any]
     params: Mapping[str, float]
+    floor: int | None = None
+    reference_floor: int | None = None
 
     def __getattr__(self, name: str) -> Any:
-        if name.startswith("_") or name in ("values", "spec", "params", "kind", "coupling"):
+        if name.startswith("_") or name in ("values", "spec", "params", "kind", "coupling", "floor",
+                                            "reference_floor"):
             raise AttributeError(name)
         try:
             values = object.__getattribute__(self, "values")
@@ -894,8 +996,13 @@ class ExcitationConfig:
         amplitude: Amplitude of the harmonic force (N).
         frequency: Frequency of the harmonic force (Hz).
         file: Absolute path of the force record (path).
-        sample_rate: Sample rate of the force record (Hz).
-        samples: Force record samples (N), read-only float64 array loaded from file.
+        sample_rate: Sample rate of the force record (Hz); for base_record that of the file's time column.
+        samples: Force record samples (N), or ground accelerations (m/s^2) for base_record (scale applied)
+            and kanai_tajimi (drawn when loaded), read-only float64 array.
+        floor: Floor the force acts on, 1-based (-); None: the host floor.
+        scale: Factor on the ground-acceleration record (-).
+        omega_g, zeta_g, s0, seed: Kanai-Tajimi filter frequency (rad/s), damping (-), white-noise PSD (m^2/s^3), seed (-).
+        envelope, t1, t2, decay: Envelope of the Kanai-Tajimi sample and its times (s) and decay (1/s).
     """
 
     kind: str
@@ -910,6 +1017,21 @@ class ExcitationConfig:
     file: Path | None = None
     sample_rate: float | None = None
     samples: np.ndarray | None = field(default=None, repr=False)
+    floor: int | None = None
+    scale: float | None = None
+    omega_g: float | None = None
+    zeta_g: float | None = None
+    s0: float | None = None
+    seed: int | None = None
+    envelope: str | None = None
+    t1: float | None = None
+    t2: float | None = None
+    decay: float | None = None
+
+    @property
+    def is_base(self) -> bool:
+        """True for a ground motion: the excitation is the ground's acceleration (m/s²)."""
+        return ExcitationKind.from_toml(self.kind).is_base
 
     def _key(self) -> tuple:
         return tuple(getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "samples")
@@ -957,8 +1079,11 @@ class Config:
         absorber: Absorber (section [absorber]): NoAbsorber or DeviceConfig.
         tuner: Tuning law (section [tuner]): FixedTuner, StftTuner or IdealTuner; None if absent (allowed for a device without a tunable input).
         actuator: Actuator (section [actuator]); None if absent (allowed for a device without a tunable input).
-        excitation: External force (section [excitation]).
+        excitation: External force or ground motion (section [excitation]).
         simulation: Time integration (section [simulation]).
+        structure: A shear frame (section [structure], kind 'shear_frame'); None for the SDOF primary. With a
+            frame, primary is the frame's first mode as an SDOF at the host floor (modal mass, stiffness and
+            damping for a unit host amplitude), what mass ratios and tuning rules read.
     """
 
     primary: PrimaryConfig
@@ -967,6 +1092,18 @@ class Config:
     actuator: ActuatorConfig | None
     excitation: ExcitationConfig
     simulation: SimulationSettings
+    structure: StructureConfig | None = None
+
+    @property
+    def floors(self) -> int:
+        """Number of floors N of the structure (-): 1 for the SDOF primary."""
+        return 1 if self.structure is None else self.structure.n
+
+    @property
+    def host_floor(self) -> int:
+        """The absorber's floor, 1-based (-): absorber.floor, default the top."""
+        j = getattr(self.absorber, "floor", None)
+        return self.floors if j is None else j
 
     @property
     def steps_per_sample(self) -> int | None:
@@ -1033,6 +1170,8 @@ class _Section:
             return self._pair(key, value)
         elif kind == "path":
             return self._path(key, value)
+        elif kind == "list":
+            return self._list(key, fld, value)
         else:  # pragma: no cover - schema.Field checks the type
             raise self.error(key, f"unsupported field type {kind!r}")
         self._bounds(key, fld, x)
@@ -1109,6 +1248,25 @@ class _Section:
             out.append(x)
         return (out[0], out[1])
 
+    def _list(self, key: str, fld: Field, value: Any) -> tuple[float, ...]:
+        """A non-empty array of finite numbers, each within the field's bounds."""
+        if isinstance(value, np.ndarray):
+            value = value.tolist() if value.ndim == 1 else value
+        if not isinstance(value, (list, tuple)) or not value:
+            raise self.error(key, f"must be a non-empty array of numbers (got {_describe(value)})")
+        out = []
+        for i, item in enumerate(value):
+            if not isinstance(item, numbers.Real) or isinstance(item, (bool, np.bool_)):
+                raise self.error(key, f"element {i + 1} must be a number (got {_describe(item)})")
+            x = float(item)
+            if not math.isfinite(x):
+                raise self.error(key, f"element {i + 1} must be a finite number (got {x})")
+            lo_ok = fld.lo is None or (x > fld.lo if fld.lo_open else x >= fld.lo)
+            if not lo_ok:
+                raise self.error(key, f"element {i + 1} must be {fld.bounds_text()} (got {_num(x)})")
+            out.append(x)
+        return tuple(out)
+
     def _path(self, key: str, value: Any) -> Path:
         if not isinstance(value, (str, os.PathLike)):
             raise self.error(key, f"must be a string path (got {_describe(value)})")
@@ -1171,12 +1329,63 @@ def _tunable_mid(spec: DeviceSpec, values: Mapping[str, Any]) -> float | None:
 # --------------------------------------------------------------------------- sections
 
 
-def _parse_primary(s: _Section) -> PrimaryConfig:
-    fs = _fields("primary")
+def _parse_primary(s: _Section, fs: Mapping[str, Field] | None = None) -> PrimaryConfig:
+    fs = _fields("primary") if fs is None else fs
     mass, stiffness = s.read(fs["mass"]), s.read(fs["stiffness"])
     zeta, c = s.read(fs["damping_ratio"]), s.read(fs["damping"])
     _check_damping_given(s, _PRIMARY_DAMPING, fs, {"damping_ratio": zeta, "damping": c})
     return PrimaryConfig(mass=mass, stiffness=stiffness, damping_ratio=zeta, damping=c)
+
+
+def _parse_structure(s: _Section) -> tuple[PrimaryConfig, StructureConfig | None]:
+    """[structure]: 'sdof' is a [primary]; a 'shear_frame' is kept with its first mode as the
+    equivalent SDOF at the host floor (set later, when the host floor is known)."""
+    kind = s.read(_fields("structure")["kind"])
+    own = tuple(f for f in FIELDS if f.section == "structure")
+    s.only_kind(kind, own)
+    fs = {f.name: f for f in own}
+    if kind == "sdof":
+        return _parse_primary(s, fs), None
+    masses, stiffnesses = s.read(fs["masses"]), s.read(fs["stiffnesses"])
+    n = len(masses)
+    _require(n <= MAX_STOREYS, s.f("masses"), f"at most {MAX_STOREYS} storeys (got {n})")
+    _require(len(stiffnesses) == n, s.f("stiffnesses"),
+             f"must have one entry per storey, as structure.masses ({n}) (got {len(stiffnesses)})")
+    c, z = s.read(fs["storey_damping"]), s.read(fs["damping_ratios"])
+    if (c is None) == (z is None):
+        raise s.error("storey_damping", "give exactly one of storey_damping (N s/m) and damping_ratios (-) "
+                                        f"in [structure] (got {'both' if c is not None else 'neither'})")
+    if c is not None:
+        _require(len(c) == n, s.f("storey_damping"),
+                 f"must have one entry per storey, as structure.masses ({n}) (got {len(c)})")
+    else:
+        _require(n >= 2, s.f("damping_ratios"), "Rayleigh damping needs two modes (N >= 2); give storey_damping")
+        for i, zi in enumerate(z):
+            _require(0.0 <= zi < 1.0, s.f("damping_ratios"), f"element {i + 1} must satisfy 0 <= zeta < 1 (got {_num(zi)})")
+    return None, StructureConfig(kind=kind, masses=masses, stiffnesses=stiffnesses, storey_damping=c,
+                                 damping_ratios=z)
+
+
+def equivalent_sdof(st: StructureConfig, floor: int) -> PrimaryConfig:
+    """The frame's first mode as an SDOF at ``floor`` (1-based): modal mass φᵀMφ/φ_j², stiffness
+    ω1² of it and damping 2 ζ1 ω1 of it, φ the first mode shape (what mass ratios and the classic
+    tuning rules read; the runs use the whole frame)."""
+    from sartmd_sym.runtime.structure import frame_modes
+
+    frame = frame_of(st)
+    mode = frame_modes(frame)[0]
+    phi = np.asarray(mode.shape) / mode.shape[floor - 1]
+    m1 = float(phi @ frame.M @ phi)
+    w1 = 2.0 * math.pi * mode.frequency_hz
+    return PrimaryConfig(mass=m1, stiffness=w1 * w1 * m1, damping=2.0 * mode.damping_ratio * w1 * m1)
+
+
+def frame_of(st: StructureConfig):
+    """The assembled frame (``runtime.structure.ShearFrame``) of a [structure] section."""
+    from sartmd_sym.runtime.structure import shear_frame
+
+    return shear_frame(st.masses, st.stiffnesses, storey_damping=st.storey_damping,
+                       damping_ratios=st.damping_ratios)
 
 
 def _parse_absorber(s: _Section) -> NoAbsorber | DeviceConfig:
@@ -1190,16 +1399,21 @@ def _parse_absorber(s: _Section) -> NoAbsorber | DeviceConfig:
     for key in s.table:  # keys of other devices (all known: _check_keys ran)
         if key == "kind" or key in own or (key == ckey and key in common and common[key].applies_to(kind)):
             continue
+        if key in ("floor", "reference") and common[key].applies_to(kind):
+            continue
         kinds = tuple(k for k, sp in registry.DEVICES.items() if any(key in _spellings(f) for f in sp.fields))
         if key in _COUPLING_KEYS:
             kinds = common[key].kinds
         raise s.error(key, f"only for {_kinds_text(kinds, 'kind')} (absorber.kind is '{kind}')")
-    given = s.table.get(ckey)
-    if isinstance(given, str) and given.startswith("floor:"):
-        raise s.error(ckey, f"a floor reference ({given!r}) needs a multi-storey structure, which this "
-                            "version does not model (the structures issue); use one of "
-                            + ", ".join(repr(c.name) for c in spec.couplings))
-    coupling = s.read(common[ckey], choices=tuple(c.name for c in spec.couplings)) if ckey in common else None
+    coupling, reference_floor = None, None
+    if "reference" in s.table and common["reference"].applies_to(kind):
+        coupling, reference_floor = _reference_coupling(s, spec, s.read(common["reference"]))
+    if ckey != "reference" and ckey in common:
+        named = s.read(common[ckey], choices=tuple(c.name for c in spec.couplings))
+        if named is not None and coupling is not None and named != coupling:
+            raise s.error("reference", f"{s.table['reference']!r} selects coupling {coupling!r}, but "
+                                       f"absorber.{ckey} = {named!r}; give one of them")
+        coupling = coupling or named
     if coupling is None:
         coupling = spec.couplings[0].name
     values = {f.name: s.read(f) for f in spec.fields}
@@ -1226,7 +1440,27 @@ def _parse_absorber(s: _Section) -> NoAbsorber | DeviceConfig:
             _require(math.isfinite(c), s.f(rule.ratio),
                      f"the damping coefficient 2 zeta sqrt(k Mbar_ref) is not finite; give absorber.{rule.coefficient}")
         params[rule.symbol] = c
-    return DeviceConfig(kind=kind, coupling=coupling, spec=spec, values=FrozenMap(values), params=FrozenMap(params))
+    return DeviceConfig(kind=kind, coupling=coupling, spec=spec, values=FrozenMap(values), params=FrozenMap(params),
+                        floor=s.read(common["floor"]), reference_floor=reference_floor)
+
+
+def _reference_coupling(s: _Section, spec: DeviceSpec, ref: str) -> tuple[str, int | None]:
+    """The coupling ``absorber.reference`` selects, and the reference floor of 'floor:k'."""
+    kinds = {c.reference: c.name for c in spec.couplings if c.reference}
+    if ref.startswith("floor:"):
+        if "floor" not in kinds:
+            raise s.error("reference", f"{ref!r}: the {spec.kind} has no floor-referenced coupling (the "
+                                       "structures issue gives it to the SARTMD); use one of "
+                                       + ", ".join(repr(k) for k in kinds))
+        text = ref[len("floor:"):].strip()
+        if not text.isdigit() or int(text) < 1:
+            raise s.error("reference", f"'floor:k' needs a floor number k >= 1 (got {ref!r})")
+        return kinds["floor"], int(text)
+    if ref not in kinds:
+        raise s.error("reference", f"unknown value {_safe_repr(ref)} (expected one of "
+                                   + ", ".join(repr(k) for k in kinds if k != "floor")
+                                   + (", 'floor:k'" if "floor" in kinds else "") + ")")
+    return kinds[ref], None
 
 
 def _mass_split(s: _Section, ms: MassSplit, values: dict[str, Any]) -> None:
@@ -1431,7 +1665,89 @@ def _parse_excitation(s: _Section) -> ExcitationConfig:
     values = {name: s.read(f) for name, f in fs.items() if name != "kind" and f.applies_to(kind)}
     if kind == "record":
         values["samples"] = _load_record(s.f("file"), values["file"])
+    if kind == "base_record":
+        _require(values["scale"] != 0.0, s.f("scale"), "must be != 0 (got 0)")
+        samples, rate = load_ground_record(s.f("file"), values["file"])
+        samples = np.array(samples * values["scale"])
+        samples.setflags(write=False)
+        values["samples"], values["sample_rate"] = samples, rate
+    if kind == "kanai_tajimi" and values["envelope"] == "jennings":
+        for key in ("t1", "t2", "decay"):
+            _require(values[key] is not None, s.f(key), f"missing: envelope = 'jennings' needs excitation.{key}")
+        _require(values["t2"] >= values["t1"], s.f("t2"),
+                 f"must be >= excitation.t1 = {_num(values['t1'])} s (got {_num(values['t2'])})")
     return ExcitationConfig(kind=kind, **values)
+
+
+def load_ground_record(fld: str, path: Path) -> tuple[np.ndarray, float]:
+    """A ground-acceleration record: (samples in m/s², sample rate in Hz), or ConfigError on ``fld``.
+
+    ``.csv``: two columns t (s), a (m/s²), t starting at 0 with uniform steps (to 1e-6 relative);
+    ``.AT2`` (PEER NGA): four header lines, the fourth giving NPTS and DT (``NPTS= 5000, DT= .005
+    SEC`` or ``5000 .005 NPTS, DT``), then NPTS values in g (converted with g = 9.80665 m/s²).
+    """
+    try:
+        exists, is_file = path.exists(), path.is_file()
+    except (OSError, ValueError) as exc:
+        raise ConfigError(fld, f"cannot access record file {_safe_repr(str(path), 200)} ({exc})") from None
+    _require(exists, fld, f"record file not found: {str(path)!r}")
+    _require(is_file, fld, f"record path is not a regular file: {str(path)!r}")
+    suffix = path.suffix.lower()
+    _require(suffix in _GROUND_SUFFIXES, fld, f"unsupported ground-motion record format {suffix or '(no suffix)'!r} "
+                                              "(expected .csv with columns t, a or a PEER .AT2 file)")
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError as exc:
+        raise ConfigError(fld, f"cannot read record {str(path)!r}: {exc}") from None
+    _require(text.strip() != "", fld, f"record {str(path)!r} is empty")
+    if suffix == ".at2":
+        return _parse_at2(fld, path, text)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            raw = np.loadtxt(io.StringIO(text), delimiter=",", comments="#", ndmin=2, dtype=float)
+    except Exception as exc:  # numpy raises several types; all mean "cannot parse"
+        raise ConfigError(fld, f"cannot parse record {str(path)!r}: {type(exc).__name__}: {exc}") from None
+    _require(raw.ndim == 2 and raw.shape[1] == 2, fld,
+             f"record {str(path)!r} must have two columns t (s), a (m/s^2) (got shape {raw.shape})")
+    _require(raw.shape[0] >= 2, fld, f"record must have at least 2 samples (got {raw.shape[0]})")
+    bad = np.flatnonzero(~np.isfinite(raw).all(axis=1))
+    _require(bad.size == 0, fld, f"record contains a non-finite value in row {int(bad[0]) + 1 if bad.size else 0}")
+    t, a = raw[:, 0], raw[:, 1]
+    steps = np.diff(t)
+    h = float(steps.mean())
+    _require(h > 0.0 and float(np.max(np.abs(steps - h))) <= 1e-6 * h, fld,
+             f"the time column of {str(path)!r} is not uniform (steps from {_num(float(steps.min()))} "
+             f"to {_num(float(steps.max()))} s)")
+    _require(abs(t[0]) <= 1e-6 * h, fld, f"the time column must start at 0 (got {_num(float(t[0]))} s)")
+    return np.ascontiguousarray(a), 1.0 / h
+
+
+_AT2_HEAD = re.compile(r"NPTS\s*=\s*([0-9]+)\s*,?\s*DT\s*=\s*([0-9.eE+-]+)", re.IGNORECASE)
+_AT2_OLD = re.compile(r"^\s*([0-9]+)\s+([0-9.eE+-]+)\s+NPTS", re.IGNORECASE)
+
+
+def _parse_at2(fld: str, path: Path, text: str) -> tuple[np.ndarray, float]:
+    lines = text.splitlines()
+    _require(len(lines) >= 4, fld, f"AT2 record {str(path)!r} needs 4 header lines (got {len(lines)} lines)")
+    head = _AT2_HEAD.search(lines[3]) or _AT2_OLD.search(lines[3])
+    _require(head is not None, fld, f"AT2 header line 4 of {str(path)!r} does not give NPTS and DT "
+                                    f"(got {_safe_repr(lines[3].strip(), 80)})")
+    npts, dt = int(head.group(1)), head.group(2)
+    try:
+        dt = float(dt)
+    except ValueError:
+        raise ConfigError(fld, f"AT2 header DT is not a number (got {dt!r})") from None
+    _require(math.isfinite(dt) and dt > 0.0, fld, f"AT2 header DT must be > 0 s (got {_num(dt)})")
+    try:
+        values = np.array([float(v) for line in lines[4:] for v in line.split()], dtype=float)
+    except ValueError as exc:
+        raise ConfigError(fld, f"cannot parse AT2 data of {str(path)!r}: {exc}") from None
+    _require(values.size == npts, fld, f"AT2 header says NPTS = {npts}, the data has {values.size} values")
+    _require(npts >= 2, fld, f"record must have at least 2 samples (got {npts})")
+    bad = np.flatnonzero(~np.isfinite(values))
+    _require(bad.size == 0, fld, f"record contains a non-finite value at index {int(bad[0]) if bad.size else 0}")
+    return values * G_ACCEL, 1.0 / dt
 
 
 def _load_record(fld: str, path: Path) -> np.ndarray:
@@ -1496,9 +1812,9 @@ def _cross_checks(cfg: Config) -> None:
     dt = sim.dt
     if isinstance(tu, IdealTuner):
         _require(
-            ex.kind != "record",
+            ex.kind not in ("record", "base_record", "kanai_tajimi"),
             "tuner.kind",
-            "'ideal' needs the true excitation frequency, which is unknown for excitation.kind = 'record'",
+            f"'ideal' needs the true excitation frequency, which is unknown for excitation.kind = '{ex.kind}'",
         )
     if isinstance(tu, StftTuner) and tu.signal == "absorber_stroke":
         _require(isinstance(ab, DeviceConfig), "tuner.signal",
@@ -1550,7 +1866,7 @@ def _check_time_grid(cfg: Config) -> None:
     )
     nyquist = 0.5 / dt
     reached: list[tuple[str, float, str]] = []
-    if ex.kind == "harmonic":
+    if ex.kind in ("harmonic", "base_harmonic"):
         reached.append(("excitation.frequency", ex.frequency, "the harmonic frequency"))
     elif ex.kind == "machine_startup":
         f_ramp = ex.ramp_rate * min(ex.t_acc, t_end)
@@ -1647,8 +1963,22 @@ def _config_from_dict(d: Mapping[str, Any], base_dir: Path | None) -> Config:
             raise ConfigError(name, f"missing required section [{name}]{why}")
         return sec
 
-    primary = _parse_primary(need("primary"))
+    structure = None
+    if tables["structure"] is not None:
+        if tables["primary"] is not None:
+            raise ConfigError("structure", "give [structure] or [primary], not both ([primary] is structure.kind = 'sdof')")
+        primary, structure = _parse_structure(tables["structure"])
+    else:
+        primary = _parse_primary(need("primary", " (or a [structure] section)"))
     absorber = _parse_absorber(need("absorber"))
+    if structure is not None:
+        _check_floors(structure, absorber, tables)
+        primary = equivalent_sdof(structure, structure.n if absorber.floor is None else absorber.floor)
+    elif absorber.floor not in (None, 1) or absorber.reference_floor is not None:
+        fld, what = (("absorber.reference", f"'floor:{absorber.reference_floor}'") if absorber.reference_floor
+                     else ("absorber.floor", str(absorber.floor)))
+        raise ConfigError(fld, f"{what}: an SDOF structure has one floor; a floor reference needs a "
+                               "[structure] kind = 'shear_frame'")
     tunable = absorber.spec.tunable if isinstance(absorber, DeviceConfig) else None
     why = "" if tunable is None else f" (required for absorber.kind = '{absorber.kind}', whose {tunable.name} is tuned)"
     tuner_sec = need("tuner", why) if tunable is not None else tables["tuner"]
@@ -1658,9 +1988,25 @@ def _config_from_dict(d: Mapping[str, Any], base_dir: Path | None) -> Config:
     excitation = _parse_excitation(need("excitation"))
     simulation = _parse_simulation(need("simulation"))
     cfg = Config(primary=primary, absorber=absorber, tuner=tuner, actuator=actuator,
-                 excitation=excitation, simulation=simulation)
+                 excitation=excitation, simulation=simulation, structure=structure)
+    fl = excitation.floor
+    _require(fl is None or fl <= cfg.floors, "excitation.floor",
+             f"must satisfy 1 <= floor <= {cfg.floors}, the structure's floors (got {fl})")
     _cross_checks(cfg)
     return cfg
+
+
+def _check_floors(st: StructureConfig, absorber: NoAbsorber | DeviceConfig, tables: Mapping) -> None:
+    """The host and reference floors exist, and differ."""
+    n = st.n
+    j = absorber.floor
+    _require(j is None or j <= n, "absorber.floor", f"must satisfy 1 <= floor <= {n}, the structure's floors (got {j})")
+    j = n if j is None else j
+    k = absorber.reference_floor
+    if k is not None:
+        _require(k <= n, "absorber.reference", f"'floor:{k}': must satisfy 1 <= k <= {n}, the structure's floors")
+        _require(k != j, "absorber.reference", f"'floor:{k}' is the host floor (absorber.floor = {j}); the rack on "
+                                               "the host floor is reference = 'host'")
 
 
 def load_config(path: str | os.PathLike[str]) -> Config:
@@ -1722,8 +2068,12 @@ def _absorber_to_dict(ab: NoAbsorber | DeviceConfig) -> dict[str, Any]:
             skip.update(ms.parts)  # the default split: re-derived when the total is overridden
     out: dict[str, Any] = {"kind": ab.kind}
     out.update({k: _plain(v) for k, v in ab.values.items() if v is not None and k not in skip})
-    if ab.coupling != spec.couplings[0].name:
+    if ab.reference_floor is not None:
+        out["reference"] = f"floor:{ab.reference_floor}"
+    elif ab.coupling != spec.couplings[0].name:
         out[spec.coupling_key] = ab.coupling
+    if ab.floor is not None:
+        out["floor"] = ab.floor
     return out
 
 
@@ -1756,7 +2106,11 @@ def config_to_dict(cfg: Config) -> dict[str, Any]:
     """
     if not isinstance(cfg, Config):
         raise TypeError(f"config_to_dict expects a Config, got {type(cfg).__name__}")
-    out: dict[str, Any] = {"primary": _section_to_dict(cfg.primary), "absorber": _absorber_to_dict(cfg.absorber)}
+    if cfg.structure is None:
+        out: dict[str, Any] = {"primary": _section_to_dict(cfg.primary)}
+    else:
+        out = {"structure": _section_to_dict(cfg.structure)}
+    out["absorber"] = _absorber_to_dict(cfg.absorber)
     tuner = _tuner_to_dict(cfg)
     if tuner is not None:
         out["tuner"] = tuner
@@ -1764,7 +2118,8 @@ def config_to_dict(cfg: Config) -> dict[str, Any]:
         ac = cfg.actuator
         out["actuator"] = _section_to_dict(ac, tuple(k for k in ("rate_max", "force_max", "power_max")
                                                       if math.isinf(getattr(ac, k))))
-    out["excitation"] = _section_to_dict(cfg.excitation, ("samples",))
+    out["excitation"] = _section_to_dict(cfg.excitation, ("samples", "sample_rate") if cfg.excitation.kind == "base_record"
+                                         else ("samples",))
     out["simulation"] = _section_to_dict(cfg.simulation,
                                          ("peaks",) if cfg.simulation.peaks == "samples" else ())
     return out

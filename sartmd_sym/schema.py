@@ -167,11 +167,20 @@ class SignalKind(Kind):
 
 
 class ExcitationKind(Kind):
-    """External force kinds (values are ``runtime.excitation``'s codes)."""
+    """Excitation kinds (values are ``runtime.excitation``'s codes): forces on a floor, then
+    ground motions (the ground's acceleration; ``is_base``)."""
 
     MACHINE_STARTUP = 0
     HARMONIC = 1
     RECORD = 2
+    BASE_HARMONIC = 3
+    BASE_RECORD = 4
+    KANAI_TAJIMI = 5
+
+    @property
+    def is_base(self) -> bool:
+        """True for a ground motion (the value is the ground's acceleration, m/s²)."""
+        return self >= ExcitationKind.BASE_HARMONIC
 
 
 @dataclass(frozen=True)
@@ -239,6 +248,9 @@ class Coupling:
     name: str
     model: str
     doc: str
+    #: What the device's rotating inertia or inerter is referenced to: "ground", "host" or
+    #: "floor" (another floor of a frame, the model's REFERENCE coordinate); None: not said.
+    reference: str | None = None
 
 
 @dataclass(frozen=True)

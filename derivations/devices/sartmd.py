@@ -17,9 +17,9 @@ from sympy.physics.mechanics import Point, ReferenceFrame
 
 import sympy as sp
 
-from sartmd_sym.derivations.energies import half, on_sdof_host
+from sartmd_sym.derivations.energies import box_velocity, half, on_sdof_host, on_sdof_host_referenced
 from sartmd_sym.derivations.symbols import (
-    C, K, M1, M2, M_case, P, R1, R2, r_g, theta1, theta2, u, x,
+    C, K, M1, M2, M_case, P, R1, R2, r_g, theta1, theta2, u, x, x_r,
 )
 from sartmd_sym.schema import (
     REQUIRED, Coupling, DampingRule, DeviceSpec, Field, MassSplit, Tunable,
@@ -84,9 +84,13 @@ DEVICE = DeviceSpec(
     ),
     couplings=(
         Coupling("inertial", "sartmd_2dof_inertial",
-                 "rotation referenced to an inertial frame (rack on the ground): theta1 = (x + u)/R1"),
+                 "rotation referenced to an inertial frame (rack on the ground): theta1 = (x + u)/R1",
+                 reference="ground"),
         Coupling("rack_on_primary", "sartmd_2dof_rack_on_primary",
-                 "gear rolling on a rack fixed to the host: theta1 = u/R1"),
+                 "gear rolling on a rack fixed to the host: theta1 = u/R1", reference="host"),
+        Coupling("rack_on_floor", "sartmd_3dof_rack_on_floor",
+                 "gear rolling on a rack fixed to another floor k of a frame: theta1 = (x + u - x_r)/R1",
+                 reference="floor"),
     ),
     alone_model="sartmd",
     stroke="u",
@@ -129,13 +133,14 @@ def alone() -> EnergyModel:
 
 
 def _coupled(name: str, title: str, theta1_of, note: str) -> EnergyModel:
-    T_dev, constraints = _kinetic(x.diff() + u.diff(), theta1_of)
+    T_dev, constraints = _kinetic(box_velocity(), theta1_of)  # the box's absolute velocity
     return on_sdof_host(name, title, "Section 5, eqs 20-26", T_dev=T_dev, constraints=constraints,
                         U_dev=half * K * u**2, damper=C, inputs=(P, R2), params=PARAMS, notes=(note,))
 
 
 def models() -> tuple:
-    """The SARTMD alone, then with the rack on the host, then referenced to an inertial frame."""
+    """The SARTMD alone, then with the rack on the host, referenced to an inertial frame (the
+    ground), and on another floor x_r (the ground's case with the ground moving as x_r)."""
     return (
         alone(),
         _coupled("sartmd_2dof_rack_on_primary",
@@ -144,4 +149,11 @@ def models() -> tuple:
         _coupled("sartmd_2dof_inertial",
                  "primary + SARTMD, rotation referenced to an inertial frame", (x + u) / R1,
                  "θ1 = (x + u)/R1: the gear's rotation follows the box's absolute displacement."),
+        on_sdof_host_referenced(
+            "sartmd_3dof_rack_on_floor", "host + SARTMD, gear rolling on a rack fixed to another floor",
+            "issue 10", T_dev=_kinetic(box_velocity(), (x + u - x_r) / R1)[0],
+            constraints=_kinetic(box_velocity(), (x + u - x_r) / R1)[1], U_dev=half * K * u**2, damper=C,
+            inputs=(P, R2), params=PARAMS,
+            notes=("θ1 = (x + u − x_r)/R1: the rack is on the floor x_r, so the gear turns with the box "
+                   "relative to that floor (x_r ≡ 0 is the inertial coupling).",)),
     )

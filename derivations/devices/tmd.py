@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from sartmd_sym.derivations.energies import alone_on_rigid_host, half, on_sdof_host
+from sartmd_sym.derivations.energies import alone_on_rigid_host, box_velocity, half, on_sdof_host
 from sartmd_sym.derivations.symbols import P, c, k, m, u
 from sartmd_sym.schema import REQUIRED, Coupling, DampingRule, DeviceSpec, Field
 from sartmd_sym.symbolic.model import EnergyModel
@@ -39,12 +39,10 @@ def alone() -> EnergyModel:
 
 def models() -> tuple:
     """The TMD alone, then on the SDOF primary (stroke u = y - x)."""
-    from sartmd_sym.derivations.symbols import x
-
     return (
         alone(),
         on_sdof_host("tmd_2dof", "primary + classical TMD", "Section 5 (TMD case)",
-                     T_dev=half * m * (x.diff() + u.diff()) ** 2, constraints=(),
+                     T_dev=half * m * box_velocity() ** 2, constraints=(),
                      U_dev=half * k * u**2, damper=c, inputs=(P,), params=(m, k, c)),
     )
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from sartmd_sym.derivations.energies import alone_on_rigid_host, half, on_sdof_host
+from sartmd_sym.derivations.energies import alone_on_rigid_host, box_velocity, half, on_sdof_host
 from sartmd_sym.derivations.symbols import P, c, k, m, u, x
 from sartmd_sym.schema import REQUIRED, Coupling, DampingRule, DeviceSpec, Field
 from sartmd_sym.symbolic.model import EnergyModel
@@ -64,11 +64,12 @@ def alone() -> EnergyModel:
 
 def models() -> tuple:
     """The TMDI alone, then with the inerter to the ground, then to the host."""
-    v_box = x.diff() + u.diff()
+    v_box = box_velocity()  # absolute: ẋ_g + ẋ + u̇
+    v_rel = x.diff() + u.diff()  # the box relative to the ground, what a grounded inerter sees
     return (
         alone(),
         on_sdof_host("tmdi_2dof_ground", "primary + TMDI, inerter to the ground", "issue 13",
-                     T_dev=half * m * v_box**2 + half * b * v_box**2, constraints=(),
+                     T_dev=half * m * v_box**2 + half * b * v_rel**2, constraints=(),
                      U_dev=half * k * u**2, damper=c, inputs=(P,), params=PARAMS),
         on_sdof_host("tmdi_2dof_host", "primary + TMDI, inerter to the host", "issue 13",
                      T_dev=half * m * v_box**2 + half * b * u.diff() ** 2, constraints=(),

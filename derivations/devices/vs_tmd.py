@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from sympy.physics.mechanics import dynamicsymbols
 
-from sartmd_sym.derivations.energies import alone_on_rigid_host, half, on_sdof_host
+from sartmd_sym.derivations.energies import alone_on_rigid_host, box_velocity, half, on_sdof_host
 from sartmd_sym.derivations.symbols import P, c, m, u, x
 from sartmd_sym.schema import REQUIRED, Coupling, DampingRule, DeviceSpec, Field, Tunable
 
@@ -48,6 +48,6 @@ def models() -> tuple:
                                 T=half * m * u.diff() ** 2, U=half * k_v * u**2, damper=c,
                                 inputs=(P, k_v), params=(m, c))
     coupled = on_sdof_host("vs_tmd_2dof", "primary + variable-stiffness TMD", "issue 13",
-                           T_dev=half * m * (x.diff() + u.diff()) ** 2, constraints=(),
+                           T_dev=half * m * box_velocity() ** 2, constraints=(),
                            U_dev=half * k_v * u**2, damper=c, inputs=(P, k_v), params=(m, c))
     return alone, coupled

@@ -331,7 +331,11 @@ def model_roles(derived: DerivedModel, device=None) -> dict:
         "COORDS": coords,
         "HOST": _index(coords, _name(derived.model.host)) if derived.model.host is not None else -1,
         "STROKE": _index(coords, _name(derived.model.stroke)) if derived.model.stroke is not None else -1,
+        "REFERENCE": (_index(coords, _name(derived.model.reference))
+                      if derived.model.reference is not None else -1),
         "FORCE_INPUT": _index(lay.inputs, "P"),
+        "GROUND_INPUT": (_index(lay.inputs, _name(derived.model.ground) + "_dot_dot")
+                         if derived.model.ground is not None else -1),
         "DEVICE": device.kind if device is not None else None,
         "TUNABLE": tun.name if tun is not None else None,
         "TUNABLE_INPUT": _index(lay.inputs, tun.input) if tun is not None else -1,
@@ -363,8 +367,11 @@ def module_source(derived: DerivedModel, device=None, law=None) -> str:
     Mp = [[_plain(derived.mass_matrix[i, j], lay, f"{derived.name}: M[{i},{j}]") for j in range(n)]
           for i in range(n)]
     Fp = [_plain(derived.forcing[i], lay, f"{derived.name}: F[{i}]") for i in range(n)]
+    g = derived.model.ground  # T in the ground's frame (ẋ_g = 0): the generated energies are relative
+    T_rel = derived.T.subs(g.diff(t), 0) if g is not None else derived.T
     scalars = {
-        "kinetic_energy": ("Kinetic energy T (J).", derived.T),
+        "kinetic_energy": ("Kinetic energy T (J)" + (", in the ground's frame (x_g_dot = 0)." if g is not None
+                                                     else "."), T_rel),
         "potential_energy": ("Potential energy U (J).", derived.U),
         "power_external": ("Power of the external force P_ext (W).", derived.P_ext),
         "power_dissipation": ("Power of the dashpots P_diss (W, <= 0).", derived.P_diss),
@@ -417,6 +424,12 @@ def module_source(derived: DerivedModel, device=None, law=None) -> str:
     parts.append(_function(
         "accelerations", "Generalized accelerations q'' (float64[n]).", lay,
         mf_lines + solve, f"np.array([{accs}])",
+    ))
+    parts.append(_function(
+        "mass_forcing", "Write M (float64[n, n]) into ``Mo`` and F (float64[n]) into ``Fo`` (M q'' = F) "
+        "and return ``Fo``: what a caller assembling a larger system (a frame) adds this model into.",
+        lay, mf_lines + [f"    Mo[{i}, {j}] = M{i}{j}" for i in range(n) for j in range(n)]
+        + [f"    Fo[{i}] = F{i}" for i in range(n)], "Fo", extra_args=", Mo, Fo", decorator=RHS_DECORATOR,
     ))
     mlist = ", ".join("[" + ", ".join(f"M{i}{j}" for j in range(n)) + "]" for i in range(n))
     parts.append(_function(

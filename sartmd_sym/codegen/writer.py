@@ -76,6 +76,7 @@ def stamp():
 #: (name, arguments, doc, device-only): the functions ``dispatch`` routes by model id.
 DISPATCHED = (
     ("rhs_out", "t, x, u, p, out", "dx/dt of model ``MODELS[model_id]`` into ``out``.", False),
+    ("mass_forcing", "t, x, u, p, Mo, Fo", "M and F of model ``MODELS[model_id]`` into ``Mo``, ``Fo``.", False),
     ("natural_frequency", "s, p", "The device's natural frequency at tunable input s (rad/s).", True),
     ("tunable_for_frequency", "omega, p, s_lo, s_hi", "The tunable input for frequency omega.", True),
     ("device_mass", "s, p", "The device's effective mass M̄(s) (kg).", True),
@@ -118,7 +119,8 @@ def dispatch_source(sources: dict[str, str], has_law: dict[str, bool], digest: s
             lines.append(f"    {'if' if first else 'elif'} model_id == {i}:")
             lines.append(f"        return {n}.{fname}({args})")
             first = False
-        lines.append("    return out" if fname == "rhs_out" else "    return math.nan")
+        fallback = {"rhs_out": "out", "mass_forcing": "Fo"}.get(fname, "math.nan")
+        lines.append(f"    return {fallback}")
         functions.append("\n".join(lines))
     return DISPATCH.format(digest=digest, imports="\n".join(f"from . import {n}" for n in names),
                            stamp=stamp, functions="\n".join(functions))

@@ -15,6 +15,14 @@ Three kinds of forcing are supported, selected by an integer code:
     A sampled force record ``rec[k]`` at times ``k / record_sample_rate``,
     linearly interpolated; ``P = 0`` before ``t = 0`` and after the last sample.
 
+Ground motions return the ground's acceleration ẍ_g (m/s²) instead of a force:
+
+``BASE_HARMONIC = 3``
+    ``ẍ_g = amplitude * sin(2 pi frequency t)``.
+``BASE_RECORD = 4``, ``KANAI_TAJIMI = 5``
+    A sampled acceleration record (read from a file, or the Kanai–Tajimi sample drawn when the
+    run is prepared, ``kanai_tajimi_record``), interpolated as ``RECORD``.
+
 Parameters travel in a float64 array ``e`` (build it with `pack_excitation`)
 so that the Numba kernels can be called from a compiled integrator:
 
@@ -44,6 +52,10 @@ import numpy as np
 STARTUP = 0
 HARMONIC = 1
 RECORD = 2
+BASE_HARMONIC = 3
+BASE_RECORD = 4
+KANAI_TAJIMI = 5
+KINDS = (STARTUP, HARMONIC, RECORD, BASE_HARMONIC, BASE_RECORD, KANAI_TAJIMI)
 
 E_UNBALANCE_MASS = 0
 E_ECCENTRICITY = 1
@@ -92,11 +104,11 @@ def pack_excitation(kind, *, unbalance_mass=0.0, eccentricity=0.0, ramp_rate=0.0
     numpy.ndarray
         Float64 array of length ``E_SIZE`` laid out as in the module docstring.
     """
-    if kind not in (STARTUP, HARMONIC, RECORD):
-        raise ValueError(f"kind must be STARTUP, HARMONIC or RECORD, got {kind!r}")
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
     if kind == STARTUP and t_acc < 0.0:
         raise ValueError(f"t_acc must be >= 0 s, got {t_acc!r}")
-    if kind == RECORD and not record_sample_rate > 0.0:
+    if kind in (RECORD, BASE_RECORD, KANAI_TAJIMI) and not record_sample_rate > 0.0:
         raise ValueError(f"record_sample_rate must be > 0 Hz, got {record_sample_rate!r}")
     e = np.zeros(E_SIZE)
     e[E_UNBALANCE_MASS] = unbalance_mass
@@ -188,11 +200,11 @@ def force(t, kind, e, rec):
         if e[E_TANGENTIAL] != 0.0:
             p -= mr * omega_dot * math.cos(phi)
         return p
-    if kind == HARMONIC:
+    if kind == HARMONIC or kind == BASE_HARMONIC:
         return e[E_AMPLITUDE] * math.sin(TWO_PI * e[E_FREQUENCY] * t)
-    if kind == RECORD:
+    if kind == RECORD or kind == BASE_RECORD or kind == KANAI_TAJIMI:
         return _record_value(t, e[E_RECORD_SAMPLE_RATE], rec)
-    raise ValueError("excitation kind must be STARTUP, HARMONIC or RECORD")
+    raise ValueError("unknown excitation kind")
 
 
 @numba.njit(cache=True)
@@ -221,8 +233,50 @@ def frequency_hz(t, kind, e):
         if t < e[E_T_ACC]:
             return e[E_RAMP_RATE] * t
         return e[E_F_MAX]
-    if kind == HARMONIC:
+    if kind == HARMONIC or kind == BASE_HARMONIC:
         return e[E_FREQUENCY]
-    if kind == RECORD:
+    if kind == RECORD or kind == BASE_RECORD or kind == KANAI_TAJIMI:
         return math.nan
-    raise ValueError("excitation kind must be STARTUP, HARMONIC or RECORD")
+    raise ValueError("unknown excitation kind")
+
+
+def kanai_tajimi_record(omega_g, zeta_g, s0, seed, fs, duration, envelope="none", t1=0.0, t2=0.0,
+                        decay=0.0):
+    """A seeded sample of Kanai–Tajimi ground acceleration (m/s²) at ``fs`` Hz over ``duration`` s.
+
+    Stationary part: white noise of two-sided PSD ``s0`` (m²/s³, per rad/s) through the soil
+    filter (Kanai 1957, Tajimi 1960), so that the two-sided PSD of ẍ_g is
+
+        S(ω) = s0 (ω_g⁴ + 4 ζ_g² ω_g² ω²) / ((ω_g² − ω²)² + 4 ζ_g² ω_g² ω²),
+
+    drawn by the spectral representation (Shinozuka & Deodatis 1991) with the one-sided
+    G = 2 S: ẍ_g(t_j) = Σ_k √(2 G(ω_k) Δω) cos(ω_k t_j + φ_k), ω_k = k Δω on (0, π fs), φ_k
+    uniform on [0, 2π) from ``seed``, summed by an inverse real FFT of length m ≥ 2n (the
+    sample is one period of the sum, so it does not repeat within the record). Its variance is
+    ∫ S dω over the band. ``envelope = "jennings"`` multiplies by the shape of Jennings et al.
+    (1968): (t/t1)² for t < t1, 1 up to t2, exp(−decay (t − t2)) after.
+
+    Returns float64[n], n = round(duration fs) + 1 samples at t_k = k/fs.
+    """
+    n = int(round(duration * fs)) + 1
+    m = 1
+    while m < 2 * n:  # FFT length: the record is one period of the spectral sum, >= twice as long
+        m *= 2
+    dw = 2.0 * math.pi * fs / m
+    w = dw * np.arange(m // 2 + 1)
+    wg2 = omega_g * omega_g
+    two = 2.0 * zeta_g * omega_g * w
+    S = s0 * (wg2 * wg2 + two * two) / ((wg2 - w * w) ** 2 + two * two)
+    amp = np.sqrt(2.0 * (2.0 * S) * dw)  # one-sided G = 2 S
+    amp[0] = 0.0
+    amp[-1] = 0.0
+    phase = np.random.default_rng(seed).uniform(0.0, 2.0 * math.pi, m // 2 + 1)
+    # irfft(X)[j] = (2/m) Re Σ_{0<k<m/2} X_k e^{2πi kj/m} when X_0 = X_{m/2} = 0, and
+    # ω_k t_j = 2π kj/m: the cosine sum is (m/2) irfft(A e^{iφ})
+    a = np.fft.irfft(amp * np.exp(1j * phase), m)[:n] * (m / 2.0)
+    if envelope == "jennings":
+        t = np.arange(n) / fs
+        env = np.where(t < t1, (t / t1) ** 2 if t1 > 0 else 1.0,
+                       np.where(t <= t2, 1.0, np.exp(-decay * (t - t2))))
+        a = a * env
+    return np.ascontiguousarray(a)

@@ -31,8 +31,18 @@ budget then counts the smooth part, and ½ M_rad Ṙ2² changes by a jump at eve
 consistent with s. s_cmd is held (zero-order hold) between tuner updates and lies in
 [s_lo, s_hi], so s stays inside the range.
 
+Ground motion and frames. With ``cp.base`` the excitation value is the ground's acceleration
+ẍ_g (m/s²), fed to the model's input ``x_g_dot_dot`` (the coordinates are relative to the
+ground, so every mass carries its −m ẍ_g from the derivation); the statistics and histories of
+the structure's coordinates then hold absolute accelerations (relative + ẍ_g), displacements and
+velocities staying relative. With ``cp.floors`` = N > 0 the run is a shear frame of N floors
+with the device model on floor ``host_floor`` (``_frame_rhs``): the frame's m, K, C, G travel
+in ``p`` after the model's parameters (``frame_at``), and the run's coordinates are the floors,
+then the device's own (its stroke).
+
 Dimensions: n coordinates, 2n states, N = n_steps steps, H history rows, C = 1 + 3n + 8 history
-channels (``channel_names``), 6n statistics (``stat_names``).
+channels (``channel_names``), 6n statistics (``stat_names``), then 2 per storey in a frame run
+(drift max and RMS).
 """
 
 from __future__ import annotations
@@ -86,6 +96,17 @@ CONTROL_FIELDS = (
     ("interpolate", np.int64, "1: parabolic peak interpolation"),
     ("exc", np.int64, "schema.ExcitationKind"),
     ("peaks", np.int64, "1: peaks interpolated within each step (cubic Hermite / parabola)"),
+    ("base", np.int64, "1: the excitation is the ground's acceleration (m/s^2), not a force"),
+    ("ground_input", np.int64, "index of the ground acceleration x_g_dot_dot in the inputs, -1 if absent"),
+    ("n_struct", np.int64, "leading coordinates that are structure floors (absolute accelerations)"),
+    ("floors", np.int64, "N floors of a shear frame in the loop (0: the model's own SDOF host)"),
+    ("frame_at", np.int64, "offset in p of the frame block (m[N], K[N*N], C[N*N], G[N])"),
+    ("dev_n", np.int64, "coordinates of the device model (frame runs)"),
+    ("dev_host", np.int64, "the device model's host coordinate (frame runs)"),
+    ("dev_ref", np.int64, "the device model's reference coordinate, -1 if none (frame runs)"),
+    ("host_floor", np.int64, "0-based floor of the host (frame runs)"),
+    ("ref_floor", np.int64, "0-based floor of the reference coordinate, -1 if none (frame runs)"),
+    ("force_floor", np.int64, "0-based floor the external force acts on (frame runs)"),
 )
 CONTROL_DTYPE = np.dtype([(name, dtype) for name, dtype, _ in CONTROL_FIELDS], align=True)
 
@@ -117,6 +138,9 @@ def new_control() -> np.ndarray:
     cp["sample_every"] = 1
     cp["hop"] = 1
     cp["stride"] = 1
+    cp["ground_input"] = -1
+    cp["dev_ref"] = -1
+    cp["ref_floor"] = -1
     return cp
 
 
@@ -125,29 +149,34 @@ def coordinate_names(model: str) -> tuple[str, ...]:
     return generated.registry.MODELS[model]["COORDS"]
 
 
-def stat_names(model: str) -> tuple[str, ...]:
+def stat_names(model: str, coords: tuple | None = None, floors: int = 0) -> tuple[str, ...]:
     """Statistics of a run of ``model``: ``<q>_max`` then ``<q>_rms`` for every coordinate q, its
-    rate and acceleration (SI)."""
-    coords = coordinate_names(model)
+    rate and acceleration (SI); ``coords`` the run's coordinates when they are not the model's
+    (a frame run), then for ``floors`` > 0 ``drift<i>_max``, ``drift<i>_rms`` of every storey i."""
+    coords = coordinate_names(model) if coords is None else coords
     resp = [f"{q}{k}" for q in coords for k in KINDS]
-    return tuple(f"{r}_max" for r in resp) + tuple(f"{r}_rms" for r in resp)
+    drifts = tuple(f"drift{i + 1}_{s}" for i in range(floors) for s in ("max", "rms"))
+    return tuple(f"{r}_max" for r in resp) + tuple(f"{r}_rms" for r in resp) + drifts
 
 
-def channel_names(model: str) -> tuple[str, ...]:
+def channel_names(model: str, coords: tuple | None = None) -> tuple[str, ...]:
     """History channels of a run of ``model``: t, each coordinate's q, q̇, q̈, the tunable, f_d,
-    ω_p, M̄, C̄, P, the actuator's force F_act and power P_act."""
+    ω_p, M̄, C̄, P (the ground's acceleration under base motion), the actuator's force F_act and
+    power P_act; ``coords`` the run's coordinates when they are not the model's (a frame run)."""
     info = generated.registry.MODELS[model]
-    coords = info["COORDS"]
+    coords = info["COORDS"] if coords is None else coords
     tunable = info["TUNABLE"] or "tunable"
     return (("t",) + tuple(f"{q}{k}" for q in coords for k in KINDS)
             + (tunable, "f_d", "omega_p", "Mbar", "Cbar", "P", "F_act", "P_act"))
 
 
-def channel_units(model: str) -> tuple[str, ...]:
-    """SI units of ``channel_names(model)``, in the same order."""
-    info = generated.registry.MODELS[model]
+def channel_units(model: str, coords: tuple | None = None) -> tuple[str, ...]:
+    """SI units of ``channel_names(model, coords)``, in the same order (a frame's floors in m)."""
     units = []
-    for q, unit in zip(info["COORDS"], _coord_units(model)):
+    own = _coord_units(model)
+    if coords is not None:
+        own = tuple(dict(zip(coordinate_names(model), own)).get(q, "m") for q in coords)
+    for unit in own:
         units += [unit, f"{unit}/s", f"{unit}/s^2"]
     return ("s",) + tuple(units) + ("-", "Hz", "rad/s", "kg", "N*s/m", "N", "N", "W")
 
@@ -185,12 +214,14 @@ def is_stale() -> bool:
 
 
 @njit(cache=True, inline="always")
-def _deriv(model_id, t, z, force, cmd, p, cp, u, dz):
-    """dz/dt of the extended state for the external force ``force`` at time ``t``.
+def _deriv(model_id, t, z, force, cmd, p, cp, u, dz, ws):
+    """dz/dt of the extended state for the excitation value ``force`` at time ``t``: the
+    external force (N), or the ground's acceleration (m/s²) when ``cp.base``.
 
-    Fills the model's inputs ``u`` (force, tunable input and its rate) as a side output. The
-    generated right-hand side reads the first 2n entries of ``z`` and writes the first 2n of
-    ``dz``; the last entry is the actuator's ṡ.
+    Fills the model's inputs ``u`` (force or ground acceleration, tunable input and its rate) as
+    a side output. The generated right-hand side reads the first 2n entries of ``z`` and writes
+    the first 2n of ``dz`` (a frame run assembles the frame and the device instead,
+    :func:`_frame_rhs`, with the work arrays ``ws``); the last entry is the actuator's ṡ.
     """
     n2 = 2 * cp.n
     sdot = 0.0
@@ -214,10 +245,106 @@ def _deriv(model_id, t, z, force, cmd, p, cp, u, dz):
             sdot = limited
         if cp.tunable_rate_input >= 0:
             u[cp.tunable_rate_input] = sdot * cp.scale
-    if cp.force_input >= 0:
+    if cp.base > 0:
+        if cp.ground_input >= 0:
+            u[cp.ground_input] = force
+    elif cp.force_input >= 0 and cp.floors == 0:
         u[cp.force_input] = force
-    dispatch.rhs_out(model_id, t, z, u, p, dz)
+    if cp.floors > 0:
+        _frame_rhs(model_id, t, z, 0.0 if cp.base > 0 else force, p, cp, u, dz, ws)
+    else:
+        dispatch.rhs_out(model_id, t, z, u, p, dz)
     dz[n2] = sdot
+
+
+@njit(cache=True, inline="always")
+def _global_index(c, cp):
+    """The run's coordinate of the device model's coordinate ``c`` (frame runs): the host and the
+    reference are floors, the device's own coordinates follow the N floors."""
+    if c == cp.dev_host:
+        return cp.host_floor
+    if c == cp.dev_ref:
+        return cp.ref_floor
+    skip = (1 if cp.dev_host < c else 0) + (1 if 0 <= cp.dev_ref < c else 0)
+    return cp.floors + c - skip
+
+
+@njit(cache=True, inline="always")
+def _frame_rhs(model_id, t, z, force, p, cp, u, dz, ws):
+    """dz/dt (first 2n entries) of a shear frame with the device model on it.
+
+    The run's coordinates are the N floors (relative to the ground), then the device's own. The
+    frame brings M = diag(m), K, C (assembled from the derived storey element, Rayleigh damping
+    included) and the ground load G ẍ_g; the external force acts on floor ``force_floor``. The
+    device model (its host's mass, spring and dashpot zeroed in ``p``) adds its generated M_d and
+    F_d (``mass_forcing``) on its coordinates' rows and columns. M is diagonal but for the
+    device's block, so the floors off the block take a_i = F_i/m_i and the block (2 or 3
+    coordinates) is solved by Gaussian elimination: O(N²) for the products K x, C ẋ, O(1) the solve.
+    """
+    Md, Fd, xl, A = ws
+    N = cp.floors
+    n = cp.n
+    nd = cp.dev_n
+    o = cp.frame_at
+    for c in range(nd):
+        g = _global_index(c, cp)
+        xl[c] = z[g]
+        xl[nd + c] = z[n + g]
+    dispatch.mass_forcing(model_id, t, xl, u, p, Md, Fd)
+    ag = u[cp.ground_input] if cp.ground_input >= 0 else 0.0
+    ok, oc, og = o + N, o + N + N * N, o + N + 2 * N * N
+    for i in range(N):
+        f = p[og + i] * ag
+        for j in range(N):
+            f -= p[ok + i * N + j] * z[j] + p[oc + i * N + j] * z[n + j]
+        dz[n + i] = f
+    for i in range(N, n):
+        dz[n + i] = 0.0
+    dz[n + cp.force_floor] += force
+    for c in range(nd):
+        dz[n + _global_index(c, cp)] += Fd[c]
+    for r in range(nd):  # the device's block: its rows of F (xl is free again) and of M
+        gr = _global_index(r, cp)
+        xl[r] = dz[n + gr]
+        for c in range(nd):
+            A[r, c] = Md[r, c]
+        if gr < N:
+            A[r, r] += p[o + gr]
+    for i in range(N):
+        dz[n + i] /= p[o + i]  # the floors off the block; the block's are overwritten below
+    _solve_small(A, xl, nd)
+    for r in range(nd):
+        dz[n + _global_index(r, cp)] = xl[r]
+    for i in range(n):
+        dz[i] = z[n + i]
+
+
+@njit(cache=True, inline="always")
+def _solve_small(A, b, n):
+    """Solve A y = b in place for the leading n × n block (b becomes y); partial pivoting."""
+    for col in range(n):
+        piv = col
+        best = abs(A[col, col])
+        for r in range(col + 1, n):
+            if abs(A[r, col]) > best:
+                best = abs(A[r, col])
+                piv = r
+        if piv != col:
+            for c in range(n):
+                A[col, c], A[piv, c] = A[piv, c], A[col, c]
+            b[col], b[piv] = b[piv], b[col]
+        inv = 1.0 / A[col, col]
+        for r in range(col + 1, n):
+            f = A[r, col] * inv
+            if f != 0.0:
+                for c in range(col, n):
+                    A[r, c] -= f * A[col, c]
+                b[r] -= f * b[col]
+    for r in range(n - 1, -1, -1):
+        acc = b[r]
+        for c in range(r + 1, n):
+            acc -= A[r, c] * b[c]
+        b[r] = acc / A[r, r]
 
 
 @njit(cache=True, inline="always")
@@ -366,6 +493,12 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     z[n2] = cp.s0
     k1, k2, k3, k4, zt = np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m)
     u = np.zeros(max(cp.n_inputs, 1))
+    nd = max(cp.dev_n, 1)
+    ws = (np.zeros((nd, nd)), np.zeros(nd), np.zeros(2 * nd), np.zeros((nd, nd)))
+    floors = cp.floors
+    base = cp.base > 0
+    n_struct = cp.n_struct
+    acc = np.zeros(n)  # q̈ of the statistics: absolute for the structure's floors under base motion
     window = max(win.shape[0], 1)
     buf = np.zeros(window)
     # the STFT as a sliding DFT: O(bins) per sample (``stft.sliding_setup``)
@@ -379,7 +512,7 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     cmd = cp.s_fixed if tuner == TunerKind.FIXED else cp.s0
     f_d = math.nan
     omega_p = math.nan
-    for i in range(2 * n3):
+    for i in range(stats.shape[0]):
         stats[i] = 0.0
     info[0] = SOURCE_STAMP
     info[1] = -1.0
@@ -393,6 +526,7 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     interpolate_peaks = cp.peaks > 0
     prev = np.zeros(n3)  # q, q̇, q̈ of each coordinate at the previous step
     prev2 = np.zeros(n3)  # and the one before
+    prev_rel = np.zeros(n)  # q̈ relative to the ground at the previous step
 
     h2 = 0.5 * dt
     f0 = exc.force(0.0, exc_kind, e, rec)  # P at the start of the step; carried between steps
@@ -421,7 +555,7 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
                     cmd = tune(model_id, f_p, p, cp)
                     n_upd += 1
 
-        _deriv(model_id, t, z, f0, cmd, p, cp, u, k1)
+        _deriv(model_id, t, z, f0, cmd, p, cp, u, k1, ws)
         # statistics at t (accelerations from k1: no extra evaluation)
         finite = True
         for j in range(m):
@@ -433,8 +567,18 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
             info[4] = INFO_STATE
             break
         for c in range(n):
+            acc[c] = k1[n + c]
+            if base and c < n_struct:
+                acc[c] += f0  # the ground's acceleration: the floor's absolute acceleration
+        for c in range(floors):  # inter-storey drifts x_i − x_(i−1), floor 0 the ground
+            d = abs(z[c] - (z[c - 1] if c > 0 else 0.0))
+            j = 2 * n3 + 2 * c
+            if d > stats[j]:
+                stats[j] = d
+            stats[j + 1] += d * d
+        for c in range(n):
             for k in range(3):
-                r = z[c] if k == 0 else (z[n + c] if k == 1 else k1[n + c])
+                r = z[c] if k == 0 else (z[n + c] if k == 1 else acc[c])
                 a = abs(r)
                 j = 3 * c + k
                 if a > stats[j]:
@@ -446,18 +590,19 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
                 a = hermite_peak(prev[j], prev[j + 1] * dt, z[c], z[n + c] * dt)
                 if a > stats[j]:
                     stats[j] = a
-                a = hermite_peak(prev[j + 1], prev[j + 2] * dt, z[n + c], k1[n + c] * dt)
+                a = hermite_peak(prev[j + 1], prev_rel[c] * dt, z[n + c], k1[n + c] * dt)
                 if a > stats[j + 1]:
                     stats[j + 1] = a
                 if step >= 2:  # q̈ at t - dt: the vertex of the parabola through three samples
-                    a = parabola_peak(prev2[j + 2], prev[j + 2], k1[n + c])
+                    a = parabola_peak(prev2[j + 2], prev[j + 2], acc[c])
                     if a > stats[j + 2]:
                         stats[j + 2] = a
         if interpolate_peaks:
             for c in range(n):
                 j = 3 * c
                 prev2[j + 2] = prev[j + 2]
-                prev[j], prev[j + 1], prev[j + 2] = z[c], z[n + c], k1[n + c]
+                prev[j], prev[j + 1], prev[j + 2] = z[c], z[n + c], acc[c]
+                prev_rel[c] = k1[n + c]  # the velocity's slope: relative, as the velocity
         f_act = 0.0
         p_act = 0.0
         if has_tunable:  # u holds the inputs at (t, z) from the k1 evaluation
@@ -477,7 +622,7 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
             for c in range(n):
                 hist[row, 1 + 3 * c] = z[c]
                 hist[row, 2 + 3 * c] = z[n + c]
-                hist[row, 3 + 3 * c] = k1[n + c]
+                hist[row, 3 + 3 * c] = acc[c]
             col = 1 + n3
             hist[row, col] = s_now if has_tunable else math.nan
             hist[row, col + 1] = f_d
@@ -494,13 +639,13 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
         f1 = exc.force(t + dt, exc_kind, e, rec)
         for j in range(m):
             zt[j] = z[j] + h2 * k1[j]
-        _deriv(model_id, t + h2, zt, fh, cmd, p, cp, u, k2)
+        _deriv(model_id, t + h2, zt, fh, cmd, p, cp, u, k2, ws)
         for j in range(m):
             zt[j] = z[j] + h2 * k2[j]
-        _deriv(model_id, t + h2, zt, fh, cmd, p, cp, u, k3)
+        _deriv(model_id, t + h2, zt, fh, cmd, p, cp, u, k3, ws)
         for j in range(m):
             zt[j] = z[j] + dt * k3[j]
-        _deriv(model_id, t + dt, zt, f1, cmd, p, cp, u, k4)
+        _deriv(model_id, t + dt, zt, f1, cmd, p, cp, u, k4, ws)
         f0 = f1
         for j in range(m):
             z[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
@@ -508,8 +653,11 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     n_samples = n_steps + 1
     for j in range(n3):
         stats[n3 + j] = math.sqrt(stats[n3 + j] / n_samples)
+    for c in range(floors):
+        j = 2 * n3 + 2 * c + 1
+        stats[j] = math.sqrt(stats[j] / n_samples)
     if info[1] < 0:
-        for j in range(2 * n3):
+        for j in range(stats.shape[0]):
             if not math.isfinite(stats[j]):  # squares overflowed though the state did not
                 info[1] = n_steps
                 info[3] = n_steps * dt

@@ -44,6 +44,9 @@ class DerivedModel:
         Kinetic and potential energy (J).
     P_ext, P_diss, P_act : sympy.Expr
         Power of the external loads, of the dashpots, and of the radius actuator (W).
+    P_ground : sympy.Expr
+        Power the moving ground feeds in, F_g ẋ_g with F_g = d/dt ∂T/∂ẋ_g (the base shear's
+        inertial part; it holds q̈, so it is not generated), 0 without a ground input (W).
     inputs : tuple
         Specified functions in input order, each followed by its first time derivative when that
         derivative appears in the equations or in P_act (``P, R2, R2'``).
@@ -58,6 +61,7 @@ class DerivedModel:
     P_diss: sp.Expr
     P_act: sp.Expr
     inputs: tuple
+    P_ground: sp.Expr = sp.S.Zero
 
     @property
     def q(self) -> tuple:
@@ -90,10 +94,11 @@ class DerivedModel:
 
     def energy_balance_identity(self) -> sp.Expr:
         """dE/dt − ΣP − q̇ᵀ(M q̈ − F), with q̈ left symbolic: identically zero for a sound model
-        (E = T + U; a moving ground's power is P_act, the ground being a specified input)."""
+        (E = T + U; a moving ground's power is P_ground, or P_act for a model that does not name
+        its ground)."""
         qdd = sp.Matrix([qi.diff(t, 2) for qi in self.q])
         qd = sp.Matrix(self.qd)
-        balance = (self.T + self.U).diff(t) - (self.P_ext + self.P_diss + self.P_act)
+        balance = (self.T + self.U).diff(t) - (self.P_ext + self.P_diss + self.P_act + self.P_ground)
         return sp.expand(balance - (qd.T * (self.mass_matrix * qdd - self.forcing))[0, 0])
 
 
@@ -135,8 +140,9 @@ def derive(model: EnergyModel) -> DerivedModel:
     mass = sp.Matrix(lm.mass_matrix).applyfunc(sp.expand)
     forcing = sp.Matrix(lm.forcing).applyfunc(lambda e: sp.collect(sp.expand(e), [qi.diff(t) for qi in model.q]))
 
-    specified = tuple(s for s in model.inputs if T.has(s) or U.has(s))
+    specified = tuple(s for s in model.inputs if (T.has(s) or U.has(s)) and s is not model.ground)
     P_act = actuator_power(T, specified, U)
+    P_ground = actuator_power(T, (model.ground,), U) if model.ground is not None else sp.S.Zero
     inputs = []
     for s in model.inputs:
         inputs.append(s)
@@ -154,6 +160,7 @@ def derive(model: EnergyModel) -> DerivedModel:
         P_diss=model.load_power("dissipative"),
         P_act=P_act,
         inputs=tuple(inputs),
+        P_ground=P_ground,
     )
     residual = sp.simplify(derived.energy_balance_identity())
     if residual != 0:

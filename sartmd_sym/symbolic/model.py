@@ -78,6 +78,12 @@ class EnergyModel:
         The coordinate of the host structure the device is on (the "primary"), if any.
     stroke : dynamicsymbol or None
         The coordinate of the device's stroke relative to its host, if any.
+    ground : dynamicsymbol or None
+        The ground's displacement, an input the coordinates are relative to (its power is
+        ``P_ground``, kept apart from the actuators' ``P_act``), if any.
+    reference : dynamicsymbol or None
+        The coordinate of the structure a device's rotating inertia or inerter is referenced
+        to (a floor other than the host), if any.
     """
 
     name: str
@@ -94,6 +100,8 @@ class EnergyModel:
     notes: tuple = field(default=())
     host: object = None
     stroke: object = None
+    ground: object = None
+    reference: object = None
 
     @property
     def T(self) -> sp.Expr:

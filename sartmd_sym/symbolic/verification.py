@@ -283,7 +283,9 @@ class Equations:
     @classmethod
     def from_derived(cls, d: DerivedModel, subs=None) -> "Equations":
         subs = subs or {}
-        app = lambda e: sp.sympify(e).subs(subs)  # noqa: E731
+        g = d.model.ground  # the paper's ground is fixed: x_g ≡ 0 (its derivatives first)
+        ground = {g.diff(t, 2): 0, g.diff(t): 0, g: 0} if g is not None else {}
+        app = lambda e: sp.sympify(e).subs(ground).subs(subs)  # noqa: E731
         return cls(d.q, d.mass_matrix.applyfunc(app), d.forcing.applyfunc(app),
                    app(d.T + d.U), app(d.P_ext + d.P_diss + d.P_act))
 
@@ -592,6 +594,8 @@ def check_equivalent_tmd(cid: str, coupling: DerivedModel, tmd: DerivedModel,
     inerter_T = (M_p * xd**2 / 2 + translating * (xd + ud)**2 / 2
                  + b * ((xd + ud) if grounded else ud)**2 / 2)
     frozen_T = coupling.model.T.subs(R2.diff(t), 0)  # frozen β: no radial motion (issue 12's terms)
+    if coupling.model.ground is not None:  # a fixed ground (ẋ_g = 0), as the TMD it is compared with
+        frozen_T = frozen_T.subs(coupling.model.ground.diff(t), 0)
     inerter_res = sp.cancel(sp.expand(frozen_T - inerter_T))
     symbolic_zero = all(A.is_zero_matrix for A in congruence) and all(tf_same) and inerter_res == 0
 
