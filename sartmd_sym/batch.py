@@ -216,6 +216,9 @@ def _row_config(base: Config, label, overrides: dict) -> Config:
 
 
 def _row_plan(cfg: Config, label) -> Plan:
+    if cfg.structure is not None:  # the packed statistics are per model, a frame's per run
+        raise BatchError(label, "structure", "batch runs take the SDOF primary only in this version "
+                                             "(run shear frames one by one with simulate)")
     try:
         return prepare(cfg)
     except ConfigError as err:

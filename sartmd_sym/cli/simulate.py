@@ -58,6 +58,22 @@ def _checked(data: dict) -> dict:
     return out
 
 
+def _checked_floors(frame: dict) -> dict:
+    """A frame run's ``floors`` and ``drifts`` (``Result.floor_summary``), refused when non-finite."""
+    for rows in frame.values():
+        for i, row in enumerate(rows):
+            _checked({f"floors[{i}]": {k: float(v) for k, v in row.items()}})
+    return frame
+
+
+def _floor_table(frame: dict) -> str:
+    rows = [f"{'floor':<6}{'x_max_cm':>12}{'a_max_cm_s2':>14}{'drift_max_cm':>14}{'drift_rms_cm':>14}"]
+    for i, (fl, dr) in enumerate(zip(frame["floors"], frame["drifts"])):
+        rows.append(f"{i + 1:<6}{fl['x_max_cm']:>12.5g}{fl['a_max_cm_s2']:>14.5g}{dr['max_cm']:>14.5g}"
+                    f"{dr['rms_cm']:>14.5g}")
+    return "\n".join(rows)
+
+
 def run_simulate_command(args) -> int:
     """``sartmd simulate``: one run and its uncontrolled reference; print and write the results."""
     from sartmd_sym.config import load_config
@@ -84,6 +100,10 @@ def run_simulate_command(args) -> int:
               f"energy {b['energy_J']:.4g} J (integral of |P_act|), net {b['net_energy_J']:+.4g} J, "
               f"force/power-limited {b['limited_s']:.4g} s")
     data = _checked(data)
+    frame = _checked_floors(result.floor_summary())
+    if frame:
+        data.update(frame)
+        print(_floor_table(frame))
     if args.json:
         write_output("json", args.json, _json_text(data))
     if args.csv:
@@ -91,7 +111,8 @@ def run_simulate_command(args) -> int:
 
         from sartmd_sym.runtime.integrator import channel_names, channel_units
 
-        names, units = channel_names(result.model), channel_units(result.model)
+        coords = result.layout["COORDS"] if result.layout else None
+        names, units = channel_names(result.model, coords), channel_units(result.model, coords)
         table = np.column_stack([result.history[c] for c in names])
         header = ",".join(f"{c} [{u}]" for c, u in zip(names, units))
         text = io.StringIO()

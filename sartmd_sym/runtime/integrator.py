@@ -269,7 +269,7 @@ def _global_index(c, cp):
     return cp.floors + c - skip
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _frame_rhs(model_id, t, z, force, p, cp, u, dz, ws):
     """dz/dt (first 2n entries) of a shear frame with the device model on it.
 
@@ -280,7 +280,10 @@ def _frame_rhs(model_id, t, z, force, p, cp, u, dz, ws):
     F_d (``mass_forcing``) on its coordinates' rows and columns. M is diagonal but for the
     device's block, so the floors off the block take a_i = F_i/m_i and the block (2 or 3
     coordinates) is solved by Gaussian elimination: O(N²) for the products K x, C ẋ, O(1) the solve.
+    Not inlined (compiled once per model with its id a literal): a copy in each of the loop's
+    four RK4 stages would quadruple the compile time.
     """
+    model_id = literally(model_id)
     Md, Fd, xl, A = ws
     N = cp.floors
     n = cp.n

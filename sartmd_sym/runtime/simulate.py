@@ -16,6 +16,7 @@ import numpy as np
 from sartmd_sym import generated
 from sartmd_sym.config import Config, ConfigError, NoAbsorber, check_time_step
 from sartmd_sym.runtime import excitation as exc
+from sartmd_sym.runtime import frame as fr
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import stft
 from sartmd_sym.schema import ExcitationKind, SignalKind, TunerKind
@@ -115,6 +116,13 @@ class Plan:
         Off-tuning draws, off_tune × U(−1, 1), one per tuner update.
     n_steps, stride : int
         Integrator steps, and steps between history rows.
+    coords : tuple of str or None
+        The run's coordinates when they are not the model's: a frame run's floors ``x1`` … ``xN``
+        then the device's own (``frame.placement``); None otherwise.
+    floors : int
+        N floors of a frame run (0: the SDOF host); the statistics then end with the drifts.
+    host, stroke : int
+        The run's coordinates of the host (floor j) and of the device's stroke (-1 if none).
     """
 
     model: str
@@ -127,6 +135,30 @@ class Plan:
     noise: np.ndarray
     n_steps: int
     stride: int
+    coords: tuple | None = None
+    floors: int = 0
+    host: int = 0
+    stroke: int = -1
+
+    @property
+    def layout(self) -> dict:
+        """COORDS, HOST and STROKE of the run (the model's roles, or a frame run's placement)."""
+        if self.coords is None:
+            return model_info(self.model)
+        return {"COORDS": self.coords, "HOST": self.host, "STROKE": self.stroke}
+
+
+def ground_record(ex, dt: float, t_end: float) -> tuple[np.ndarray, float]:
+    """The sampled excitation of a record kind and its sample rate (Hz): the force record, the
+    ground-acceleration record, or the Kanai–Tajimi sample drawn at 1/dt over t_end."""
+    if ex.kind == "kanai_tajimi":
+        rec = exc.kanai_tajimi_record(ex.omega_g, ex.zeta_g, ex.s0, ex.seed, 1.0 / dt, t_end,
+                                      envelope=ex.envelope, t1=ex.t1 or 0.0, t2=ex.t2 or 0.0,
+                                      decay=ex.decay or 0.0)
+        return rec, 1.0 / dt
+    if ex.samples is not None:
+        return np.ascontiguousarray(ex.samples, dtype=float), float(ex.sample_rate)
+    return np.zeros(0), 0.0
 
 
 def _signal_coord(info: dict, signal: str) -> int:
@@ -209,12 +241,22 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
     cp["peaks"] = 1 if sim.peaks == "interpolated" else 0
     ex = cfg.excitation
     kind = EXCITATION_KINDS[ex.kind]
+    rec, rate = ground_record(ex, sim.dt, sim.t_end)
     e = exc.pack_excitation(
         kind, unbalance_mass=ex.unbalance_mass or 0.0, eccentricity=ex.eccentricity or 0.0,
         ramp_rate=ex.ramp_rate or 0.0, f_max=ex.f_max or 0.0, t_acc=ex.t_acc or 0.0,
         tangential=bool(ex.tangential), amplitude=ex.amplitude or 0.0,
-        frequency=ex.frequency or 0.0, record_sample_rate=ex.sample_rate or 0.0)
+        frequency=ex.frequency or 0.0, record_sample_rate=rate)
     cp["exc"] = kind
+    base = ExcitationKind(kind).is_base
+    cp["base"] = 1 if base else 0
+    cp["ground_input"] = info.get("GROUND_INPUT", -1)
+    if base and cp["ground_input"] < 0:
+        raise ConfigError("excitation.kind", f"{ex.kind!r} moves the ground, which model {name!r} has no input for")
+    cp["n_struct"] = 1 if info["HOST"] == 0 else 0
+    where = None
+    if cfg.structure is not None:
+        p, where, frame = _frame_parts(cfg, module, info, p, cp)
     win = np.zeros(0)
     noise = np.zeros(0)
     tunables: list = [None]
@@ -255,7 +297,9 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
                 k_lo, k_hi = stft.band_bins(tuner.sample_rate, nfft, *tuner.band)
             except ValueError as err:
                 raise ConfigError("tuner.band", str(err)) from None
-            cp["signal_coord"] = _signal_coord(info, tuner.signal)
+            cp["signal_coord"] = _signal_coord(info if where is None else
+                                               {"HOST": int(cp["host_floor"]), "STROKE": _stroke_of(info, where)},
+                                               tuner.signal)
             cp["hop"] = tuner.hop
             cp["nfft"], cp["k_lo"], cp["k_hi"] = nfft, k_lo, k_hi
             cp["interpolate"] = 1 if tuner.interpolate else 0
@@ -264,11 +308,51 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
             period = float(cp["sample_every"]) * sim.dt * (int(cp["hop"]) if tuner.kind == "stft" else 1)
             noise = off_tune_draws(tuner, n_updates, period)
         tunables = [lo, hi]
-    check_time_step(cfg, stiffest_mode(module, p, tunables))
+    if where is None:
+        check_time_step(cfg, stiffest_mode(module, p, tunables))
+        x0 = np.zeros(len(module.STATES))
+        return Plan(name, x0, p, cp, e, rec, win, noise, n_steps, stride)
+    worst = 0.0
+    for s_ in tunables:
+        M, C, K, _, _ = fr.linear_system(module, p, frozen_inputs(module, p, s_), frame, where,
+                                         int(cp["force_floor"]) + 1)
+        worst = max(worst, float(np.max(np.abs(np.linalg.eigvals(fr.state_matrix(M, C, K))))))
+    check_time_step(cfg, worst)
+    return Plan(name, np.zeros(2 * where.n), p, cp, e, rec, win, noise, n_steps, stride,
+                coords=where.coords, floors=where.floors, host=int(cp["host_floor"]),
+                stroke=_stroke_of(info, where))
 
-    rec = np.ascontiguousarray(ex.samples, dtype=float) if ex.samples is not None else np.zeros(0)
-    x0 = np.zeros(len(module.STATES))
-    return Plan(name, x0, p, cp, e, rec, win, noise, n_steps, stride)
+
+def _stroke_of(info: dict, where) -> int:
+    return where.index[info["STROKE"]] if info["STROKE"] >= 0 else -1
+
+
+def _frame_parts(cfg: Config, module, info: dict, p: np.ndarray, cp) -> tuple:
+    """A frame run's parameters (the model's, host zeroed, then ``frame.frame_block``), its
+    placement and the assembled frame; fills the control record's frame fields."""
+    from sartmd_sym.config import frame_of
+
+    frame = frame_of(cfg.structure)
+    N = frame.n
+    j = cfg.host_floor
+    k = getattr(cfg.absorber, "reference_floor", None)
+    where = fr.placement(info, N, j, k)
+    p = p.copy()
+    for name in fr.HOST_PARAMS:
+        if name in module.PARAMS:
+            p[module.PARAMS.index(name)] = 0.0
+    cp["frame_at"] = p.shape[0]
+    p = np.concatenate([p, fr.frame_block(frame)])
+    cp["floors"] = N
+    cp["n"] = where.n
+    cp["n_struct"] = N
+    cp["dev_n"] = len(info["COORDS"])
+    cp["dev_host"] = info["HOST"]
+    cp["dev_ref"] = info.get("REFERENCE", -1)
+    cp["host_floor"] = j - 1
+    cp["ref_floor"] = (k - 1) if k is not None else -1
+    cp["force_floor"] = (cfg.excitation.floor or j) - 1
+    return p, where, frame
 
 
 #: Result.summary() blocks: the host ("primary") and the device's stroke ("absorber").
@@ -304,21 +388,35 @@ class Result:
     tuner_updates: int
     final_state: np.ndarray
     actuator: dict | None = None
+    layout: dict | None = None
+    floors: int = 0
+
+    @property
+    def roles(self) -> dict:
+        """COORDS, HOST, STROKE of the run: the model's, or a frame run's (``layout``)."""
+        if self.layout is not None:
+            return self.layout
+        return model_info(self.model) if self.model else {"COORDS": ("x", "u"), "HOST": 0, "STROKE": 1}
+
+    def floor_summary(self) -> dict:
+        """A frame run's ``floors`` (floors 1..N, the keys of ``summary``'s blocks: displacement
+        and velocity relative to the ground, acceleration absolute) and ``drifts`` (storey i
+        joining floor i−1 to i: max and RMS of x_i − x_(i−1), cm); empty for an SDOF run."""
+        if not self.floors:
+            return {}
+        floors = [_block(self.stats, f"x{i + 1}") for i in range(self.floors)]
+        drifts = [{"storey": i + 1, "max_cm": 100.0 * self.stats[f"drift{i + 1}_max"],
+                   "rms_cm": 100.0 * self.stats[f"drift{i + 1}_rms"]} for i in range(self.floors)]
+        return {"floors": floors, "drifts": drifts}
 
     def summary(self) -> dict:
         """``{"primary": S, "absorber": S}`` in the paper's units (cm, cm/s, cm/s²): the host's
         coordinate and the device's stroke (zeros for a model without one)."""
-        info = model_info(self.model) if self.model else {"COORDS": ("x", "u"), "HOST": 0, "STROKE": 1}
+        info = self.roles
         out = {}
         for block, role in SUMMARY_BLOCKS:
             index = info[role]
-            q = info["COORDS"][index] if index >= 0 else None
-            values = {}
-            for short, kind, unit in _SUMMARY_KEYS:
-                for stat in ("max", "rms"):
-                    key = f"{q}{kind}_{stat}"
-                    values[f"{short}_{stat}_{unit}"] = 100.0 * self.stats[key] if q and key in self.stats else 0.0
-            out[block] = values
+            out[block] = _block(self.stats, info["COORDS"][index] if index >= 0 else None)
         return out
 
 
@@ -344,10 +442,10 @@ def run_plan(plan: Plan, record: bool = True) -> Result:
     SimulationError
         The state or a statistic became non-finite (the message gives the time and the state).
     """
-    names = core.channel_names(plan.model)
+    names = core.channel_names(plan.model, plan.coords)
     rows = plan.n_steps // plan.stride + 1 if record else 0
     hist = np.full((rows, len(names)), np.nan)
-    keys = core.stat_names(plan.model)
+    keys = core.stat_names(plan.model, plan.coords, plan.floors)
     stats = np.zeros(len(keys))
     info = np.zeros(core.N_INFO)
     if core.is_stale():  # a Numba cache compiled from older sources: rebuild before running
@@ -362,7 +460,7 @@ def run_plan(plan: Plan, record: bool = True) -> Result:
     if record:
         history = {name: hist[:, j].copy() for j, name in enumerate(names)}
     return Result(plan.model, dict(zip(keys, map(float, stats))), history, int(info[2]), z,
-                  actuator_budget(plan, info))
+                  actuator_budget(plan, info), None if plan.coords is None else plan.layout, plan.floors)
 
 
 def actuator_budget(plan: Plan, info: np.ndarray) -> dict | None:
@@ -387,6 +485,16 @@ def uncontrolled(cfg: Config) -> Config:
     return dataclasses.replace(cfg, absorber=NoAbsorber(), tuner=None, actuator=None)
 
 
+def _block(stats: dict, q: str | None) -> dict:
+    """One coordinate's max and RMS of q, q̇, q̈ in the paper's units (``_SUMMARY_KEYS``)."""
+    values = {}
+    for short, kind, unit in _SUMMARY_KEYS:
+        for stat in ("max", "rms"):
+            key = f"{q}{kind}_{stat}"
+            values[f"{short}_{stat}_{unit}"] = 100.0 * stats[key] if q and key in stats else 0.0
+    return values
+
+
 PI_KEYS = ("d_max", "v_max", "a_max", "d_rms", "v_rms", "a_rms")
 
 
@@ -396,8 +504,8 @@ def performance_indices(controlled: Result, reference: Result) -> dict:
 
     An index whose uncontrolled response is exactly zero (no excitation) is undefined: NaN.
     """
-    host = model_info(controlled.model)["COORDS"][model_info(controlled.model)["HOST"]]
-    ref_host = model_info(reference.model)["COORDS"][model_info(reference.model)["HOST"]]
+    host = controlled.roles["COORDS"][controlled.roles["HOST"]]
+    ref_host = reference.roles["COORDS"][reference.roles["HOST"]]
     out = {}
     for key, (kind, stat) in zip(PI_KEYS, (("", "max"), ("_dot", "max"), ("_ddot", "max"),
                                            ("", "rms"), ("_dot", "rms"), ("_ddot", "rms"))):

@@ -1,0 +1,329 @@
+"""Issue 10: devices on shear frames, ground motion, records.
+
+References are independent of the runtime's assembly: the frames' matrices are typed here from
+the storey's definition (K tridiagonal, C Rayleigh fitted here), the TMD in its absolute stroke
+coordinate y (relative to the ground), integrated by scipy's DOP853 at rtol 1e-10. Runs are short
+and use the TMD and the bare host (two compiled loops, shared with the other tests).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+import pytest
+import scipy.linalg
+from scipy.integrate import solve_ivp
+
+from sartmd_sym.config import ConfigError, config_from_dict
+from sartmd_sym.runtime import frame as fr
+from sartmd_sym.runtime.simulate import performance_indices, prepare, simulate, uncontrolled
+
+MASSES = [2000.0, 1500.0, 1000.0]
+STIFF = [4.0e6, 3.0e6, 2.0e6]
+ZETA = [0.02, 0.03]
+TMD = {"kind": "tmd", "mass": 80.0, "stiffness": 2.0e4, "damping": 40.0}
+
+
+def _doc(excitation, absorber=TMD, t_end=2.0, dt=1e-3, structure=None):
+    return {
+        "structure": structure or {"kind": "shear_frame", "masses": MASSES, "stiffnesses": STIFF,
+                                   "damping_ratios": ZETA},
+        "absorber": dict(absorber),
+        "excitation": excitation,
+        "simulation": {"t_end": t_end, "dt": dt},
+    }
+
+
+def _reference_matrices(host_floor: int):
+    """M, C, K of floors 1..3 and the TMD's y (relative to the ground), typed from the storey
+    definition: storey i a spring k_i and (Rayleigh) between floors i−1 and i."""
+    m, k = np.array(MASSES), np.array(STIFF)
+    N = len(m)
+    Kf = np.zeros((N, N))
+    for i in range(N):
+        Kf[i, i] += k[i]
+        if i > 0:
+            Kf[i - 1, i - 1] += k[i]
+            Kf[i, i - 1] -= k[i]
+            Kf[i - 1, i] -= k[i]
+    Mf = np.diag(m)
+    w = np.sqrt(scipy.linalg.eigh(Kf, Mf, eigvals_only=True))
+    a, b = np.linalg.solve([[1 / (2 * w[0]), w[0] / 2], [1 / (2 * w[1]), w[1] / 2]], ZETA)
+    Cf = a * Mf + b * Kf
+    mt, kt, ct = TMD["mass"], TMD["stiffness"], TMD["damping"]
+    n = N + 1
+    M, C, K = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
+    M[:N, :N], C[:N, :N], K[:N, :N] = Mf, Cf, Kf
+    M[N, N] = mt
+    j = host_floor - 1
+    for A, val in ((K, kt), (C, ct)):  # the TMD's spring and dashpot between floor j and y
+        A[j, j] += val
+        A[N, N] += val
+        A[j, N] -= val
+        A[N, j] -= val
+    return M, C, K
+
+
+def _dop853(M, C, K, load, t):
+    """q(t), q̇(t), q̈(t) of M q̈ + C q̇ + K q = load(t) from rest, DOP853 at rtol 1e-10."""
+    n = M.shape[0]
+    Minv = np.linalg.inv(M)
+
+    def f(tt, z):
+        return np.concatenate([z[n:], Minv @ (load(tt) - C @ z[n:] - K @ z[:n])])
+
+    sol = solve_ivp(f, (t[0], t[-1]), np.zeros(2 * n), method="DOP853", t_eval=t, rtol=1e-10, atol=1e-14)
+    q, v = sol.y[:n], sol.y[n:]
+    acc = np.array([Minv @ (load(tt) - C @ v[:, i] - K @ q[:, i]) for i, tt in enumerate(t)]).T
+    return q, v, acc
+
+
+@pytest.fixture(scope="module")
+def force_run():
+    doc = _doc({"kind": "harmonic", "amplitude": 500.0, "frequency": 2.5, "floor": 2})
+    return config_from_dict(doc), simulate(config_from_dict(doc))
+
+
+@pytest.fixture(scope="module")
+def base_run():
+    doc = _doc({"kind": "base_harmonic", "amplitude": 0.8, "frequency": 2.5})
+    return config_from_dict(doc), simulate(config_from_dict(doc))
+
+
+def _against_reference(res, load, floors_absolute=None):
+    t = res.history["t"]
+    M, C, K = _reference_matrices(3)
+    q, v, acc = _dop853(M, C, K, load, t)
+    for i in range(3):
+        x = res.history[f"x{i + 1}"]
+        assert np.max(np.abs(x - q[i])) <= 2e-6 * np.max(np.abs(q[i]))
+        a = res.history[f"x{i + 1}_ddot"]
+        a_ref = acc[i] + (floors_absolute(t) if floors_absolute else 0.0)
+        assert np.max(np.abs(a - a_ref)) <= 2e-5 * np.max(np.abs(a_ref))
+    stroke = res.history["u"]  # the TMD's stroke y − x3
+    assert np.max(np.abs(stroke - (q[3] - q[2]))) <= 2e-6 * np.max(np.abs(q[3] - q[2]))
+    return q
+
+
+def test_tmd_on_three_storeys_under_a_floor_force_matches_dop853(force_run):
+    cfg, res = force_run
+    omega = 2 * math.pi * 2.5
+    q = _against_reference(res, lambda tt: np.array([0.0, 500.0 * math.sin(omega * tt), 0.0, 0.0]))
+    # the statistics are the histories' (samples), drifts x_i − x_(i−1) included
+    assert res.stats["x3_max"] == pytest.approx(np.max(np.abs(res.history["x3"])), rel=1e-12)
+    drift2 = q[1] - q[0]
+    assert res.stats["drift2_max"] == pytest.approx(np.max(np.abs(drift2)), rel=1e-5)
+    assert res.stats["drift2_rms"] == pytest.approx(np.sqrt(np.mean(drift2**2)), rel=1e-5)
+
+
+def test_tmd_on_three_storeys_under_base_motion_matches_dop853(base_run):
+    cfg, res = base_run
+    omega = 2 * math.pi * 2.5
+    ag = lambda tt: 0.8 * np.sin(omega * tt)  # noqa: E731
+    mass = np.array(MASSES + [TMD["mass"]])
+    _against_reference(res, lambda tt: -mass * ag(tt), floors_absolute=ag)  # −M·1 ẍ_g on every mass
+
+
+def test_floor_and_drift_summaries_and_pis(base_run):
+    cfg, res = base_run
+    fs = res.floor_summary()
+    assert len(fs["floors"]) == 3 and len(fs["drifts"]) == 3
+    assert fs["floors"][2] == res.summary()["primary"]  # primary = the host floor (the top)
+    assert fs["drifts"][0]["max_cm"] == pytest.approx(fs["floors"][0]["x_max_cm"], rel=1e-12)
+    ref = simulate(uncontrolled(cfg))
+    assert ref.floors == 3 and ref.layout["COORDS"] == ("x1", "x2", "x3")
+    pis = performance_indices(res, ref)
+    assert pis["d_max"] == pytest.approx(res.stats["x3_max"] / ref.stats["x3_max"], rel=1e-14)
+
+
+def test_one_storey_frame_equals_the_sdof_primary():
+    """1e-12, not bit-identical: the frame path adds the frame's and the device's rows of M and F
+    and solves the 2 × 2 block by elimination, the SDOF model by the generated Cramer formula."""
+    m, k, c = 1200.0, 3.0e6, 900.0
+    exc = {"kind": "harmonic", "amplitude": 300.0, "frequency": 7.0}
+    sdof = {"primary": {"mass": m, "stiffness": k, "damping": c}, "absorber": dict(TMD),
+            "excitation": exc, "simulation": {"t_end": 1.0, "dt": 1e-3}}
+    frame = _doc(exc, t_end=1.0, structure={"kind": "shear_frame", "masses": [m], "stiffnesses": [k],
+                                            "storey_damping": [c]})
+    for ex in (exc, {"kind": "base_harmonic", "amplitude": 0.5, "frequency": 7.0}):
+        a = simulate(config_from_dict({**sdof, "excitation": ex}), record=False)
+        b = simulate(config_from_dict({**frame, "excitation": ex}), record=False)
+        for key, value in a.stats.items():
+            other = b.stats[key.replace("x_", "x1_").replace("x", "x1") if key.startswith("x_") else
+                            ("x1" + key[1:] if key.startswith("x") else key)]
+            assert other == pytest.approx(value, rel=1e-12, abs=1e-300)
+
+
+def test_rigid_structure_moves_with_the_ground():
+    stiff = {"kind": "shear_frame", "masses": [1000.0, 1000.0], "stiffnesses": [1e10, 1e10],
+             "storey_damping": [0.0, 0.0]}
+    doc = _doc({"kind": "base_harmonic", "amplitude": 1.0, "frequency": 1.0}, t_end=0.5, dt=2e-4,
+               structure=stiff)
+    res = simulate(config_from_dict(doc), record=False)
+    ground_disp = 1.0 / (2 * math.pi) ** 2  # the ground's displacement amplitude (m)
+    assert res.stats["x2_max"] < 1e-4 * ground_disp  # relative to the ground: ~ m a N / k
+    # absolute accelerations follow the ground's (the TMD's own motion is a 2e-4 load on 2000 kg)
+    assert res.stats["x2_ddot_max"] == pytest.approx(1.0, rel=2e-3)
+
+
+def test_harmonic_base_steady_state_equals_the_frf():
+    f = 3.0
+    doc = _doc({"kind": "base_harmonic", "amplitude": 0.5, "frequency": f}, t_end=24.0, dt=2e-3,
+               structure={"kind": "shear_frame", "masses": MASSES, "stiffnesses": STIFF,
+                          "damping_ratios": [0.08, 0.08]})
+    cfg = config_from_dict(doc)
+    res = simulate(cfg)
+    plan = prepare(cfg)
+    import sartmd_sym.generated as generated
+
+    module = getattr(generated, plan.model)
+    from sartmd_sym.config import frame_of
+
+    where = fr.placement(generated.registry.MODELS[plan.model], 3, 3, None)
+    M, C, K, g, _ = fr.linear_system(module, plan.p, np.zeros(len(module.INPUTS)), frame_of(cfg.structure),
+                                     where, 3)
+    w = 2 * math.pi * f
+    X = np.linalg.solve(-w * w * M + 1j * w * C + K, g * 0.5)
+    t = res.history["t"]
+    tail = t > 18.0  # the transient has decayed (e^-(0.08·2π·f_1·18) < 1e-9 for every mode)
+    for i in range(3):
+        assert np.max(np.abs(res.history[f"x{i + 1}"][tail])) == pytest.approx(abs(X[i]), rel=2e-4)
+
+
+# --------------------------------------------------------------------------- records
+
+
+def _write_at2(path, values, dt, npts=None):
+    lines = ["PEER NGA STRONG MOTION DATABASE RECORD", "SYNTHETIC, TEST", "ACCELERATION TIME SERIES IN UNITS OF G",
+             f"NPTS= {len(values) if npts is None else npts}, DT= {dt:.4f} SEC"]
+    row = []
+    for v in values:
+        row.append(f"{v: .7E}")
+        if len(row) == 5:
+            lines.append("  ".join(row))
+            row = []
+    if row:
+        lines.append("  ".join(row))
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _record_doc(path, scale=None):
+    ex = {"kind": "base_record", "file": str(path)}
+    if scale is not None:
+        ex["scale"] = scale
+    return _doc(ex, t_end=0.1, dt=1e-3)
+
+
+def test_at2_and_csv_readers(tmp_path):
+    vals = np.sin(np.arange(23) * 0.3) * 0.05
+    at2 = tmp_path / "rec.AT2"
+    _write_at2(at2, vals, 0.005)
+    cfg = config_from_dict(_record_doc(at2, scale=2.0))
+    assert cfg.excitation.sample_rate == pytest.approx(200.0)
+    assert np.allclose(cfg.excitation.samples, 2.0 * vals * 9.80665, rtol=1e-7, atol=0)
+    csv = tmp_path / "rec.csv"
+    t = np.arange(23) * 0.005
+    np.savetxt(csv, np.column_stack([t, vals]), delimiter=",", header="t,a", comments="# ")
+    cfg2 = config_from_dict(_record_doc(csv))
+    assert cfg2.excitation.sample_rate == pytest.approx(200.0)
+    assert np.array_equal(cfg2.excitation.samples, vals)
+
+
+BAD_RECORDS = [
+    ("missing", None, "not found"),
+    ("empty.csv", "", "empty"),
+    ("text.csv", "t,a\nzero,one\n", "cannot parse"),
+    ("nan.csv", "0,1\n0.01,nan\n0.02,1\n", "non-finite"),
+    ("steps.csv", "0,1\n0.01,2\n0.03,1\n", "not uniform"),
+    ("bad.AT2", "A\nB\nC\nNPTS= 4, DT= 0.01 SEC\n0.1 0.2 0.3\n", "NPTS = 4"),
+]
+
+
+@pytest.mark.parametrize("name, text, words", BAD_RECORDS)
+def test_bad_records_name_the_field(tmp_path, name, text, words):
+    path = tmp_path / (name if text is not None else "nowhere.csv")
+    if text is not None:
+        path.write_text(text)
+    with pytest.raises(ConfigError) as info:
+        config_from_dict(_record_doc(path))
+    assert info.value.field == "excitation.file"
+    line = str(info.value)
+    assert "\n" not in line and words in line
+
+
+def _bad(doc, **changes):
+    doc = copy.deepcopy(doc)
+    for dotted, value in changes.items():
+        section, key = dotted.split(".")
+        doc[section][key] = value
+    return doc
+
+
+SARTMD = {"kind": "sartmd", "mass": 10.0, "stiffness": 1e4, "damping_ratio": 0.1, "gear_ratio": 2.0,
+          "r1": 0.05, "beta_min": 0.5, "beta_max": 2.0}
+BAD_FRAMES = [
+    ({"structure.stiffnesses": STIFF[:2]}, "structure.stiffnesses", "one entry per storey"),
+    ({"structure.masses": [1.0] * 51, "structure.stiffnesses": [1.0] * 51}, "structure.masses", "at most 50"),
+    ({"structure.storey_damping": [1.0, 1.0, 1.0]}, "structure.storey_damping", "exactly one"),
+    ({"absorber.floor": 4}, "absorber.floor", "1 <= floor <= 3"),
+    ({"excitation.floor": 5}, "excitation.floor", "1 <= floor <= 3"),
+    ({"structure.masses": [1.0, -2.0, 1.0]}, "structure.masses", "element 2"),
+]
+
+
+@pytest.mark.parametrize("changes, field, words", BAD_FRAMES)
+def test_bad_frames_name_the_field(changes, field, words):
+    doc = _doc({"kind": "harmonic", "amplitude": 1.0, "frequency": 2.0})
+    with pytest.raises(ConfigError) as info:
+        config_from_dict(_bad(doc, **{k.replace("-", "."): v for k, v in changes.items()}))
+    assert info.value.field == field
+    assert "\n" not in str(info.value) and words in str(info.value)
+
+
+def test_reference_equal_to_the_host_floor_is_refused():
+    doc = _doc({"kind": "base_harmonic", "amplitude": 1.0, "frequency": 2.0},
+               absorber={**SARTMD, "reference": "floor:2", "floor": 2})
+    doc["tuner"] = {"kind": "fixed", "beta": 1.0}
+    doc["actuator"] = {"time_constant": 0.01}
+    with pytest.raises(ConfigError) as info:
+        config_from_dict(doc)
+    assert info.value.field == "absorber.reference" and "host floor" in str(info.value)
+    doc["absorber"]["reference"] = "floor:1"
+    assert config_from_dict(doc).absorber.coupling == "rack_on_floor"
+
+
+def test_bad_frame_from_the_cli_exits_2(tmp_path, capsys):
+    from sartmd_sym.cli import main
+
+    path = tmp_path / "frame.toml"
+    path.write_text('[structure]\nkind = "shear_frame"\nmasses = [1.0, 2.0]\nstiffnesses = [1.0]\n'
+                    'storey_damping = [0.0, 0.0]\n[absorber]\nkind = "none"\n'
+                    '[excitation]\nkind = "base_harmonic"\namplitude = 1.0\nfrequency = 1.0\n'
+                    '[simulation]\nt_end = 1.0\ndt = 0.01\n')
+    assert main(["simulate", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "structure.stiffnesses" in err
+
+
+# --------------------------------------------------------------------------- Kanai–Tajimi
+
+
+def test_kanai_tajimi_sample_psd_matches_its_target():
+    from scipy.signal import welch
+
+    from sartmd_sym.runtime.excitation import kanai_tajimi_record
+
+    wg, zg, s0, fs = 15.0, 0.6, 0.02, 50.0
+    a = kanai_tajimi_record(wg, zg, s0, 7, fs, 4000.0)
+    f, G = welch(a, fs=fs, nperseg=512)  # one-sided, per Hz
+    w = 2 * np.pi * f
+    S = s0 * (wg**4 + 4 * zg**2 * wg**2 * w**2) / ((wg**2 - w**2) ** 2 + 4 * zg**2 * wg**2 * w**2)
+    target = 2.0 * S * 2 * np.pi  # two-sided per rad/s -> one-sided per Hz
+    band = (f > 0.5) & (f < 0.8 * fs / 2)
+    ratio = G[band] / target[band]
+    segments = 2 * len(a) / 512 - 1  # Welch with 50 % overlap (Hann): ~ this many, correlated
+    sigma = 1.0 / math.sqrt(segments / 2)  # relative standard error of one bin, conservative
+    assert abs(ratio.mean() - 1.0) < 4 * sigma / math.sqrt(band.sum()) + 0.01
+    assert np.all(np.abs(ratio - 1.0) < 6 * sigma)
