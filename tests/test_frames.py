@@ -151,26 +151,28 @@ def test_one_storey_frame_equals_the_sdof_primary():
         a = simulate(config_from_dict({**sdof, "excitation": ex}), record=False)
         b = simulate(config_from_dict({**frame, "excitation": ex}), record=False)
         for key, value in a.stats.items():
-            other = b.stats[key.replace("x_", "x1_").replace("x", "x1") if key.startswith("x_") else
-                            ("x1" + key[1:] if key.startswith("x") else key)]
+            other = b.stats["x1" + key[1:] if key.startswith("x") else key]  # x → floor 1
             assert other == pytest.approx(value, rel=1e-12, abs=1e-300)
 
 
 def test_rigid_structure_moves_with_the_ground():
+    c = 0.1 * math.sqrt(1e10 * 1000.0)  # 5 % of critical per storey: the start's ringing decays in ms
     stiff = {"kind": "shear_frame", "masses": [1000.0, 1000.0], "stiffnesses": [1e10, 1e10],
-             "storey_damping": [0.0, 0.0]}
+             "storey_damping": [c, c]}
     doc = _doc({"kind": "base_harmonic", "amplitude": 1.0, "frequency": 1.0}, t_end=0.5, dt=2e-4,
-               structure=stiff)
+               absorber={"kind": "none"}, structure=stiff)
     res = simulate(config_from_dict(doc), record=False)
     ground_disp = 1.0 / (2 * math.pi) ** 2  # the ground's displacement amplitude (m)
-    assert res.stats["x2_max"] < 1e-4 * ground_disp  # relative to the ground: ~ m a N / k
-    # absolute accelerations follow the ground's (the TMD's own motion is a 2e-4 load on 2000 kg)
-    assert res.stats["x2_ddot_max"] == pytest.approx(1.0, rel=2e-3)
+    # relative to the ground only the quasi-static strain: x2 = (2m + m) a / k = 3e-7 m, 1e-5 of x_g
+    assert res.stats["x2_max"] == pytest.approx(3 * 1000.0 * 1.0 / 1e10, rel=1e-3)
+    assert res.stats["x2_max"] < 2e-5 * ground_disp
+    assert res.stats["x2_ddot_max"] == pytest.approx(1.0, rel=1e-3)  # absolute: the ground's
 
 
 def test_harmonic_base_steady_state_equals_the_frf():
     f = 3.0
     doc = _doc({"kind": "base_harmonic", "amplitude": 0.5, "frequency": f}, t_end=24.0, dt=2e-3,
+               absorber={**TMD, "damping": 400.0},  # ζ = 0.16: its transient decays too
                structure={"kind": "shear_frame", "masses": MASSES, "stiffnesses": STIFF,
                           "damping_ratios": [0.08, 0.08]})
     cfg = config_from_dict(doc)
@@ -187,9 +189,12 @@ def test_harmonic_base_steady_state_equals_the_frf():
     w = 2 * math.pi * f
     X = np.linalg.solve(-w * w * M + 1j * w * C + K, g * 0.5)
     t = res.history["t"]
-    tail = t > 18.0  # the transient has decayed (e^-(0.08·2π·f_1·18) < 1e-9 for every mode)
-    for i in range(3):
-        assert np.max(np.abs(res.history[f"x{i + 1}"][tail])) == pytest.approx(abs(X[i]), rel=2e-4)
+    tail = t > 18.0  # the transients have decayed (e^-(ζ ω 18) < 1e-8 for every mode)
+    basis = np.column_stack([np.sin(w * t[tail]), np.cos(w * t[tail])])
+    for i, q in enumerate(["x1", "x2", "x3", "u"]):
+        # ẍ_g = A sin ωt = Im(A e^{iωt}), so q = Re(X) sin ωt + Im(X) cos ωt in steady state
+        (re, im), *_ = np.linalg.lstsq(basis, res.history[q][tail], rcond=None)
+        assert abs(complex(re, im) - X[i]) <= 1e-6 * abs(X[i])
 
 
 # --------------------------------------------------------------------------- records
