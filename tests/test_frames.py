@@ -332,3 +332,59 @@ def test_kanai_tajimi_sample_psd_matches_its_target():
     sigma = 1.0 / math.sqrt(segments / 2)  # relative standard error of one bin, conservative
     assert abs(ratio.mean() - 1.0) < 4 * sigma / math.sqrt(band.sum()) + 0.01
     assert np.all(np.abs(ratio - 1.0) < 6 * sigma)
+
+
+# --------------------------------------------------------------------------- what the rack is on
+
+
+@pytest.mark.parametrize("reference", ["floor:1", "ground", "host"])
+def test_sartmd_rack_reference_at_frozen_beta_matches_dop853(reference):
+    """At a frozen radius the SARTMD is its translating mass m_b = M1 + M2 + M_case plus an
+    inerter b = M1/2 + M2 r_g² β² between the box and what the rack is on (Smith 2002): typed
+    here in the box's displacement y relative to the ground, against the loop's frame run."""
+    beta = 1.2
+    dev = {**SARTMD, "stiffness": 2.0e4, "damping": 40.0, "reference": reference, "floor": 3}
+    del dev["damping_ratio"]
+    doc = _doc({"kind": "base_harmonic", "amplitude": 0.8, "frequency": 2.5}, absorber=dev, t_end=1.0)
+    doc["tuner"] = {"kind": "fixed", "beta": beta}
+    doc["actuator"] = {"time_constant": 0.01}
+    res = simulate(config_from_dict(doc))
+    M1 = M2 = SARTMD["mass"] / 2
+    m_b, b = M1 + M2, M1 / 2 + M2 * SARTMD["gear_ratio"] ** 2 * beta**2
+    Mr, Cr, Kr = _reference_matrices(3)  # the TMD's slot y: mass, spring and dashpot replaced
+    Kr[2, 2] += dev["stiffness"] - TMD["stiffness"]
+    Kr[3, 3] += dev["stiffness"] - TMD["stiffness"]
+    Kr[2, 3] = Kr[3, 2] = -dev["stiffness"]
+    Cr[2, 2] += dev["damping"] - TMD["damping"]
+    Cr[3, 3] += dev["damping"] - TMD["damping"]
+    Cr[2, 3] = Cr[3, 2] = -dev["damping"]
+    Mr[3, 3] = m_b + b
+    k = {"floor:1": 0, "host": 2, "ground": None}[reference]
+    if k is not None:  # ½ b (ẏ − ẋ_k)²: the rack on floor k
+        Mr[k, k] += b
+        Mr[k, 3] -= b
+        Mr[3, k] -= b
+    ground_mass = np.array(MASSES + [m_b])  # the inerter sees relative motion only
+    omega = 2 * math.pi * 2.5
+    t = res.history["t"]
+    q, _, _ = _dop853(Mr, Cr, Kr, lambda tt: -ground_mass * 0.8 * math.sin(omega * tt), t)
+    for i in range(3):
+        assert np.max(np.abs(res.history[f"x{i + 1}"] - q[i])) <= 2e-6 * np.max(np.abs(q[i]))
+    assert np.max(np.abs(res.history["u"] - (q[3] - q[2]))) <= 2e-6 * np.max(np.abs(q[3] - q[2]))
+
+
+def test_rack_on_a_still_floor_is_the_inertial_coupling():
+    """Symbolically: the floor-referenced SARTMD with x_r ≡ 0 has the inertial coupling's equations."""
+    import sympy as sp
+
+    from sartmd_sym.derivations.energies import _device_model
+    from sartmd_sym.derivations.symbols import t, x_r
+    from sartmd_sym.symbolic.lagrange import derive
+
+    floor, inertial = derive(_device_model("sartmd_3dof_rack_on_floor")), derive(_device_model("sartmd_2dof_inertial"))
+    still = {x_r.diff(t, 2): 0, x_r.diff(t): 0, x_r: 0}
+    keep = [0, 2]  # the rows and columns of x and u
+    for i, a in enumerate(keep):
+        assert sp.expand(floor.forcing[a].subs(still) - inertial.forcing[i]) == 0
+        for j, c in enumerate(keep):
+            assert sp.expand(floor.mass_matrix[a, c].subs(still) - inertial.mass_matrix[i, j]) == 0
