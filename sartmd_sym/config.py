@@ -320,7 +320,7 @@ FIELDS: tuple[Field, ...] = (
           "Include the tangential force term -m r domega/dt cos(phi) (-); default false.",
           kinds=("machine_startup",), default=False),
     Field("excitation", "amplitude", "float", "N or m/s^2",
-          "Amplitude of the harmonic force (N), or of the ground's acceleration for base_harmonic (m/s^2), finite.",
+          "Amplitude (N or m/s^2) of the harmonic force (N), or of the ground's acceleration for base_harmonic (m/s^2), finite.",
           kinds=("harmonic", "base_harmonic"), default=REQUIRED),
     Field("excitation", "frequency", "float", "Hz",
           "Frequency of the harmonic force or ground acceleration (Hz), 0 < frequency <= 1 / (2 simulation.dt).",
@@ -339,7 +339,7 @@ FIELDS: tuple[Field, ...] = (
     Field("excitation", "zeta_g", "float", "-", "Kanai-Tajimi ground damping ratio zeta_g (-), > 0.",
           kinds=("kanai_tajimi",), default=REQUIRED, **_POS),
     Field("excitation", "s0", "float", "m^2/s^3",
-          "Two-sided PSD s0 of the bedrock white noise (m^2/s^3, per rad/s), > 0; the ground acceleration's "
+          "Two-sided PSD s0 of the bedrock white noise, per rad/s (m^2/s^3), > 0; the ground acceleration's "
           "PSD is s0 (omega_g^4 + 4 zeta_g^2 omega_g^2 w^2) / ((omega_g^2 - w^2)^2 + 4 zeta_g^2 omega_g^2 w^2), "
           "sampled at 1 / simulation.dt over t_end.",
           kinds=("kanai_tajimi",), default=REQUIRED, **_POS),
@@ -977,7 +977,7 @@ class ActuatorConfig:
 
 @dataclass(frozen=True, eq=False)
 class ExcitationConfig:
-    """External force on the primary (section ``[excitation]``); keys not of ``kind`` are None.
+    """External force on a floor or ground motion (section ``[excitation]``); keys not of ``kind`` are None.
 
     ``machine_startup``: rotating unbalance whose frequency ramps as ``f = ramp_rate t`` for
     ``t < t_acc`` and ``f = f_max`` afterwards. ``harmonic``: ``amplitude sin(2 pi frequency t)``.
@@ -1001,8 +1001,14 @@ class ExcitationConfig:
             and kanai_tajimi (drawn when loaded), read-only float64 array.
         floor: Floor the force acts on, 1-based (-); None: the host floor.
         scale: Factor on the ground-acceleration record (-).
-        omega_g, zeta_g, s0, seed: Kanai-Tajimi filter frequency (rad/s), damping (-), white-noise PSD (m^2/s^3), seed (-).
-        envelope, t1, t2, decay: Envelope of the Kanai-Tajimi sample and its times (s) and decay (1/s).
+        omega_g: Kanai-Tajimi ground frequency (rad/s).
+        zeta_g: Kanai-Tajimi ground damping ratio (-).
+        s0: Kanai-Tajimi bedrock white-noise PSD, two-sided per rad/s (m^2/s^3).
+        seed: Seed of the Kanai-Tajimi sample (-).
+        envelope: Envelope of the Kanai-Tajimi sample, 'none' or 'jennings' (-).
+        t1: End of the Jennings envelope's rise (s).
+        t2: End of its plateau (s).
+        decay: Its decay rate after t2 (1/s).
     """
 
     kind: str

@@ -42,7 +42,7 @@ from sartmd_sym.config import (
     with_overrides,
 )
 
-SECTIONS = ("primary", "absorber", "tuner", "actuator", "excitation", "simulation")
+SECTIONS = ("primary", "structure", "absorber", "tuner", "actuator", "excitation", "simulation")
 DELETE = object()
 
 
@@ -766,7 +766,7 @@ def test_field_table_is_the_one_declaration():
     names = [f.dotted for f in FIELDS]
     assert len(names) == len(set(names))
     assert {f.section for f in FIELDS} == set(SECTIONS)
-    assert [f.name for f in FIELDS if f.section == "absorber"] == ["kind", "coupling", "reference"]
+    assert [f.name for f in FIELDS if f.section == "absorber"] == ["kind", "coupling", "floor", "reference"]
     src = Path(C.__file__).read_text()
     assert "mean_mass_eff(self, beta" in src and "1.5 *" not in src  # no hand-typed mass law
 

@@ -87,6 +87,9 @@ def render_block() -> str:
         lines.append(f"| `{name}` | {_g(d['primary'])} % | {_g(d['absorber'])} % | "
                      f"{rep.pis[name]['d_max']:.3f} |")
     lines.append(f"| paper (Table 4, printed) | | | {TABLE4['sartmd'][0]:.3f} |")
+    from sartmd_sym.experiments import buildings
+
+    lines += ["", buildings.finding()]
     return "\n".join(lines)
 
 
