@@ -156,8 +156,8 @@ def ground_record(ex, dt: float, t_end: float) -> tuple[np.ndarray, float]:
                                       envelope=ex.envelope, t1=ex.t1 or 0.0, t2=ex.t2 or 0.0,
                                       decay=ex.decay or 0.0)
         return rec, 1.0 / dt
-    if ex.samples is not None:
-        return np.ascontiguousarray(ex.samples, dtype=float), float(ex.sample_rate)
+    if ex.samples is not None:  # a writable copy: the compiled loop's one array type (no recompile)
+        return np.array(ex.samples, dtype=float), float(ex.sample_rate)
     return np.zeros(0), 0.0
 
 
