@@ -43,8 +43,10 @@ DEVICE = DeviceSpec(
               "Damping coefficient c of the TMDI (N s/m), >= 0; overrides damping_ratio.", lo=0.0),
     ),
     couplings=(
-        Coupling("ground", "tmdi_2dof_ground", "inerter from the mass to the ground: ½ b (ẋ + u̇)²"),
-        Coupling("host", "tmdi_2dof_host", "inerter from the mass to the host, in parallel with k and c: ½ b u̇²"),
+        Coupling("ground", "tmdi_2dof_ground", "inerter from the mass to the ground: ½ b (ẋ + u̇)²",
+                 reference="ground"),
+        Coupling("host", "tmdi_2dof_host", "inerter from the mass to the host, in parallel with k and c: ½ b u̇²",
+                 reference="host"),
     ),
     alone_model="tmdi",
     stroke="u",
