@@ -1373,9 +1373,9 @@ def _parse_structure(s: _Section) -> tuple[PrimaryConfig, StructureConfig | None
 
 
 def equivalent_sdof(st: StructureConfig, floor: int) -> PrimaryConfig:
-    """The frame's first mode as an SDOF at ``floor`` (1-based): modal mass φᵀMφ/φ_j², stiffness
-    ω1² of it and damping 2 ζ1 ω1 of it, φ the first mode shape (what mass ratios and the classic
-    tuning rules read; the runs use the whole frame)."""
+    """The frame ``st``'s first mode as an SDOF at ``floor`` (1-based): modal mass φᵀMφ/φ_j²,
+    stiffness ω1² of it and damping 2 ζ1 ω1 of it, φ the first mode shape (what mass ratios and
+    the classic tuning rules read; the runs use the whole frame)."""
     from sartmd_sym.runtime.structure import frame_modes
 
     frame = frame_of(st)
@@ -1387,7 +1387,7 @@ def equivalent_sdof(st: StructureConfig, floor: int) -> PrimaryConfig:
 
 
 def frame_of(st: StructureConfig):
-    """The assembled frame (``runtime.structure.ShearFrame``) of a [structure] section."""
+    """The assembled frame (``runtime.structure.ShearFrame``) of the [structure] section ``st``."""
     from sartmd_sym.runtime.structure import shear_frame
 
     return shear_frame(st.masses, st.stiffnesses, storey_damping=st.storey_damping,
@@ -1686,7 +1686,8 @@ def _parse_excitation(s: _Section) -> ExcitationConfig:
 
 
 def load_ground_record(fld: str, path: Path) -> tuple[np.ndarray, float]:
-    """A ground-acceleration record: (samples in m/s², sample rate in Hz), or ConfigError on ``fld``.
+    """The ground-acceleration record at ``path``: (samples in m/s², sample rate in Hz), or a
+    ConfigError naming the field ``fld``.
 
     ``.csv``: two columns t (s), a (m/s²), t starting at 0 with uniform steps (to 1e-6 relative);
     ``.AT2`` (PEER NGA): four header lines, the fourth giving NPTS and DT (``NPTS= 5000, DT= .005

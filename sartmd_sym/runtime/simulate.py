@@ -149,8 +149,9 @@ class Plan:
 
 
 def ground_record(ex, dt: float, t_end: float) -> tuple[np.ndarray, float]:
-    """The sampled excitation of a record kind and its sample rate (Hz): the force record, the
-    ground-acceleration record, or the Kanai–Tajimi sample drawn at 1/dt over t_end."""
+    """The sampled excitation of the [excitation] section ``ex`` and its sample rate (Hz): the
+    force record, the ground-acceleration record, or the Kanai–Tajimi sample drawn at 1/``dt``
+    over ``t_end`` (s); empty for the other kinds."""
     if ex.kind == "kanai_tajimi":
         rec = exc.kanai_tajimi_record(ex.omega_g, ex.zeta_g, ex.s0, ex.seed, 1.0 / dt, t_end,
                                       envelope=ex.envelope, t1=ex.t1 or 0.0, t2=ex.t2 or 0.0,
