@@ -23,7 +23,7 @@ from __future__ import annotations
 import sympy as sp
 from sympy.physics.mechanics import Point, ReferenceFrame, dynamicsymbols
 
-from sartmd_sym.derivations.energies import half, on_sdof_host
+from sartmd_sym.derivations.energies import half, host_velocity, on_sdof_host
 from sartmd_sym.derivations.symbols import P, m, x
 from sartmd_sym.schema import REQUIRED, Coupling, DampingRule, DeviceSpec, Field, Tunable
 from sartmd_sym.symbolic.model import EnergyModel, Load
@@ -118,8 +118,9 @@ def alone() -> EnergyModel:
 
 
 def models() -> tuple:
-    """The pendulum alone, then hung from the SDOF primary (q = (x, θ))."""
-    frame, pivot, bob, T, U = _energies(x.diff())
+    """The pendulum alone, then hung from the SDOF primary (q = (x, θ)); the pivot moves with the
+    host's absolute velocity ẋ_g + ẋ (x relative to the ground)."""
+    frame, pivot, bob, T, U = _energies(host_velocity())
     coupled = on_sdof_host("pendulum_2dof", "primary + variable-length pendulum TMD", "issue 13",
                            T_dev=sp.expand(sp.simplify(T)), constraints=(), U_dev=U, damper=None,
                            inputs=(P, L), params=PARAMS, stroke=theta_p,
