@@ -242,7 +242,10 @@ def frequency_hz(t, kind, e):
 
 def kanai_tajimi_record(omega_g, zeta_g, s0, seed, fs, duration, envelope="none", t1=0.0, t2=0.0,
                         decay=0.0):
-    """A seeded sample of Kanai–Tajimi ground acceleration (m/s²) at ``fs`` Hz over ``duration`` s.
+    """A seeded sample of Kanai–Tajimi ground acceleration (m/s²) at ``fs`` Hz over ``duration`` s:
+    soil frequency ``omega_g`` (rad/s), damping ratio ``zeta_g`` (-), bedrock white-noise PSD
+    ``s0``, random phases from ``seed``, and the ``envelope`` ("none" or "jennings", with its
+    times ``t1``, ``t2`` in s and ``decay`` in 1/s).
 
     Stationary part: white noise of two-sided PSD ``s0`` (m²/s³, per rad/s) through the soil
     filter (Kanai 1957, Tajimi 1960), so that the two-sided PSD of ẍ_g is
