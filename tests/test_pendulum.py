@@ -276,6 +276,13 @@ def test_batch_and_sweep_run_the_pendulum(tmp_path):
     assert set(data["absorber"]) == {"x_max_rad", "x_rms_rad", "v_max_rad_s", "v_rms_rad_s", "a_max_rad_s2",
                                      "a_rms_rad_s2"}  # the stroke is an angle: rad, not cm
     assert (tmp_path / "run.png").stat().st_size > 0
+    from sartmd_sym.runtime.integrator import channel_names, channel_units
+
+    units = dict(zip(channel_names("pendulum_2dof"), channel_units("pendulum_2dof")))
+    assert (units["theta_p"], units["theta_p_dot"], units["length"], units["Mbar"], units["Cbar"]) == \
+        ("rad", "rad/s", "m", "kg*m^2", "N*m*s/rad")
+    sart = dict(zip(channel_names("sartmd_2dof_inertial"), channel_units("sartmd_2dof_inertial")))
+    assert (sart["u"], sart["beta"], sart["Mbar"], sart["Cbar"]) == ("m", "-", "kg", "N*s/m")
 
 
 # --------------------------------------------------------------------------- bad input

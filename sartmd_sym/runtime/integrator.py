@@ -150,7 +150,12 @@ def channel_units(model: str) -> tuple[str, ...]:
     units = []
     for q, unit in zip(info["COORDS"], _coord_units(model)):
         units += [unit, f"{unit}/s", f"{unit}/s^2"]
-    return ("s",) + tuple(units) + ("-", "Hz", "rad/s", "kg", "N*s/m", "N", "N", "W")
+    spec = generated.registry.DEVICES.get(info["DEVICE"]) if info["DEVICE"] else None
+    tunable = spec.tunable.unit if spec is not None and spec.tunable is not None else "-"
+    # M̄ and C̄ are the stroke's own inertia and damping: kg·m² and N·m·s/rad for an angle (the pendulum)
+    angle = info["STROKE"] >= 0 and _coord_units(model)[info["STROKE"]] == "rad"
+    inertia = ("kg*m^2", "N*m*s/rad") if angle else ("kg", "N*s/m")
+    return ("s",) + tuple(units) + (tunable, "Hz", "rad/s", *inertia, "N", "N", "W")
 
 
 def _coord_units(model: str) -> tuple[str, ...]:
