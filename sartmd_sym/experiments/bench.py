@@ -796,7 +796,7 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, t_batch_scalar, vec, 
               f"({1e3 * h['t_integrate'] / f_rows:.3f} vs {1e3 * f_batch:.3f} ms/sim): it takes "
               f"adaptive high-order steps (tol {h['tol']:.0e}) on {h['simd']} designs per SIMD "
               f"register, ours fixed-dt RK4 (dt = {fixed['dt']:g} s, {f_fl / 1e6:.2f} Mflop/sim) "
-              f"on one design per thread at {f_fl / f_batch / 1e9:.2f} GFLOP/s; ours wins only by "
+              f"in the lane kernel ({vec['lanes']} designs per group) at {f_fl / f_batch / 1e9:.2f} GFLOP/s; ours wins only by "
               "accumulating peaks and RMS inside its step loop")
     if len(t_threads) == 2:
         s2 = t_threads[1] / t_threads[2]
