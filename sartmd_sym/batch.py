@@ -197,7 +197,7 @@ def _run_packed(pk: _Packed) -> tuple[np.ndarray, np.ndarray]:
 def lane_min_rows() -> int:
     """Rows of one model from which ``kernel="auto"`` takes the lane kernel: two lane groups per
     Numba thread (fewer leave a thread idle or a group mostly padding)."""
-    return 2 * lanes.LANES * numba.get_num_threads()
+    return 2 * lanes.GROUP * numba.get_num_threads()
 
 
 def _use_lanes(pk: _Packed) -> bool:

@@ -68,7 +68,7 @@ def _fake_inputs(heyoka: dict | None) -> dict:
              "kernel_share": 0.5,
              "dt_rows": [(1e-3, 2e-3), (5e-4, 6e-4)], "heyoka": heyoka}
     simd = {"zmm": {"gflops": 90.0, "zmm": True}, "default": {"gflops": 50.0}}
-    vec = {"lanes": 8, "counts": {"mul/ymm": 30, "add/ymm": 12, "div/ymm": 4}}
+    vec = {"lanes": 32, "simd": 8, "counts": {"mul/ymm": 30, "add/ymm": 12, "div/ymm": 4}}
     return dict(base_err=1e-4, t_base=10.0, chosen=5e-4, t_single=2e-3, t_batch=4.0,
                 t_batch_scalar=6.0, vec=vec, fl=fl,
                 peaks=(2**20, 2**21), rss=300.0, t_threads={1: 2.0, 2: 1.2}, t_sweep=8.0,
@@ -81,7 +81,7 @@ def test_table_without_heyoka_says_how_to_install(capsys):
     assert "heyoka not installed: pip install '.[bench]'" in out
     assert "Targets (issue 11):" in out and out.count("NOT met") == 3
     assert "vfmadd on zmm registers: yes" in out
-    assert "lane kernel (8 designs per group, SIMD lanes) / scalar kernel (one design per thread) | " \
+    assert "lane kernel (32 designs per group, 8 float64 SIMD lanes) / scalar kernel (one design per thread) | " \
            "500 / 333 sims/s = 1.50x |" in out
     assert "vectorized: 30 mul/ymm, 12 add/ymm, 4 div/ymm (ymm = 4 lanes per instruction); packed FMA: 0" in out
 

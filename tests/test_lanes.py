@@ -22,7 +22,7 @@ def base():
 
 @pytest.fixture(scope="module")
 def mixed(base):
-    """19 designs of one model (3 lane groups with AVX-512, the last padded): STFT, fixed and
+    """19 designs of one model (one lane group, padded): STFT, fixed and
     ideal tuners, sampled and interpolated peaks, a force limit on some, numeric fields varied."""
     stft = dict(paper_case_dict()["tuner"], off_tune=0.1)
     tuners = [stft, {"kind": "fixed", "beta": 0.45}, {"kind": "ideal", "sample_rate": 1000.0,
@@ -71,7 +71,7 @@ def test_supports_only_one_dt_steps_and_excitation():
 def test_kernel_argument(base):
     with pytest.raises(ValueError, match="kernel must be one of 'auto', 'lanes', 'scalar'"):
         simulate_batch(pd.DataFrame({"absorber.mass": [1.5]}), base, kernel="simd")
-    assert batch.lane_min_rows() == 2 * lanes.LANES * batch.numba.get_num_threads()
+    assert batch.lane_min_rows() == 2 * lanes.GROUP * batch.numba.get_num_threads()
 
 
 def test_lane_kernel_memory_is_per_call(base, monkeypatch):

@@ -718,7 +718,8 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, t_batch_scalar, vec, 
     print(f"| ours, paper case, one simulation (dt = {chosen:g} s) | {1e3 * t_single:.2f} ms |")
     print(f"| ours, paper case, batch of {BATCH_ROWS} designs (+ uncontrolled references), "
           f"{threads} threads | {t_batch:.2f} s = {sims_batch:.0f} sims/s |")
-    print(f"| the same batch: lane kernel ({vec['lanes']} designs per group, SIMD lanes) / scalar "
+    print(f"| the same batch: lane kernel ({vec['lanes']} designs per group, {vec.get('simd', 8)} float64 "
+          f"SIMD lanes) / scalar "
           f"kernel (one design per thread) | {sims_batch:.0f} / {BATCH_ROWS / t_batch_scalar:.0f} sims/s "
           f"= {t_batch_scalar / t_batch:.2f}x |")
     print(f"| lane kernel's compiled group loop (inspect_asm of runtime.lanes._group): packed float64 "
@@ -831,14 +832,14 @@ def lane_vectorization(cfg) -> dict:
     from sartmd_sym.runtime import lanes
 
     pk = batch._prepared_groups(pd.DataFrame({"absorber.mass": [cfg.absorber.mass]}), cfg, {})[0][2]
-    L = lanes.LANES
+    L = lanes.GROUP
     cp = np.repeat(pk.CP[:1], L)
     args = (np.zeros((pk.X0.shape[1], L)), np.zeros((pk.P.shape[1], L)), cp, pk.E[0].copy(),
             np.zeros(0), np.repeat(pk.n_win[:1], L), np.repeat(pk.NOISE[:1], L, axis=0),
             np.repeat(pk.n_noise[:1], L), np.zeros((len(batch.core.stat_names(pk.model)), L)),
             np.zeros((batch.core.N_INFO, L)))
     counts = lanes.vector_report(int(pk.CP[0]["model"]), args)
-    return {"lanes": L, "counts": counts}
+    return {"lanes": L, "simd": lanes.LANES, "counts": counts}
 
 
 def _vec_text(vec: dict) -> str:

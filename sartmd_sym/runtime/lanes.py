@@ -1,7 +1,8 @@
 """The lane kernel: designs of one model integrated side by side in SIMD lanes.
 
-The batch's rows are taken ``LANES`` at a time (``LANES`` = the CPU's float64 SIMD lanes: 8 with
-AVX-512, 4 with AVX2, 2 otherwise), a *lane group*, and one loop advances the whole group: the
+The batch's rows are taken ``GROUP`` = 4 ``LANES`` at a time (``LANES`` = the CPU's float64 SIMD
+lanes: 8 with AVX-512, 4 with AVX2, 2 otherwise), a *lane group*, and one loop advances the whole
+group: the
 extended state, the RK4 stages, the model's inputs and parameters are structure-of-arrays
 ``(entry, lane)`` arrays, and every stage is a loop over the lanes whose body is the generated
 right-hand side (``dispatch.rhs_out``, inlined) on lane ``l``'s column — straight-line code that
@@ -54,8 +55,13 @@ def _float64_lanes() -> int:
     return 2
 
 
-#: float64 lanes per group (a compile-time constant of the kernel)
+#: float64 lanes of a SIMD register of this CPU
 LANES = _float64_lanes()
+#: designs per lane group: four registers' worth. LLVM vectorizes a lane loop of trip count L as
+#: a vector body of VF x IC iterations (VF = LANES, IC its interleave factor) plus a scalar
+#: remainder, so with L = LANES the vector body never ran (measured: 0.83 ms CPU per paper-case
+#: simulation at 8 designs a group, 0.59 at 16, 0.49 at 32, 0.44 at 64, bit-identical results)
+GROUP = 4 * LANES
 
 
 def supports(CP: np.ndarray, E: np.ndarray, REC: np.ndarray, n_rec: np.ndarray, hist_rows: int) -> bool:
@@ -80,15 +86,15 @@ def run(model_id: int, X0, P, CP, E, REC, n_rec, n_win, NOISE, n_noise, n_stats:
     """Run the packed rows (as ``batch._Packed``) in lane groups; returns (STATS, INFO), one row
     per packed row. The caller checks `supports` first."""
     rows = X0.shape[0]
-    groups = -(-rows // LANES)
-    padded = groups * LANES
+    groups = -(-rows // GROUP)
+    padded = groups * GROUP
     take = np.minimum(np.arange(padded), rows - 1)  # the last group: repeat the last design
 
-    def lanes(a):  # (rows, k) -> (groups, k, LANES): a lane group's column per design
-        return np.ascontiguousarray(a[take].reshape(groups, LANES, -1).transpose(0, 2, 1))
+    def lanes(a):  # (rows, k) -> (groups, k, GROUP): a lane group's column per design
+        return np.ascontiguousarray(a[take].reshape(groups, GROUP, -1).transpose(0, 2, 1))
 
-    stats = np.zeros((groups, n_stats, LANES))
-    info = np.zeros((groups, core.N_INFO, LANES))
+    stats = np.zeros((groups, n_stats, GROUP))
+    info = np.zeros((groups, core.N_INFO, GROUP))
     cps = np.ascontiguousarray(CP[take])
     noise = np.ascontiguousarray(NOISE[take])
     args = (lanes(X0), lanes(P), cps, np.ascontiguousarray(E[0]),
@@ -111,21 +117,22 @@ def _groups_args(model_id, args):  # pragma: no cover - compiled
 def _groups(model_id, X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO):  # pragma: no cover
     """The lane groups in parallel (arrays passed one by one: see batch._rows)."""
     model_id = literally(model_id)
+    G = X0.shape[2]
     for g in numba.prange(X0.shape[0]):
-        _group(model_id, X0[g], P[g], CP[g * LANES:(g + 1) * LANES], e, rec,
-               n_win[g * LANES:(g + 1) * LANES],
-               NOISE[g * LANES:(g + 1) * LANES], n_noise[g * LANES:(g + 1) * LANES], STATS[g],
+        _group(model_id, X0[g], P[g], CP[g * G:(g + 1) * G], e, rec,
+               n_win[g * G:(g + 1) * G],
+               NOISE[g * G:(g + 1) * G], n_noise[g * G:(g + 1) * G], STATS[g],
                INFO[g])
 
 
 @njit(cache=True, error_model="numpy")
 def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  # pragma: no cover
-    """``integrator._loop`` for the ``LANES`` designs of one group, lane ``l`` in column ``l`` of
+    """``integrator._loop`` for the ``GROUP`` designs of one group, lane ``l`` in column ``l`` of
     ``x0`` (2n, L), ``p`` (n_p, L), ``stats`` (6n, L), ``info`` (N_INFO, L); ``cps`` their control
     records, ``n_win`` their STFT window lengths (the window itself is applied in the frequency
     domain), ``noises`` their padded off-tuning draws (``n_noise`` each)."""
     model_id = literally(model_id)
-    L = x0.shape[1]  # LANES, as a run-time trip count: LLVM's loop vectorizer takes the lane loops
+    L = x0.shape[1]  # GROUP, as a run-time trip count: LLVM's loop vectorizer takes the lane loops
     c0 = cps[0]
     n = c0.n
     n2 = 2 * n
