@@ -37,6 +37,7 @@ import numpy as np
 from sartmd_sym import config as _config
 from sartmd_sym import generated
 from sartmd_sym.config import Config, FixedTuner, StftTuner
+from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime.simulate import Plan, frozen_inputs, model_info, off_tune_draws
 
@@ -113,12 +114,35 @@ def _field_ok(f, raw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @numba.njit(cache=True)
-def _scalar_of_rows(fn, s, P):  # pragma: no cover - compiled
-    """fn(s, P[i]) for every row i (a generated law of the model's parameter vector)."""
+def _frequencies(model_id, args):  # pragma: no cover - compiled
+    """The device's natural frequency at ``s`` for every parameter row P[i] (``model_id`` a
+    literal, see ``integrator.for_model``)."""
+    model_id = numba.literally(model_id)
+    s, P = args
     out = np.empty(P.shape[0])
     for i in range(P.shape[0]):
-        out[i] = fn(s, P[i])
+        out[i] = dispatch.natural_frequency(model_id, s, P[i])
     return out
+
+
+@numba.njit(cache=True)
+def _rhs_columns(model_id, args):  # pragma: no cover - compiled
+    """A[i] of ``runtime.simulate.state_matrix`` for every parameter row P[i], inputs U[i]."""
+    model_id = numba.literally(model_id)
+    P, U, n2 = args
+    A = np.empty((P.shape[0], n2, n2))
+    col = np.empty(n2)
+    for i in range(P.shape[0]):
+        for j in range(n2):
+            e = np.zeros(n2)
+            e[j] = 1.0
+            dispatch.rhs_out(model_id, 0.0, e, U[i], P[i], col)
+            A[i, :, j] = col
+    return A
+
+
+def _compiled(kernel, model_id: int, args: tuple):
+    return core.for_model(kernel, model_id, args)(model_id, args)
 
 
 @dataclass
@@ -224,8 +248,9 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
         lo, hi = ab.tunable_range
         if info["TUNABLE_SCALE"] >= 0:
             CP["scale"] = P[:, info["TUNABLE_SCALE"]]
-        CP["w_at_lo"] = _scalar_of_rows(module.natural_frequency, lo, P)
-        CP["w_at_hi"] = _scalar_of_rows(module.natural_frequency, hi, P)
+        model_id = int(plan.cp["model"])
+        CP["w_at_lo"] = _compiled(_frequencies, model_id, (float(lo), P))
+        CP["w_at_hi"] = _compiled(_frequencies, model_id, (float(hi), P))
         act = tmpl.actuator
         if ("actuator", "time_constant") in vals:
             CP["tau"] = vals[("actuator", "time_constant")]
@@ -305,18 +330,7 @@ def _matrices(module, P, u, info, s):
     if s is not None and module.TUNABLE_INPUT >= 0:
         scale = P[:, module.TUNABLE_SCALE] if module.TUNABLE_SCALE >= 0 else 1.0
         U[:, module.TUNABLE_INPUT] = s * scale
-    return _rhs_columns(module.rhs, P, U, n2)
-
-
-@numba.njit(cache=True)
-def _rhs_columns(rhs, P, U, n2):  # pragma: no cover - compiled
-    A = np.empty((P.shape[0], n2, n2))
-    for i in range(P.shape[0]):
-        for j in range(n2):
-            e = np.zeros(n2)
-            e[j] = 1.0
-            A[i, :, j] = rhs(0.0, e, U[i], P[i])
-    return A
+    return _compiled(_rhs_columns, generated.MODEL_IDS[module.MODEL], (P, np.ascontiguousarray(U), n2))
 
 
 def _primaries(pr, vals, rows):
