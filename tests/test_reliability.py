@@ -984,7 +984,7 @@ SYMPIFY_ALLOWED = {
     "sartmd_sym/symbolic/verification.py:133": "unplain(expr): the inverse of plain, on the same expressions",
     "sartmd_sym/symbolic/verification.py:147": "to_r2_form: SymPy expression from derivations.paper",
     "sartmd_sym/symbolic/verification.py:151": "to_beta_form: SymPy expression from derivations.paper",
-    "sartmd_sym/symbolic/verification.py:286": "Equations.from_derived: entries of SymPy matrices/expressions "
+    "sartmd_sym/symbolic/verification.py:288": "Equations.from_derived: entries of SymPy matrices/expressions "
                                                "of a DerivedModel",
 }
 #: Modules that handle user input (configs, records, CLI arguments) and so must not import SymPy.

@@ -173,6 +173,7 @@ def channel_names(model: str, coords: tuple | None = None) -> tuple[str, ...]:
 
 def channel_units(model: str, coords: tuple | None = None) -> tuple[str, ...]:
     """SI units of ``channel_names(model, coords)``, in the same order (a frame's floors in m)."""
+    info = generated.registry.MODELS[model]
     units = []
     own = _coord_units(model)
     if coords is not None:
