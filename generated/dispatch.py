@@ -26,13 +26,13 @@ from . import tmdi_2dof_host
 from . import vs_tmd
 from . import vs_tmd_2dof
 
-STAMP = 59809021790294
+STAMP = 6407467657513
 
 
 @njit(cache=True)
 def stamp():
     """The STAMP this code was compiled with."""
-    return 59809021790294
+    return 6407467657513
 
 
 #: ``RUNNABLE[model_id]``: the model has a host coordinate, so the loop can run it. The runtime
@@ -310,4 +310,40 @@ def actuator_force(model_id, t, x, u, p):
         return vs_tmd.actuator_force(t, x, u, p)
     elif model_id == 14:
         return vs_tmd_2dof.actuator_force(t, x, u, p)
+    return math.nan
+
+
+@njit(cache=True, inline="always")
+def actuator_force_at(model_id, t, x, u, p, a):
+    """``actuator_force`` at given accelerations a = q'' (N)."""
+    if model_id == 0:
+        return rolling_sdof.actuator_force_at(t, x, u, p, a)
+    elif model_id == 1:
+        return primary_sdof.actuator_force_at(t, x, u, p, a)
+    elif model_id == 2:
+        return pendulum.actuator_force_at(t, x, u, p, a)
+    elif model_id == 3:
+        return pendulum_2dof.actuator_force_at(t, x, u, p, a)
+    elif model_id == 4:
+        return sartmd.actuator_force_at(t, x, u, p, a)
+    elif model_id == 5:
+        return sartmd_2dof_rack_on_primary.actuator_force_at(t, x, u, p, a)
+    elif model_id == 6:
+        return sartmd_2dof_inertial.actuator_force_at(t, x, u, p, a)
+    elif model_id == 7:
+        return sartmd_3dof_rack_on_floor.actuator_force_at(t, x, u, p, a)
+    elif model_id == 8:
+        return tmd.actuator_force_at(t, x, u, p, a)
+    elif model_id == 9:
+        return tmd_2dof.actuator_force_at(t, x, u, p, a)
+    elif model_id == 10:
+        return tmdi.actuator_force_at(t, x, u, p, a)
+    elif model_id == 11:
+        return tmdi_2dof_ground.actuator_force_at(t, x, u, p, a)
+    elif model_id == 12:
+        return tmdi_2dof_host.actuator_force_at(t, x, u, p, a)
+    elif model_id == 13:
+        return vs_tmd.actuator_force_at(t, x, u, p, a)
+    elif model_id == 14:
+        return vs_tmd_2dof.actuator_force_at(t, x, u, p, a)
     return math.nan

@@ -105,12 +105,16 @@ def rhs_lanes(t, x, u, p, out):
 @njit(cache=True)
 def rhs(t, x, u, p):
     """dx/dt (float64[2n]), a new array."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (3)")
     return rhs_out(t, x, u, p, np.empty(2))
 
 
 @njit(cache=True)
 def accelerations(t, x, u, p):
     """Generalized accelerations q'' (float64[n])."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (3)")
     s_theta_p = x[0]
     s_theta_p_dot = x[1]
     i_P = u[0]
@@ -156,6 +160,8 @@ def mass_forcing(t, x, u, p, Mo, Fo):
 @njit(cache=True)
 def mass_matrix(t, x, u, p):
     """Mass matrix M (float64[n, n])."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (3)")
     i_L = u[1]
     p_m = p[0]
     M00 = i_L**2*p_m
@@ -165,6 +171,8 @@ def mass_matrix(t, x, u, p):
 @njit(cache=True)
 def forcing(t, x, u, p):
     """Forcing F (float64[n]): M q'' = F."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (3)")
     s_theta_p = x[0]
     s_theta_p_dot = x[1]
     i_P = u[0]
@@ -185,6 +193,8 @@ def forcing(t, x, u, p):
 @njit(cache=True)
 def kinetic_energy(t, x, u, p):
     """Kinetic energy T (J)."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (3)")
     s_theta_p_dot = x[1]
     i_L = u[1]
     i_L_dot = u[2]
@@ -197,6 +207,8 @@ def kinetic_energy(t, x, u, p):
 @njit(cache=True)
 def potential_energy(t, x, u, p):
     """Potential energy U (J)."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (3)")
     s_theta_p = x[0]
     i_L = u[1]
     p_m = p[0]
@@ -208,6 +220,8 @@ def potential_energy(t, x, u, p):
 @njit(cache=True)
 def power_external(t, x, u, p):
     """Power of the external force P_ext (W)."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (3)")
     s_theta_p = x[0]
     s_theta_p_dot = x[1]
     i_P = u[0]
@@ -220,6 +234,8 @@ def power_external(t, x, u, p):
 @njit(cache=True)
 def power_dissipation(t, x, u, p):
     """Power of the dashpots P_diss (W, <= 0)."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (3)")
     s_theta_p = x[0]
     s_theta_p_dot = x[1]
     p_c_theta = p[2]
@@ -231,6 +247,8 @@ def power_dissipation(t, x, u, p):
 @njit(cache=True)
 def power_actuator(t, x, u, p):
     """Power the actuator of the specified inputs feeds in, P_act = -dL/dt at fixed x (W)."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (3)")
     s_theta_p = x[0]
     s_theta_p_dot = x[1]
     i_L = u[1]
@@ -246,6 +264,8 @@ def power_actuator(t, x, u, p):
 @njit(cache=True)
 def actuator_force(t, x, u, p):
     """Force the actuator of the tunable input must exert on it, F = dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = F r_dot (N; 0 without a tunable)."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (3)")
     s_theta_p = x[0]
     s_theta_p_dot = x[1]
     i_L = u[1]
@@ -259,9 +279,26 @@ def actuator_force(t, x, u, p):
 @njit(cache=True)
 def effective_mass(t, x, u, p):
     """Inertia coefficient of the last coordinate, M[n-1, n-1] (kg): the absorber's effective mass M̄ (the primary's mass for an SDOF model)."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (3)")
     i_L = u[1]
     p_m = p[0]
     value = i_L**2*p_m
+    return value
+
+
+@njit(cache=True)
+def actuator_force_at(t, x, u, p, a):
+    """Force the actuator of the tunable input must exert on it, F = dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = F r_dot (N; 0 without a tunable) at given accelerations a = q'' (float64[n])."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (3)")
+    s_theta_p = x[0]
+    s_theta_p_dot = x[1]
+    i_L = u[1]
+    i_L_dot_dot = u[3]
+    p_m = p[0]
+    p_g = p[1]
+    value = -i_L*p_m*s_theta_p_dot**2 + i_L_dot_dot*p_m - p_g*p_m*math.cos(s_theta_p)
     return value
 
 

@@ -152,12 +152,16 @@ def rhs_lanes(t, x, u, p, out):
 @njit(cache=True)
 def rhs(t, x, u, p):
     """dx/dt (float64[2n]), a new array."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 6:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (6)")
     return rhs_out(t, x, u, p, np.empty(4))
 
 
 @njit(cache=True)
 def accelerations(t, x, u, p):
     """Generalized accelerations q'' (float64[n])."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 6:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (6)")
     s_x = x[0]
     s_theta_p = x[1]
     s_x_dot = x[2]
@@ -241,6 +245,8 @@ def mass_forcing(t, x, u, p, Mo, Fo):
 @njit(cache=True)
 def mass_matrix(t, x, u, p):
     """Mass matrix M (float64[n, n])."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 6:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (6)")
     s_theta_p = x[1]
     i_L = u[1]
     p_M_p = p[0]
@@ -258,6 +264,8 @@ def mass_matrix(t, x, u, p):
 @njit(cache=True)
 def forcing(t, x, u, p):
     """Forcing F (float64[n]): M q'' = F."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 6:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (6)")
     s_x = x[0]
     s_theta_p = x[1]
     s_x_dot = x[2]
@@ -289,6 +297,8 @@ def forcing(t, x, u, p):
 @njit(cache=True)
 def kinetic_energy(t, x, u, p):
     """Kinetic energy T (J), in the ground's frame (x_g_dot = 0)."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 6:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (6)")
     s_theta_p = x[1]
     s_x_dot = x[2]
     s_theta_p_dot = x[3]
@@ -312,6 +322,8 @@ def kinetic_energy(t, x, u, p):
 @njit(cache=True)
 def potential_energy(t, x, u, p):
     """Potential energy U (J)."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 6:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (6)")
     s_x = x[0]
     s_theta_p = x[1]
     i_L = u[1]
@@ -325,6 +337,8 @@ def potential_energy(t, x, u, p):
 @njit(cache=True)
 def power_external(t, x, u, p):
     """Power of the external force P_ext (W)."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 6:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (6)")
     s_x_dot = x[2]
     i_P = u[0]
     value = i_P*s_x_dot
@@ -334,6 +348,8 @@ def power_external(t, x, u, p):
 @njit(cache=True)
 def power_dissipation(t, x, u, p):
     """Power of the dashpots P_diss (W, <= 0)."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 6:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (6)")
     s_theta_p = x[1]
     s_x_dot = x[2]
     s_theta_p_dot = x[3]
@@ -347,6 +363,8 @@ def power_dissipation(t, x, u, p):
 @njit(cache=True)
 def power_actuator(t, x, u, p):
     """Power the actuator of the specified inputs feeds in, P_act = -dL/dt at fixed x (W)."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 6:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (6)")
     s_x = x[0]
     s_theta_p = x[1]
     s_x_dot = x[2]
@@ -396,6 +414,8 @@ def power_actuator(t, x, u, p):
 @njit(cache=True)
 def actuator_force(t, x, u, p):
     """Force the actuator of the tunable input must exert on it, F = dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = F r_dot (N; 0 without a tunable)."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 6:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (6)")
     s_x = x[0]
     s_theta_p = x[1]
     s_x_dot = x[2]
@@ -444,11 +464,38 @@ def actuator_force(t, x, u, p):
 @njit(cache=True)
 def effective_mass(t, x, u, p):
     """Inertia coefficient of the last coordinate, M[n-1, n-1] (kg): the absorber's effective mass M̄ (the primary's mass for an SDOF model)."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 6:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (6)")
     s_theta_p = x[1]
     i_L = u[1]
     p_m = p[3]
     w0 = i_L**2*p_m
     value = w0*math.sin(s_theta_p)**2 + w0*math.cos(s_theta_p)**2
+    return value
+
+
+@njit(cache=True)
+def actuator_force_at(t, x, u, p, a):
+    """Force the actuator of the tunable input must exert on it, F = dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = F r_dot (N; 0 without a tunable) at given accelerations a = q'' (float64[n])."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 6:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (6)")
+    s_theta_p = x[1]
+    s_theta_p_dot = x[3]
+    i_L = u[1]
+    i_L_dot_dot = u[3]
+    i_x_g_dot_dot = u[5]
+    p_m = p[3]
+    p_g = p[4]
+    a0 = a[0]
+    a1 = a[1]
+    w0 = math.sin(s_theta_p)
+    w1 = p_m*w0
+    w2 = math.cos(s_theta_p)
+    w3 = w0**2
+    w4 = i_L_dot_dot*p_m
+    w5 = w2**2
+    w6 = i_L*p_m*s_theta_p_dot**2
+    value = a0*w1 + i_x_g_dot_dot*w1 - p_g*p_m*w2 + w3*w4 - w3*w6 + w4*w5 - w5*w6
     return value
 
 

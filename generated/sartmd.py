@@ -112,12 +112,16 @@ def rhs_lanes(t, x, u, p, out):
 @njit(cache=True)
 def rhs(t, x, u, p):
     """dx/dt (float64[2n]), a new array."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 10:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (10)")
     return rhs_out(t, x, u, p, np.empty(2))
 
 
 @njit(cache=True)
 def accelerations(t, x, u, p):
     """Generalized accelerations q'' (float64[n])."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 10:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (10)")
     s_u = x[0]
     s_u_dot = x[1]
     i_P = u[0]
@@ -163,6 +167,8 @@ def mass_forcing(t, x, u, p, Mo, Fo):
 @njit(cache=True)
 def mass_matrix(t, x, u, p):
     """Mass matrix M (float64[n, n])."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 10:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (10)")
     i_R2 = u[1]
     p_M1 = p[0]
     p_M2 = p[1]
@@ -176,6 +182,8 @@ def mass_matrix(t, x, u, p):
 @njit(cache=True)
 def forcing(t, x, u, p):
     """Forcing F (float64[n]): M q'' = F."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 10:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (10)")
     s_u = x[0]
     s_u_dot = x[1]
     i_P = u[0]
@@ -193,6 +201,8 @@ def forcing(t, x, u, p):
 @njit(cache=True)
 def kinetic_energy(t, x, u, p):
     """Kinetic energy T (J)."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 10:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (10)")
     s_u_dot = x[1]
     i_R2 = u[1]
     i_R2_dot = u[2]
@@ -215,6 +225,8 @@ def kinetic_energy(t, x, u, p):
 @njit(cache=True)
 def potential_energy(t, x, u, p):
     """Potential energy U (J)."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 10:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (10)")
     s_u = x[0]
     p_K = p[5]
     value = (0.5)*p_K*s_u**2
@@ -224,6 +236,8 @@ def potential_energy(t, x, u, p):
 @njit(cache=True)
 def power_external(t, x, u, p):
     """Power of the external force P_ext (W)."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 10:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (10)")
     s_u_dot = x[1]
     i_P = u[0]
     value = i_P*s_u_dot
@@ -233,6 +247,8 @@ def power_external(t, x, u, p):
 @njit(cache=True)
 def power_dissipation(t, x, u, p):
     """Power of the dashpots P_diss (W, <= 0)."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 10:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (10)")
     s_u_dot = x[1]
     p_C = p[6]
     value = -p_C*s_u_dot**2
@@ -242,6 +258,8 @@ def power_dissipation(t, x, u, p):
 @njit(cache=True)
 def power_actuator(t, x, u, p):
     """Power the actuator of the specified inputs feeds in, P_act = -dL/dt at fixed x (W)."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 10:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (10)")
     s_u_dot = x[1]
     i_R2 = u[1]
     i_R2_dot = u[2]
@@ -260,6 +278,8 @@ def power_actuator(t, x, u, p):
 @njit(cache=True)
 def actuator_force(t, x, u, p):
     """Force the actuator of the tunable input must exert on it, F = dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = F r_dot (N; 0 without a tunable)."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 10:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (10)")
     s_u_dot = x[1]
     i_R2 = u[1]
     i_R2_dot_dot = u[3]
@@ -276,6 +296,8 @@ def actuator_force(t, x, u, p):
 @njit(cache=True)
 def effective_mass(t, x, u, p):
     """Inertia coefficient of the last coordinate, M[n-1, n-1] (kg): the absorber's effective mass M̄ (the primary's mass for an SDOF model)."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 10:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (10)")
     i_R2 = u[1]
     p_M1 = p[0]
     p_M2 = p[1]
@@ -283,6 +305,24 @@ def effective_mass(t, x, u, p):
     p_R1 = p[3]
     p_r_g = p[4]
     value = i_R2**2*p_M2*p_r_g**2/p_R1**2 + (1.5)*p_M1 + p_M2 + p_M_case
+    return value
+
+
+@njit(cache=True)
+def actuator_force_at(t, x, u, p, a):
+    """Force the actuator of the tunable input must exert on it, F = dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = F r_dot (N; 0 without a tunable) at given accelerations a = q'' (float64[n])."""
+    if len(x) < 2 or len(u) < 4 or len(p) < 10:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (4), PARAMS (10)")
+    s_u_dot = x[1]
+    i_R2 = u[1]
+    i_R2_dot_dot = u[3]
+    p_M2 = p[1]
+    p_R1 = p[3]
+    p_r_g = p[4]
+    p_iota_rad = p[7]
+    p_m_ring = p[8]
+    p_lambda_link = p[9]
+    value = -i_R2*p_M2*p_r_g**2*s_u_dot**2/p_R1**2 + i_R2_dot_dot*p_M2*p_iota_rad + i_R2_dot_dot*p_m_ring/p_lambda_link**2
     return value
 
 

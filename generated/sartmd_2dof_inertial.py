@@ -153,12 +153,16 @@ def rhs_lanes(t, x, u, p, out):
 @njit(cache=True)
 def rhs(t, x, u, p):
     """dx/dt (float64[2n]), a new array."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 13:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (13)")
     return rhs_out(t, x, u, p, np.empty(4))
 
 
 @njit(cache=True)
 def accelerations(t, x, u, p):
     """Generalized accelerations q'' (float64[n])."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 13:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (13)")
     s_x = x[0]
     s_u = x[1]
     s_x_dot = x[2]
@@ -236,6 +240,8 @@ def mass_forcing(t, x, u, p, Mo, Fo):
 @njit(cache=True)
 def mass_matrix(t, x, u, p):
     """Mass matrix M (float64[n, n])."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 13:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (13)")
     i_R2 = u[1]
     p_M_p = p[0]
     p_M1 = p[3]
@@ -254,6 +260,8 @@ def mass_matrix(t, x, u, p):
 @njit(cache=True)
 def forcing(t, x, u, p):
     """Forcing F (float64[n]): M q'' = F."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 13:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (13)")
     s_x = x[0]
     s_u = x[1]
     s_x_dot = x[2]
@@ -282,6 +290,8 @@ def forcing(t, x, u, p):
 @njit(cache=True)
 def kinetic_energy(t, x, u, p):
     """Kinetic energy T (J), in the ground's frame (x_g_dot = 0)."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 13:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (13)")
     s_x_dot = x[2]
     s_u_dot = x[3]
     i_R2 = u[1]
@@ -313,6 +323,8 @@ def kinetic_energy(t, x, u, p):
 @njit(cache=True)
 def potential_energy(t, x, u, p):
     """Potential energy U (J)."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 13:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (13)")
     s_x = x[0]
     s_u = x[1]
     p_K_p = p[1]
@@ -324,6 +336,8 @@ def potential_energy(t, x, u, p):
 @njit(cache=True)
 def power_external(t, x, u, p):
     """Power of the external force P_ext (W)."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 13:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (13)")
     s_x_dot = x[2]
     i_P = u[0]
     value = i_P*s_x_dot
@@ -333,6 +347,8 @@ def power_external(t, x, u, p):
 @njit(cache=True)
 def power_dissipation(t, x, u, p):
     """Power of the dashpots P_diss (W, <= 0)."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 13:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (13)")
     s_x_dot = x[2]
     s_u_dot = x[3]
     p_C_p = p[2]
@@ -344,6 +360,8 @@ def power_dissipation(t, x, u, p):
 @njit(cache=True)
 def power_actuator(t, x, u, p):
     """Power the actuator of the specified inputs feeds in, P_act = -dL/dt at fixed x (W)."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 13:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (13)")
     s_x_dot = x[2]
     s_u_dot = x[3]
     i_R2 = u[1]
@@ -363,6 +381,8 @@ def power_actuator(t, x, u, p):
 @njit(cache=True)
 def actuator_force(t, x, u, p):
     """Force the actuator of the tunable input must exert on it, F = dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = F r_dot (N; 0 without a tunable)."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 13:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (13)")
     s_x_dot = x[2]
     s_u_dot = x[3]
     i_R2 = u[1]
@@ -381,6 +401,8 @@ def actuator_force(t, x, u, p):
 @njit(cache=True)
 def effective_mass(t, x, u, p):
     """Inertia coefficient of the last coordinate, M[n-1, n-1] (kg): the absorber's effective mass M̄ (the primary's mass for an SDOF model)."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 13:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (13)")
     i_R2 = u[1]
     p_M1 = p[3]
     p_M2 = p[4]
@@ -388,6 +410,26 @@ def effective_mass(t, x, u, p):
     p_R1 = p[6]
     p_r_g = p[7]
     value = i_R2**2*p_M2*p_r_g**2/p_R1**2 + (1.5)*p_M1 + p_M2 + p_M_case
+    return value
+
+
+@njit(cache=True)
+def actuator_force_at(t, x, u, p, a):
+    """Force the actuator of the tunable input must exert on it, F = dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = F r_dot (N; 0 without a tunable) at given accelerations a = q'' (float64[n])."""
+    if len(x) < 4 or len(u) < 6 or len(p) < 13:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (6), PARAMS (13)")
+    s_x_dot = x[2]
+    s_u_dot = x[3]
+    i_R2 = u[1]
+    i_R2_dot_dot = u[3]
+    p_M2 = p[4]
+    p_R1 = p[6]
+    p_r_g = p[7]
+    p_iota_rad = p[10]
+    p_m_ring = p[11]
+    p_lambda_link = p[12]
+    w0 = i_R2*p_M2*p_r_g**2/p_R1**2
+    value = i_R2_dot_dot*p_M2*p_iota_rad + i_R2_dot_dot*p_m_ring/p_lambda_link**2 - s_u_dot**2*w0 - 2*s_u_dot*s_x_dot*w0 - s_x_dot**2*w0
     return value
 
 

@@ -88,12 +88,16 @@ def rhs_lanes(t, x, u, p, out):
 @njit(cache=True)
 def rhs(t, x, u, p):
     """dx/dt (float64[2n]), a new array."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (3)")
     return rhs_out(t, x, u, p, np.empty(2))
 
 
 @njit(cache=True)
 def accelerations(t, x, u, p):
     """Generalized accelerations q'' (float64[n])."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (3)")
     s_u = x[0]
     s_u_dot = x[1]
     i_P = u[0]
@@ -125,6 +129,8 @@ def mass_forcing(t, x, u, p, Mo, Fo):
 @njit(cache=True)
 def mass_matrix(t, x, u, p):
     """Mass matrix M (float64[n, n])."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (3)")
     p_m = p[0]
     M00 = p_m
     return np.array([[M00]])
@@ -133,6 +139,8 @@ def mass_matrix(t, x, u, p):
 @njit(cache=True)
 def forcing(t, x, u, p):
     """Forcing F (float64[n]): M q'' = F."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (3)")
     s_u = x[0]
     s_u_dot = x[1]
     i_P = u[0]
@@ -145,6 +153,8 @@ def forcing(t, x, u, p):
 @njit(cache=True)
 def kinetic_energy(t, x, u, p):
     """Kinetic energy T (J)."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (3)")
     s_u_dot = x[1]
     p_m = p[0]
     value = (0.5)*p_m*s_u_dot**2
@@ -154,6 +164,8 @@ def kinetic_energy(t, x, u, p):
 @njit(cache=True)
 def potential_energy(t, x, u, p):
     """Potential energy U (J)."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (3)")
     s_u = x[0]
     p_k = p[1]
     value = (0.5)*p_k*s_u**2
@@ -163,6 +175,8 @@ def potential_energy(t, x, u, p):
 @njit(cache=True)
 def power_external(t, x, u, p):
     """Power of the external force P_ext (W)."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (3)")
     s_u_dot = x[1]
     i_P = u[0]
     value = i_P*s_u_dot
@@ -172,6 +186,8 @@ def power_external(t, x, u, p):
 @njit(cache=True)
 def power_dissipation(t, x, u, p):
     """Power of the dashpots P_diss (W, <= 0)."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (3)")
     s_u_dot = x[1]
     p_c = p[2]
     value = -p_c*s_u_dot**2
@@ -181,6 +197,8 @@ def power_dissipation(t, x, u, p):
 @njit(cache=True)
 def power_actuator(t, x, u, p):
     """Power the actuator of the specified inputs feeds in, P_act = -dL/dt at fixed x (W)."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (3)")
     value = 0
     return value
 
@@ -188,6 +206,8 @@ def power_actuator(t, x, u, p):
 @njit(cache=True)
 def actuator_force(t, x, u, p):
     """Force the actuator of the tunable input must exert on it, F = dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = F r_dot (N; 0 without a tunable)."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (3)")
     value = 0
     return value
 
@@ -195,8 +215,19 @@ def actuator_force(t, x, u, p):
 @njit(cache=True)
 def effective_mass(t, x, u, p):
     """Inertia coefficient of the last coordinate, M[n-1, n-1] (kg): the absorber's effective mass M̄ (the primary's mass for an SDOF model)."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (3)")
     p_m = p[0]
     value = p_m
+    return value
+
+
+@njit(cache=True)
+def actuator_force_at(t, x, u, p, a):
+    """Force the actuator of the tunable input must exert on it, F = dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = F r_dot (N; 0 without a tunable) at given accelerations a = q'' (float64[n])."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 3:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (3)")
+    value = 0
     return value
 
 

@@ -91,12 +91,16 @@ def rhs_lanes(t, x, u, p, out):
 @njit(cache=True)
 def rhs(t, x, u, p):
     """dx/dt (float64[2n]), a new array."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 4:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (4)")
     return rhs_out(t, x, u, p, np.empty(2))
 
 
 @njit(cache=True)
 def accelerations(t, x, u, p):
     """Generalized accelerations q'' (float64[n])."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 4:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (4)")
     s_u = x[0]
     s_u_dot = x[1]
     i_P = u[0]
@@ -130,6 +134,8 @@ def mass_forcing(t, x, u, p, Mo, Fo):
 @njit(cache=True)
 def mass_matrix(t, x, u, p):
     """Mass matrix M (float64[n, n])."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 4:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (4)")
     p_m = p[0]
     p_b = p[1]
     M00 = p_b + p_m
@@ -139,6 +145,8 @@ def mass_matrix(t, x, u, p):
 @njit(cache=True)
 def forcing(t, x, u, p):
     """Forcing F (float64[n]): M q'' = F."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 4:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (4)")
     s_u = x[0]
     s_u_dot = x[1]
     i_P = u[0]
@@ -151,6 +159,8 @@ def forcing(t, x, u, p):
 @njit(cache=True)
 def kinetic_energy(t, x, u, p):
     """Kinetic energy T (J)."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 4:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (4)")
     s_u_dot = x[1]
     p_m = p[0]
     p_b = p[1]
@@ -162,6 +172,8 @@ def kinetic_energy(t, x, u, p):
 @njit(cache=True)
 def potential_energy(t, x, u, p):
     """Potential energy U (J)."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 4:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (4)")
     s_u = x[0]
     p_k = p[2]
     value = (0.5)*p_k*s_u**2
@@ -171,6 +183,8 @@ def potential_energy(t, x, u, p):
 @njit(cache=True)
 def power_external(t, x, u, p):
     """Power of the external force P_ext (W)."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 4:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (4)")
     s_u_dot = x[1]
     i_P = u[0]
     value = i_P*s_u_dot
@@ -180,6 +194,8 @@ def power_external(t, x, u, p):
 @njit(cache=True)
 def power_dissipation(t, x, u, p):
     """Power of the dashpots P_diss (W, <= 0)."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 4:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (4)")
     s_u_dot = x[1]
     p_c = p[3]
     value = -p_c*s_u_dot**2
@@ -189,6 +205,8 @@ def power_dissipation(t, x, u, p):
 @njit(cache=True)
 def power_actuator(t, x, u, p):
     """Power the actuator of the specified inputs feeds in, P_act = -dL/dt at fixed x (W)."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 4:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (4)")
     value = 0
     return value
 
@@ -196,6 +214,8 @@ def power_actuator(t, x, u, p):
 @njit(cache=True)
 def actuator_force(t, x, u, p):
     """Force the actuator of the tunable input must exert on it, F = dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = F r_dot (N; 0 without a tunable)."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 4:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (4)")
     value = 0
     return value
 
@@ -203,9 +223,20 @@ def actuator_force(t, x, u, p):
 @njit(cache=True)
 def effective_mass(t, x, u, p):
     """Inertia coefficient of the last coordinate, M[n-1, n-1] (kg): the absorber's effective mass M̄ (the primary's mass for an SDOF model)."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 4:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (4)")
     p_m = p[0]
     p_b = p[1]
     value = p_b + p_m
+    return value
+
+
+@njit(cache=True)
+def actuator_force_at(t, x, u, p, a):
+    """Force the actuator of the tunable input must exert on it, F = dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = F r_dot (N; 0 without a tunable) at given accelerations a = q'' (float64[n])."""
+    if len(x) < 2 or len(u) < 1 or len(p) < 4:
+        raise ValueError("x, u or p shorter than STATES (2), INPUTS (1), PARAMS (4)")
+    value = 0
     return value
 
 

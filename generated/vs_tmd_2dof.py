@@ -126,12 +126,16 @@ def rhs_lanes(t, x, u, p, out):
 @njit(cache=True)
 def rhs(t, x, u, p):
     """dx/dt (float64[2n]), a new array."""
+    if len(x) < 4 or len(u) < 5 or len(p) < 5:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (5), PARAMS (5)")
     return rhs_out(t, x, u, p, np.empty(4))
 
 
 @njit(cache=True)
 def accelerations(t, x, u, p):
     """Generalized accelerations q'' (float64[n])."""
+    if len(x) < 4 or len(u) < 5 or len(p) < 5:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (5), PARAMS (5)")
     s_x = x[0]
     s_u = x[1]
     s_x_dot = x[2]
@@ -191,6 +195,8 @@ def mass_forcing(t, x, u, p, Mo, Fo):
 @njit(cache=True)
 def mass_matrix(t, x, u, p):
     """Mass matrix M (float64[n, n])."""
+    if len(x) < 4 or len(u) < 5 or len(p) < 5:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (5), PARAMS (5)")
     p_M_p = p[0]
     p_m = p[3]
     M00 = p_M_p + p_m
@@ -203,6 +209,8 @@ def mass_matrix(t, x, u, p):
 @njit(cache=True)
 def forcing(t, x, u, p):
     """Forcing F (float64[n]): M q'' = F."""
+    if len(x) < 4 or len(u) < 5 or len(p) < 5:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (5), PARAMS (5)")
     s_x = x[0]
     s_u = x[1]
     s_x_dot = x[2]
@@ -224,6 +232,8 @@ def forcing(t, x, u, p):
 @njit(cache=True)
 def kinetic_energy(t, x, u, p):
     """Kinetic energy T (J), in the ground's frame (x_g_dot = 0)."""
+    if len(x) < 4 or len(u) < 5 or len(p) < 5:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (5), PARAMS (5)")
     s_x_dot = x[2]
     s_u_dot = x[3]
     p_M_p = p[0]
@@ -236,6 +246,8 @@ def kinetic_energy(t, x, u, p):
 @njit(cache=True)
 def potential_energy(t, x, u, p):
     """Potential energy U (J)."""
+    if len(x) < 4 or len(u) < 5 or len(p) < 5:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (5), PARAMS (5)")
     s_x = x[0]
     s_u = x[1]
     i_k_v = u[1]
@@ -247,6 +259,8 @@ def potential_energy(t, x, u, p):
 @njit(cache=True)
 def power_external(t, x, u, p):
     """Power of the external force P_ext (W)."""
+    if len(x) < 4 or len(u) < 5 or len(p) < 5:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (5), PARAMS (5)")
     s_x_dot = x[2]
     i_P = u[0]
     value = i_P*s_x_dot
@@ -256,6 +270,8 @@ def power_external(t, x, u, p):
 @njit(cache=True)
 def power_dissipation(t, x, u, p):
     """Power of the dashpots P_diss (W, <= 0)."""
+    if len(x) < 4 or len(u) < 5 or len(p) < 5:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (5), PARAMS (5)")
     s_x_dot = x[2]
     s_u_dot = x[3]
     p_C_p = p[2]
@@ -267,6 +283,8 @@ def power_dissipation(t, x, u, p):
 @njit(cache=True)
 def power_actuator(t, x, u, p):
     """Power the actuator of the specified inputs feeds in, P_act = -dL/dt at fixed x (W)."""
+    if len(x) < 4 or len(u) < 5 or len(p) < 5:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (5), PARAMS (5)")
     s_u = x[1]
     i_k_v_dot = u[2]
     value = (0.5)*i_k_v_dot*s_u**2
@@ -276,6 +294,8 @@ def power_actuator(t, x, u, p):
 @njit(cache=True)
 def actuator_force(t, x, u, p):
     """Force the actuator of the tunable input must exert on it, F = dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = F r_dot (N; 0 without a tunable)."""
+    if len(x) < 4 or len(u) < 5 or len(p) < 5:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (5), PARAMS (5)")
     s_u = x[1]
     value = (0.5)*s_u**2
     return value
@@ -284,8 +304,20 @@ def actuator_force(t, x, u, p):
 @njit(cache=True)
 def effective_mass(t, x, u, p):
     """Inertia coefficient of the last coordinate, M[n-1, n-1] (kg): the absorber's effective mass M̄ (the primary's mass for an SDOF model)."""
+    if len(x) < 4 or len(u) < 5 or len(p) < 5:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (5), PARAMS (5)")
     p_m = p[3]
     value = p_m
+    return value
+
+
+@njit(cache=True)
+def actuator_force_at(t, x, u, p, a):
+    """Force the actuator of the tunable input must exert on it, F = dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = F r_dot (N; 0 without a tunable) at given accelerations a = q'' (float64[n])."""
+    if len(x) < 4 or len(u) < 5 or len(p) < 5:
+        raise ValueError("x, u or p shorter than STATES (4), INPUTS (5), PARAMS (5)")
+    s_u = x[1]
+    value = (0.5)*s_u**2
     return value
 
 

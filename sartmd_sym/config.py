@@ -695,9 +695,12 @@ class NoAbsorber:
 
     Attributes:
         kind: Always 'none' (-).
+        floor: The floor reported as the host ('primary'), 1-based (-); None: the top. The
+            uncontrolled reference of a run keeps that run's host floor (`uncontrolled`).
     """
 
     kind: str = "none"
+    floor: int | None = None
 
     def __post_init__(self) -> None:
         if self.kind != "none":
@@ -705,7 +708,6 @@ class NoAbsorber:
 
     spec = None
     coupling = None
-    floor = None
     reference_floor = None
     tunable_range = None
     tunable_mid = None
@@ -1372,8 +1374,19 @@ def _parse_structure(s: _Section) -> tuple[PrimaryConfig, StructureConfig | None
         _require(n >= 2, s.f("damping_ratios"), "Rayleigh damping needs two modes (N >= 2); give storey_damping")
         for i, zi in enumerate(z):
             _require(0.0 <= zi < 1.0, s.f("damping_ratios"), f"element {i + 1} must satisfy 0 <= zeta < 1 (got {_num(zi)})")
+        _rayleigh_check(s.f("damping_ratios"), masses, stiffnesses, z)
     return None, StructureConfig(kind=kind, masses=masses, stiffnesses=stiffnesses, storey_damping=c,
                                  damping_ratios=z)
+
+
+def _rayleigh_check(fld: str, masses, stiffnesses, z) -> None:
+    """Refuse damping ratios whose Rayleigh fit has a negative coefficient (negative damping)."""
+    from sartmd_sym.runtime.structure import shear_frame
+
+    try:
+        shear_frame(masses, stiffnesses, damping_ratios=z)
+    except ValueError as err:
+        raise ConfigError(fld, str(err).split(": ", 1)[-1]) from None
 
 
 def equivalent_sdof(st: StructureConfig, floor: int) -> PrimaryConfig:

@@ -66,7 +66,8 @@ def _energy_terms(cfg, plan, h):
     E, P = np.empty(n), np.empty(n)
     for k in range(n):
         x = np.array([h["x"][k], h["u"][k], h["x_dot"][k], h["u_dot"][k]])
-        u = _inputs(cfg, h, k)
+        u = np.zeros(len(mod.INPUTS))  # no ground motion: x_g, x_g'' stay 0
+        u[:4] = _inputs(cfg, h, k)
         E[k] = mod.kinetic_energy(0.0, x, u, plan.p) + mod.potential_energy(0.0, x, u, plan.p)
         P[k] = (mod.power_external(0.0, x, u, plan.p) + mod.power_dissipation(0.0, x, u, plan.p)
                 + mod.power_actuator(0.0, x, u, plan.p))

@@ -83,6 +83,15 @@ def test_time_domain_optimum_under_a_mass_budget(tmp_path):
     assert best.bounds_source["absorber.mass"] == "given" and best.bounds["absorber.gear_ratio"] == [2.0, 6.0]
 
 
+def test_time_domain_optimum_with_no_runnable_design_is_an_error():
+    """A budget no design in the bounds meets: an error naming the budget, not an infinite optimum."""
+    cfg = config_from_dict(_short_paper_case())
+    with pytest.raises(ConfigError) as info:
+        optimize_time_domain(cfg, ["absorber.mass"], bounds={"absorber.mass": (1.0, 2.5)}, mass_budget=0.5,
+                             maxiter=1, popsize=2, seed=1)
+    assert info.value.field == "--mass-budget" and "over the budget" in str(info.value)
+
+
 def test_cli_optimize_pi_d_max_writes_the_json(tmp_path):
     from sartmd_sym.config import config_to_dict
 

@@ -275,7 +275,28 @@ BAD_FRAMES = [
     ({"absorber.floor": 4}, "absorber.floor", "1 <= floor <= 3"),
     ({"excitation.floor": 5}, "excitation.floor", "1 <= floor <= 3"),
     ({"structure.masses": [1.0, -2.0, 1.0]}, "structure.masses", "element 2"),
+    # Rayleigh fits with a negative coefficient: zeta2 below zeta1 w1/w2 (b < 0) or above zeta1 w2/w1 (a < 0)
+    ({"structure.damping_ratios": [0.05, 0.0]}, "structure.damping_ratios", "negative Rayleigh coefficient"),
+    ({"structure.damping_ratios": [0.01, 0.9]}, "structure.damping_ratios", "negative Rayleigh coefficient"),
 ]
+
+
+def test_rayleigh_bounds_are_where_a_coefficient_changes_sign():
+    """The accepted zeta2 interval [zeta1 w1/w2, zeta1 w2/w1] ends where b = 0 (stiffness-
+    proportional part vanishes: zeta_r = zeta1 w1/w_r) and a = 0 (zeta_r = zeta1 w_r/w1)."""
+    from sartmd_sym.runtime.structure import rayleigh_coefficients
+
+    M, K = _reference_matrices(3)[0][:3, :3], _reference_matrices(3)[2][:3, :3]
+    K = K.copy()
+    K[2, 2] -= TMD["stiffness"]  # the bare frame's K
+    w = np.sqrt(scipy.linalg.eigh(K, M, eigvals_only=True))
+    mid = rayleigh_coefficients(M, K, 0.05, 0.05)  # equal ratios: both coefficients > 0
+    assert min(mid) > 0
+    for z2, zero in ((0.05 * w[0] / w[1], 1), (0.05 * w[1] / w[0], 0)):
+        ab = rayleigh_coefficients(M, K, 0.05, z2 * (1 + 1e-12) if zero else z2 * (1 - 1e-12))
+        assert 0 <= ab[zero] < 1e-9 * mid[zero] and ab[1 - zero] > 0
+        with pytest.raises(ValueError, match="negative Rayleigh"):
+            rayleigh_coefficients(M, K, 0.05, z2 * (1 - 1e-6) if zero else z2 * (1 + 1e-6))
 
 
 @pytest.mark.parametrize("changes, field, words", BAD_FRAMES)
@@ -297,6 +318,23 @@ def test_reference_equal_to_the_host_floor_is_refused():
     assert info.value.field == "absorber.reference" and "host floor" in str(info.value)
     doc["absorber"]["reference"] = "floor:1"
     assert config_from_dict(doc).absorber.coupling == "rack_on_floor"
+
+
+def test_csv_history_of_ground_motion_labels_p_in_m_s2(tmp_path):
+    """Under base motion the history's P column is the ground's acceleration: the CSV says m/s^2
+    and the column reaches the amplitude."""
+    from sartmd_sym.cli import main
+
+    path = tmp_path / "frame.toml"
+    path.write_text('[structure]\nkind = "shear_frame"\nmasses = [1000.0, 1000.0]\nstiffnesses = [1e6, 1e6]\n'
+                    'storey_damping = [100.0, 100.0]\n[absorber]\nkind = "none"\n'
+                    '[excitation]\nkind = "base_harmonic"\namplitude = 1.5\nfrequency = 2.0\n'
+                    '[simulation]\nt_end = 1.0\ndt = 0.001\n')
+    assert main(["simulate", str(path), "--csv", str(tmp_path / "h.csv")]) == 0
+    header = (tmp_path / "h.csv").read_text().splitlines()[0].split(",")
+    assert "P [m/s^2]" in header and "P [N]" not in header
+    data = np.loadtxt(tmp_path / "h.csv", delimiter=",", skiprows=1)
+    assert np.max(np.abs(data[:, header.index("P [m/s^2]")])) == pytest.approx(1.5, rel=1e-4)
 
 
 def test_bad_frame_from_the_cli_exits_2(tmp_path, capsys):
@@ -388,3 +426,66 @@ def test_rack_on_a_still_floor_is_the_inertial_coupling():
         assert sp.expand(floor.forcing[a].subs(still) - inertial.forcing[i]) == 0
         for j, c in enumerate(keep):
             assert sp.expand(floor.mass_matrix[a, c].subs(still) - inertial.mass_matrix[i, j]) == 0
+
+
+@pytest.mark.parametrize("force_floor", [None, 3])
+def test_pis_below_the_roof_are_against_the_same_floor_and_force(force_floor):
+    """A TMD on floor 2 of 3: the PIs divide floor 2's statistics with the device by floor 2's
+    without it, under the force on the same floor (the host floor by default) — the reference
+    must not fall back to the roof."""
+    exc = {"kind": "harmonic", "amplitude": 500.0, "frequency": 2.5}
+    if force_floor is not None:
+        exc["floor"] = force_floor
+    cfg = config_from_dict(_doc(exc, absorber={**TMD, "floor": 2}, t_end=1.0))
+    bare = _doc({**exc, "floor": force_floor or 2}, absorber={"kind": "none"}, t_end=1.0)
+    bare_run = simulate(config_from_dict(bare), record=False)
+    run = simulate(cfg, record=False)
+    ref = simulate(uncontrolled(cfg), record=False)
+    want = run.summary()["floors"][1]["x_max_cm"] / bare_run.summary()["floors"][1]["x_max_cm"]
+    assert performance_indices(run, ref)["d_max"] == want
+    assert ref.summary()["primary"] == bare_run.summary()["floors"][1]
+    roof = bare_run.summary()["floors"][2]["x_max_cm"]
+    assert abs(performance_indices(run, ref)["d_max"]
+               - run.summary()["floors"][1]["x_max_cm"] / roof) > 1e-3
+
+
+# --------------------------------------------------------------------------- the actuator's load on a frame
+
+
+def _frame_doc(absorber, tuner, actuator, t_end=0.6):
+    doc = _doc({"kind": "harmonic", "amplitude": 2000.0, "frequency": 2.5}, absorber=absorber, t_end=t_end,
+               dt=5e-4)
+    doc["tuner"], doc["actuator"] = tuner, actuator
+    return doc
+
+
+@pytest.mark.parametrize("coupling", ["inertial", "rack_on_primary"])
+def test_actuator_force_on_a_frame_is_the_hand_centrifugal_load(coupling):
+    """F_act = −M2 r_g² β v²/R1 with v the rack-relative velocity of the box: ẋ3 + u̇ (rack on the
+    ground) or u̇ (rack on the host floor 3) — evaluated on the device's state inside the frame
+    run (floors first), not on the run's state read in the device model's layout."""
+    ab = {**SARTMD, "coupling": coupling}
+    cfg = config_from_dict(_frame_doc(ab, {"kind": "fixed", "beta": 1.8}, {"time_constant": 0.05, "beta0": 0.6}))
+    h = simulate(cfg).history
+    assert np.ptp(h["beta"]) > 1.0  # β moves
+    v = h["u_dot"] + (h["x3_dot"] if coupling == "inertial" else 0.0)
+    m2 = ab["mass"] / 2
+    want = -m2 * ab["gear_ratio"] ** 2 * h["beta"] * v**2 / ab["r1"]
+    assert np.max(np.abs(want)) > 1e-3
+    np.testing.assert_allclose(h["F_act"], want, rtol=1e-11, atol=1e-12 * np.max(np.abs(want)))
+
+
+def test_pendulum_actuator_force_on_a_frame_uses_the_frames_accelerations():
+    """The pendulum's rod force at a held length (L̇ = L̈ = 0): F = m (ẍ3 sin θ − g cos θ − L θ̇²),
+    ẍ3 the host floor's acceleration in the frame (the device model alone, its host's mass zeroed,
+    has a singular mass matrix)."""
+    ell = 0.5
+    ab = {"kind": "pendulum", "mass": 40.0, "length": ell, "length_min": 0.3, "length_max": 0.8,
+          "damping_ratio": 0.05}
+    cfg = config_from_dict(_frame_doc(ab, {"kind": "fixed", "value": ell}, {"time_constant": 0.05, "initial": ell}))
+    h = simulate(cfg).history
+    assert np.all(h["length"] == ell)
+    th = h["theta_p"]
+    want = 40.0 * (h["x3_ddot"] * np.sin(th) - 9.80665 * np.cos(th) - ell * h["theta_p_dot"] ** 2)
+    assert np.all(np.isfinite(h["F_act"])) and np.ptp(th) > 1e-4
+    np.testing.assert_allclose(h["F_act"], want, rtol=1e-10, atol=1e-10 * np.max(np.abs(want)))

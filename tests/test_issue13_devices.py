@@ -28,7 +28,7 @@ from sartmd_sym.config import ConfigError, config_from_dict, paper_case_dict
 from sartmd_sym.experiments import optimize as opt
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import linear
-from sartmd_sym.runtime.simulate import prepare, run_plan, simulate
+from sartmd_sym.runtime.simulate import input_vector, prepare, run_plan, simulate
 
 BASE = {"primary": {"mass": 100.0, "stiffness": 4.0e6, "damping_ratio": 0.02},
         "excitation": {"kind": "harmonic", "amplitude": 10.0, "frequency": 30.0},
@@ -142,7 +142,7 @@ def test_power_balance_closes_with_k_moving():
     n = len(t)
     E, Pc, Pr, Pl = np.empty(n), np.empty(n), np.empty(n), np.full(n, np.nan)
     for k in range(n):
-        u = np.array([force[k], kv[k], right[k]])
+        u = input_vector(mod, P=force[k], k_v=kv[k], k_v_dot=right[k])
         E[k] = mod.kinetic_energy(t[k], X[k], u, p) + mod.potential_energy(t[k], X[k], u, p)
         Pc[k] = mod.power_external(t[k], X[k], u, p) + mod.power_dissipation(t[k], X[k], u, p)
         Pr[k] = mod.power_actuator(t[k], X[k], u, p)

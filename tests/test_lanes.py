@@ -122,3 +122,29 @@ def test_shared_stft_of_the_excitation_is_each_lane_s_own(base):
     got = simulate_batch(d, base, kernel="lanes")
     pd.testing.assert_frame_equal(got, simulate_batch(d, base, kernel="scalar"), check_exact=True)
     assert got["tuner_updates"].min() > 0 and got["primary.x_max_cm"].nunique() == n
+
+
+def test_ground_motion_rows_take_the_scalar_kernel_and_equal_simulate(base):
+    """The lane step has no ground-motion input: base-excited rows are refused by `supports` and,
+    even with kernel="lanes", each row equals its own `simulate` run (ẍ_g on every mass,
+    absolute accelerations), bit for bit; the force-excited rows of the same designs differ."""
+    cp = np.zeros(2, dtype=batch.core.CONTROL_DTYPE)
+    e, rec, n_rec = np.zeros((2, 9)), np.zeros((2, 1)), np.zeros(2, np.int64)
+    cp["base"][1] = 1
+    assert not lanes.supports(cp, e, rec, n_rec, 0)
+
+    from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
+
+    cfg = with_overrides(base, {"excitation": {"kind": "base_harmonic", "amplitude": 2.0, "frequency": 25.0}})
+    d = pd.DataFrame({"absorber.gear_ratio": np.linspace(3.0, 5.0, 3)})
+    got = simulate_batch(d, cfg, kernel="lanes")
+    for k in range(len(d)):
+        row = with_overrides(cfg, {"absorber.gear_ratio": float(d["absorber.gear_ratio"].iloc[k])})
+        res = simulate(row, record=False)
+        want = {f"{b}.{key}": v for b, vals in res.summary().items() for key, v in vals.items()}
+        want.update({f"pi.{key}": v for key, v in
+                     performance_indices(res, simulate(uncontrolled(row), record=False)).items()})
+        for name, value in want.items():
+            assert got[name].iloc[k] == value, (k, name)
+    forced = simulate_batch(d, base, kernel="lanes")
+    assert (forced["primary.a_max_cm_s2"] != got["primary.a_max_cm_s2"]).all()

@@ -28,7 +28,7 @@ from sartmd_sym import generated
 from sartmd_sym.cli import main
 from sartmd_sym.config import ConfigError, config_from_dict
 from sartmd_sym.runtime import linear
-from sartmd_sym.runtime.simulate import prepare, run_plan, simulate
+from sartmd_sym.runtime.simulate import input_vector, prepare, run_plan, simulate
 
 G = 9.80665
 MP, KP = 100.0, 3.0e4  # host: f_1 = 2.76 Hz
@@ -48,6 +48,24 @@ def cfg_of(absorber=None, tuner=None, actuator=None, **sections):
 
 
 # --------------------------------------------------------------------------- small-angle frequency
+
+def test_frame_device_matrices_are_the_linearization_of_sin_theta():
+    """What a frame assembles the pendulum with (and reads its stiffest mode from):
+    K = diag(0, m g L), M = [[m, m L], [m L, m L²]] about θ = 0 — the slope of sin θ, not sin 1."""
+    from sartmd_sym.runtime import frame as fr
+    from sartmd_sym.runtime.simulate import frozen_inputs
+
+    ell = 0.04
+    plan = prepare(cfg_of({"damping": 0.0, "damping_ratio": None}, {"kind": "fixed", "value": ell},
+                          {"time_constant": 0.02, "initial": ell}))
+    mod = getattr(generated, plan.model)
+    p = plan.p[: len(mod.PARAMS)].copy()
+    Md, Cd, Kd, _ = fr.device_matrices(mod, p, frozen_inputs(mod, p, ell))
+    th = mod.COORDS.index("theta_p")
+    assert Kd[th, th] == pytest.approx(M * G * ell, rel=1e-9)
+    assert Md[th, th] == pytest.approx(M * ell**2, rel=1e-14) and np.all(Cd == 0.0)
+
+
 
 def test_tuning_law_is_the_small_angle_pendulum():
     cfg = cfg_of()
@@ -207,7 +225,7 @@ def test_power_balance_closes_with_l_moving():
     n = len(t)
     E, Pc, Pa, Fv = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     for k in range(n):
-        u = np.array([force[k], ell[k], elld[k], -elld[k] / tau])
+        u = input_vector(mod, P=force[k], L=ell[k], L_dot=elld[k], L_dot_dot=-elld[k] / tau)
         E[k] = mod.kinetic_energy(t[k], X[k], u, p) + mod.potential_energy(t[k], X[k], u, p)
         Pc[k] = mod.power_external(t[k], X[k], u, p) + mod.power_dissipation(t[k], X[k], u, p)
         Pa[k] = mod.power_actuator(t[k], X[k], u, p)

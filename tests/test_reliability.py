@@ -53,7 +53,7 @@ from sartmd_sym.config import (
 )
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import numba_cache
-from sartmd_sym.runtime.simulate import prepare, run_plan, simulate
+from sartmd_sym.runtime.simulate import frozen_inputs, input_vector, prepare, run_plan, simulate
 
 #: The step limit check_time_step applies by default: RK4's real-axis limit times the one safety factor.
 RK4_STABILITY_LIMIT = RK4_REAL_AXIS_LIMIT * RK4_SAFETY
@@ -766,7 +766,7 @@ def _energy_run(kind, beta, scale, x0, dt=2e-4, t_end=1.0):
     res = run_plan(plan)
     mod = getattr(generated, plan.model)
     r2 = beta * cfg.absorber.r1 if kind in ("inertial", "rack_on_primary") else 0.0
-    u = np.array([0.0, r2, 0.0])
+    u = frozen_inputs(mod, plan.p, beta if kind in ("inertial", "rack_on_primary") else None)
     h = res.history
     if kind in ("inertial", "rack_on_primary"):
         assert np.all(h["beta"] == beta)  # R2 = beta r1 really is constant
@@ -864,7 +864,7 @@ def _power_balance(coupling, sample_rate, tau, rate, dt, t_end=2.5):
     assert np.max(np.abs(bdot_hist - bdot_right)) <= 1e-12 * max(1.0, np.max(np.abs(bdot_right)))
     E, Pc, Pa_right, Pa_left = np.empty(n), np.empty(n), np.empty(n), np.full(n, np.nan)
     for k in range(n):
-        u = np.array([force[k], beta[k] * r1, bdot_right[k] * r1])
+        u = input_vector(mod, P=force[k], R2=beta[k] * r1, R2_dot=bdot_right[k] * r1)
         E[k] = mod.kinetic_energy(t[k], X[k], u, p) + mod.potential_energy(t[k], X[k], u, p)
         Pc[k] = mod.power_external(t[k], X[k], u, p) + mod.power_dissipation(t[k], X[k], u, p)
         Pa_right[k] = mod.power_actuator(t[k], X[k], u, p)

@@ -30,6 +30,7 @@ from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime.simulate import (
     PI_KEYS,
     SimulationError,
+    input_vector,
     performance_indices,
     prepare,
     run_plan,
@@ -222,7 +223,7 @@ def test_rk4_converges_at_fourth_order():
     r2 = 0.5 * cfgs[0].absorber.r1
 
     def f(t, x):
-        return module.rhs(t, x, np.array([exc.force(t, kind, e, rec), r2, 0.0]), p)
+        return module.rhs(t, x, input_vector(module, P=exc.force(t, kind, e, rec), R2=r2), p)
 
     sol = solve_ivp(f, (0.0, 1.0), np.zeros(4), method="DOP853", rtol=1e-13, atol=1e-18)
     x_ref = sol.y[:, -1]

@@ -116,7 +116,8 @@ def run_simulate_command(args) -> int:
         from sartmd_sym.runtime.integrator import channel_names, channel_units
 
         coords = result.layout["COORDS"] if result.layout else None
-        names, units = channel_names(result.model, coords), channel_units(result.model, coords)
+        names = channel_names(result.model, coords)
+        units = channel_units(result.model, coords, base=cfg.excitation.is_base)
         table = np.column_stack([result.history[c] for c in names])
         header = ",".join(f"{c} [{u}]" for c, u in zip(names, units))
         text = io.StringIO()

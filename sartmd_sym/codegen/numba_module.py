@@ -248,10 +248,22 @@ def _function(name: str, doc: str, lay: Layout, body: list[str], ret: str, extra
     """One njit function; only the arguments the body uses are unpacked."""
     used = set(_LOCAL.findall("\n".join(body + [ret])))
     unpack = [line for line in lay.unpack if line.split("=")[0].strip() in used]
+    check = [] if decorator == RHS_DECORATOR else _shape_check(lay)
     return "\n".join(
         ["", "", decorator, f"def {name}(t, x, u, p{extra_args}):", f'    """{doc}"""']
-        + unpack + body + [f"    return {ret}"]
+        + check + unpack + body + [f"    return {ret}"]
     )
+
+
+def _shape_check(lay: Layout) -> list[str]:
+    """The lines that refuse arguments too short for the model (Numba does not check bounds, so a
+    short ``u`` would be read past its end, silently): every public function of a generated module
+    has them; the inlined ones the compiled loops call (``rhs_out``, ``rhs_lanes``,
+    ``mass_forcing``) do not. Longer is allowed: the runtime's state carries the tunable after
+    the model's 2n entries."""
+    nx, nu, np_ = len(lay.states), len(lay.inputs), len(lay.params)
+    return [f"    if len(x) < {nx} or len(u) < {nu} or len(p) < {np_}:",
+            f'        raise ValueError("x, u or p shorter than STATES ({nx}), INPUTS ({nu}), PARAMS ({np_})")']
 
 
 def _index(names, name) -> int:
@@ -447,7 +459,7 @@ def module_source(derived: DerivedModel, device=None, law=None) -> str:
     parts.append(_lanes_function(lay, rhs_body, n))
     parts.append("\n".join([
         "", "", "@njit(cache=True)", "def rhs(t, x, u, p):", '    """dx/dt (float64[2n]), a new array."""',
-        f"    return rhs_out(t, x, u, p, np.empty({2 * n}))",
+        *_shape_check(lay), f"    return rhs_out(t, x, u, p, np.empty({2 * n}))",
     ]))
     parts.append(_function(
         "accelerations", "Generalized accelerations q'' (float64[n]).", lay,
@@ -471,6 +483,12 @@ def module_source(derived: DerivedModel, device=None, law=None) -> str:
     for fname, (doc, expr) in scalars.items():
         pre = mf_lines + solve if fname in needs_acc else []
         parts.append(_function(fname, doc, lay, pre + _emit([("value", expr)]), "value"))
+    # the actuator's force at accelerations the caller solved (a frame run: the device's own
+    # M^-1 F, with its host's mass zeroed, is not the motion), a = q'' of the model's coordinates
+    doc, expr = scalars["actuator_force"]
+    given = [f"    a{i} = a[{i}]" for i in range(n)] if "actuator_force" in needs_acc else []
+    parts.append(_function("actuator_force_at", doc[:-1] + " at given accelerations a = q'' (float64[n]).",
+                           lay, given + _emit([("value", expr)]), "value", extra_args=", a"))
     if law_text:
         parts.append(law_text)
     return "\n".join(parts) + "\n"

@@ -84,6 +84,7 @@ DISPATCHED = (
     ("device_mass", "s, p", "The device's effective mass M̄(s) (kg).", True),
     ("device_damping", "s, sdot, p", "The device's effective damping C̄(s, ṡ) (N s/m).", True),
     ("actuator_force", "t, x, u, p", "Force on the tunable's input, F = dU/dr - dT/dr (N).", False),
+    ("actuator_force_at", "t, x, u, p, a", "``actuator_force`` at given accelerations a = q'' (N).", False),
 )
 
 
@@ -246,7 +247,12 @@ def init_source(sources: dict[str, str]) -> tuple[str, str, int]:
     names = tuple(sources)
     digests = {n: sources[n].splitlines()[1].split()[-1] for n in names}
     combined = hashlib.sha256(repr(sorted(digests.items())).encode()).hexdigest()
-    stamp = int(combined[:12], 16)
+    # the stamp covers the modules' full text, not only their expressions' digests: a change of
+    # the code templates (same expressions) must also invalidate compiled loops that inline them
+    texts = hashlib.sha256(combined.encode())
+    for n in sorted(names):
+        texts.update(sources[n].encode())
+    stamp = int(texts.hexdigest()[:12], 16)
     text = INIT.format(
         digest=combined, version=sp.__version__,
         digests="\n".join(f"    {n}: {d}" for n, d in digests.items()), models=names, stamp=stamp)

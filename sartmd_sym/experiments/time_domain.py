@@ -162,6 +162,7 @@ def optimize_time_domain(cfg: Config, vary, *, objective: str = "pi_d_max", boun
     column = f"pi.{objective[3:]}"
     evaluated: list[float] = []
     counts = {"evaluations": 0, "rejected": 0}
+    refusals: list[Exception] = []  # the last reason a design could not be run
 
     def scores(x: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
@@ -173,12 +174,15 @@ def optimize_time_domain(cfg: Config, vary, *, objective: str = "pi_d_max", boun
             over = dict(zip(vary, map(float, x[:, j])))
             try:
                 row_cfg = with_overrides(cfg, over)
-            except ConfigError:
+            except ConfigError as err:
                 counts["rejected"] += 1
+                refusals[:] = [err]
                 continue
             mass = physical_mass(row_cfg)
             if mass_budget is not None and mass > mass_budget:
                 counts["rejected"] += 1
+                refusals[:] = [ConfigError("--mass-budget", f"a design of {mass:.6g} kg is over the budget "
+                                                            f"of {mass_budget:g} kg")]
                 continue
             rows.append(over)
             masses.append(mass)
@@ -189,6 +193,7 @@ def optimize_time_domain(cfg: Config, vary, *, objective: str = "pi_d_max", boun
             except BatchError as err:  # a row refused when prepared (the time-step check): drop it
                 k = int(err.row)
                 counts["rejected"] += 1
+                refusals[:] = [err]
                 del rows[k], masses[k], idx[k]
                 continue
             vals = table[column].to_numpy(dtype=float)
@@ -208,6 +213,11 @@ def optimize_time_domain(cfg: Config, vary, *, objective: str = "pi_d_max", boun
     value = float(res.fun)
     if inside and start <= value:  # the start is the best seen (DE keeps it; ties by identity)
         best_x, value = dict(zip(vary, map(float, x0))), start
+    if not math.isfinite(value):  # no design ran: say why rather than report an infinite optimum
+        why = refusals[0] if refusals else None
+        fld = getattr(why, "field", None) or "--vary"
+        raise ConfigError(fld, "no design within the bounds and the mass budget could be simulated"
+                               + (f" (last refusal: {why})" if why is not None else ""))
     best = with_overrides(cfg, best_x)
     ab = best.absorber
     mid = ab.tunable_mid if ab.tunable_mid is not None else 0.0

@@ -171,8 +171,9 @@ def channel_names(model: str, coords: tuple | None = None) -> tuple[str, ...]:
             + (tunable, "f_d", "omega_p", "Mbar", "Cbar", "P", "F_act", "P_act"))
 
 
-def channel_units(model: str, coords: tuple | None = None) -> tuple[str, ...]:
-    """SI units of ``channel_names(model, coords)``, in the same order (a frame's floors in m)."""
+def channel_units(model: str, coords: tuple | None = None, base: bool = False) -> tuple[str, ...]:
+    """SI units of ``channel_names(model, coords)``, in the same order (a frame's floors in m);
+    ``base``: the run is ground motion, so the channel P holds ẍ_g (m/s^2), not a force."""
     info = generated.registry.MODELS[model]
     units = []
     own = _coord_units(model)
@@ -185,7 +186,7 @@ def channel_units(model: str, coords: tuple | None = None) -> tuple[str, ...]:
     # M̄ and C̄ are the stroke's own inertia and damping: kg·m² and N·m·s/rad for an angle (the pendulum)
     angle = info["STROKE"] >= 0 and _coord_units(model)[info["STROKE"]] == "rad"
     inertia = ("kg*m^2", "N*m*s/rad") if angle else ("kg", "N*s/m")
-    return ("s",) + tuple(units) + (tunable, "Hz", "rad/s", *inertia, "N", "N", "W")
+    return ("s",) + tuple(units) + (tunable, "Hz", "rad/s", *inertia, "m/s^2" if base else "N", "N", "W")
 
 
 def _coord_units(model: str) -> tuple[str, ...]:
@@ -246,22 +247,52 @@ def _deriv(model_id, t, z, force, cmd, p, cp, u, dz, ws):
         if cp.tunable_accel_input >= 0:
             u[cp.tunable_accel_input] = sddot * cp.scale
         if cp.force_max < 1e300 or cp.power_max < 1e300:
-            limited = _limited_rate(model_id, t, z, u, p, cp, sdot)
+            if cp.floors > 0:  # the load F needs the device's accelerations in the whole frame
+                _set_excitation(force, cp, u)
+                _frame_rhs(model_id, t, z, 0.0 if cp.base > 0 else force, p, cp, u, dz, ws)
+            limited = _limited_rate(model_id, t, z, u, p, cp, sdot, dz, ws)
             if limited != sdot and cp.tunable_accel_input >= 0:
                 u[cp.tunable_accel_input] = 0.0  # held at its cap (the cap's own change is neglected)
             sdot = limited
         if cp.tunable_rate_input >= 0:
             u[cp.tunable_rate_input] = sdot * cp.scale
-    if cp.base > 0:
-        if cp.ground_input >= 0:
-            u[cp.ground_input] = force
-    elif cp.force_input >= 0 and cp.floors == 0:
-        u[cp.force_input] = force
+    _set_excitation(force, cp, u)
     if cp.floors > 0:
         _frame_rhs(model_id, t, z, 0.0 if cp.base > 0 else force, p, cp, u, dz, ws)
     else:
         dispatch.rhs_out(model_id, t, z, u, p, dz)
     dz[n2] = sdot
+
+
+@njit(cache=True, inline="always")
+def _set_excitation(force, cp, u):
+    """The excitation's input: the ground's acceleration, or the force on the host (an SDOF
+    run; a frame applies its force on the floor, not through the device model)."""
+    if cp.base > 0:
+        if cp.ground_input >= 0:
+            u[cp.ground_input] = force
+    elif cp.force_input >= 0 and cp.floors == 0:
+        u[cp.force_input] = force
+
+
+@njit(cache=True, inline="always")
+def _actuator_force(model_id, t, z, u, p, cp, dz, ws):
+    """The load F on the tunable's input (N) at (t, z, u). An SDOF run evaluates the generated
+    ``actuator_force`` on z (the model's own state). A frame run's state is the floors and then
+    the device's coordinates: F is evaluated on the device's state gathered from it, at the
+    accelerations ``dz`` of the whole frame (the device model's own M⁻¹F, its host's mass zeroed,
+    is not the motion)."""
+    if cp.floors == 0:
+        return dispatch.actuator_force(model_id, t, z, u, p)
+    xd, ad = ws[4], ws[5]
+    nd = cp.dev_n
+    n = cp.n
+    for c in range(nd):
+        g = _global_index(c, cp)
+        xd[c] = z[g]
+        xd[nd + c] = z[n + g]
+        ad[c] = dz[n + g]
+    return dispatch.actuator_force_at(model_id, t, xd, u, p, ad)
 
 
 @njit(cache=True, inline="always")
@@ -291,7 +322,7 @@ def _frame_rhs(model_id, t, z, force, p, cp, u, dz, ws):
     four RK4 stages would quadruple the compile time.
     """
     model_id = literally(model_id)
-    Md, Fd, xl, A = ws
+    Md, Fd, xl, A = ws[0], ws[1], ws[2], ws[3]
     N = cp.floors
     n = cp.n
     nd = cp.dev_n
@@ -358,14 +389,15 @@ def _solve_small(A, b, n):
 
 
 @njit(cache=True, inline="always")
-def _limited_rate(model_id, t, z, u, p, cp, sdot):
+def _limited_rate(model_id, t, z, u, p, cp, sdot, dz, ws):
     """ṡ saturated by the actuator's force and power limits at the load F on the input.
 
     Power: |ṡ|·scale·|F| ≤ P_max. Force: for |F| > F_max the drive stalls (ṡ = 0) where moving
     takes positive work, F·ṡ > 0; it may move with the load. F does not depend on ṡ here (a
-    model whose T has the input's rate would make this implicit).
+    model whose T has the input's rate would make this implicit). A frame run reads F at the
+    accelerations ``dz`` the caller solved (:func:`_actuator_force`).
     """
-    force = dispatch.actuator_force(model_id, t, z, u, p)
+    force = _actuator_force(model_id, t, z, u, p, cp, dz, ws)
     if abs(force) > cp.force_max and force * sdot > 0.0:
         return 0.0
     work = abs(force) * cp.scale
@@ -546,7 +578,8 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     k1, k2, k3, k4, zt = np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m)
     u = np.zeros(max(cp.n_inputs, 1))
     nd = max(cp.dev_n, 1)
-    ws = (np.zeros((nd, nd)), np.zeros(nd), np.zeros(2 * nd), np.zeros((nd, nd)))
+    ws = (np.zeros((nd, nd)), np.zeros(nd), np.zeros(2 * nd), np.zeros((nd, nd)), np.zeros(2 * nd),
+          np.zeros(nd))  # M_d, F_d, the block's scratch, its matrix; the device's state, accelerations
     floors = cp.floors
     base = cp.base > 0
     n_struct = cp.n_struct
@@ -658,7 +691,7 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
         f_act = 0.0
         p_act = 0.0
         if has_tunable:  # u holds the inputs at (t, z) from the k1 evaluation
-            f_act = dispatch.actuator_force(model_id, t, z, u, p)
+            f_act = _actuator_force(model_id, t, z, u, p, cp, k1, ws)
             p_act = f_act * (u[rate_in] if rate_in >= 0 else k1[n2] * cp.scale)
             if step < n_steps:
                 info[INFO_BUDGET] = max(info[INFO_BUDGET], abs(f_act))

@@ -67,8 +67,9 @@ GROUP = 4 * LANES
 def supports(CP: np.ndarray, E: np.ndarray, REC: np.ndarray, n_rec: np.ndarray, hist_rows: int) -> bool:
     """True when the lane kernel can run these packed rows (else use the scalar kernel): no
     histories, one model, one dt, one number of steps, one excitation (kind, parameters and
-    record)."""
-    if hist_rows or CP.shape[0] == 0:
+    record), and that excitation a force: the lane step has no ground-motion input (ẍ_g on every
+    mass, absolute accelerations in the statistics), so base-excited rows take the scalar kernel."""
+    if hist_rows or CP.shape[0] == 0 or (CP["base"] != 0).any() or (CP["floors"] != 0).any():
         return False
     first = CP[0]
     for name in ("model", "n", "n_inputs", "force_input", "has_tunable", "tunable_input",

@@ -61,6 +61,17 @@ def model_params(cfg: Config, module) -> np.ndarray:
     return np.array([float(values[name]) for name in module.PARAMS])
 
 
+def input_vector(module, **values: float) -> np.ndarray:
+    """The input vector u (float64[n_u], INPUTS order) of the generated ``module`` from values by
+    input name, e.g. ``input_vector(m, P=1.0, R2=0.03)``; an input not named is 0."""
+    u = np.zeros(len(module.INPUTS))
+    for name, value in values.items():
+        if name not in module.INPUTS:
+            raise KeyError(f"{module.MODEL} has no input {name!r} (its inputs: {', '.join(module.INPUTS)})")
+        u[module.INPUTS.index(name)] = value
+    return u
+
+
 def frozen_inputs(module, p: np.ndarray, s: float | None) -> np.ndarray:
     """The inputs of the generated ``module`` with P = 0 and the tunable frozen at ``s`` (its
     rate 0); ``p`` the parameters (the tunable's scale, R1 for the SARTMD, is one of them)."""
@@ -518,8 +529,14 @@ def simulate(cfg: Config, record: bool = True, stride: int = 1) -> Result:
 
 
 def uncontrolled(cfg: Config) -> Config:
-    """The same run as ``cfg`` without the absorber (the reference of the PIs)."""
-    return dataclasses.replace(cfg, absorber=NoAbsorber(), tuner=None, actuator=None)
+    """The same run as ``cfg`` without the absorber (the reference of the PIs): on a frame the
+    same host floor (the PIs' 'primary') and the force on the same floor as in ``cfg``."""
+    if cfg.structure is None:
+        return dataclasses.replace(cfg, absorber=NoAbsorber(), tuner=None, actuator=None)
+    j = cfg.host_floor
+    excitation = dataclasses.replace(cfg.excitation, floor=cfg.excitation.floor or j)
+    return dataclasses.replace(cfg, absorber=NoAbsorber(floor=j), excitation=excitation, tuner=None,
+                               actuator=None)
 
 
 def _block(stats: dict, q: str | None, unit: str = "m") -> dict:

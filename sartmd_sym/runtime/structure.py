@@ -109,7 +109,14 @@ def rayleigh_coefficients(M: np.ndarray, K: np.ndarray, zeta1: float, zeta2: flo
     w1, w2 = w[0], w[1]
     A = np.array([[1.0 / (2.0 * w1), w1 / 2.0], [1.0 / (2.0 * w2), w2 / 2.0]])
     a, b = np.linalg.solve(A, [zeta1, zeta2])
-    return float(a), float(b)
+    # a = 2 ω1 ω2 (ζ1 ω2 − ζ2 ω1)/(ω2² − ω1²) and b = 2 (ζ2 ω2 − ζ1 ω1)/(ω2² − ω1²): a negative one
+    # gives negative damping in the higher (b < 0) or lower (a < 0) modes, a growing response
+    lo, hi = zeta1 * w1 / w2, zeta1 * w2 / w1
+    if not lo <= zeta2 <= hi:
+        raise ValueError(f"damping_ratios: zeta2 = {zeta2:.6g} gives a negative Rayleigh coefficient "
+                         f"(a = {a:.6g}, b = {b:.6g}); with zeta1 = {zeta1:.6g} it must lie in "
+                         f"[{lo:.6g}, {hi:.6g}] (zeta1 w1/w2 .. zeta1 w2/w1)")
+    return float(max(a, 0.0)), float(max(b, 0.0))
 
 
 def shear_frame(masses, stiffnesses, *, storey_damping=None, damping_ratios=None) -> ShearFrame:
