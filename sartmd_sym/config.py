@@ -129,6 +129,10 @@ MAX_STOREYS = 50
 _BASE_KINDS = tuple(k.toml for k in ExcitationKind if k.is_base)
 _FORCE_KINDS = tuple(k.toml for k in ExcitationKind if not k.is_base)
 _REFERENCED = tuple(k for k, spec in registry.DEVICES.items() if any(c.reference for c in spec.couplings))
+_FLOOR_REFERENCED = tuple(k for k, spec in registry.DEVICES.items()
+                          if any(c.reference == "floor" for c in spec.couplings))
+_FLOOR_REFERENCED_TEXT = ("absorber.kind " + " or ".join(repr(k) for k in _FLOOR_REFERENCED)
+                          if _FLOOR_REFERENCED else "no device")
 _INT_MAX = 2**63 - 1
 _REL_TOL = 1e-9
 _MAX_STEPS = 10**9  # integrator steps per run
@@ -221,7 +225,7 @@ FIELDS: tuple[Field, ...] = (
     Field("absorber", "reference", "str", "-",
           "What the device's rotating inertia or inerter is referenced to (-): 'ground', 'host' (the host "
           "floor: the SARTMD's rack_on_primary, the TMDI's 'host'), or 'floor:k' (floor k != absorber.floor "
-          "of a shear frame; the SARTMD only); selects the coupling, default the device's first. For the "
+          f"of a shear frame; {_FLOOR_REFERENCED_TEXT}); selects the coupling, default the device's first. For the "
           "SARTMD also spelled with coupling ('inertial' = 'ground', 'rack_on_primary' = 'host').",
           kinds=_REFERENCED),
     # [tuner]
@@ -1462,8 +1466,8 @@ def _reference_coupling(s: _Section, spec: DeviceSpec, ref: str) -> tuple[str, i
     kinds = {c.reference: c.name for c in spec.couplings if c.reference}
     if ref.startswith("floor:"):
         if "floor" not in kinds:
-            raise s.error("reference", f"{ref!r}: the {spec.kind} has no floor-referenced coupling (the "
-                                       "structures issue gives it to the SARTMD); use one of "
+            raise s.error("reference", f"{ref!r}: the {spec.kind} has no floor-referenced coupling (only "
+                                       f"{_FLOOR_REFERENCED_TEXT}); use one of "
                                        + ", ".join(repr(k) for k in kinds))
         text = ref[len("floor:"):].strip()
         if not text.isdigit() or int(text) < 1:
@@ -2019,8 +2023,8 @@ def _check_floors(st: StructureConfig, absorber: NoAbsorber | DeviceConfig, tabl
     k = absorber.reference_floor
     if k is not None:
         _require(k <= n, "absorber.reference", f"'floor:{k}': must satisfy 1 <= k <= {n}, the structure's floors")
-        _require(k != j, "absorber.reference", f"'floor:{k}' is the host floor (absorber.floor = {j}); the rack on "
-                                               "the host floor is reference = 'host'")
+        _require(k != j, "absorber.reference", f"'floor:{k}' is the host floor (absorber.floor = {j}); a device "
+                                               "referenced to its host floor is reference = 'host'")
 
 
 def load_config(path: str | os.PathLike[str]) -> Config:

@@ -373,18 +373,101 @@ def test_sartmd_rack_reference_at_frozen_beta_matches_dop853(reference):
     assert np.max(np.abs(res.history["u"] - (q[3] - q[2]))) <= 2e-6 * np.max(np.abs(q[3] - q[2]))
 
 
-def test_rack_on_a_still_floor_is_the_inertial_coupling():
-    """Symbolically: the floor-referenced SARTMD with x_r ≡ 0 has the inertial coupling's equations."""
+def _floor_and_ground_models():
+    """(kind, floor-referenced model, ground-referenced model) of every device that has both."""
+    from sartmd_sym.generated import registry
+
+    out = []
+    for kind, spec in registry.DEVICES.items():
+        by_ref = {c.reference: c.model for c in spec.couplings}
+        if "floor" in by_ref and "ground" in by_ref:
+            out.append((kind, by_ref["floor"], by_ref["ground"]))
+    return out
+
+
+@pytest.mark.parametrize("kind, floor_model, ground_model", _floor_and_ground_models())
+def test_floor_reference_on_a_still_floor_is_the_ground_coupling(kind, floor_model, ground_model):
+    """Symbolically: a floor-referenced model with x_r ≡ 0 has the ground coupling's equations
+    (the SARTMD's rack on a floor is its inertial coupling, the TMDI's inerter the grounded one)."""
     import sympy as sp
 
     from sartmd_sym.derivations.energies import _device_model
     from sartmd_sym.derivations.symbols import t, x_r
     from sartmd_sym.symbolic.lagrange import derive
 
-    floor, inertial = derive(_device_model("sartmd_3dof_rack_on_floor")), derive(_device_model("sartmd_2dof_inertial"))
+    floor, ground = derive(_device_model(floor_model)), derive(_device_model(ground_model))
     still = {x_r.diff(t, 2): 0, x_r.diff(t): 0, x_r: 0}
     keep = [0, 2]  # the rows and columns of x and u
+    assert floor.model.q[1] == x_r
     for i, a in enumerate(keep):
-        assert sp.expand(floor.forcing[a].subs(still) - inertial.forcing[i]) == 0
+        assert sp.expand(floor.forcing[a].subs(still) - ground.forcing[i]) == 0
         for j, c in enumerate(keep):
-            assert sp.expand(floor.mass_matrix[a, c].subs(still) - inertial.mass_matrix[i, j]) == 0
+            assert sp.expand(floor.mass_matrix[a, c].subs(still) - ground.mass_matrix[i, j]) == 0
+
+
+def test_kinds_with_a_floor_reference():
+    assert [k for k, _, _ in _floor_and_ground_models()] == ["sartmd", "tmdi"]
+
+
+TMDI = {"kind": "tmdi", "mass": 80.0, "stiffness": 2.0e4, "damping": 40.0, "inertance": 50.0}
+
+
+@pytest.mark.parametrize("reference, host, excitation", [
+    ("floor:1", 3, {"kind": "base_harmonic", "amplitude": 0.8, "frequency": 2.5}),
+    ("floor:3", 2, {"kind": "harmonic", "amplitude": 500.0, "frequency": 2.5, "floor": 1}),
+])
+def test_tmdi_inerter_to_a_floor_matches_dop853(reference, host, excitation):
+    """The TMDI on floor j with its inerter to floor k: the mass m in its displacement y relative
+    to the ground, k and c between y and floor j, ½ b (ẏ − ẋ_k)² (Smith's inerter between y and
+    floor k), typed here and integrated by DOP853 against the loop's frame run."""
+    k = int(reference.split(":")[1]) - 1
+    doc = _doc(excitation, absorber={**TMDI, "reference": reference, "floor": host}, t_end=1.0)
+    res = simulate(config_from_dict(doc))
+    Mr, Cr, Kr = _reference_matrices(host)  # the TMD's slot y carries the TMDI's m, k, c
+    b = TMDI["inertance"]
+    Mr[3, 3] += b
+    Mr[k, k] += b
+    Mr[k, 3] -= b
+    Mr[3, k] -= b
+    omega = 2 * math.pi * excitation["frequency"]
+    if excitation["kind"] == "base_harmonic":  # the inerter sees relative motion only
+        ground_mass = np.array(MASSES + [TMDI["mass"]])
+        load = lambda tt: -ground_mass * excitation["amplitude"] * math.sin(omega * tt)  # noqa: E731
+    else:
+        e = np.zeros(4)
+        e[excitation["floor"] - 1] = 1.0
+        load = lambda tt: e * excitation["amplitude"] * math.sin(omega * tt)  # noqa: E731
+    t = res.history["t"]
+    q, _, _ = _dop853(Mr, Cr, Kr, load, t)
+    for i in range(3):
+        assert np.max(np.abs(res.history[f"x{i + 1}"] - q[i])) <= 2e-6 * np.max(np.abs(q[i]))
+    stroke = q[3] - q[host - 1]
+    assert np.max(np.abs(res.history["u"] - stroke)) <= 2e-6 * np.max(np.abs(stroke))
+
+
+BAD_TMDI_FLOORS = [  # (structure, absorber changes, the words of the one line)
+    ("shear_frame", {"reference": "floor:2", "floor": 2}, "host floor"),
+    ("shear_frame", {"reference": "floor:4"}, "1 <= k <= 3"),
+    ("shear_frame", {"reference": "floor:0"}, "k >= 1"),
+    ("shear_frame", {"reference": "floor:x"}, "k >= 1"),
+    ("sdof", {"reference": "floor:1"}, "shear_frame"),
+]
+
+
+@pytest.mark.parametrize("structure, changes, words", BAD_TMDI_FLOORS)
+def test_bad_tmdi_floor_reference_from_the_cli_exits_2(tmp_path, capsys, structure, changes, words):
+    from sartmd_sym.cli import main
+
+    if structure == "sdof":
+        head = '[primary]\nmass = 100.0\nstiffness = 4.0e6\ndamping_ratio = 0.02\n'
+    else:
+        head = (f'[structure]\nkind = "shear_frame"\nmasses = {MASSES}\nstiffnesses = {STIFF}\n'
+                f'damping_ratios = {ZETA}\n')
+    ab = {**TMDI, **changes}
+    lines = "".join(f"{key} = {value!r}\n".replace("'", '"') for key, value in ab.items())
+    path = tmp_path / "bad.toml"
+    path.write_text(head + "[absorber]\n" + lines + '[excitation]\nkind = "base_harmonic"\namplitude = 1.0\n'
+                    'frequency = 2.0\n[simulation]\nt_end = 0.1\ndt = 0.001\n')
+    assert main(["simulate", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "absorber.reference" in err and words in err

@@ -271,7 +271,7 @@ TMDI_OK = {"kind": "tmdi", "mass": M, "stiffness": K, "damping": C, "inertance":
 BAD = [
     ({**TMDI_OK, "inertance": -1.0}, None, "absorber.inertance", "> 0"),
     ({k: v for k, v in TMDI_OK.items() if k != "inertance"}, None, "absorber.inertance", "missing"),
-    ({**TMDI_OK, "reference": "floor:2"}, None, "absorber.reference", "structures"),
+    ({**TMDI_OK, "reference": "floor:2"}, None, "absorber.reference", "shear_frame"),
     ({**TMDI_OK, "reference": "roof"}, None, "absorber.reference", "ground"),
     ({**TMDI_OK, "coupling": "ground"}, None, "absorber.coupling", "only for"),
     ({"kind": "tmd", "mass": M, "stiffness": K, "damping": C, "reference": "ground"}, None,

@@ -7,17 +7,22 @@ An inerter develops a force b × (relative acceleration of its terminals); its k
   to the host, under a force on the host, exactly a TMD of mass m + b);
 - ``host``: the inerter runs from the mass to the host, in parallel with the spring and dashpot,
   ½ b u̇² (an inertial coupling the host feels: exactly a TMD of mass m²/(m + b), stiffness and
-  damping scaled by (m/(m + b))², plus a rigid mass m b/(m + b) on the host).
+  damping scaled by (m/(m + b))², plus a rigid mass m b/(m + b) on the host);
+- ``floor``: the inerter runs from the mass to another floor k of a shear frame (``reference =
+  "floor:k"``), ½ b (ẋ + u̇ − ẋ_r)² with x_r that floor's displacement relative to the ground
+  (x_r ≡ 0 is the grounded inerter).
 
-On a rigid host both references are the same device: mass m + b on k and c (the tuning law).
+On a rigid host all references are the same device: mass m + b on k and c (the tuning law).
 """
 
 from __future__ import annotations
 
 import sympy as sp
 
-from sartmd_sym.derivations.energies import alone_on_rigid_host, box_velocity, half, on_sdof_host
-from sartmd_sym.derivations.symbols import P, c, k, m, u, x
+from sartmd_sym.derivations.energies import (
+    alone_on_rigid_host, box_velocity, half, on_sdof_host, on_sdof_host_referenced,
+)
+from sartmd_sym.derivations.symbols import P, c, k, m, u, x, x_r
 from sartmd_sym.schema import REQUIRED, Coupling, DampingRule, DeviceSpec, Field
 from sartmd_sym.symbolic.model import EnergyModel
 
@@ -28,7 +33,7 @@ _POS = dict(lo=0.0, lo_open=True)
 
 DEVICE = DeviceSpec(
     kind="tmdi",
-    title="tuned mass damper inerter (TMD + inerter to the ground or to the host)",
+    title="tuned mass damper inerter (TMD + inerter to the ground, the host or another floor)",
     fields=(
         Field("absorber", "mass", "float", "kg", "Absorber mass m of the TMDI (kg), > 0.",
               default=REQUIRED, symbol="m", **_POS),
@@ -47,6 +52,8 @@ DEVICE = DeviceSpec(
                  reference="ground"),
         Coupling("host", "tmdi_2dof_host", "inerter from the mass to the host, in parallel with k and c: ½ b u̇²",
                  reference="host"),
+        Coupling("floor", "tmdi_3dof_floor",
+                 "inerter from the mass to another floor k of a frame: ½ b (ẋ + u̇ − ẋ_r)²", reference="floor"),
     ),
     alone_model="tmdi",
     stroke="u",
@@ -65,7 +72,7 @@ def alone() -> EnergyModel:
 
 
 def models() -> tuple:
-    """The TMDI alone, then with the inerter to the ground, then to the host."""
+    """The TMDI alone, then with the inerter to the ground, to the host, and to another floor."""
     v_box = box_velocity()  # absolute: ẋ_g + ẋ + u̇
     v_rel = x.diff() + u.diff()  # the box relative to the ground, what a grounded inerter sees
     return (
@@ -76,4 +83,10 @@ def models() -> tuple:
         on_sdof_host("tmdi_2dof_host", "primary + TMDI, inerter to the host", "issue 13",
                      T_dev=half * m * v_box**2 + half * b * u.diff() ** 2, constraints=(),
                      U_dev=half * k * u**2, damper=c, inputs=(P,), params=PARAMS),
+        on_sdof_host_referenced(
+            "tmdi_3dof_floor", "host + TMDI, inerter to another floor", "issue 13",
+            T_dev=half * m * v_box**2 + half * b * (v_rel - x_r.diff()) ** 2, constraints=(),
+            U_dev=half * k * u**2, damper=c, inputs=(P,), params=PARAMS,
+            notes=("The inerter's far terminal is on the floor x_r: it sees the box relative to that "
+                   "floor, ẋ + u̇ − ẋ_r (x_r ≡ 0 is the grounded inerter).",)),
     )
