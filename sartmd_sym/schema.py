@@ -182,6 +182,12 @@ class ExcitationKind(Kind):
         """True for a ground motion (the value is the ground's acceleration, m/s²)."""
         return self >= ExcitationKind.BASE_HARMONIC
 
+    @property
+    def is_broadband(self) -> bool:
+        """True for a record or a random process (its energy spread over frequency: what an H2
+        design is for), False for a single, possibly swept, frequency (an H∞ design's case)."""
+        return self in (ExcitationKind.RECORD, ExcitationKind.BASE_RECORD, ExcitationKind.KANAI_TAJIMI)
+
 
 @dataclass(frozen=True)
 class Tunable:

@@ -11,6 +11,10 @@ Closed forms checked (never hard-coded results):
   ζ = ¼ √((8 + 9μ − 4√(4+3μ))/(1+μ)) (Den Hartog's ζ = √(3μ/(8(1+μ)³)) is its approximation);
 - the H2 optimum under force on an undamped primary, f = √(1+μ/2)/(1+μ),
   ζ = √(μ(1+3μ/4)/(4(1+μ)(1+μ/2)));
+- under the ground's acceleration (``--excitation base``, x relative to the ground), Warburton's
+  (1982) optima for an undamped primary: H2 f = √(1−μ/2)/(1+μ), ζ = √(μ(1−μ/4)/(4(1+μ)(1−μ/2)))
+  (exact); H∞ from the fixed points f = √(1−μ/2)/(1+μ), ζ ≈ √(3μ/(8(1+μ)(1−μ/2))), peak no lower
+  than (1+μ)√(2/μ); the base receptance against independently typed matrices;
 - the power balance with k_v(t) moving.
 """
 
@@ -224,6 +228,57 @@ def test_frozen_sartmd_and_vs_tmd_optimise():
     assert b2.tunable_value == pytest.approx(M * (b2.frequency_ratio * 200.0) ** 2, rel=1e-9)
 
 
+def test_base_receptance_of_a_tmd_matches_typed_matrices():
+    """x per ẍ_g: (−ω² M + iω C + K) q = −M r ẍ_g in (x, u), box at x_g + x + u, so r = (1, 0)
+    on the absolute-velocity mass matrix M = [[M_p + m, m], [m, m]]."""
+    mp, kp, cp = 100.0, 4.0e6, 2.0 * 0.02 * math.sqrt(4.0e6 * 100.0)
+    cfg = tmd(M, K, C)
+    Mm = np.array([[mp + M, M], [M, M]])
+    Cm = np.array([[cp, 0.0], [0.0, C]])
+    Km = np.array([[kp, 0.0], [0.0, K]])
+    load = -Mm @ np.array([1.0, 0.0])
+    w = 2 * np.pi * FREQS
+    want = np.array([np.linalg.solve(-wi**2 * Mm + 1j * wi * Cm + Km, load)[0] for wi in w])
+    ss = linear.state_space(cfg, input="base")
+    assert ss.input == "base"
+    assert np.max(np.abs(linear.frf(ss, FREQS)["x"] - want)) <= 1e-10 * np.max(np.abs(want))
+    with pytest.raises(ValueError, match="input"):
+        linear.state_space(cfg, input="wind")
+
+
+def test_base_optima_match_warburton():
+    mu = MU
+    f_w = math.sqrt(1 - mu / 2) / (1 + mu)
+    h2 = opt.optimize(_tmd_mu(), "h2", "base")
+    assert h2.excitation == "base"
+    assert h2.frequency_ratio == pytest.approx(f_w, rel=1e-5)
+    assert h2.damping_ratio == pytest.approx(math.sqrt(mu * (1 - mu / 4) / (4 * (1 + mu) * (1 - mu / 2))), rel=1e-5)
+    hinf = opt.optimize(_tmd_mu(), "hinf", "base")
+    assert f"{hinf.frequency_ratio:.3g}" == f"{f_w:.3g}"
+    assert f"{hinf.damping_ratio:.3g}" == f"{math.sqrt(3 * mu / (8 * (1 + mu) * (1 - mu / 2))):.3g}"
+    assert hinf.value >= (1 + mu) * math.sqrt(2 / mu)
+    assert hinf.value <= 1.01 * (1 + mu) * math.sqrt(2 / mu)
+    # the force optimum is another design: base and force optima differ by more than the tolerance
+    assert abs(opt.optimize(_tmd_mu(), "h2").frequency_ratio - f_w) > 1e-2
+
+
+@pytest.mark.parametrize("kind, objective, excitation", [
+    ("harmonic", "hinf", "force"), ("machine_startup", "hinf", "force"), ("base_harmonic", "hinf", "base"),
+    ("kanai_tajimi", "h2", "base"),
+])
+def test_compare_optimises_as_the_excitation_suggests(kind, objective, excitation):
+    from sartmd_sym.experiments.compare import passive_objective
+    from sartmd_sym.schema import ExcitationKind
+
+    import dataclasses
+
+    cfg = tmd(M, K, C)
+    cfg = dataclasses.replace(cfg, excitation=dataclasses.replace(cfg.excitation, kind=kind))
+    assert ExcitationKind.from_toml(kind).is_base == (excitation == "base")
+    assert passive_objective(cfg) == (objective, excitation)
+    assert passive_objective(cfg, "h2") == ("h2", excitation)
+
+
 # --------------------------------------------------------------------------- CLI
 
 def _toml(tmp_path, absorber_lines):
@@ -255,8 +310,24 @@ def test_cli_compare_reports_every_device(tmp_path, capsys):
         assert rows[kind]["status"] == "ok" and 0 < rows[kind]["pi"]["d_max"] < 1
 
 
+def test_cli_compare_under_kanai_tajimi_uses_the_base_h2_optima(tmp_path, capsys):
+    path = tmp_path / "kt.toml"
+    text = _toml(tmp_path, TMD_LINES).read_text().split("[excitation]")[0]
+    path.write_text(text + '[excitation]\nkind = "kanai_tajimi"\nomega_g = 180.0\nzeta_g = 0.6\ns0 = 0.01\n'
+                    'seed = 1\n[simulation]\nt_end = 0.5\ndt = 1e-4\n', encoding="utf-8")
+    out = tmp_path / "kt.json"
+    assert main(["compare", str(path), "--json", str(out)]) == 0
+    rows = {r["device"]: r for r in json.loads(out.read_text())}
+    mu = MU
+    for kind in ("tmd", "tmdi"):
+        r = rows[kind]
+        assert r["status"] == "ok" and r["objective"] == "h2" and r["excitation"] == "base"
+        assert 0 < r["pi"]["d_rms"] < 1
+    assert rows["tmd"]["frequency_ratio"] == pytest.approx(math.sqrt(1 - mu / 2) / (1 + mu), rel=1e-5)
+
+
 @pytest.mark.parametrize("argv, field", [
-    (["--objective", "hinf", "--excitation", "base"], "--excitation"),
+    (["--objective", "hinf", "--excitation", "wind"], "--excitation"),
     (["--objective", "h3"], "--objective"),
 ])
 def test_cli_optimize_bad_options_exit_2(tmp_path, capsys, argv, field):

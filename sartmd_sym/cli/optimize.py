@@ -17,11 +17,12 @@ def add_parser(subparsers) -> None:
                                                "time-domain PI over chosen fields (--vary)")
     p.add_argument("config", metavar="CONFIG.toml")
     p.add_argument("--objective", choices=OBJECTIVES + time_domain.OBJECTIVES, required=True,
-                   help="hinf: peak of |K_p H_x|; h2: K_p^2 var(x) / omega_1 under white-noise force; "
+                   help="hinf: peak of |s H_x|; h2: s^2 var(x) / omega_1 under a white-noise input (s = K_p for "
+                        "a force, omega_1^2 for base); "
                         "pi_d_max (or pi_<k>): the configured run's performance index, minimised over --vary "
                         "by differential evolution on the batch")
     p.add_argument("--excitation", choices=EXCITATIONS, default="force",
-                   help="force on the host (default); base is not available in this version")
+                   help="force on the host (default) or base: the ground's acceleration, x relative to the ground")
     p.add_argument("--vary", metavar="KEY,KEY", help="pi_*: dotted float fields to vary, comma-separated")
     p.add_argument("--bounds", metavar="KEY=LO:HI,...",
                    help="pi_*: bounds of varied fields; default base value x [0.5, 1.5] within the field's bounds")
@@ -35,7 +36,9 @@ def add_parser(subparsers) -> None:
     p = subparsers.add_parser("compare", help="every device at the same physical mass, each at its optimum")
     p.add_argument("config", metavar="CONFIG.toml")
     p.add_argument("--mass", type=float, metavar="KG", help="physical mass of every device; default absorber.mass")
-    p.add_argument("--objective", choices=OBJECTIVES, default="hinf", help="passive optimum (default hinf)")
+    p.add_argument("--objective", choices=OBJECTIVES, default=None,
+                   help="passive optimum; default as the excitation suggests: h2 for a record or Kanai-Tajimi, "
+                        "hinf otherwise (on the ground's acceleration for a ground motion)")
     p.add_argument("--json", metavar="PATH", help="write the rows as JSON")
     p.set_defaults(func=run_compare_command)
 

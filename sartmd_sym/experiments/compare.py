@@ -1,9 +1,13 @@
 """Every device at the same physical mass on the configured structure and excitation.
 
 Each device is built at the physical mass M (``--mass``, default the configured absorber's
-``absorber.mass``) from a template (below), passive ones at their H∞ (or H2) optimum from
+``absorber.mass``) from a template (below), passive ones at their H∞ or H2 optimum from
 `sartmd_sym.experiments.optimize`, semi-active ones with the configured tuner (the ideal tuner if
-the configuration has none) and their damping ratio at the passive optimum for their own μ. Each
+the configuration has none) and their damping ratio at the passive optimum for their own μ. The
+optimum is the one the excitation suggests (`passive_objective`): under a ground motion the
+optimisation's input is the ground's acceleration (``excitation = "base"``), else a force on the
+host; a record or a random process (Kanai–Tajimi) is broadband, so H2, a single or swept
+frequency H∞ (``objective`` overrides the choice of norm). Each
 is simulated on the configured excitation; the row holds its performance indices against the
 uncontrolled run and its peak stroke. A device that cannot be built for the case is a row with
 its reason, never silently dropped.
@@ -45,7 +49,8 @@ from sartmd_sym.experiments import optimize as opt
 from sartmd_sym.runtime.simulate import (SimulationError, coordinate_unit, performance_indices, prepare,
                                          simulate, uncontrolled)
 
-__all__ = ["compare", "designs", "format_table", "buildable", "STEEL_DENSITY", "MIN_LENGTH_PER_RADIUS"]
+__all__ = ["compare", "designs", "format_table", "buildable", "passive_objective", "STEEL_DENSITY",
+           "MIN_LENGTH_PER_RADIUS"]
 
 #: Density of the densest common bob material, steel (kg/m³): the smallest bob of a given mass.
 STEEL_DENSITY = 7850.0
@@ -70,6 +75,18 @@ def buildable(absorber: dict) -> tuple[bool, str]:
                            f"of {m:g} kg (a point-mass pendulum needs L >= {1e3 * MIN_LENGTH_PER_RADIUS * r:.3g} mm, "
                            f"i.e. f <= {math.sqrt(g / (MIN_LENGTH_PER_RADIUS * r)) / (2 * math.pi):.3g} Hz)")
     return True, ""
+
+
+def passive_objective(cfg: Config, objective: str | None = None) -> tuple[str, str]:
+    """(objective, excitation) of the passive optima for ``cfg``'s excitation: ``"base"`` for a
+    ground motion, else ``"force"``; ``objective`` if given, else ``"h2"`` for a broadband
+    excitation (a record, Kanai–Tajimi) and ``"hinf"`` otherwise."""
+    from sartmd_sym.schema import ExcitationKind
+
+    kind = ExcitationKind.from_toml(cfg.excitation.kind)
+    if objective is None:
+        objective = "h2" if kind.is_broadband else "hinf"
+    return objective, ("base" if kind.is_base else "force")
 
 
 def _band_hz(cfg: Config) -> tuple[float, float]:
@@ -119,11 +136,13 @@ def _templates(cfg: Config, mass: float) -> dict:
     return out
 
 
-def designs(cfg: Config, mass: float | None = None, objective: str = "hinf") -> dict:
+def designs(cfg: Config, mass: float | None = None, objective: str | None = None) -> dict:
     """Every device of the registry built at the physical mass ``mass`` (the module docstring):
     ``{kind: row}``, a row with ``status`` ("ok" with the device's run ``config`` and its
-    ``note``, ``mass_ratio``, ``frequency_ratio``, ``damping_ratio``, ``semi_active``; or "not
-    built" with the ``reason``). Nothing is simulated but the time-step check."""
+    ``note``, ``mass_ratio``, ``frequency_ratio``, ``damping_ratio``, ``semi_active``,
+    ``objective``, ``excitation``; or "not built" with the ``reason``). ``objective``: None for
+    the one the excitation suggests (`passive_objective`). Nothing is simulated but the time-step
+    check."""
     from sartmd_sym.generated import registry
 
     if mass is None:
@@ -132,6 +151,7 @@ def designs(cfg: Config, mass: float | None = None, objective: str = "hinf") -> 
         mass = float(cfg.absorber.values["mass"])
     if not (math.isfinite(mass) and mass > 0):
         raise ConfigError("--mass", f"must be > 0 kg (got {mass!r})")
+    objective, excitation = passive_objective(cfg, objective)
     base = config_to_dict(cfg)
     templates = _templates(cfg, mass)
     out = {}
@@ -151,7 +171,7 @@ def designs(cfg: Config, mass: float | None = None, objective: str = "hinf") -> 
         try:
             passive = config_from_dict({**d, "tuner": {"kind": "fixed", "value": _mid(ab, registry.DEVICES[kind])},
                                         "actuator": {"time_constant": 0.01}} if registry.DEVICES[kind].tunable else d)
-            best = opt.optimize(passive, objective)
+            best = opt.optimize(passive, objective, excitation)
             if semi is None:
                 run_cfg, _ = opt.realize(passive, best.frequency_ratio, best.damping_ratio)
             else:
@@ -163,11 +183,11 @@ def designs(cfg: Config, mass: float | None = None, objective: str = "hinf") -> 
             continue
         out[kind] = {**row, "status": "ok", "config": run_cfg, "note": note, "mass_ratio": best.mass_ratio,
                      "frequency_ratio": best.frequency_ratio, "damping_ratio": best.damping_ratio,
-                     "semi_active": semi is not None}
+                     "semi_active": semi is not None, "objective": objective, "excitation": excitation}
     return out
 
 
-def compare(cfg: Config, mass: float | None = None, objective: str = "hinf") -> list[dict]:
+def compare(cfg: Config, mass: float | None = None, objective: str | None = None) -> list[dict]:
     """One row per device of the registry (see the module docstring), each built by `designs`
     and simulated on the configured excitation (JSON-ready: no ``config``)."""
     from sartmd_sym.generated import registry

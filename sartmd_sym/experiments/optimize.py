@@ -14,12 +14,15 @@ is μ = m_d/(M_p ℓ²), ℓ = 1 for a stroke that is a length and the lever ``D
 for an angle (the pendulum's L: μ = m/M_p). The device realises (f, ζ) with k = m_d (f ω_1)² (its stiffness key, or its
 tunable when the stiffness is the tunable) and c = 2 ζ m_d f ω_1.
 
-Objectives (the host displacement x under a force P on the host, from `linear.state_space`):
+Objectives (the host displacement x relative to the ground, from `linear.state_space`), under
+the excitation ``force`` (a force P on the host, scale s = K_p) or ``base`` (the ground's
+acceleration ẍ_g, scale s = ω_1²):
 
-- ``hinf``: max over ω of |K_p H_x(iω)|, the peak dynamic amplification (-), found on a grid up to
+- ``hinf``: max over ω of |s H_x(iω)|, the peak dynamic amplification (-), found on a grid up to
   three times the highest mode and refined at every local maximum by a bounded scalar search;
-- ``h2``: K_p² σ_x² / ω_1 (-), σ_x² the variance of x for a white-noise force of unit two-sided
-  spectral density, σ_x² = Σ_xx with A Σ + Σ Aᵀ + B Bᵀ = 0 (`scipy.linalg.solve_continuous_lyapunov`).
+- ``h2``: s² σ_x² / ω_1 (-), σ_x² the variance of x for a white-noise input of unit two-sided
+  spectral density, σ_x² = Σ_xx with A Σ + Σ Aᵀ + B Bᵀ = 0 (`scipy.linalg.solve_continuous_lyapunov`);
+  π/(2ζ_1) for the bare SDOF under either excitation.
 
 Both are minimised over (log f, log ζ) by Nelder–Mead from the classical TMD optimum for the same
 μ (a starting point only). An undamped primary is allowed.
@@ -78,9 +81,6 @@ def _check(cfg: Config, objective: str, excitation: str) -> DeviceConfig:
         raise ConfigError("--objective", f"must be one of {', '.join(map(repr, OBJECTIVES))} (got {objective!r})")
     if excitation not in EXCITATIONS:
         raise ConfigError("--excitation", f"must be one of {', '.join(map(repr, EXCITATIONS))} (got {excitation!r})")
-    if excitation == "base":
-        raise ConfigError("--excitation", "'base' (ground motion) needs the structures issue; only 'force' "
-                                          "is available in this version")
     ab = cfg.absorber
     if not isinstance(ab, DeviceConfig):
         raise ConfigError("absorber.kind", "optimize needs a device (absorber.kind is 'none')")
@@ -168,7 +168,8 @@ def hinf_peak(ss: linear.StateSpace, scale: float) -> float:
 
 
 def h2_norm(ss: linear.StateSpace) -> float:
-    """σ_x² (m²/(N² s)): the Lyapunov variance of x for a unit two-sided white-noise force."""
+    """σ_x²: the Lyapunov variance of x for a unit two-sided white-noise input (m²/(N² s) for a
+    force, m² s³ for the ground's acceleration)."""
     if np.any(np.linalg.eigvals(ss.A).real >= 0.0):
         return math.inf
     sigma = scipy.linalg.solve_continuous_lyapunov(np.asarray(ss.A), -np.asarray(ss.B) @ np.asarray(ss.B).T)
@@ -176,14 +177,16 @@ def h2_norm(ss: linear.StateSpace) -> float:
     return float(sigma[i, i])
 
 
-def objective_value(cfg: Config, frequency_ratio: float, damping_ratio: float, objective: str = "hinf") -> float:
-    """The objective (dimensionless, see the module docstring) of ``cfg``'s device at (f, ζ)."""
+def objective_value(cfg: Config, frequency_ratio: float, damping_ratio: float, objective: str = "hinf",
+                    excitation: str = "force") -> float:
+    """The objective (dimensionless, see the module docstring) of ``cfg``'s device at (f, ζ)
+    under ``excitation`` ("force" on the host or "base", the ground's acceleration)."""
     new, s0 = realize(cfg, frequency_ratio, damping_ratio)
-    ss = linear.state_space(new, s0)
-    kp = cfg.primary.stiffness
+    ss = linear.state_space(new, s0, input=excitation)
+    scale = cfg.primary.stiffness if excitation == "force" else _omega1(cfg) ** 2
     if objective == "hinf":
-        return hinf_peak(ss, kp)
-    return h2_norm(ss) * kp**2 / _omega1(cfg)
+        return hinf_peak(ss, scale)
+    return h2_norm(ss) * scale**2 / _omega1(cfg)
 
 
 def optimize(cfg: Config, objective: str = "hinf", excitation: str = "force") -> Optimum:
@@ -195,9 +198,11 @@ def optimize(cfg: Config, objective: str = "hinf", excitation: str = "force") ->
         A configuration with a device; a tunable device is frozen at its fixed tuner's value,
         else at mid-range (`linear.default_beta`), except a device whose stiffness is its tunable.
     objective : str
-        ``"hinf"`` (peak of |K_p H_x|) or ``"h2"`` (K_p² σ_x² / ω_1 under white-noise force).
+        ``"hinf"`` (peak of |s H_x|) or ``"h2"`` (s² σ_x² / ω_1 under a white-noise input), s = K_p
+        for a force, ω_1² for the ground's acceleration.
     excitation : str
-        ``"force"`` on the host; ``"base"`` is refused until ground motion exists.
+        ``"force"`` on the host or ``"base"`` (the ground's acceleration; x stays relative to the
+        ground): the input of `linear.state_space`.
 
     Returns
     -------
@@ -211,7 +216,7 @@ def optimize(cfg: Config, objective: str = "hinf", excitation: str = "force") ->
         f, zeta = math.exp(z[0]), math.exp(z[1])
         if zeta >= 1.0:
             return math.inf
-        return objective_value(cfg, f, zeta, objective)
+        return objective_value(cfg, f, zeta, objective, excitation)
 
     res = scipy.optimize.minimize(cost, np.array(start), method="Nelder-Mead",
                                   options={"xatol": 1e-7, "fatol": 1e-12, "maxiter": 4000})

@@ -5,7 +5,8 @@ At a constant flywheel radius (Ṙ2 = 0) every model is a linear time-invariant 
 pendulum's full sin θ) is linearized about rest. The matrices are read off the *generated*
 right-hand sides, never typed in: column j of A is the central difference of ``rhs`` along the
 state e_j at the amplitude ``simulate.LINEARIZATION_STEP`` with P = 0 (exactly ``rhs(e_j)`` for a
-linear model), and B is ``rhs`` at z = 0 with P = 1 (inputs R2 = β R1, Ṙ2 = 0). The equations are
+linear model), and B is ``rhs`` at z = 0 with P = 1 (inputs R2 = β R1, Ṙ2 = 0) — or, for the input
+``"base"``, with the ground's acceleration ẍ_g = 1 m/s² (the model's ground input). The equations are
 linear in (z, P) near rest, which `state_space` checks at one more point of that amplitude before
 returning, so a model that is not is refused instead of being analysed wrongly.
 
@@ -25,7 +26,11 @@ from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime.simulate import (LINEARIZATION_STEP, frozen_inputs, model_name, model_params,
                                          state_matrix)
 
-__all__ = ["StateSpace", "Mode", "state_space", "frf", "modes", "default_beta"]
+__all__ = ["StateSpace", "Mode", "state_space", "frf", "modes", "default_beta", "INPUTS"]
+
+#: What ``B`` is per unit of: ``"force"`` the force P on the host (N), ``"base"`` the ground's
+#: acceleration ẍ_g (m/s²).
+INPUTS = ("force", "base")
 
 #: Relative tolerance of the linearity check made by `state_space`.
 _LINEARITY_RTOL = 1e-9
@@ -50,7 +55,8 @@ class StateSpace:
     A : ndarray, float64[2n, 2n]
         State matrix (1/s and 1/s², by block: ``[[0, I], [-M⁻¹K, -M⁻¹C]]``); read-only.
     B : ndarray, float64[2n, 1]
-        Input matrix for the force P on the primary (``[0; M⁻¹ e]``, in m/(N s) and m/(N s²));
+        Input matrix for the force P on the primary (``[0; M⁻¹ e]``, in m/(N s) and m/(N s²)),
+        or for the ground's acceleration ẍ_g (``input = "base"``: ``[0; M⁻¹ g]``, in s and 1);
         read-only.
     beta : float or None
         Radius ratio β = R2/R1 (-) the matrices hold for; None for models without a flywheel.
@@ -61,6 +67,8 @@ class StateSpace:
     A: np.ndarray
     B: np.ndarray
     beta: float | None
+    #: What B is per unit of (`INPUTS`): "force" (N) or "base" (ẍ_g, m/s²).
+    input: str = "force"
 
     @property
     def n(self) -> int:
@@ -110,7 +118,7 @@ def default_beta(cfg: Config) -> float | None:
     return float(cfg.absorber.tunable_mid)
 
 
-def state_space(cfg: Config, beta: float | None = None) -> StateSpace:
+def state_space(cfg: Config, beta: float | None = None, input: str = "force") -> StateSpace:
     """The state-space matrices of ``cfg``'s model at a frozen tunable input.
 
     Parameters
@@ -122,6 +130,9 @@ def state_space(cfg: Config, beta: float | None = None) -> StateSpace:
         Value of the device's tunable input (β = R2/R1 for the SARTMD; its unit) at which it is
         frozen; must lie in the device's range. Default: `default_beta` (the fixed tuner's
         value, else the mid-range). Must be None for models without a tunable input.
+    input : str
+        What B is per unit of (`INPUTS`): ``"force"`` the force P on the host (N, default) or
+        ``"base"`` the ground's acceleration ẍ_g (m/s²; coordinates stay relative to the ground).
 
     Returns
     -------
@@ -131,8 +142,11 @@ def state_space(cfg: Config, beta: float | None = None) -> StateSpace:
     ------
     ValueError
         If ``beta`` is given for a model without a tunable input, is not finite or lies outside
-        the device's range, or if the generated equations are not linear in (z, P) there.
+        the device's range, if ``input`` is not one of `INPUTS` (or ``"base"`` for a model without
+        a ground input), or if the generated equations are not linear in (z, P) there.
     """
+    if input not in INPUTS:
+        raise ValueError(f"input must be one of {', '.join(map(repr, INPUTS))} (got {input!r})")
     name = model_name(cfg)
     module = getattr(generated, name)
     p = np.ascontiguousarray(model_params(cfg, module), dtype=float)
@@ -154,7 +168,9 @@ def state_space(cfg: Config, beta: float | None = None) -> StateSpace:
     n2 = len(module.STATES)
     zero = np.zeros(n2)
     A = state_matrix(module, p, u0)
-    force = module.FORCE_INPUT
+    force = module.FORCE_INPUT if input == "force" else module.GROUND_INPUT
+    if force < 0:
+        raise ValueError(f"{name}: the model has no ground input, so no base excitation")
     u_p = u0.copy()
     u_p[force] = 1.0
     b = np.asarray(module.rhs(0.0, zero, u_p, p), dtype=float)
@@ -170,11 +186,12 @@ def state_space(cfg: Config, beta: float | None = None) -> StateSpace:
     if np.any(np.abs(free) > _LINEARITY_RTOL * scale) or np.any(np.abs(got - want) > _LINEARITY_RTOL * scale):
         raise ValueError(f"{name}: the generated equations are not linear in (z, P) at a frozen tunable input")
     return StateSpace(model=name, states=tuple(module.STATES), A=_frozen(A),
-                      B=_frozen(b.reshape(n2, 1)), beta=beta)
+                      B=_frozen(b.reshape(n2, 1)), beta=beta, input=input)
 
 
 def frf(ss: StateSpace, freqs_hz) -> dict:
-    """Receptances of the primary displacement and of the absorber stroke per unit force.
+    """Receptances of the primary displacement and of the absorber stroke per unit input (a
+    force, or the ground's acceleration for a state space of ``input = "base"``).
 
     ``H(ω) = (iω I − A)⁻¹ B``, read at the states ``x`` and (when present) ``u``.
 
