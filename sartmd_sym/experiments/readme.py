@@ -114,7 +114,8 @@ def _rivals_paragraph() -> str:
             + " ".join(f"{o}." for o in off)
             + " Notebook 07 adds a harmonic frequency sweep, off-tuning robustness, 50 × 50 contour maps of "
               "PI_d,max and stroke over r_g × M and β range × M, and each device's Pareto front of PI against "
-              "mass and stroke; its Kanai–Tajimi scenario waits for base excitation (issue 10).")
+              "mass and stroke, and every device on the roof of notebook 06's frame under its Kanai–Tajimi ground "
+              "motion (passive ones at their H2 optimum for the ground's acceleration, `sartmd optimize --excitation base`).")
 
 
 def render_field_reference() -> str:
