@@ -471,3 +471,76 @@ def test_bad_tmdi_floor_reference_from_the_cli_exits_2(tmp_path, capsys, structu
     assert main(["simulate", str(path)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "absorber.reference" in err and words in err
+
+
+# --------------------------------------------------------------------------- linear analysis on a frame
+
+def _typed_device(host: int, ref: int | None, m_b: float, b: float, k: float, c: float):
+    """M, C, K and the ground-load masses of floors 1..3 and a device's box y (relative to the
+    ground): box mass m_b on k and c to floor ``host``, an inerter b from y to floor ``ref``
+    (None: to the ground), typed from the definitions."""
+    M, C, K = _reference_matrices(host)
+    j = host - 1
+    for A, new, old in ((K, k, TMD["stiffness"]), (C, c, TMD["damping"])):
+        A[j, j] += new - old
+        A[3, 3] += new - old
+        A[j, 3] = A[3, j] = -new
+    M[3, 3] = m_b + b
+    if ref is not None:
+        r = ref - 1
+        M[r, r] += b
+        M[r, 3] -= b
+        M[3, r] -= b
+    return M, C, K, np.array(MASSES + [m_b])
+
+
+@pytest.mark.parametrize("kind, reference", [("tmdi", "floor:1"), ("tmdi", "ground"), ("sartmd", "floor:2"),
+                                             ("none", None)])
+def test_frame_state_space_matches_typed_matrices(kind, reference):
+    """`linear.state_space` of a frame run is the whole frame with the device: its modes and its
+    receptances (force on the host floor, and the ground's acceleration) equal those of
+    independently typed matrices to 1e-10 (the SARTMD at frozen β as mass + inerter)."""
+    from sartmd_sym.runtime import linear
+
+    beta = 1.2
+    if kind == "tmdi":
+        dev = {**TMDI, "reference": reference}
+        m_b, b, k, c = TMDI["mass"], TMDI["inertance"], TMDI["stiffness"], TMDI["damping"]
+    elif kind == "sartmd":
+        dev = {**SARTMD, "stiffness": 2.0e4, "damping": 40.0, "reference": reference}
+        del dev["damping_ratio"]
+        m_b, b = SARTMD["mass"], SARTMD["mass"] / 4 + SARTMD["mass"] / 2 * SARTMD["gear_ratio"] ** 2 * beta**2
+        k, c = 2.0e4, 40.0
+    else:
+        dev = {"kind": "none"}
+    doc = _doc({"kind": "base_harmonic", "amplitude": 0.8, "frequency": 2.5}, absorber=dev)
+    if kind == "sartmd":
+        doc["tuner"] = {"kind": "fixed", "beta": beta}
+        doc["actuator"] = {"time_constant": 0.01}
+    cfg = config_from_dict(doc)
+    freqs = np.linspace(0.2, 15.0, 300)
+    w = 2 * np.pi * freqs
+    if kind == "none":
+        M, C, K = (A[:3, :3].copy() for A in _reference_matrices(3))
+        K[2, 2] -= TMD["stiffness"]  # the bare frame: no TMD spring and dashpot on floor 3
+        C[2, 2] -= TMD["damping"]
+        masses = np.array(MASSES)
+        shape = lambda q: {f"x{i + 1}": q[i] for i in range(3)}  # noqa: E731
+    else:
+        ref = None if reference == "ground" else int(reference.split(":")[1])
+        M, C, K, masses = _typed_device(3, ref, m_b, b, k, c)
+        shape = lambda q: {**{f"x{i + 1}": q[i] for i in range(3)}, "u": q[3] - q[2]}  # noqa: E731
+    n = M.shape[0]
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    want_f = sorted(abs(v) / (2 * math.pi) for v in np.linalg.eigvals(A) if v.imag > 0)
+    e_host = np.zeros(n)
+    e_host[2] = 1.0
+    for inp, load in (("force", e_host), ("base", -masses)):
+        ss = linear.state_space(cfg, input=inp)
+        assert ss.host == "x3" and ss.states[:3] == ("x1", "x2", "x3")
+        got_f = [md.frequency_hz for md in linear.modes(ss)]
+        assert got_f == pytest.approx(want_f, rel=1e-10)
+        q = np.array([np.linalg.solve(-wi**2 * M + 1j * wi * C + K, load) for wi in w]).T
+        got = linear.frf(ss, freqs)
+        for name, ref_h in shape(q).items():
+            assert np.max(np.abs(got[name] - ref_h)) <= 1e-10 * np.max(np.abs(ref_h)), (inp, name)

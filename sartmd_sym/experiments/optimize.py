@@ -24,6 +24,10 @@ acceleration ẍ_g, scale s = ω_1²):
   spectral density, σ_x² = Σ_xx with A Σ + Σ Aᵀ + B Bᵀ = 0 (`scipy.linalg.solve_continuous_lyapunov`);
   π/(2ζ_1) for the bare SDOF under either excitation.
 
+On a shear frame the state space is the whole frame's with the device on its host floor j
+(`linear.state_space`) and x is floor j's displacement; M_p, K_p and ω_1 are those of the
+equivalent SDOF at floor j (the first mode, `config.equivalent_sdof`).
+
 Both are minimised over (log f, log ζ) by Nelder–Mead from the classical TMD optimum for the same
 μ (a starting point only). An undamped primary is allowed.
 """
@@ -155,13 +159,13 @@ def hinf_peak(ss: linear.StateSpace, scale: float) -> float:
     """max over f of |scale · H_x(2π i f)| (grid to 3× the highest mode, each peak refined)."""
     top = max(md.frequency_hz for md in linear.modes(ss))
     f = np.linspace(0.0, 3.0 * top, _GRID)
-    mag = np.abs(linear.frf(ss, f)["x"]) * scale
+    mag = np.abs(linear.frf(ss, f)[ss.host]) * scale
     best = float(mag.max())
     df = f[1] - f[0]
     peaks = [i for i in range(1, f.size - 1) if mag[i] >= mag[i - 1] and mag[i] >= mag[i + 1]]
     for i in peaks:
         res = scipy.optimize.minimize_scalar(
-            lambda fr: -abs(linear.frf(ss, np.array([fr]))["x"][0]) * scale,
+            lambda fr: -abs(linear.frf(ss, np.array([fr]))[ss.host][0]) * scale,
             bounds=(f[i] - df, f[i] + df), method="bounded", options={"xatol": 1e-10 * max(top, 1.0)})
         best = max(best, -float(res.fun))
     return best
@@ -173,7 +177,7 @@ def h2_norm(ss: linear.StateSpace) -> float:
     if np.any(np.linalg.eigvals(ss.A).real >= 0.0):
         return math.inf
     sigma = scipy.linalg.solve_continuous_lyapunov(np.asarray(ss.A), -np.asarray(ss.B) @ np.asarray(ss.B).T)
-    i = ss.index("x")
+    i = ss.index(ss.host)
     return float(sigma[i, i])
 
 

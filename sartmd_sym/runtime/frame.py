@@ -77,7 +77,11 @@ def frame_block(frame) -> np.ndarray:
 
 def device_matrices(module, p: np.ndarray, u: np.ndarray) -> tuple:
     """M_d, C_d, K_d, g_d of the generated ``module`` at parameters ``p`` and inputs ``u`` (P = 0,
-    the tunable frozen): linear in the state, so F = −C q̇ − K q + g ẍ_g read off by unit states."""
+    the tunable frozen): F = −C q̇ − K q + g ẍ_g read off by states of the amplitude
+    ``simulate.LINEARIZATION_STEP`` (exact for a linear model, the Jacobian about rest for the
+    pendulum's sin θ)."""
+    from sartmd_sym.runtime.simulate import LINEARIZATION_STEP as h
+
     n = len(module.COORDS)
     x0 = np.zeros(2 * n)
     Md = np.array(module.mass_matrix(0.0, x0, u, p), dtype=float)
@@ -86,11 +90,11 @@ def device_matrices(module, p: np.ndarray, u: np.ndarray) -> tuple:
     C = np.zeros((n, n))
     for j in range(n):
         e = np.zeros(2 * n)
-        e[j] = 1.0
-        K[:, j] = F0 - np.array(module.forcing(0.0, e, u, p))
+        e[j] = h
+        K[:, j] = (F0 - np.array(module.forcing(0.0, e, u, p))) / h
         e = np.zeros(2 * n)
-        e[n + j] = 1.0
-        C[:, j] = F0 - np.array(module.forcing(0.0, e, u, p))
+        e[n + j] = h
+        C[:, j] = (F0 - np.array(module.forcing(0.0, e, u, p))) / h
     g = np.zeros(n)
     if module.GROUND_INPUT >= 0:
         ug = np.array(u, dtype=float)

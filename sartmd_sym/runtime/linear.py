@@ -10,6 +10,11 @@ linear model), and B is ``rhs`` at z = 0 with P = 1 (inputs R2 = β R1, Ṙ2 = 0
 linear in (z, P) near rest, which `state_space` checks at one more point of that amplitude before
 returning, so a model that is not is refused instead of being analysed wrongly.
 
+On a shear frame (``[structure] kind = "shear_frame"``) the system is the whole run's: the frame's
+M, C, K with the device model's placed on the host floor j (and a reference floor k), as the
+compiled loop assembles it (`runtime.frame.linear_system`); the states are the run's coordinates
+``x1`` … ``xN`` and the device's own, the host's displacement ``x<j>`` (`StateSpace.host`).
+
 No SymPy: this module needs the generated Numba modules and NumPy only.
 """
 
@@ -69,6 +74,9 @@ class StateSpace:
     beta: float | None
     #: What B is per unit of (`INPUTS`): "force" (N) or "base" (ẍ_g, m/s²).
     input: str = "force"
+    #: The state of the host's displacement relative to the ground: "x" on the SDOF primary,
+    #: "x<j>" for floor j of a frame.
+    host: str = "x"
 
     @property
     def n(self) -> int:
@@ -165,12 +173,14 @@ def state_space(cfg: Config, beta: float | None = None, input: str = "force") ->
         raise ValueError(f"a frozen tunable value applies to a tunable device only "
                          f"(absorber.kind is {cfg.absorber.kind!r})")
     u0 = frozen_inputs(module, p, beta)
-    n2 = len(module.STATES)
-    zero = np.zeros(n2)
-    A = state_matrix(module, p, u0)
     force = module.FORCE_INPUT if input == "force" else module.GROUND_INPUT
     if force < 0:
         raise ValueError(f"{name}: the model has no ground input, so no base excitation")
+    if cfg.structure is not None:
+        return _frame_state_space(cfg, module, p, u0, beta, input)
+    n2 = len(module.STATES)
+    zero = np.zeros(n2)
+    A = state_matrix(module, p, u0)
     u_p = u0.copy()
     u_p[force] = 1.0
     b = np.asarray(module.rhs(0.0, zero, u_p, p), dtype=float)
@@ -187,6 +197,28 @@ def state_space(cfg: Config, beta: float | None = None, input: str = "force") ->
         raise ValueError(f"{name}: the generated equations are not linear in (z, P) at a frozen tunable input")
     return StateSpace(model=name, states=tuple(module.STATES), A=_frozen(A),
                       B=_frozen(b.reshape(n2, 1)), beta=beta, input=input)
+
+
+def _frame_state_space(cfg: Config, module, p: np.ndarray, u0: np.ndarray, beta, input: str) -> StateSpace:
+    """The whole frame run's state space (module docstring): `runtime.frame.linear_system` at the
+    frozen inputs ``u0``, the force on ``excitation.floor`` (default the host floor) as in a run."""
+    from sartmd_sym.config import frame_of
+    from sartmd_sym.runtime import frame as fr
+
+    info = generated.registry.MODELS[module.MODEL]
+    frame = frame_of(cfg.structure)
+    j = cfg.host_floor
+    where = fr.placement(info, frame.n, j, getattr(cfg.absorber, "reference_floor", None))
+    p = p.copy()
+    for key in fr.HOST_PARAMS:  # the frame is the host
+        if key in module.PARAMS:
+            p[module.PARAMS.index(key)] = 0.0
+    M, C, K, g, b = fr.linear_system(module, p, u0, frame, where, cfg.excitation.floor or j)
+    n = where.n
+    B = np.concatenate([np.zeros(n), np.linalg.solve(M, b if input == "force" else g)])
+    states = tuple(where.coords) + tuple(f"{c}_dot" for c in where.coords)
+    return StateSpace(model=module.MODEL, states=states, A=_frozen(fr.state_matrix(M, C, K)),
+                      B=_frozen(B.reshape(2 * n, 1)), beta=beta, input=input, host=f"x{j}")
 
 
 def frf(ss: StateSpace, freqs_hz) -> dict:
