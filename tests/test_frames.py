@@ -337,6 +337,25 @@ def test_kanai_tajimi_sample_psd_matches_its_target():
 # --------------------------------------------------------------------------- what the rack is on
 
 
+def _typed_device(host: int, ref: int | None, m_b: float, b: float, k: float, c: float):
+    """M, C, K and the ground-load masses of floors 1..3 and a device's box y (relative to the
+    ground): box mass m_b on k and c to floor ``host``, an inerter b from y to floor ``ref``
+    (None: to the ground), typed from the definitions."""
+    M, C, K = _reference_matrices(host)
+    j = host - 1
+    for A, new, old in ((K, k, TMD["stiffness"]), (C, c, TMD["damping"])):
+        A[j, j] += new - old
+        A[3, 3] += new - old
+        A[j, 3] = A[3, j] = -new
+    M[3, 3] = m_b + b
+    if ref is not None:
+        r = ref - 1
+        M[r, r] += b
+        M[r, 3] -= b
+        M[3, r] -= b
+    return M, C, K, np.array(MASSES + [m_b])
+
+
 @pytest.mark.parametrize("reference", ["floor:1", "ground", "host"])
 def test_sartmd_rack_reference_at_frozen_beta_matches_dop853(reference):
     """At a frozen radius the SARTMD is its translating mass m_b = M1 + M2 + M_case plus an
@@ -351,20 +370,8 @@ def test_sartmd_rack_reference_at_frozen_beta_matches_dop853(reference):
     res = simulate(config_from_dict(doc))
     M1 = M2 = SARTMD["mass"] / 2
     m_b, b = M1 + M2, M1 / 2 + M2 * SARTMD["gear_ratio"] ** 2 * beta**2
-    Mr, Cr, Kr = _reference_matrices(3)  # the TMD's slot y: mass, spring and dashpot replaced
-    Kr[2, 2] += dev["stiffness"] - TMD["stiffness"]
-    Kr[3, 3] += dev["stiffness"] - TMD["stiffness"]
-    Kr[2, 3] = Kr[3, 2] = -dev["stiffness"]
-    Cr[2, 2] += dev["damping"] - TMD["damping"]
-    Cr[3, 3] += dev["damping"] - TMD["damping"]
-    Cr[2, 3] = Cr[3, 2] = -dev["damping"]
-    Mr[3, 3] = m_b + b
-    k = {"floor:1": 0, "host": 2, "ground": None}[reference]
-    if k is not None:  # ½ b (ẏ − ẋ_k)²: the rack on floor k
-        Mr[k, k] += b
-        Mr[k, 3] -= b
-        Mr[3, k] -= b
-    ground_mass = np.array(MASSES + [m_b])  # the inerter sees relative motion only
+    ref = {"floor:1": 1, "host": 3, "ground": None}[reference]  # ½ b (ẏ − ẋ_k)²: the rack on floor k
+    Mr, Cr, Kr, ground_mass = _typed_device(3, ref, m_b, b, dev["stiffness"], dev["damping"])
     omega = 2 * math.pi * 2.5
     t = res.history["t"]
     q, _, _ = _dop853(Mr, Cr, Kr, lambda tt: -ground_mass * 0.8 * math.sin(omega * tt), t)
@@ -423,15 +430,10 @@ def test_tmdi_inerter_to_a_floor_matches_dop853(reference, host, excitation):
     k = int(reference.split(":")[1]) - 1
     doc = _doc(excitation, absorber={**TMDI, "reference": reference, "floor": host}, t_end=1.0)
     res = simulate(config_from_dict(doc))
-    Mr, Cr, Kr = _reference_matrices(host)  # the TMD's slot y carries the TMDI's m, k, c
-    b = TMDI["inertance"]
-    Mr[3, 3] += b
-    Mr[k, k] += b
-    Mr[k, 3] -= b
-    Mr[3, k] -= b
+    Mr, Cr, Kr, ground_mass = _typed_device(host, k + 1, TMDI["mass"], TMDI["inertance"], TMDI["stiffness"],
+                                            TMDI["damping"])
     omega = 2 * math.pi * excitation["frequency"]
     if excitation["kind"] == "base_harmonic":  # the inerter sees relative motion only
-        ground_mass = np.array(MASSES + [TMDI["mass"]])
         load = lambda tt: -ground_mass * excitation["amplitude"] * math.sin(omega * tt)  # noqa: E731
     else:
         e = np.zeros(4)
@@ -474,25 +476,6 @@ def test_bad_tmdi_floor_reference_from_the_cli_exits_2(tmp_path, capsys, structu
 
 
 # --------------------------------------------------------------------------- linear analysis on a frame
-
-def _typed_device(host: int, ref: int | None, m_b: float, b: float, k: float, c: float):
-    """M, C, K and the ground-load masses of floors 1..3 and a device's box y (relative to the
-    ground): box mass m_b on k and c to floor ``host``, an inerter b from y to floor ``ref``
-    (None: to the ground), typed from the definitions."""
-    M, C, K = _reference_matrices(host)
-    j = host - 1
-    for A, new, old in ((K, k, TMD["stiffness"]), (C, c, TMD["damping"])):
-        A[j, j] += new - old
-        A[3, 3] += new - old
-        A[j, 3] = A[3, j] = -new
-    M[3, 3] = m_b + b
-    if ref is not None:
-        r = ref - 1
-        M[r, r] += b
-        M[r, 3] -= b
-        M[3, r] -= b
-    return M, C, K, np.array(MASSES + [m_b])
-
 
 @pytest.mark.parametrize("kind, reference", [("tmdi", "floor:1"), ("tmdi", "ground"), ("sartmd", "floor:2"),
                                              ("none", None)])
