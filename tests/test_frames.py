@@ -375,6 +375,25 @@ def test_kanai_tajimi_sample_psd_matches_its_target():
 # --------------------------------------------------------------------------- what the rack is on
 
 
+def _typed_device(host: int, ref: int | None, m_b: float, b: float, k: float, c: float):
+    """M, C, K and the ground-load masses of floors 1..3 and a device's box y (relative to the
+    ground): box mass m_b on k and c to floor ``host``, an inerter b from y to floor ``ref``
+    (None: to the ground), typed from the definitions."""
+    M, C, K = _reference_matrices(host)
+    j = host - 1
+    for A, new, old in ((K, k, TMD["stiffness"]), (C, c, TMD["damping"])):
+        A[j, j] += new - old
+        A[3, 3] += new - old
+        A[j, 3] = A[3, j] = -new
+    M[3, 3] = m_b + b
+    if ref is not None:
+        r = ref - 1
+        M[r, r] += b
+        M[r, 3] -= b
+        M[3, r] -= b
+    return M, C, K, np.array(MASSES + [m_b])
+
+
 @pytest.mark.parametrize("reference", ["floor:1", "ground", "host"])
 def test_sartmd_rack_reference_at_frozen_beta_matches_dop853(reference):
     """At a frozen radius the SARTMD is its translating mass m_b = M1 + M2 + M_case plus an
@@ -389,20 +408,8 @@ def test_sartmd_rack_reference_at_frozen_beta_matches_dop853(reference):
     res = simulate(config_from_dict(doc))
     M1 = M2 = SARTMD["mass"] / 2
     m_b, b = M1 + M2, M1 / 2 + M2 * SARTMD["gear_ratio"] ** 2 * beta**2
-    Mr, Cr, Kr = _reference_matrices(3)  # the TMD's slot y: mass, spring and dashpot replaced
-    Kr[2, 2] += dev["stiffness"] - TMD["stiffness"]
-    Kr[3, 3] += dev["stiffness"] - TMD["stiffness"]
-    Kr[2, 3] = Kr[3, 2] = -dev["stiffness"]
-    Cr[2, 2] += dev["damping"] - TMD["damping"]
-    Cr[3, 3] += dev["damping"] - TMD["damping"]
-    Cr[2, 3] = Cr[3, 2] = -dev["damping"]
-    Mr[3, 3] = m_b + b
-    k = {"floor:1": 0, "host": 2, "ground": None}[reference]
-    if k is not None:  # ½ b (ẏ − ẋ_k)²: the rack on floor k
-        Mr[k, k] += b
-        Mr[k, 3] -= b
-        Mr[3, k] -= b
-    ground_mass = np.array(MASSES + [m_b])  # the inerter sees relative motion only
+    ref = {"floor:1": 1, "host": 3, "ground": None}[reference]  # ½ b (ẏ − ẋ_k)²: the rack on floor k
+    Mr, Cr, Kr, ground_mass = _typed_device(3, ref, m_b, b, dev["stiffness"], dev["damping"])
     omega = 2 * math.pi * 2.5
     t = res.history["t"]
     q, _, _ = _dop853(Mr, Cr, Kr, lambda tt: -ground_mass * 0.8 * math.sin(omega * tt), t)
@@ -411,21 +418,153 @@ def test_sartmd_rack_reference_at_frozen_beta_matches_dop853(reference):
     assert np.max(np.abs(res.history["u"] - (q[3] - q[2]))) <= 2e-6 * np.max(np.abs(q[3] - q[2]))
 
 
-def test_rack_on_a_still_floor_is_the_inertial_coupling():
-    """Symbolically: the floor-referenced SARTMD with x_r ≡ 0 has the inertial coupling's equations."""
+def _floor_and_ground_models():
+    """(kind, floor-referenced model, ground-referenced model) of every device that has both."""
+    from sartmd_sym.generated import registry
+
+    out = []
+    for kind, spec in registry.DEVICES.items():
+        by_ref = {c.reference: c.model for c in spec.couplings}
+        if "floor" in by_ref and "ground" in by_ref:
+            out.append((kind, by_ref["floor"], by_ref["ground"]))
+    return out
+
+
+@pytest.mark.parametrize("kind, floor_model, ground_model", _floor_and_ground_models())
+def test_floor_reference_on_a_still_floor_is_the_ground_coupling(kind, floor_model, ground_model):
+    """Symbolically: a floor-referenced model with x_r ≡ 0 has the ground coupling's equations
+    (the SARTMD's rack on a floor is its inertial coupling, the TMDI's inerter the grounded one)."""
     import sympy as sp
 
     from sartmd_sym.derivations.energies import _device_model
     from sartmd_sym.derivations.symbols import t, x_r
     from sartmd_sym.symbolic.lagrange import derive
 
-    floor, inertial = derive(_device_model("sartmd_3dof_rack_on_floor")), derive(_device_model("sartmd_2dof_inertial"))
+    floor, ground = derive(_device_model(floor_model)), derive(_device_model(ground_model))
     still = {x_r.diff(t, 2): 0, x_r.diff(t): 0, x_r: 0}
     keep = [0, 2]  # the rows and columns of x and u
+    assert floor.model.q[1] == x_r
     for i, a in enumerate(keep):
-        assert sp.expand(floor.forcing[a].subs(still) - inertial.forcing[i]) == 0
+        assert sp.expand(floor.forcing[a].subs(still) - ground.forcing[i]) == 0
         for j, c in enumerate(keep):
-            assert sp.expand(floor.mass_matrix[a, c].subs(still) - inertial.mass_matrix[i, j]) == 0
+            assert sp.expand(floor.mass_matrix[a, c].subs(still) - ground.mass_matrix[i, j]) == 0
+
+
+def test_kinds_with_a_floor_reference():
+    assert [k for k, _, _ in _floor_and_ground_models()] == ["sartmd", "tmdi"]
+
+
+TMDI = {"kind": "tmdi", "mass": 80.0, "stiffness": 2.0e4, "damping": 40.0, "inertance": 50.0}
+
+
+@pytest.mark.parametrize("reference, host, excitation", [
+    ("floor:1", 3, {"kind": "base_harmonic", "amplitude": 0.8, "frequency": 2.5}),
+    ("floor:3", 2, {"kind": "harmonic", "amplitude": 500.0, "frequency": 2.5, "floor": 1}),
+])
+def test_tmdi_inerter_to_a_floor_matches_dop853(reference, host, excitation):
+    """The TMDI on floor j with its inerter to floor k: the mass m in its displacement y relative
+    to the ground, k and c between y and floor j, ½ b (ẏ − ẋ_k)² (Smith's inerter between y and
+    floor k), typed here and integrated by DOP853 against the loop's frame run."""
+    k = int(reference.split(":")[1]) - 1
+    doc = _doc(excitation, absorber={**TMDI, "reference": reference, "floor": host}, t_end=1.0)
+    res = simulate(config_from_dict(doc))
+    Mr, Cr, Kr, ground_mass = _typed_device(host, k + 1, TMDI["mass"], TMDI["inertance"], TMDI["stiffness"],
+                                            TMDI["damping"])
+    omega = 2 * math.pi * excitation["frequency"]
+    if excitation["kind"] == "base_harmonic":  # the inerter sees relative motion only
+        load = lambda tt: -ground_mass * excitation["amplitude"] * math.sin(omega * tt)  # noqa: E731
+    else:
+        e = np.zeros(4)
+        e[excitation["floor"] - 1] = 1.0
+        load = lambda tt: e * excitation["amplitude"] * math.sin(omega * tt)  # noqa: E731
+    t = res.history["t"]
+    q, _, _ = _dop853(Mr, Cr, Kr, load, t)
+    for i in range(3):
+        assert np.max(np.abs(res.history[f"x{i + 1}"] - q[i])) <= 2e-6 * np.max(np.abs(q[i]))
+    stroke = q[3] - q[host - 1]
+    assert np.max(np.abs(res.history["u"] - stroke)) <= 2e-6 * np.max(np.abs(stroke))
+
+
+BAD_TMDI_FLOORS = [  # (structure, absorber changes, the words of the one line)
+    ("shear_frame", {"reference": "floor:2", "floor": 2}, "host floor"),
+    ("shear_frame", {"reference": "floor:4"}, "1 <= k <= 3"),
+    ("shear_frame", {"reference": "floor:0"}, "k >= 1"),
+    ("shear_frame", {"reference": "floor:x"}, "k >= 1"),
+    ("sdof", {"reference": "floor:1"}, "shear_frame"),
+]
+
+
+@pytest.mark.parametrize("structure, changes, words", BAD_TMDI_FLOORS)
+def test_bad_tmdi_floor_reference_from_the_cli_exits_2(tmp_path, capsys, structure, changes, words):
+    from sartmd_sym.cli import main
+
+    if structure == "sdof":
+        head = '[primary]\nmass = 100.0\nstiffness = 4.0e6\ndamping_ratio = 0.02\n'
+    else:
+        head = (f'[structure]\nkind = "shear_frame"\nmasses = {MASSES}\nstiffnesses = {STIFF}\n'
+                f'damping_ratios = {ZETA}\n')
+    ab = {**TMDI, **changes}
+    lines = "".join(f"{key} = {value!r}\n".replace("'", '"') for key, value in ab.items())
+    path = tmp_path / "bad.toml"
+    path.write_text(head + "[absorber]\n" + lines + '[excitation]\nkind = "base_harmonic"\namplitude = 1.0\n'
+                    'frequency = 2.0\n[simulation]\nt_end = 0.1\ndt = 0.001\n')
+    assert main(["simulate", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "absorber.reference" in err and words in err
+
+
+# --------------------------------------------------------------------------- linear analysis on a frame
+
+@pytest.mark.parametrize("kind, reference", [("tmdi", "floor:1"), ("tmdi", "ground"), ("sartmd", "floor:2"),
+                                             ("none", None)])
+def test_frame_state_space_matches_typed_matrices(kind, reference):
+    """`linear.state_space` of a frame run is the whole frame with the device: its modes and its
+    receptances (force on the host floor, and the ground's acceleration) equal those of
+    independently typed matrices to 1e-10 (the SARTMD at frozen β as mass + inerter)."""
+    from sartmd_sym.runtime import linear
+
+    beta = 1.2
+    if kind == "tmdi":
+        dev = {**TMDI, "reference": reference}
+        m_b, b, k, c = TMDI["mass"], TMDI["inertance"], TMDI["stiffness"], TMDI["damping"]
+    elif kind == "sartmd":
+        dev = {**SARTMD, "stiffness": 2.0e4, "damping": 40.0, "reference": reference}
+        del dev["damping_ratio"]
+        m_b, b = SARTMD["mass"], SARTMD["mass"] / 4 + SARTMD["mass"] / 2 * SARTMD["gear_ratio"] ** 2 * beta**2
+        k, c = 2.0e4, 40.0
+    else:
+        dev = {"kind": "none"}
+    doc = _doc({"kind": "base_harmonic", "amplitude": 0.8, "frequency": 2.5}, absorber=dev)
+    if kind == "sartmd":
+        doc["tuner"] = {"kind": "fixed", "beta": beta}
+        doc["actuator"] = {"time_constant": 0.01}
+    cfg = config_from_dict(doc)
+    freqs = np.linspace(0.2, 15.0, 300)
+    w = 2 * np.pi * freqs
+    if kind == "none":
+        M, C, K = (A[:3, :3].copy() for A in _reference_matrices(3))
+        K[2, 2] -= TMD["stiffness"]  # the bare frame: no TMD spring and dashpot on floor 3
+        C[2, 2] -= TMD["damping"]
+        masses = np.array(MASSES)
+        shape = lambda q: {f"x{i + 1}": q[i] for i in range(3)}  # noqa: E731
+    else:
+        ref = None if reference == "ground" else int(reference.split(":")[1])
+        M, C, K, masses = _typed_device(3, ref, m_b, b, k, c)
+        shape = lambda q: {**{f"x{i + 1}": q[i] for i in range(3)}, "u": q[3] - q[2]}  # noqa: E731
+    n = M.shape[0]
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    want_f = sorted(abs(v) / (2 * math.pi) for v in np.linalg.eigvals(A) if v.imag > 0)
+    e_host = np.zeros(n)
+    e_host[2] = 1.0
+    for inp, load in (("force", e_host), ("base", -masses)):
+        ss = linear.state_space(cfg, input=inp)
+        assert ss.host == "x3" and ss.states[:3] == ("x1", "x2", "x3")
+        got_f = [md.frequency_hz for md in linear.modes(ss)]
+        assert got_f == pytest.approx(want_f, rel=1e-10)
+        q = np.array([np.linalg.solve(-wi**2 * M + 1j * wi * C + K, load) for wi in w]).T
+        got = linear.frf(ss, freqs)
+        for name, ref_h in shape(q).items():
+            assert np.max(np.abs(got[name] - ref_h)) <= 1e-10 * np.max(np.abs(ref_h)), (inp, name)
 
 
 @pytest.mark.parametrize("force_floor", [None, 3])
