@@ -580,12 +580,12 @@ def test_pis_below_the_roof_are_against_the_same_floor_and_force(force_floor):
     bare_run = simulate(config_from_dict(bare), record=False)
     run = simulate(cfg, record=False)
     ref = simulate(uncontrolled(cfg), record=False)
-    want = run.summary()["floors"][1]["x_max_cm"] / bare_run.summary()["floors"][1]["x_max_cm"]
+    floors, bare_floors = run.floor_summary()["floors"], bare_run.floor_summary()["floors"]
+    want = floors[1]["x_max_cm"] / bare_floors[1]["x_max_cm"]
     assert performance_indices(run, ref)["d_max"] == want
-    assert ref.summary()["primary"] == bare_run.summary()["floors"][1]
-    roof = bare_run.summary()["floors"][2]["x_max_cm"]
-    assert abs(performance_indices(run, ref)["d_max"]
-               - run.summary()["floors"][1]["x_max_cm"] / roof) > 1e-3
+    assert ref.summary()["primary"] == bare_floors[1]
+    roof = bare_floors[2]["x_max_cm"]
+    assert abs(performance_indices(run, ref)["d_max"] - floors[1]["x_max_cm"] / roof) > 1e-3
 
 
 # --------------------------------------------------------------------------- the actuator's load on a frame
