@@ -1719,7 +1719,8 @@ def load_ground_record(fld: str, path: Path) -> tuple[np.ndarray, float]:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            raw = np.loadtxt(io.StringIO(text), delimiter=",", comments="#", ndmin=2, dtype=float)
+            raw = np.loadtxt(io.StringIO(text), delimiter=",", comments="#", ndmin=2, dtype=float,
+                             skiprows=_csv_header_lines(text))
     except Exception as exc:  # numpy raises several types; all mean "cannot parse"
         raise ConfigError(fld, f"cannot parse record {str(path)!r}: {type(exc).__name__}: {exc}") from None
     _require(raw.ndim == 2 and raw.shape[1] == 2, fld,
@@ -1735,6 +1736,21 @@ def load_ground_record(fld: str, path: Path) -> tuple[np.ndarray, float]:
              f"to {_num(float(steps.max()))} s)")
     _require(abs(t[0]) <= 1e-6 * h, fld, f"the time column must start at 0 (got {_num(float(t[0]))} s)")
     return np.ascontiguousarray(a), 1.0 / h
+
+
+def _csv_header_lines(text: str) -> int:
+    """Lines to skip before a record CSV's data: through its first non-comment line when that
+    line is a header (a field that is not a number, ``t,a``); else 0."""
+    for i, line in enumerate(text.splitlines()):
+        body = line.split("#", 1)[0].strip()
+        if not body:
+            continue
+        try:
+            [float(v) for v in body.split(",")]
+        except ValueError:
+            return i + 1
+        return 0
+    return 0
 
 
 _AT2_HEAD = re.compile(r"NPTS\s*=\s*([0-9]+)\s*,?\s*DT\s*=\s*([0-9.eE+-]+)", re.IGNORECASE)

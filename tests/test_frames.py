@@ -388,3 +388,78 @@ def test_rack_on_a_still_floor_is_the_inertial_coupling():
         assert sp.expand(floor.forcing[a].subs(still) - inertial.forcing[i]) == 0
         for j, c in enumerate(keep):
             assert sp.expand(floor.mass_matrix[a, c].subs(still) - inertial.mass_matrix[i, j]) == 0
+
+
+# --------------------------------------------------------------------------- a record, end to end
+
+#: record step 1/128 s and run step 1/1024 s, both exact in binary: the CSV's time column has
+#: exact steps (its mean step, hence its sample rate, is exactly the AT2's 1/DT), every sample
+#: falls on a step boundary (8 steps a sample), so RK4 keeps its order across the record's kinks
+REC_DT = 1.0 / 128.0
+RUN_DT = 1.0 / 1024.0
+
+
+def _burst_g():
+    """A 1.5 s tapered burst (g), every value exactly as the AT2 file writes it (8 digits)."""
+    t = np.arange(193) * REC_DT
+    g = 0.05 * np.sin(2 * np.pi * 2.5 * t) * np.sin(np.pi * t / t[-1]) ** 2  # 0 at both ends
+    return np.array([float(f"{v:.7E}") for v in g])
+
+
+def _write_burst(tmp_path, g):
+    """The same ground motion as a PEER .AT2 (g) and a CSV (m/s², the AT2's values × g)."""
+    lines = ["PEER NGA STRONG MOTION DATABASE RECORD", "SYNTHETIC BURST, TEST",
+             "ACCELERATION TIME SERIES IN UNITS OF G", f"NPTS= {len(g)}, DT= {REC_DT!r} SEC"]
+    lines += ["  ".join(f"{v:.7E}" for v in g[i:i + 5]) for i in range(0, len(g), 5)]
+    (tmp_path / "burst.AT2").write_text("\n".join(lines) + "\n")
+    t = np.arange(len(g)) * REC_DT
+    (tmp_path / "burst.csv").write_text("t,a\n" + "".join(f"{float(tt)!r},{float(v) * 9.80665!r}\n" for tt, v in zip(t, g)))
+
+
+def _record_toml(tmp_path, name, scale=None):
+    path = tmp_path / f"{name}.toml"
+    s = f"scale = {scale!r}\n" if scale is not None else ""
+    path.write_text(f'[structure]\nkind = "shear_frame"\nmasses = {MASSES}\nstiffnesses = {STIFF}\n'
+                    f'damping_ratios = {ZETA}\n[absorber]\nkind = "tmd"\nmass = {TMD["mass"]}\n'
+                    f'stiffness = {TMD["stiffness"]}\ndamping = {TMD["damping"]}\n'
+                    f'[excitation]\nkind = "base_record"\nfile = "{name}"\n{s}'
+                    f'[simulation]\nt_end = 2.0\ndt = {RUN_DT!r}\n')
+    return path
+
+
+def test_base_record_csv_and_at2_end_to_end(tmp_path):
+    """A TMD on three storeys under a recorded ground motion, from the files through the CLI:
+    against DOP853 of the typed matrices driven by the record linearly interpolated between its
+    samples and zero after its end (how ``excitation._record_value`` reads it); the CSV and the
+    AT2 of the same motion give identical runs; ``scale = 2`` doubles every statistic exactly
+    (a power of two scales every floating-point operation of a linear run from rest exactly)."""
+    import json
+
+    from sartmd_sym.cli import main
+    from sartmd_sym.config import load_config
+
+    g = _burst_g()
+    _write_burst(tmp_path, g)
+    runs = {}
+    for name in ("burst.csv", "burst.AT2"):
+        toml = _record_toml(tmp_path, name)
+        out = tmp_path / f"{name}.json"
+        assert main(["simulate", str(toml), "--json", str(out)]) == 0
+        runs[name] = (json.loads(out.read_text()), simulate(load_config(toml)))
+    (j_csv, r_csv), (j_at2, r_at2) = runs["burst.csv"], runs["burst.AT2"]
+    assert j_csv == j_at2 and len(j_csv["floors"]) == 3
+    assert r_csv.stats == r_at2.stats
+    assert j_csv["floors"] == r_csv.floor_summary()["floors"]
+    assert j_csv["primary"] == r_csv.summary()["primary"]
+
+    tk = np.arange(len(g)) * REC_DT
+    a_k = g * 9.80665
+    ag = lambda tt: np.interp(tt, tk, a_k, right=0.0)  # noqa: E731
+    mass = np.array(MASSES + [TMD["mass"]])
+    q = _against_reference(r_csv, lambda tt: -mass * ag(tt), floors_absolute=ag)
+    assert np.max(np.abs(q[2])) > 1e-3  # the roof moves by millimetres: the test is not of zeros
+    t = r_csv.history["t"]
+    assert t[-1] > tk[-1] + 0.4  # and the free vibration after the record's end is compared too
+
+    doubled = simulate(load_config(_record_toml(tmp_path, "burst.AT2", scale=2.0)), record=False)
+    assert doubled.stats == {k: 2.0 * v for k, v in r_at2.stats.items()}
