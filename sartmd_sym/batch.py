@@ -12,6 +12,14 @@ those checks do not clear takes the scalar path, which names its error. The unco
 reference of each distinct (primary, excitation, simulation) combination is run once, in the same
 kernel, and gives the performance indices; the result table is built column-wise.
 
+Shear frames (``[structure] kind = "shear_frame"``): every row is prepared through the scalar path
+(``with_overrides`` and ``prepare``, about 1.4 ms a row for a 5-storey frame: the column-wise
+preparation does not assemble frames) and runs in the scalar kernel (the lane kernel has no frame
+and no ground input, `lanes.supports`); rows may differ in the structure (``structure.masses``
+...) but not in its number of storeys, which sets the `floor_columns`. The uncontrolled reference
+is one per distinct (structure, excitation, simulation), whatever the host floor, and a row's PIs
+divide its host floor by the same floor of that reference.
+
 A row's numbers depend only on its own configuration (the tuner's random draws come from the
 row's ``tuner.seed``), so running a row alone, in another chunk, on another worker or through
 ``simulate`` gives bit-identical results.
@@ -52,6 +60,7 @@ from sartmd_sym.runtime.simulate import (
     Result,
     blowup_message,
     prepare,
+    reference_host,
     summary_keys,
     uncontrolled,
 )
@@ -159,6 +168,14 @@ class _Packed:
     NOISE: np.ndarray
     n_noise: np.ndarray
     kernel: str = "auto"  # simulate_batch's kernel choice
+    coords: tuple | None = None  # a frame run's coordinates (Plan.coords); None: the model's
+    floors: int = 0  # N floors of a frame run (Plan.floors)
+    stroke: int = -1  # the run's coordinate of the stroke in a frame run (Plan.stroke)
+
+    @property
+    def layout(self) -> tuple:
+        """(model, coords, floors): what the rows' statistics are laid out by (one kernel call)."""
+        return (self.model, self.coords, self.floors)
 
 
 def _ragged(arrays: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -177,21 +194,23 @@ def _pack(plans: list[Plan]) -> _Packed:
     NOISE, n_noise = _ragged([pl.noise for pl in plans])
     CP = np.ascontiguousarray(np.stack([pl.cp for pl in plans]))
     E = np.ascontiguousarray(np.stack([pl.e for pl in plans]))
-    return _Packed(plans[0].model, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise)
+    first = plans[0]
+    return _Packed(first.model, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise,
+                   coords=first.coords, floors=first.floors, stroke=first.stroke)
 
 
 def _run_packed(pk: _Packed) -> tuple[np.ndarray, np.ndarray]:
     """Call the kernel (`lanes` when ``pk.kernel`` asks for it and it can run these rows, else
     the scalar one); return (STATS, INFO) with one row per packed row."""
     rows = pk.X0.shape[0]
-    n_stats = len(core.stat_names(pk.model))
+    n_stats = len(core.stat_names(*pk.layout))
     model_id = int(pk.CP[0]["model"])
     if _use_lanes(pk):
         return lanes.run(model_id, pk.X0, pk.P, pk.CP, pk.E, pk.REC, pk.n_rec, pk.n_win, pk.NOISE,
                          pk.n_noise, n_stats)
     stats = np.zeros((rows, n_stats))
     info = np.zeros((rows, core.N_INFO))
-    hist = np.empty((0, len(core.channel_names(pk.model))))
+    hist = np.empty((0, len(core.channel_names(pk.model, pk.coords))))
     _batch_kernel(model_id, pk.X0, pk.nx, pk.P, pk.n_p, pk.CP, pk.E, pk.REC, pk.n_rec,
                   pk.WIN, pk.n_win, pk.NOISE, pk.n_noise, hist, stats, n_stats, info)
     return stats, info
@@ -229,9 +248,6 @@ def _row_config(base: Config, label, overrides: dict) -> Config:
 
 
 def _row_plan(cfg: Config, label) -> Plan:
-    if cfg.structure is not None:  # the packed statistics are per model, a frame's per run
-        raise BatchError(label, "structure", "batch runs take the SDOF primary only in this version "
-                                             "(run shear frames one by one with simulate)")
     try:
         return prepare(cfg)
     except ConfigError as err:
@@ -239,8 +255,31 @@ def _row_plan(cfg: Config, label) -> Plan:
 
 
 def _reference_key(cfg: Config) -> tuple:
-    """What the uncontrolled reference run depends on."""
-    return (cfg.primary, cfg.excitation, cfg.simulation)
+    """What the uncontrolled reference run depends on: the structure (the SDOF primary, or the
+    shear frame: its equivalent SDOF ``cfg.primary`` follows the host floor, the run does not),
+    the excitation and the simulation settings."""
+    return (cfg.primary if cfg.structure is None else cfg.structure, cfg.excitation, cfg.simulation)
+
+
+def _reference_config(key: tuple, cfg: Config) -> Config:
+    """The configuration of the reference run of ``key`` (``cfg`` one that has that key)."""
+    if isinstance(key[0], _config.StructureConfig):
+        return uncontrolled(cfg)
+    return uncontrolled(dataclasses.replace(cfg, primary=key[0]))
+
+
+def floor_columns(floors: int) -> list[tuple[str, str]]:
+    """The per-floor result columns of a batch of ``floors``-storey frame runs and the statistic
+    each reads (SI; the columns in cm, cm/s²): floor i's peak displacement relative to the
+    ground and peak absolute acceleration (``Result.floor_summary``'s ``x_max_cm``,
+    ``a_max_cm_s2``), and storey i's peak drift x_i − x_(i−1) (its drifts' ``max_cm``)."""
+    return [col for i in range(1, floors + 1)
+            for col in ((f"floor{i}.x_max_cm", f"x{i}_max"), (f"floor{i}.a_max_cm_s2", f"x{i}_ddot_max"),
+                        (f"drift{i}.max_cm", f"drift{i}_max"))]
+
+
+#: cm from m (and cm/s² from m/s²) of `floor_columns`: the factor of a length in ``SUMMARY_UNITS``
+FLOOR_FACTOR = SUMMARY_UNITS["m"][1]
 
 
 def result_columns(base: Config | None = None) -> list[str]:
@@ -248,12 +287,20 @@ def result_columns(base: Config | None = None) -> list[str]:
 
     ``primary.<s>`` and ``absorber.<s>`` for each key ``s`` of ``Result.summary()`` (paper units:
     cm, cm/s, cm/s²; an angle stroke, the pendulum's, in rad, rad/s, rad/s² when ``base`` runs
-    such a device), ``pi.<k>`` for each performance index in ``PI_KEYS`` (-), then
+    such a device; on a shear frame ``primary`` is the host floor), ``pi.<k>`` for each
+    performance index in ``PI_KEYS`` (-), for a frame ``base`` of N storeys `floor_columns`
+    (``floor<i>.x_max_cm``, ``floor<i>.a_max_cm_s2``, ``drift<i>.max_cm`` for i = 1..N), then
     ``tuner_updates`` (-).
     """
     keys = summary_keys(model_name(base) if base is not None else "")
     cols = [f"{block}.{key}" for block, (names, _) in keys.items() for key in names]
-    return cols + [f"pi.{k}" for k in PI_KEYS] + ["tuner_updates"]
+    floors = [name for name, _ in floor_columns(_floors_of(base))]
+    return cols + [f"pi.{k}" for k in PI_KEYS] + floors + ["tuner_updates"]
+
+
+def _floors_of(cfg: Config | None) -> int:
+    """N storeys of a frame configuration, 0 for the SDOF primary (or no configuration)."""
+    return cfg.structure.n if cfg is not None and cfg.structure is not None else 0
 
 
 def _check_blowup(info_row: np.ndarray, label, what: str = "") -> None:
@@ -325,7 +372,9 @@ def simulate_batch(designs: pd.DataFrame, base: Config, *, progress: bool | None
         absorber stroke's max and RMS of displacement (cm), velocity (cm/s) and acceleration
         (cm/s²) -- the keys of ``Result.summary()`` prefixed by ``primary.``/``absorber.`` --, the
         performance indices ``pi.d_max`` ... ``pi.a_rms`` (-) against the uncontrolled run of the
-        row's primary, excitation and simulation settings, and ``tuner_updates`` (-).
+        row's primary (or frame), excitation and simulation settings, for a frame the
+        `floor_columns` (every floor's peak displacement and absolute acceleration, every
+        storey's peak drift), and ``tuner_updates`` (-).
         ``attrs["uncontrolled_runs"]`` is the number of distinct uncontrolled reference runs made.
 
     Raises
@@ -387,12 +436,13 @@ def _run_chunk(chunk: pd.DataFrame, base: Config, references: dict, state: dict)
     configs = state.setdefault("configs", {})
     groups = _prepared_groups(chunk, base, configs)
     units = summary_keys(model_name(base))
+    floors = _floors_of(base)
     n = len(chunk)
     # the reference keys, deduplicated by identity first (hashing a key hashes its sections)
     row_key = np.empty(n, dtype=np.int64)
     distinct: list = []
     seen: dict = {}
-    blocks: dict[str, list] = {}  # model -> [(positions, _Packed)]
+    blocks: dict[tuple, list] = {}  # layout (model, coords, floors) -> [(positions, _Packed)]
     for pos, key, pk in groups:
         for p, k in zip(pos, key):
             ident = (id(k[0]), id(k[1]), id(k[2]))
@@ -401,23 +451,27 @@ def _run_chunk(chunk: pd.DataFrame, base: Config, references: dict, state: dict)
                 j = seen[ident] = len(distinct)
                 distinct.append((k, p))
             row_key[p] = j
-        if pk.model not in blocks and summary_keys(pk.model) != units:
+        if pk.layout not in blocks and summary_keys(pk.model) != units:
             raise BatchError(chunk.index[pos[0]], "absorber.kind",
                              f"its stroke is in other units than the base configuration's "
                              f"({pk.model} vs {model_name(base)}): a batch has one set of columns; "
                              "run these devices in separate batches")
-        blocks.setdefault(pk.model, []).append((pos, pk))
-    # the uncontrolled references: one per distinct (primary, excitation, simulation)
+        if pk.floors != floors:
+            raise BatchError(chunk.index[pos[0]], "structure.masses",
+                             f"{pk.floors or 'an SDOF structure, no'} storeys where the base configuration "
+                             f"has {floors or 'an SDOF structure, no'}: a batch has one set of columns "
+                             "(floor<i>.*, drift<i>.*); run these structures in separate batches")
+        blocks.setdefault(pk.layout, []).append((pos, pk))
+    # the uncontrolled references: one per distinct (structure, excitation, simulation)
     new_refs: dict[tuple, tuple] = {}  # key -> (plan, position of the first row needing it)
     for key, p in sorted(distinct, key=lambda kp: kp[1]):
         if key in references or key in new_refs:
             continue
-        cfg = dataclasses.replace(configs[key], primary=key[0])
-        new_refs[key] = (_row_plan(uncontrolled(cfg), chunk.index[p]), p)
+        new_refs[key] = (_row_plan(_reference_config(key, configs[key]), chunk.index[p]), p)
     ref_keys = list(new_refs)
     for key in ref_keys:
-        blocks.setdefault(new_refs[key][0].model, []).append(
-            (np.array([n + ref_keys.index(key)]), _pack([new_refs[key][0]])))
+        ref_pk = _pack([new_refs[key][0]])
+        blocks.setdefault(ref_pk.layout, []).append((np.array([n + ref_keys.index(key)]), ref_pk))
     if not state["recompiled"] and core.is_stale():  # rebuild a cache older than its sources
         _recompile_kernels()
         state["recompiled"] = True
@@ -434,24 +488,34 @@ def _run_chunk(chunk: pd.DataFrame, base: Config, references: dict, state: dict)
         _check_blowup(info[i], chunk.index[i])
     for j, key in enumerate(ref_keys):
         _check_blowup(info[n + j], chunk.index[new_refs[key][1]], "uncontrolled reference: ")
-        references[key] = (new_refs[key][0].model, stats[n + j])
+        plan = new_refs[key][0]
+        references[key] = (_pack([plan]).layout, plan.layout["HOST"], stats[n + j])
     values = np.empty((n, len(result_columns(base)) - 1))
     refs = [references[key] for key, _ in distinct]
-    for model, bl in blocks.items():
+    for layout, bl in blocks.items():
         rows = np.concatenate([pos for pos, _ in bl])
-        rows = rows[rows < n]
+        hosts = np.concatenate([_hosts(pk) for _, pk in bl])
+        mine = rows < n
+        rows, hosts = rows[mine], hosts[mine]
         if rows.size:
-            values[rows] = _result_values(model, stats[rows], row_key[rows], refs)
+            values[rows] = _result_values(layout, bl[0][1].stroke, hosts, stats[rows], row_key[rows], refs)
     return values, info[:n, 2].astype(np.int64)
+
+
+def _hosts(pk: _Packed) -> np.ndarray:
+    """The run's host coordinate of every packed row: the model's host, a frame run's host floor."""
+    if pk.floors:
+        return pk.CP["host_floor"].astype(np.int64)
+    return np.full(pk.CP.shape[0], _model_info(pk.model)["HOST"], dtype=np.int64)
 
 
 def _run_blocks(blocks: dict, total: int, kernel: str) -> tuple[np.ndarray, np.ndarray]:
     """One kernel call per model over its blocks' rows (in position order); stats and info of
     every position (stats padded to the widest model)."""
-    width = max(len(core.stat_names(m)) for m in blocks)
+    width = max(len(core.stat_names(*layout)) for layout in blocks)
     stats = np.zeros((total, width))
     info = np.zeros((total, core.N_INFO))
-    for model, bl in blocks.items():
+    for _layout, bl in blocks.items():
         pos = np.concatenate([b[0] for b in bl])
         pk = _concat([b[1] for b in bl], np.argsort(pos, kind="stable"))
         pk.kernel = kernel
@@ -482,37 +546,59 @@ def _concat(packs: list[_Packed], order: np.ndarray) -> _Packed:
 
     return _Packed(packs[0].model, stack("X0"), cat("nx"), stack("P"), cat("n_p"), cat("CP"),
                    stack("E"), stack("REC"), cat("n_rec"), stack("WIN"), cat("n_win"),
-                   stack("NOISE"), cat("n_noise"))
+                   stack("NOISE"), cat("n_noise"), coords=packs[0].coords, floors=packs[0].floors,
+                   stroke=packs[0].stroke)
 
 
-def _result_values(model: str, stats: np.ndarray, ref_of_row: np.ndarray, refs: list) -> np.ndarray:
-    """The result table's values (``result_columns()`` but tuner_updates) of rows of ``model``
-    from their statistics and their references ``refs[ref_of_row]`` ((model, stats) each):
-    ``Result.summary`` and ``performance_indices``, column-wise."""
-    names = core.stat_names(model)
+def _result_values(layout: tuple, stroke: int, hosts: np.ndarray, stats: np.ndarray,
+                   ref_of_row: np.ndarray, refs: list) -> np.ndarray:
+    """The result table's values (``result_columns()`` but tuner_updates) of rows of one
+    ``layout`` (model, coords, floors) from their statistics, their host coordinates ``hosts``
+    (a frame run's host floor), the stroke's coordinate (a frame run's; -1: the model's) and
+    their references ``refs[ref_of_row]`` ((layout, host, stats) each): ``Result.summary``,
+    ``performance_indices`` and, for frames, `floor_columns`, column-wise."""
+    model, coords, floors = layout
+    names = core.stat_names(*layout)
+    where = {name: j for j, name in enumerate(names)}
     info = _model_info(model)
+    run_coords = info["COORDS"] if coords is None else coords
+    rows = np.arange(stats.shape[0])
+    uniq, inverse = np.unique(hosts, return_inverse=True)
+    inverse = inverse.reshape(-1)
+
+    def host_stat(kind, stat):  # each row's host coordinate's statistic
+        return stats[rows, np.array([where[f"{run_coords[c]}{kind}_{stat}"] for c in uniq])[inverse]]
+
     cols = []
     for block, role in SUMMARY_BLOCKS:
         index = info[role]
-        q = info["COORDS"][index] if index >= 0 else None
         keys, factor = SUMMARY_UNITS[coordinate_unit(model, index)]
         for _short, kind, _unit in keys:
             for stat in ("max", "rms"):
-                key = f"{q}{kind}_{stat}"
-                cols.append(factor * stats[:, names.index(key)] if q and key in names
-                            else np.zeros(stats.shape[0]))
-    host = info["COORDS"][info["HOST"]]
-    ref_hosts = []
-    for ref_model, _ in refs:
-        ref_info = _model_info(ref_model)
-        ref_hosts.append((core.stat_names(ref_model), ref_info["COORDS"][ref_info["HOST"]]))
+                if block == "primary":
+                    cols.append(factor * host_stat(kind, stat))
+                    continue
+                run_index = stroke if floors and index >= 0 else index
+                key = f"{run_coords[run_index]}{kind}_{stat}" if index >= 0 else None
+                cols.append(factor * stats[:, where[key]] if key in where else np.zeros(stats.shape[0]))
+    # the PIs: each row's host over the same coordinate of its reference (`reference_host`)
+    pairs, pair_of_row = np.unique(np.stack([ref_of_row, hosts], axis=1), axis=0, return_inverse=True)
+    pair_of_row = pair_of_row.reshape(-1)
+    ref_cols = []
+    for r, c in pairs:
+        (ref_model, ref_coords, ref_floors), ref_host, ref_stats = refs[r]
+        ref_names = core.stat_names(ref_model, ref_coords, ref_floors)
+        ref_coords = _model_info(ref_model)["COORDS"] if ref_coords is None else ref_coords
+        ref_cols.append((ref_stats, ref_names, reference_host(run_coords[c], ref_coords, ref_host)))
     for kind, stat in PI_STATS:
-        num = stats[:, names.index(f"{host}{kind}_{stat}")]
-        per_ref = np.array([ref[1][rn.index(f"{rh}{kind}_{stat}")]
-                            for ref, (rn, rh) in zip(refs, ref_hosts)])
-        den = per_ref[ref_of_row]
+        num = host_stat(kind, stat)
+        per_pair = np.array([ref_stats[ref_names.index(f"{q}{kind}_{stat}")]
+                             for ref_stats, ref_names, q in ref_cols])
+        den = per_pair[pair_of_row]
         with np.errstate(divide="ignore", invalid="ignore"):
             cols.append(np.where(den != 0.0, num / np.where(den != 0.0, den, 1.0), math.nan))
+    for _name, key in floor_columns(floors):
+        cols.append(FLOOR_FACTOR * stats[:, where[key]])
     return np.column_stack(cols)
 
 
@@ -596,6 +682,9 @@ def _prepared_groups(chunk: pd.DataFrame, base: Config, configs: dict, run: bool
             except BatchError as err:
                 errors.append((p, err))
         if tmpl is None:
+            continue
+        if tmpl.structure is not None:  # a frame's plan is not column-wise (yet): row by row
+            scalar_rows.extend(pos)
             continue
         tdict = _config.config_to_dict(tmpl)
         roles = {c: columns.numeric_role(c, tmpl, tdict) for c in numeric}

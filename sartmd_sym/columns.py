@@ -4,7 +4,7 @@
 booleans, the simulation and excitation settings, the tunable range, anything not listed below)
 and builds one template configuration per group through the scalar path (``with_overrides`` and
 ``prepare``). The remaining *numeric* columns are applied to the template's packed arrays
-column-wise, in NumPy:
+column-wise, in NumPy (not on a shear frame: a frame template's rows all take the scalar path):
 
 - ``primary.mass``, ``primary.stiffness``, ``primary.damping_ratio``, ``primary.damping``;
 - a device's float fields that are model parameters (``absorber.gear_ratio``, ``absorber.r1``,

@@ -463,3 +463,117 @@ def test_base_record_csv_and_at2_end_to_end(tmp_path):
 
     doubled = simulate(load_config(_record_toml(tmp_path, "burst.AT2", scale=2.0)), record=False)
     assert doubled.stats == {k: 2.0 * v for k, v in r_at2.stats.items()}
+
+
+# --------------------------------------------------------------------------- batch and sweep
+
+OTHER_MASSES = [1800.0, 1500.0, 1200.0]
+
+
+def _expected_row(cfg):
+    """The batch columns of one configuration from ``simulate`` (and its uncontrolled run)."""
+    res = simulate(cfg, record=False)
+    ref = simulate(uncontrolled(cfg), record=False)
+    s, fs = res.summary(), res.floor_summary()
+    row = {f"{block}.{k}": v for block in ("primary", "absorber") for k, v in s[block].items()}
+    row.update({f"pi.{k}": v for k, v in performance_indices(res, ref).items()})
+    for i, (fl, dr) in enumerate(zip(fs.get("floors", []), fs.get("drifts", []))):
+        row.update({f"floor{i + 1}.x_max_cm": fl["x_max_cm"], f"floor{i + 1}.a_max_cm_s2": fl["a_max_cm_s2"],
+                    f"drift{i + 1}.max_cm": dr["max_cm"]})
+    return row, res, ref
+
+
+@pytest.fixture(scope="module")
+def frame_batch():
+    """Four TMD designs on two 3-storey frames (host floors 3, 2, 3, 1) under base motion."""
+    import pandas as pd
+
+    from sartmd_sym.batch import simulate_batch
+
+    base = config_from_dict(_doc({"kind": "base_harmonic", "amplitude": 0.8, "frequency": 2.5}, t_end=0.5))
+    designs = pd.DataFrame({"absorber.mass": [60.0, 80.0, 100.0, 80.0], "absorber.floor": [3, 2, 3, 1],
+                            "structure.masses": [MASSES, OTHER_MASSES, MASSES, MASSES]})
+    return base, designs, simulate_batch(designs, base)
+
+
+def test_batch_of_frames_equals_simulate_row_by_row(frame_batch):
+    """Bit-identical: a frame row is prepared as ``simulate`` prepares it (``with_overrides``,
+    ``prepare``) and run by the same compiled ``integrator._loop`` (the lane kernel refuses frames
+    and ground motion, so ``kernel="lanes"`` runs them there too); the columns are the same
+    operations on the same statistics."""
+    from sartmd_sym.batch import result_columns, simulate_batch
+    from sartmd_sym.config import with_overrides
+
+    base, designs, out = frame_batch
+    assert list(out.columns) == list(designs.columns) + result_columns(base)
+    assert out.attrs["uncontrolled_runs"] == 2  # one per structure, whatever the host floor
+    for i in range(len(designs)):
+        cfg = with_overrides(base, {c: designs.iloc[i][c] for c in designs.columns}
+                             | {"absorber.floor": int(designs.iloc[i]["absorber.floor"])})
+        want, res, ref = _expected_row(cfg)
+        assert {k: out.iloc[i][k] for k in want} == want, i
+        host = f"x{cfg.host_floor}"  # the PIs: the host floor against the same floor uncontrolled
+        assert out.iloc[i]["pi.d_max"] == res.stats[f"{host}_max"] / ref.stats[f"{host}_max"]
+    assert out.iloc[3]["pi.d_max"] != out.iloc[3]["primary.x_max_cm"] / (100 * ref.stats["x3_max"])
+    import pandas as pd
+
+    pd.testing.assert_frame_equal(simulate_batch(designs, base, kernel="lanes"), out, check_exact=True)
+
+
+def test_batch_rows_of_another_storey_count_are_refused(frame_batch):
+    import pandas as pd
+
+    from sartmd_sym.batch import BatchError, simulate_batch
+
+    base, _, _ = frame_batch
+    designs = pd.DataFrame({"structure.masses": [MASSES, [1000.0, 1000.0]],
+                            "structure.stiffnesses": [STIFF, [1e6, 1e6]]}, index=["a", "b"])
+    with pytest.raises(BatchError) as info:
+        simulate_batch(designs, base)
+    assert info.value.row == "b" and info.value.field == "structure.masses"
+    assert "\n" not in str(info.value) and "separate batches" in str(info.value)
+
+
+def test_ground_motion_on_an_sdof_host_batches_as_simulate():
+    """The lane kernel has no ground input: ground motion on the SDOF host runs in the scalar
+    loop whatever the kernel asked (it ran the ground acceleration as a force before)."""
+    import pandas as pd
+
+    from sartmd_sym.batch import simulate_batch
+    from sartmd_sym.config import with_overrides
+
+    base = config_from_dict({"primary": {"mass": 1000.0, "stiffness": 4e6, "damping_ratio": 0.02},
+                             "absorber": dict(TMD, mass=20.0, stiffness=7.5e4),
+                             "excitation": {"kind": "base_harmonic", "amplitude": 0.5, "frequency": 9.0},
+                             "simulation": {"t_end": 0.3, "dt": 1e-3}})
+    designs = pd.DataFrame({"absorber.mass": np.linspace(10.0, 30.0, 3)})
+    out = simulate_batch(designs, base, kernel="lanes")
+    for i, m in enumerate(designs["absorber.mass"]):
+        want, _, _ = _expected_row(with_overrides(base, {"absorber.mass": float(m)}))
+        assert {k: out.iloc[i][k] for k in want} == want
+
+
+def test_sweep_of_a_frame(tmp_path, frame_batch):
+    """``sartmd sweep`` over a frame: the results file is ``simulate_batch`` of its design table."""
+    import json
+
+    import pandas as pd
+
+    from sartmd_sym.batch import designs_from_axes, simulate_batch
+    from sartmd_sym.sweep import main_sweep, read_table
+
+    base, _, _ = frame_batch
+    axes = {"absorber.mass": [60.0, 100.0], "absorber.floor": [2, 3]}
+    (tmp_path / "sweep.toml").write_text(
+        "[axes]\n" + "".join(f"{json.dumps(k)} = {v}\n" for k, v in axes.items())
+        + '[base.structure]\nkind = "shear_frame"\n'
+        + f"masses = {MASSES}\nstiffnesses = {STIFF}\ndamping_ratios = {ZETA}\n"
+        + "[base.absorber]\n" + "".join(f"{k} = {json.dumps(v)}\n" for k, v in TMD.items())
+        + '[base.excitation]\nkind = "base_harmonic"\namplitude = 0.8\nfrequency = 2.5\n'
+        + "[base.simulation]\nt_end = 0.5\ndt = 0.001\n")
+    assert main_sweep([str(tmp_path / "sweep.toml"), "--out", str(tmp_path / "out"), "--format", "csv"]) == 0
+    got = read_table(tmp_path / "out" / "results.csv").drop(columns="design_id")
+    want = simulate_batch(designs_from_axes(axes), base)
+    # CSV writes 60.0 as 60 (%.17g): the axis reads back as integers, the same values
+    pd.testing.assert_frame_equal(got, want.reset_index(drop=True), check_exact=True, check_dtype=False)
+    assert "floor3.a_max_cm_s2" in got.columns and "drift1.max_cm" in got.columns

@@ -109,19 +109,56 @@ def peaks_table(runs: dict):
             pd.DataFrame(drift, index=index.rename("storey")))
 
 
+def record_document(directory: Path, t_end: float) -> dict:
+    """The uncontrolled frame under the ``base_record`` of a synthetic ``.AT2`` file written to
+    ``directory`` (`write_synthetic_at2`), for ``t_end`` s (a config document)."""
+    at2 = write_synthetic_at2(Path(directory) / "synthetic.AT2", t_end)
+    return base_document({"kind": "base_record", "file": str(at2)}, t_end)
+
+
+#: The rack's positions from the most to the least still reference (ground, floor below, roof).
+RACKS = ("SARTMD rack on ground", "SARTMD rack on floor 4", "SARTMD rack on roof")
+
+
+def what_it_shows(runs_by_motion: dict) -> str:
+    """The sentences of the comparison, from the numbers of ``runs_by_motion`` (motion name →
+    `compare`'s runs): each device's roof PI_d,max and largest drift per motion, the ranking by
+    PI_d,max, and whether the benefit follows the stillness of the rack's reference (ground,
+    floor below, roof) under every motion."""
+    parts, ordered = [], True
+    for motion, runs in runs_by_motion.items():
+        pi = {name: runs[name]["pi"]["d_max"] for name in CASES[1:]}
+        drift = {name: max(d["max_cm"] for d in runs[name]["result"].floor_summary()["drifts"]) for name in CASES}
+        rank = sorted(pi, key=pi.get)
+        parts.append(f"under {motion}, roof PI_d,max " + ", ".join(f"{n} {pi[n]:.3f}" for n in CASES[1:])
+                     + "; largest drift " + ", ".join(f"{n} {drift[n]:.3g} cm" for n in CASES)
+                     + "; best to worst: " + " < ".join(rank))
+        ordered = ordered and pi[RACKS[0]] < pi[RACKS[1]] < pi[RACKS[2]]
+    text = "; ".join(parts) + ". "
+    if ordered:
+        return text + ("Under every motion the benefit follows the stillness of what the rack is on: "
+                       "referenced to the ground the rotating inertia acts as a TMD of mass M̄; on the "
+                       "roof the device is a TMD of mass m²/M̄ with an inerter across its stroke; on the "
+                       "floor below in between, as that floor moves less than the roof.")
+    return text + ("The benefit does not follow the stillness of the rack's reference (ground, floor "
+                   "below, roof) under every motion here.")
+
+
 def finding(t_end: float = 20.0) -> str:
-    """The README's sentence: roof PIs of every device under the Kanai–Tajimi sample."""
-    runs = compare(base_document(KANAI_TAJIMI, t_end))
-    parts = [f"{name} {runs[name]['pi']['d_max']:.3f}" for name in CASES[1:]]
-    drift = {name: max(d["max_cm"] for d in runs[name]["result"].floor_summary()["drifts"]) for name in CASES}
-    return ("**Buildings** (notebook 06: a 5-storey shear frame, f1 = "
-            f"{config_from_dict(base_document(KANAI_TAJIMI, t_end)).primary.f_n:.2f} Hz, a 100 kg SARTMD at "
-            f"frozen β = {BETA:g} on the roof under a seeded Kanai–Tajimi ground motion of {t_end:g} s): "
-            "roof PI_d,max " + ", ".join(parts) + "; largest drift "
-            + ", ".join(f"{name} {drift[name]:.3g} cm" for name in CASES)
-            + ". The rack's reference decides the benefit: referenced to the ground the rotating inertia "
-            "acts as a TMD of mass M̄; on the roof the device is a TMD of mass m²/M̄ with an inerter across "
-            "its stroke; on the floor below in between, as that floor moves less than the roof.")
+    """The README's paragraph: what notebook 06 shows, from fresh runs under the Kanai–Tajimi
+    sample and the synthetic ``base_record``."""
+    import tempfile
+
+    doc = base_document(KANAI_TAJIMI, t_end)
+    with tempfile.TemporaryDirectory() as tmp:
+        runs = {"the Kanai–Tajimi sample": compare(doc),
+                "the synthetic AT2 record": compare(record_document(Path(tmp), t_end))}
+    return ("**Buildings** (notebook `06_buildings`: a 5-storey shear frame, f1 = "
+            f"{config_from_dict(doc).primary.f_n:.2f} Hz, a 100 kg SARTMD at frozen β = {BETA:g} on the roof "
+            "with its rack on the roof, on floor 4 or on the ground, beside a Den Hartog TMD of the same "
+            f"100 kg; {t_end:g} s of a seeded Kanai–Tajimi ground motion and of a `base_record` read from a "
+            "synthetic PEER .AT2 file; the notebook plots every floor's peaks and every storey's drift): "
+            + what_it_shows(runs))
 
 
 def uniform_check(n: int = 5) -> float:
@@ -135,5 +172,6 @@ def uniform_check(n: int = 5) -> float:
     return float(np.max(np.abs(f / closed - 1.0)))
 
 
-__all__ = ["FRAME", "SARTMD", "BETA", "KANAI_TAJIMI", "CASES", "write_synthetic_at2", "base_document",
-           "device_documents", "compare", "peaks_table", "finding", "uniform_check", "math"]
+__all__ = ["FRAME", "SARTMD", "BETA", "KANAI_TAJIMI", "CASES", "RACKS", "write_synthetic_at2", "base_document",
+           "record_document", "device_documents", "compare", "peaks_table", "what_it_shows", "finding",
+           "uniform_check", "math"]

@@ -24,7 +24,9 @@ as a blow-up) where the scalar loop would raise ZeroDivisionError. A lane that b
 accumulating at the step its state became non-finite, as the scalar loop stops there.
 
 Scope: batch runs without histories, every row of a call with the same model, time step, number
-of steps and excitation (`supports`); `batch` falls back to the scalar kernel otherwise.
+of steps and excitation, an external force on the SDOF host (`supports`); `batch` falls back to
+the scalar kernel otherwise: ground motion (the model's ``x_g_dot_dot`` input, absolute
+accelerations) and shear frames (``integrator._frame_rhs``) run one design per thread.
 """
 
 from __future__ import annotations
@@ -67,9 +69,11 @@ GROUP = 4 * LANES
 def supports(CP: np.ndarray, E: np.ndarray, REC: np.ndarray, n_rec: np.ndarray, hist_rows: int) -> bool:
     """True when the lane kernel can run these packed rows (else use the scalar kernel): no
     histories, one model, one dt, one number of steps, one excitation (kind, parameters and
-    record)."""
+    record), a force on an SDOF host (the lanes have neither the ground's input nor a frame)."""
     if hist_rows or CP.shape[0] == 0:
         return False
+    if (CP["floors"] != 0).any() or (CP["base"] != 0).any():
+        return False  # shear frames (integrator._frame_rhs) and ground motion: the scalar loop's
     first = CP[0]
     for name in ("model", "n", "n_inputs", "force_input", "has_tunable", "tunable_input",
                  "tunable_rate_input", "tunable_accel_input", "n_steps", "exc"):

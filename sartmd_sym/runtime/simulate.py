@@ -540,14 +540,22 @@ PI_STATS = (("", "max"), ("_dot", "max"), ("_ddot", "max"), ("", "rms"), ("_dot"
             ("_ddot", "rms"))
 
 
+def reference_host(host: str, ref_coords: tuple, ref_host: int) -> str:
+    """The coordinate of the uncontrolled reference (coordinates ``ref_coords``, host index
+    ``ref_host``) that the PIs of a run with host coordinate ``host`` divide by: the same one when
+    the reference has it (a frame's host floor ``xj``: the reference's host is the top floor),
+    else the reference's host (an SDOF device model's and the bare host's own names)."""
+    return host if host in ref_coords else ref_coords[ref_host]
+
+
 def performance_indices(controlled: Result, reference: Result) -> dict:
     """Eqs 34-39: max and RMS of the primary's x, ẋ, ẍ in the ``controlled`` run over those of
-    the uncontrolled ``reference`` run (dimensionless).
+    the uncontrolled ``reference`` run (dimensionless): on a frame, of the host floor in both.
 
     An index whose uncontrolled response is exactly zero (no excitation) is undefined: NaN.
     """
     host = controlled.roles["COORDS"][controlled.roles["HOST"]]
-    ref_host = reference.roles["COORDS"][reference.roles["HOST"]]
+    ref_host = reference_host(host, reference.roles["COORDS"], reference.roles["HOST"])
     out = {}
     for key, (kind, stat) in zip(PI_KEYS, PI_STATS):
         num, den = controlled.stats[f"{host}{kind}_{stat}"], reference.stats[f"{ref_host}{kind}_{stat}"]
