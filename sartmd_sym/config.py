@@ -328,7 +328,7 @@ FIELDS: tuple[Field, ...] = (
     Field("excitation", "file", "path", "path",
           "Path of the record (path), relative to the config file. record: the force, .npy or a one-column "
           ".csv/.txt, in N. base_record: the ground's acceleration, a two-column .csv (t in s, uniform "
-          "steps; a in m/s^2) or a PEER NGA .AT2 file (header NPTS, DT; values in g). Either may be shorter "
+          "steps; a in m/s^2; an optional header line such as t,a) or a PEER NGA .AT2 file (header NPTS, DT; values in g). Either may be shorter "
           "than the run (0 after the last sample).",
           kinds=("record", "base_record"), default=REQUIRED),
     Field("excitation", "scale", "float", "-",

@@ -132,7 +132,7 @@ def what_it_shows(runs_by_motion: dict) -> str:
         rank = sorted(pi, key=pi.get)
         parts.append(f"under {motion}, roof PI_d,max " + ", ".join(f"{n} {pi[n]:.3f}" for n in CASES[1:])
                      + "; largest drift " + ", ".join(f"{n} {drift[n]:.3g} cm" for n in CASES)
-                     + "; best to worst: " + " < ".join(rank))
+                     + "; ranked by PI_d,max: " + " < ".join(rank))
         ordered = ordered and pi[RACKS[0]] < pi[RACKS[1]] < pi[RACKS[2]]
     text = "; ".join(parts) + ". "
     if ordered:
