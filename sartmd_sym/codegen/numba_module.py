@@ -17,6 +17,7 @@ from __future__ import annotations
 import hashlib
 import re
 from dataclasses import dataclass
+from pathlib import Path
 
 import sympy as sp
 from sympy.physics.mechanics import dynamicsymbols, msubs
@@ -24,6 +25,9 @@ from sympy.printing.pycode import PythonCodePrinter
 
 from sartmd_sym.derivations.symbols import glossary, unit_of
 from sartmd_sym.symbolic.lagrange import DerivedModel, actuator_force
+
+#: the text of `gauss` (codegen emits it; the file is not imported here)
+_GAUSS_TEXT = (Path(__file__).parent / "gauss.py").read_text(encoding="utf-8")
 
 t = dynamicsymbols._t
 
@@ -159,36 +163,9 @@ def _solve_lines(n: int) -> list[str]:
     return lines
 
 
-GAUSS_SOLVE = '''
-
-@njit(cache=True, inline="always")
-def _gauss_solve(A, b):
-    """Solve A y = b in place (b becomes y); partial pivoting. A is destroyed."""
-    n = b.shape[0]
-    for col in range(n):
-        piv = col
-        best = abs(A[col, col])
-        for r in range(col + 1, n):
-            if abs(A[r, col]) > best:
-                best = abs(A[r, col])
-                piv = r
-        if piv != col:
-            for c in range(n):
-                A[col, c], A[piv, c] = A[piv, c], A[col, c]
-            b[col], b[piv] = b[piv], b[col]
-        inv = 1.0 / A[col, col]
-        for r in range(col + 1, n):
-            f = A[r, col] * inv
-            if f != 0.0:
-                for c in range(col, n):
-                    A[r, c] -= f * A[col, c]
-                b[r] -= f * b[col]
-    for r in range(n - 1, -1, -1):
-        acc = b[r]
-        for c in range(r + 1, n):
-            acc -= A[r, c] * b[c]
-        b[r] = acc / A[r, r]
-'''
+#: ``_gauss_solve`` as emitted into a generated module: the text of `gauss` from its decorator
+#: on (one implementation, which the frame loop imports)
+GAUSS_SOLVE = "\n\n" + _GAUSS_TEXT[_GAUSS_TEXT.index("\n@njit(") + 1:]
 
 
 HEADER = '''\

@@ -57,6 +57,8 @@ import numba
 from numba import literally, njit, types
 
 from sartmd_sym import generated
+from sartmd_sym.codegen import gauss
+from sartmd_sym.codegen.gauss import _gauss_solve
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import stft
@@ -201,7 +203,7 @@ def _source_stamp() -> int:
     that sees another value recompiles (:func:`recompile_stale`).
     """
     digest = hashlib.sha256(str(generated.STAMP).encode())
-    for module in (sys.modules[__name__], exc, stft):
+    for module in (sys.modules[__name__], exc, stft, gauss):
         digest.update(Path(module.__file__).read_bytes())
     return int(digest.hexdigest()[:12], 16)
 
@@ -286,7 +288,8 @@ def _frame_rhs(model_id, t, z, force, p, cp, u, dz, ws):
     device model (its host's mass, spring and dashpot zeroed in ``p``) adds its generated M_d and
     F_d (``mass_forcing``) on its coordinates' rows and columns. M is diagonal but for the
     device's block, so the floors off the block take a_i = F_i/m_i and the block (2 or 3
-    coordinates) is solved by Gaussian elimination: O(N²) for the products K x, C ẋ, O(1) the solve.
+    coordinates) is solved by Gaussian elimination (``codegen.gauss``, the one the generated
+    models embed): O(N²) for the products K x, C ẋ, O(1) the solve.
     Not inlined (compiled once per model with its id a literal): a copy in each of the loop's
     four RK4 stages would quadruple the compile time.
     """
@@ -322,39 +325,11 @@ def _frame_rhs(model_id, t, z, force, p, cp, u, dz, ws):
             A[r, r] += p[o + gr]
     for i in range(N):
         dz[n + i] /= p[o + i]  # the floors off the block; the block's are overwritten below
-    _solve_small(A, xl, nd)
+    _gauss_solve(A, xl[:nd])
     for r in range(nd):
         dz[n + _global_index(r, cp)] = xl[r]
     for i in range(n):
         dz[i] = z[n + i]
-
-
-@njit(cache=True, inline="always")
-def _solve_small(A, b, n):
-    """Solve A y = b in place for the leading n × n block (b becomes y); partial pivoting."""
-    for col in range(n):
-        piv = col
-        best = abs(A[col, col])
-        for r in range(col + 1, n):
-            if abs(A[r, col]) > best:
-                best = abs(A[r, col])
-                piv = r
-        if piv != col:
-            for c in range(n):
-                A[col, c], A[piv, c] = A[piv, c], A[col, c]
-            b[col], b[piv] = b[piv], b[col]
-        inv = 1.0 / A[col, col]
-        for r in range(col + 1, n):
-            f = A[r, col] * inv
-            if f != 0.0:
-                for c in range(col, n):
-                    A[r, c] -= f * A[col, c]
-                b[r] -= f * b[col]
-    for r in range(n - 1, -1, -1):
-        acc = b[r]
-        for c in range(r + 1, n):
-            acc -= A[r, c] * b[c]
-        b[r] = acc / A[r, r]
 
 
 @njit(cache=True, inline="always")
