@@ -48,6 +48,7 @@ from sartmd_sym.config import Config, ConfigError, with_overrides
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import lanes
+from sartmd_sym.schema import ExcitationKind
 from sartmd_sym.runtime.simulate import (
     PI_KEYS,
     PI_STATS,
@@ -257,14 +258,20 @@ def _row_plan(cfg: Config, label) -> Plan:
 def _reference_key(cfg: Config) -> tuple:
     """What the uncontrolled reference run depends on: the structure (the SDOF primary, or the
     shear frame: its equivalent SDOF ``cfg.primary`` follows the host floor, the run does not),
-    the excitation and the simulation settings."""
-    return (cfg.primary if cfg.structure is None else cfg.structure, cfg.excitation, cfg.simulation)
+    the excitation (on a frame a force's floor resolved: by default the host floor's, so the
+    reference is forced where the row is) and the simulation settings."""
+    if cfg.structure is None:
+        return (cfg.primary, cfg.excitation, cfg.simulation)
+    ex = cfg.excitation
+    if not ExcitationKind.from_toml(ex.kind).is_base and ex.floor is None:
+        ex = dataclasses.replace(ex, floor=cfg.host_floor)
+    return (cfg.structure, ex, cfg.simulation)
 
 
 def _reference_config(key: tuple, cfg: Config) -> Config:
     """The configuration of the reference run of ``key`` (``cfg`` one that has that key)."""
     if isinstance(key[0], _config.StructureConfig):
-        return uncontrolled(cfg)
+        return dataclasses.replace(uncontrolled(cfg), excitation=key[1])
     return uncontrolled(dataclasses.replace(cfg, primary=key[0]))
 
 

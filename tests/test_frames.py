@@ -577,3 +577,24 @@ def test_sweep_of_a_frame(tmp_path, frame_batch):
     # CSV writes 60.0 as 60 (%.17g): the axis reads back as integers, the same values
     pd.testing.assert_frame_equal(got, want.reset_index(drop=True), check_exact=True, check_dtype=False)
     assert "floor3.a_max_cm_s2" in got.columns and "drift1.max_cm" in got.columns
+
+
+def test_batch_reference_of_a_force_is_forced_where_the_row_is():
+    """A force without ``excitation.floor`` acts on the host floor: a row on floor 2 divides by the
+    uncontrolled frame forced on floor 2 (not the roof's reference of a row on floor 3)."""
+    import dataclasses
+
+    import pandas as pd
+
+    from sartmd_sym.batch import simulate_batch
+    from sartmd_sym.config import with_overrides
+
+    base = config_from_dict(_doc({"kind": "harmonic", "amplitude": 500.0, "frequency": 2.5}, t_end=0.5))
+    out = simulate_batch(pd.DataFrame({"absorber.floor": [2, 3]}), base)
+    assert out.attrs["uncontrolled_runs"] == 2
+    for i, j in enumerate((2, 3)):
+        cfg = with_overrides(base, {"absorber.floor": j})
+        res = simulate(cfg, record=False)
+        ex = dataclasses.replace(cfg.excitation, floor=j)
+        ref = simulate(dataclasses.replace(uncontrolled(cfg), excitation=ex), record=False)
+        assert out.iloc[i]["pi.d_max"] == res.stats[f"x{j}_max"] / ref.stats[f"x{j}_max"]
