@@ -628,3 +628,213 @@ def test_pendulum_actuator_force_on_a_frame_uses_the_frames_accelerations():
     want = 40.0 * (h["x3_ddot"] * np.sin(th) - 9.80665 * np.cos(th) - ell * h["theta_p_dot"] ** 2)
     assert np.all(np.isfinite(h["F_act"])) and np.ptp(th) > 1e-4
     np.testing.assert_allclose(h["F_act"], want, rtol=1e-10, atol=1e-10 * np.max(np.abs(want)))
+
+
+# --------------------------------------------------------------------------- a record, end to end
+
+#: record step 1/128 s and run step 1/1024 s, both exact in binary: the CSV's time column has
+#: exact steps (its mean step, hence its sample rate, is exactly the AT2's 1/DT), every sample
+#: falls on a step boundary (8 steps a sample), so RK4 keeps its order across the record's kinks
+REC_DT = 1.0 / 128.0
+RUN_DT = 1.0 / 1024.0
+
+
+def _burst_g():
+    """A 1.5 s tapered burst (g), every value exactly as the AT2 file writes it (8 digits)."""
+    t = np.arange(193) * REC_DT
+    g = 0.05 * np.sin(2 * np.pi * 2.5 * t) * np.sin(np.pi * t / t[-1]) ** 2  # 0 at both ends
+    return np.array([float(f"{v:.7E}") for v in g])
+
+
+def _write_burst(tmp_path, g):
+    """The same ground motion as a PEER .AT2 (g) and a CSV (m/s², the AT2's values × g)."""
+    lines = ["PEER NGA STRONG MOTION DATABASE RECORD", "SYNTHETIC BURST, TEST",
+             "ACCELERATION TIME SERIES IN UNITS OF G", f"NPTS= {len(g)}, DT= {REC_DT!r} SEC"]
+    lines += ["  ".join(f"{v:.7E}" for v in g[i:i + 5]) for i in range(0, len(g), 5)]
+    (tmp_path / "burst.AT2").write_text("\n".join(lines) + "\n")
+    t = np.arange(len(g)) * REC_DT
+    (tmp_path / "burst.csv").write_text("t,a\n" + "".join(f"{float(tt)!r},{float(v) * 9.80665!r}\n" for tt, v in zip(t, g)))
+
+
+def _record_toml(tmp_path, name, scale=None):
+    path = tmp_path / f"{name}.toml"
+    s = f"scale = {scale!r}\n" if scale is not None else ""
+    path.write_text(f'[structure]\nkind = "shear_frame"\nmasses = {MASSES}\nstiffnesses = {STIFF}\n'
+                    f'damping_ratios = {ZETA}\n[absorber]\nkind = "tmd"\nmass = {TMD["mass"]}\n'
+                    f'stiffness = {TMD["stiffness"]}\ndamping = {TMD["damping"]}\n'
+                    f'[excitation]\nkind = "base_record"\nfile = "{name}"\n{s}'
+                    f'[simulation]\nt_end = 2.0\ndt = {RUN_DT!r}\n')
+    return path
+
+
+def test_base_record_csv_and_at2_end_to_end(tmp_path):
+    """A TMD on three storeys under a recorded ground motion, from the files through the CLI:
+    against DOP853 of the typed matrices driven by the record linearly interpolated between its
+    samples and zero after its end (how ``excitation._record_value`` reads it); the CSV and the
+    AT2 of the same motion give identical runs; ``scale = 2`` doubles every statistic exactly
+    (a power of two scales every floating-point operation of a linear run from rest exactly)."""
+    import json
+
+    from sartmd_sym.cli import main
+    from sartmd_sym.config import load_config
+
+    g = _burst_g()
+    _write_burst(tmp_path, g)
+    runs = {}
+    for name in ("burst.csv", "burst.AT2"):
+        toml = _record_toml(tmp_path, name)
+        out = tmp_path / f"{name}.json"
+        assert main(["simulate", str(toml), "--json", str(out)]) == 0
+        runs[name] = (json.loads(out.read_text()), simulate(load_config(toml)))
+    (j_csv, r_csv), (j_at2, r_at2) = runs["burst.csv"], runs["burst.AT2"]
+    assert j_csv == j_at2 and len(j_csv["floors"]) == 3
+    assert r_csv.stats == r_at2.stats
+    assert j_csv["floors"] == r_csv.floor_summary()["floors"]
+    assert j_csv["primary"] == r_csv.summary()["primary"]
+
+    tk = np.arange(len(g)) * REC_DT
+    a_k = g * 9.80665
+    ag = lambda tt: np.interp(tt, tk, a_k, right=0.0)  # noqa: E731
+    mass = np.array(MASSES + [TMD["mass"]])
+    q = _against_reference(r_csv, lambda tt: -mass * ag(tt), floors_absolute=ag)
+    assert np.max(np.abs(q[2])) > 1e-3  # the roof moves by millimetres: the test is not of zeros
+    t = r_csv.history["t"]
+    assert t[-1] > tk[-1] + 0.4  # and the free vibration after the record's end is compared too
+
+    doubled = simulate(load_config(_record_toml(tmp_path, "burst.AT2", scale=2.0)), record=False)
+    assert doubled.stats == {k: 2.0 * v for k, v in r_at2.stats.items()}
+
+
+# --------------------------------------------------------------------------- batch and sweep
+
+OTHER_MASSES = [1800.0, 1500.0, 1200.0]
+
+
+def _expected_row(cfg):
+    """The batch columns of one configuration from ``simulate`` (and its uncontrolled run)."""
+    res = simulate(cfg, record=False)
+    ref = simulate(uncontrolled(cfg), record=False)
+    s, fs = res.summary(), res.floor_summary()
+    row = {f"{block}.{k}": v for block in ("primary", "absorber") for k, v in s[block].items()}
+    row.update({f"pi.{k}": v for k, v in performance_indices(res, ref).items()})
+    for i, (fl, dr) in enumerate(zip(fs.get("floors", []), fs.get("drifts", []))):
+        row.update({f"floor{i + 1}.x_max_cm": fl["x_max_cm"], f"floor{i + 1}.a_max_cm_s2": fl["a_max_cm_s2"],
+                    f"drift{i + 1}.max_cm": dr["max_cm"]})
+    return row, res, ref
+
+
+@pytest.fixture(scope="module")
+def frame_batch():
+    """Four TMD designs on two 3-storey frames (host floors 3, 2, 3, 1) under base motion."""
+    import pandas as pd
+
+    from sartmd_sym.batch import simulate_batch
+
+    base = config_from_dict(_doc({"kind": "base_harmonic", "amplitude": 0.8, "frequency": 2.5}, t_end=0.5))
+    designs = pd.DataFrame({"absorber.mass": [60.0, 80.0, 100.0, 80.0], "absorber.floor": [3, 2, 3, 1],
+                            "structure.masses": [MASSES, OTHER_MASSES, MASSES, MASSES]})
+    return base, designs, simulate_batch(designs, base)
+
+
+def test_batch_of_frames_equals_simulate_row_by_row(frame_batch):
+    """Bit-identical: a frame row is prepared as ``simulate`` prepares it (``with_overrides``,
+    ``prepare``) and run by the same compiled ``integrator._loop`` (the lane kernel refuses frames
+    and ground motion, so ``kernel="lanes"`` runs them there too); the columns are the same
+    operations on the same statistics."""
+    from sartmd_sym.batch import result_columns, simulate_batch
+    from sartmd_sym.config import with_overrides
+
+    base, designs, out = frame_batch
+    assert list(out.columns) == list(designs.columns) + result_columns(base)
+    assert out.attrs["uncontrolled_runs"] == 2  # one per structure, whatever the host floor
+    for i in range(len(designs)):
+        cfg = with_overrides(base, {c: designs.iloc[i][c] for c in designs.columns}
+                             | {"absorber.floor": int(designs.iloc[i]["absorber.floor"])})
+        want, res, ref = _expected_row(cfg)
+        assert {k: out.iloc[i][k] for k in want} == want, i
+        host = f"x{cfg.host_floor}"  # the PIs: the host floor against the same floor uncontrolled
+        assert out.iloc[i]["pi.d_max"] == res.stats[f"{host}_max"] / ref.stats[f"{host}_max"]
+    assert out.iloc[3]["pi.d_max"] != out.iloc[3]["primary.x_max_cm"] / (100 * ref.stats["x3_max"])
+    import pandas as pd
+
+    pd.testing.assert_frame_equal(simulate_batch(designs, base, kernel="lanes"), out, check_exact=True)
+
+
+def test_batch_rows_of_another_storey_count_are_refused(frame_batch):
+    import pandas as pd
+
+    from sartmd_sym.batch import BatchError, simulate_batch
+
+    base, _, _ = frame_batch
+    designs = pd.DataFrame({"structure.masses": [MASSES, [1000.0, 1000.0]],
+                            "structure.stiffnesses": [STIFF, [1e6, 1e6]]}, index=["a", "b"])
+    with pytest.raises(BatchError) as info:
+        simulate_batch(designs, base)
+    assert info.value.row == "b" and info.value.field == "structure.masses"
+    assert "\n" not in str(info.value) and "separate batches" in str(info.value)
+
+
+def test_ground_motion_on_an_sdof_host_batches_as_simulate():
+    """The lane kernel has no ground input: ground motion on the SDOF host runs in the scalar
+    loop whatever the kernel asked (it ran the ground acceleration as a force before)."""
+    import pandas as pd
+
+    from sartmd_sym.batch import simulate_batch
+    from sartmd_sym.config import with_overrides
+
+    base = config_from_dict({"primary": {"mass": 1000.0, "stiffness": 4e6, "damping_ratio": 0.02},
+                             "absorber": dict(TMD, mass=20.0, stiffness=7.5e4),
+                             "excitation": {"kind": "base_harmonic", "amplitude": 0.5, "frequency": 9.0},
+                             "simulation": {"t_end": 0.3, "dt": 1e-3}})
+    designs = pd.DataFrame({"absorber.mass": np.linspace(10.0, 30.0, 3)})
+    out = simulate_batch(designs, base, kernel="lanes")
+    for i, m in enumerate(designs["absorber.mass"]):
+        want, _, _ = _expected_row(with_overrides(base, {"absorber.mass": float(m)}))
+        assert {k: out.iloc[i][k] for k in want} == want
+
+
+def test_sweep_of_a_frame(tmp_path, frame_batch):
+    """``sartmd sweep`` over a frame: the results file is ``simulate_batch`` of its design table."""
+    import json
+
+    import pandas as pd
+
+    from sartmd_sym.batch import designs_from_axes, simulate_batch
+    from sartmd_sym.sweep import main_sweep, read_table
+
+    base, _, _ = frame_batch
+    axes = {"absorber.mass": [60.0, 100.0], "absorber.floor": [2, 3]}
+    (tmp_path / "sweep.toml").write_text(
+        "[axes]\n" + "".join(f"{json.dumps(k)} = {v}\n" for k, v in axes.items())
+        + '[base.structure]\nkind = "shear_frame"\n'
+        + f"masses = {MASSES}\nstiffnesses = {STIFF}\ndamping_ratios = {ZETA}\n"
+        + "[base.absorber]\n" + "".join(f"{k} = {json.dumps(v)}\n" for k, v in TMD.items())
+        + '[base.excitation]\nkind = "base_harmonic"\namplitude = 0.8\nfrequency = 2.5\n'
+        + "[base.simulation]\nt_end = 0.5\ndt = 0.001\n")
+    assert main_sweep([str(tmp_path / "sweep.toml"), "--out", str(tmp_path / "out"), "--format", "csv"]) == 0
+    got = read_table(tmp_path / "out" / "results.csv").drop(columns="design_id")
+    want = simulate_batch(designs_from_axes(axes), base)
+    # CSV writes 60.0 as 60 (%.17g): the axis reads back as integers, the same values
+    pd.testing.assert_frame_equal(got, want.reset_index(drop=True), check_exact=True, check_dtype=False)
+    assert "floor3.a_max_cm_s2" in got.columns and "drift1.max_cm" in got.columns
+
+
+def test_batch_reference_of_a_force_is_forced_where_the_row_is():
+    """A force without ``excitation.floor`` acts on the host floor: a row on floor 2 divides by the
+    uncontrolled frame forced on floor 2 (not the roof's reference of a row on floor 3)."""
+    import dataclasses
+
+    import pandas as pd
+
+    from sartmd_sym.batch import simulate_batch
+    from sartmd_sym.config import with_overrides
+
+    base = config_from_dict(_doc({"kind": "harmonic", "amplitude": 500.0, "frequency": 2.5}, t_end=0.5))
+    out = simulate_batch(pd.DataFrame({"absorber.floor": [2, 3]}), base)
+    assert out.attrs["uncontrolled_runs"] == 2
+    for i, j in enumerate((2, 3)):
+        cfg = with_overrides(base, {"absorber.floor": j})
+        res = simulate(cfg, record=False)
+        ex = dataclasses.replace(cfg.excitation, floor=j)
+        ref = simulate(dataclasses.replace(uncontrolled(cfg), excitation=ex), record=False)
+        assert out.iloc[i]["pi.d_max"] == res.stats[f"x{j}_max"] / ref.stats[f"x{j}_max"]
