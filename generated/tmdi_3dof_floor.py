@@ -159,12 +159,16 @@ def rhs_lanes(t, x, u, p, out):
 @njit(cache=True)
 def rhs(t, x, u, p):
     """dx/dt (float64[2n]), a new array."""
+    if len(x) < 6 or len(u) < 3 or len(p) < 7:
+        raise ValueError("x, u or p shorter than STATES (6), INPUTS (3), PARAMS (7)")
     return rhs_out(t, x, u, p, np.empty(6))
 
 
 @njit(cache=True)
 def accelerations(t, x, u, p):
     """Generalized accelerations q'' (float64[n])."""
+    if len(x) < 6 or len(u) < 3 or len(p) < 7:
+        raise ValueError("x, u or p shorter than STATES (6), INPUTS (3), PARAMS (7)")
     s_x = x[0]
     s_u = x[2]
     s_x_dot = x[3]
@@ -263,6 +267,8 @@ def mass_forcing(t, x, u, p, Mo, Fo):
 @njit(cache=True)
 def mass_matrix(t, x, u, p):
     """Mass matrix M (float64[n, n])."""
+    if len(x) < 6 or len(u) < 3 or len(p) < 7:
+        raise ValueError("x, u or p shorter than STATES (6), INPUTS (3), PARAMS (7)")
     p_M_p = p[0]
     p_m = p[3]
     p_b = p[4]
@@ -283,6 +289,8 @@ def mass_matrix(t, x, u, p):
 @njit(cache=True)
 def forcing(t, x, u, p):
     """Forcing F (float64[n]): M q'' = F."""
+    if len(x) < 6 or len(u) < 3 or len(p) < 7:
+        raise ValueError("x, u or p shorter than STATES (6), INPUTS (3), PARAMS (7)")
     s_x = x[0]
     s_u = x[2]
     s_x_dot = x[3]
@@ -305,6 +313,8 @@ def forcing(t, x, u, p):
 @njit(cache=True)
 def kinetic_energy(t, x, u, p):
     """Kinetic energy T (J), in the ground's frame (x_g_dot = 0)."""
+    if len(x) < 6 or len(u) < 3 or len(p) < 7:
+        raise ValueError("x, u or p shorter than STATES (6), INPUTS (3), PARAMS (7)")
     s_x_dot = x[3]
     s_x_r_dot = x[4]
     s_u_dot = x[5]
@@ -323,6 +333,8 @@ def kinetic_energy(t, x, u, p):
 @njit(cache=True)
 def potential_energy(t, x, u, p):
     """Potential energy U (J)."""
+    if len(x) < 6 or len(u) < 3 or len(p) < 7:
+        raise ValueError("x, u or p shorter than STATES (6), INPUTS (3), PARAMS (7)")
     s_x = x[0]
     s_u = x[2]
     p_K_p = p[1]
@@ -334,6 +346,8 @@ def potential_energy(t, x, u, p):
 @njit(cache=True)
 def power_external(t, x, u, p):
     """Power of the external force P_ext (W)."""
+    if len(x) < 6 or len(u) < 3 or len(p) < 7:
+        raise ValueError("x, u or p shorter than STATES (6), INPUTS (3), PARAMS (7)")
     s_x_dot = x[3]
     i_P = u[0]
     value = i_P*s_x_dot
@@ -343,6 +357,8 @@ def power_external(t, x, u, p):
 @njit(cache=True)
 def power_dissipation(t, x, u, p):
     """Power of the dashpots P_diss (W, <= 0)."""
+    if len(x) < 6 or len(u) < 3 or len(p) < 7:
+        raise ValueError("x, u or p shorter than STATES (6), INPUTS (3), PARAMS (7)")
     s_x_dot = x[3]
     s_u_dot = x[5]
     p_C_p = p[2]
@@ -354,6 +370,8 @@ def power_dissipation(t, x, u, p):
 @njit(cache=True)
 def power_actuator(t, x, u, p):
     """Power the actuator of the specified inputs feeds in, P_act = -dL/dt at fixed x (W)."""
+    if len(x) < 6 or len(u) < 3 or len(p) < 7:
+        raise ValueError("x, u or p shorter than STATES (6), INPUTS (3), PARAMS (7)")
     value = 0
     return value
 
@@ -361,6 +379,8 @@ def power_actuator(t, x, u, p):
 @njit(cache=True)
 def actuator_force(t, x, u, p):
     """Force the actuator of the tunable input must exert on it, F = dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = F r_dot (N; 0 without a tunable)."""
+    if len(x) < 6 or len(u) < 3 or len(p) < 7:
+        raise ValueError("x, u or p shorter than STATES (6), INPUTS (3), PARAMS (7)")
     value = 0
     return value
 
@@ -368,9 +388,20 @@ def actuator_force(t, x, u, p):
 @njit(cache=True)
 def effective_mass(t, x, u, p):
     """Inertia coefficient of the last coordinate, M[n-1, n-1] (kg): the absorber's effective mass M̄ (the primary's mass for an SDOF model)."""
+    if len(x) < 6 or len(u) < 3 or len(p) < 7:
+        raise ValueError("x, u or p shorter than STATES (6), INPUTS (3), PARAMS (7)")
     p_m = p[3]
     p_b = p[4]
     value = p_b + p_m
+    return value
+
+
+@njit(cache=True)
+def actuator_force_at(t, x, u, p, a):
+    """Force the actuator of the tunable input must exert on it, F = dU/dr - dT/dr (+ d/dt dT/dr_dot) for r the tunable's input, so P_act = F r_dot (N; 0 without a tunable) at given accelerations a = q'' (float64[n])."""
+    if len(x) < 6 or len(u) < 3 or len(p) < 7:
+        raise ValueError("x, u or p shorter than STATES (6), INPUTS (3), PARAMS (7)")
+    value = 0
     return value
 
 
