@@ -106,3 +106,18 @@ def test_record_interpolation():
 
 def test_startup_frequency_before_start():
     assert ex.frequency_hz(-0.1, ex.STARTUP, startup()) == 0.0
+
+
+def test_jennings_envelope_multiplies_the_stationary_sample():
+    """The enveloped record is the stationary one (same seed) times Jennings et al.'s shape:
+    (t/t1)² before t1, 1 up to t2, exp(−decay (t − t2)) after — sample by sample, exactly."""
+    from sartmd_sym.runtime.excitation import kanai_tajimi_record
+
+    args = dict(omega_g=15.6, zeta_g=0.6, s0=0.01, seed=4, fs=200.0, duration=10.0)
+    flat = kanai_tajimi_record(**args)
+    env = kanai_tajimi_record(**args, envelope="jennings", t1=2.0, t2=6.0, decay=0.8)
+    t = np.arange(len(flat)) / 200.0
+    shape = np.where(t < 2.0, (t / 2.0) ** 2, np.where(t <= 6.0, 1.0, np.exp(-0.8 * (t - 6.0))))
+    assert np.array_equal(env, flat * shape)
+    assert env[0] == 0.0 and np.array_equal(env[(t >= 2.0) & (t <= 6.0)], flat[(t >= 2.0) & (t <= 6.0)])
+    assert abs(env[-1]) <= math.exp(-0.8 * 4.0) * np.max(np.abs(flat)) + 1e-300
