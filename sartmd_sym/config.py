@@ -1777,6 +1777,10 @@ _AT2_OLD = re.compile(r"^\s*([0-9]+)\s+([0-9.eE+-]+)\s+NPTS", re.IGNORECASE)
 def _parse_at2(fld: str, path: Path, text: str) -> tuple[np.ndarray, float]:
     lines = text.splitlines()
     _require(len(lines) >= 4, fld, f"AT2 record {str(path)!r} needs 4 header lines (got {len(lines)} lines)")
+    units = re.search(r"UNITS\s+OF\s+([A-Z0-9/*^ .-]+)", lines[2].upper())
+    _require(units is None or units.group(1).split()[0].rstrip(".,;") == "G", fld,
+             f"AT2 header line 3 of {str(path)!r} gives the units as {units.group(1).strip() if units else ''!r}; "
+             "only acceleration in g is read")
     head = _AT2_HEAD.search(lines[3]) or _AT2_OLD.search(lines[3])
     _require(head is not None, fld, f"AT2 header line 4 of {str(path)!r} does not give NPTS and DT "
                                     f"(got {_safe_repr(lines[3].strip(), 80)})")

@@ -243,6 +243,8 @@ BAD_RECORDS = [
     ("nan.csv", "0,1\n0.01,nan\n0.02,1\n", "non-finite"),
     ("steps.csv", "0,1\n0.01,2\n0.03,1\n", "not uniform"),
     ("bad.AT2", "A\nB\nC\nNPTS= 4, DT= 0.01 SEC\n0.1 0.2 0.3\n", "NPTS = 4"),
+    ("cms.AT2", "A\nB\nACCELERATION TIME SERIES IN UNITS OF CM/S/S\nNPTS= 3, DT= 0.01 SEC\n0.1 0.2 0.3\n",
+     "only acceleration in g"),
 ]
 
 
