@@ -30,7 +30,8 @@ t = dynamicsymbols._t
 #: Codegen options; they are part of the hash.
 OPTIONS = {"numba": "njit(cache=True)", "rhs_out": "inline always", "cse": "per function",
            "solve": "closed-form on M, F (n <= 2), else Gaussian elimination", "template": 3,
-           "rhs_lanes": "structure of arrays (entry, lane), a loop over the lanes"}
+           "rhs_lanes": "structure of arrays (entry, lane), a loop over the lanes",
+           "actuator_force_lanes": "as rhs_lanes"}
 #: rhs_out is inlined into its callers at Numba IR level: the integrator calls it four times a
 #: step, and an out-of-line call with array arguments costs more than the arithmetic.
 RHS_DECORATOR = '@njit(cache=True, inline="always")'
@@ -39,21 +40,25 @@ RHS_DECORATOR = '@njit(cache=True, inline="always")'
 _ENTRY = re.compile(r"\b(x|u|p|out)\[(\d+)\]")
 
 
-def _lanes_function(lay: Layout, body: list[str], n: int) -> str:
+def _lanes_function(lay: Layout, body: list[str], n: int, name: str = "rhs_lanes",
+                    doc: str = "``rhs_out`` for every lane l: x (2n, L), u (n_u, L), p (n_p, L) -> out (2n, L).",
+                    scalar: str = "rhs_out(t, x[:, l], u[:, l], p[:, l], out[:, l])",
+                    store: tuple[str, ...] = ()) -> str:
     """``rhs_lanes``: ``rhs_out`` on structure-of-arrays ``(entry, lane)`` arrays, one loop over
     the lanes whose body is the straight-line right-hand side with every entry indexed
     ``[entry, l]`` -- the loop LLVM vectorizes, a lane per SIMD element (the lane count is a
     run-time trip count so that the loop vectorizer, not full unrolling, gets it). A model
-    solved by Gaussian elimination (n > 2, local arrays) calls ``rhs_out`` on each lane's column."""
-    head = ["", "", RHS_DECORATOR, "def rhs_lanes(t, x, u, p, out):",
-            '    """``rhs_out`` for every lane l: x (2n, L), u (n_u, L), p (n_p, L) -> out (2n, L)."""']
+    solved by Gaussian elimination (n > 2, local arrays) calls ``rhs_out`` on each lane's column.
+    ``name``, ``doc``, ``scalar`` (the per-column call) and ``store`` (lines after the body, per
+    lane) make the lane form of another generated function (``actuator_force_lanes``)."""
+    head = ["", "", RHS_DECORATOR, f"def {name}(t, x, u, p, out):", f'    """{doc}"""']
     if n > 2:
         return "\n".join(head + ["    for l in range(x.shape[1]):",
-                                 "        rhs_out(t, x[:, l], u[:, l], p[:, l], out[:, l])",
+                                 f"        {scalar}",
                                  "    return out"])
     used = set(_LOCAL.findall("\n".join(body)))
     unpack = [line for line in lay.unpack if line.split("=")[0].strip() in used]
-    inner = ["    " + _ENTRY.sub(r"\1[\2, l]", line) for line in unpack + body]
+    inner = ["    " + _ENTRY.sub(r"\1[\2, l]", line) for line in unpack + body] + ["    " + line for line in store]
     return "\n".join(head + ["    for l in range(x.shape[1]):"] + inner + ["    return out"])
 
 
@@ -471,6 +476,12 @@ def module_source(derived: DerivedModel, device=None, law=None) -> str:
     for fname, (doc, expr) in scalars.items():
         pre = mf_lines + solve if fname in needs_acc else []
         parts.append(_function(fname, doc, lay, pre + _emit([("value", expr)]), "value"))
+        if fname == "actuator_force":  # the lane kernel's budget and limits: every lane at once
+            parts.append(_lanes_function(
+                lay, pre + _emit([("value", expr)]), n, name="actuator_force_lanes",
+                doc="``actuator_force`` for every lane l: x (2n, L), u (n_u, L), p (n_p, L) -> out (L).",
+                scalar="out[l] = actuator_force(t, x[:, l], u[:, l], p[:, l])",
+                store=("    out[l] = value",)))
     if law_text:
         parts.append(law_text)
     return "\n".join(parts) + "\n"

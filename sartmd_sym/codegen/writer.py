@@ -84,6 +84,8 @@ DISPATCHED = (
     ("device_mass", "s, p", "The device's effective mass M̄(s) (kg).", True),
     ("device_damping", "s, sdot, p", "The device's effective damping C̄(s, ṡ) (N s/m).", True),
     ("actuator_force", "t, x, u, p", "Force on the tunable's input, F = dU/dr - dT/dr (N).", False),
+    ("actuator_force_lanes", "t, x, u, p, out", "``actuator_force`` of model ``MODELS[model_id]`` for "
+     "every lane (column) of structure-of-arrays x, u, p into ``out`` (one per lane).", False),
 )
 
 
@@ -109,7 +111,7 @@ def dispatch_source(sources: dict[str, str], has_law: dict[str, bool], digest: s
             lines.append(f"    {'if' if first else 'elif'} model_id == {i}:")
             lines.append(f"        return {n}.{fname}({args})")
             first = False
-        fallback = {"rhs_out": "out", "rhs_lanes": "out", "mass_forcing": "Fo"}.get(fname, "math.nan")
+        fallback = {"rhs_out": "out", "rhs_lanes": "out", "actuator_force_lanes": "out", "mass_forcing": "Fo"}.get(fname, "math.nan")
         lines.append(f"    return {fallback}")
         functions.append("\n".join(lines))
     return DISPATCH.format(digest=digest, imports="\n".join(f"from . import {n}" for n in names),

@@ -171,10 +171,9 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     K1, K2, K3, K4, ZT = (np.empty((m, L)), np.empty((m, L)), np.empty((m, L)), np.empty((m, L)),
                           np.empty((m, L)))
     U = np.zeros((n_in, L))
-    ucol = np.zeros(n_in)
+    FA = np.empty(L)  # the lanes' actuator forces
     SD = np.empty(L)  # the lanes' actuator rates in a stage
     PT = np.ascontiguousarray(p.T)  # each lane's parameters as a row (the scalar calls take them)
-    zcol = np.empty(m)
     prev = np.zeros((n3, L))
     prev2 = np.zeros((n3, L))
     alive = np.ones(L, np.bool_)
@@ -187,16 +186,31 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     n_upd = np.zeros(L, np.int64)
     f_d = np.full(L, math.nan)
 
-    # the STFT tuners' sliding DFTs (lane by lane: their own window, band and length)
+    # the STFT tuners' sliding DFTs (lane by lane: their own window, band and length). The tables
+    # cost O(angles x window) sines and cosines: built once per distinct (window, nfft, band) in
+    # the group (``src[l]``: the lane whose tables lane l copies), not twice per lane
     w_max = 1
     for l in range(L):
         w_max = max(w_max, n_win[l])
+    src = np.empty(L, np.int64)
+    for l in range(L):
+        cp = cps[l]
+        src[l] = l
+        for k in range(l):
+            if (src[k] == k and n_win[k] == n_win[l] and cps[k].nfft == cp.nfft
+                    and cps[k].k_lo == cp.k_lo and cps[k].k_hi == cp.k_hi):
+                src[l] = k
+                break
+    tables = []
     a_max = 1
     b_max = 1
     for l in range(L):
+        if src[l] != l:
+            continue
         cp = cps[l]
         rot, tail, E, idx = stft.sliding_setup(max(n_win[l], 1), max(cp.nfft, 1), cp.k_lo,
                                                max(cp.k_hi, cp.k_lo))
+        tables.append((l, rot, tail, E, idx))
         a_max = max(a_max, rot.shape[1])
         b_max = max(b_max, idx.shape[0])
     ROT = np.zeros((L, 2, a_max))
@@ -205,16 +219,16 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     IDX = np.zeros((L, b_max, 3), np.int64)
     n_ang = np.zeros(L, np.int64)
     n_bin = np.zeros(L, np.int64)
-    for l in range(L):
-        cp = cps[l]
-        rot, tail, E, idx = stft.sliding_setup(max(n_win[l], 1), max(cp.nfft, 1), cp.k_lo,
-                                               max(cp.k_hi, cp.k_lo))
-        n_ang[l] = rot.shape[1]
-        n_bin[l] = idx.shape[0]
-        ROT[l, :, :n_ang[l]] = rot
-        TAIL[l, :, :n_ang[l]] = tail
-        EE[l, :, :n_ang[l]] = E
-        IDX[l, :n_bin[l]] = idx
+    for k, rot, tail, E, idx in tables:
+        for l in range(L):
+            if src[l] != k:
+                continue
+            n_ang[l] = rot.shape[1]
+            n_bin[l] = idx.shape[0]
+            ROT[l, :, :n_ang[l]] = rot
+            TAIL[l, :, :n_ang[l]] = tail
+            EE[l, :, :n_ang[l]] = E
+            IDX[l, :n_bin[l]] = idx
     # one STFT for the whole group when every lane's is the same analysis of the excitation
     shared = has_tunable
     for l in range(L):
@@ -299,7 +313,7 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                         n_upd[l] += 1
 
         _stage(model_id, t, Z, f0, cmd, p, U, K1, tau, rate, scale, limits, any_limits, fmax, pmax,
-               ucol, PT, zcol, SD, n2, ti, ri, ai, fi, has_tunable)
+               FA, SD, n2, ti, ri, ai, fi, has_tunable)
         # statistics at t: every lane alive and one peak mode -> loops over the lanes that
         # vectorize (branch-free selects, the same comparisons as integrator._loop); else lane
         # by lane
@@ -343,10 +357,10 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                     for l in range(L):
                         prev2[j + 2, l] = prev[j + 2, l]
                         prev[j, l], prev[j + 1, l], prev[j + 2, l] = Z[c, l], Z[n + c, l], K1[n + c, l]
-        for l in range(L):
-            if not alive[l]:
-                continue
-            if not fast:
+        if not fast:  # lane by lane: a lane whose state is no longer finite stops here
+            for l in range(L):
+                if not alive[l]:
+                    continue
                 finite = True
                 for j in range(m):
                     if not math.isfinite(Z[j, l]) or not math.isfinite(K1[j, l]):
@@ -385,23 +399,28 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                         j = 3 * c
                         prev2[j + 2, l] = prev[j + 2, l]
                         prev[j, l], prev[j + 1, l], prev[j + 2, l] = Z[c, l], Z[n + c, l], K1[n + c, l]
-            if has_tunable:  # U holds the inputs at (t, z) from the k1 stage
-                for j in range(m):
-                    zcol[j] = Z[j, l]
-                for j in range(n_in):
-                    ucol[j] = U[j, l]
-                f_act = dispatch.actuator_force(model_id, t, zcol, ucol, PT[l])
-                p_act = f_act * (ucol[ri] if ri >= 0 else K1[n2, l] * scale[l])
-                if step < n_steps:
-                    b = core.INFO_BUDGET
-                    info[b, l] = max(info[b, l], abs(f_act))
-                    info[b + 1, l] = max(info[b + 1, l], abs(p_act))
-                    info[b + 2, l] += abs(p_act) * dt
-                    info[b + 3, l] += p_act * dt
-                    if limits[l]:
-                        sd = (cmd[l] - Z[n2, l]) / tau[l]
-                        if abs(K1[n2, l]) < abs(min(max(sd, -rate[l]), rate[l])):
-                            info[b + 4, l] += dt
+        if has_tunable and step < n_steps:  # U holds the inputs at (t, z) from the k1 stage
+            # the actuator's budget of the live lanes, every lane at once (selects)
+            dispatch.actuator_force_lanes(model_id, t, Z, U, p, FA)
+            b = core.INFO_BUDGET
+            for l in range(L):
+                live = alive[l]
+                f_act = FA[l]
+                p_act = f_act * (U[ri, l] if ri >= 0 else K1[n2, l] * scale[l])
+                v = max(info[b, l], abs(f_act))
+                info[b, l] = v if live else info[b, l]
+                v = max(info[b + 1, l], abs(p_act))
+                info[b + 1, l] = v if live else info[b + 1, l]
+                v = info[b + 2, l] + abs(p_act) * dt
+                info[b + 2, l] = v if live else info[b + 2, l]
+                v = info[b + 3, l] + p_act * dt
+                info[b + 3, l] = v if live else info[b + 3, l]
+            if any_limits:
+                for l in range(L):
+                    sd = (cmd[l] - Z[n2, l]) / tau[l]
+                    slow = abs(K1[n2, l]) < abs(min(max(sd, -rate[l]), rate[l]))
+                    v = info[b + 4, l] + dt
+                    info[b + 4, l] = v if alive[l] & limits[l] & slow else info[b + 4, l]
         if step == n_steps:
             break
         fh = exc.force(t + h2, exc_kind, e, rec)
@@ -410,17 +429,17 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
             for l in range(L):
                 ZT[j, l] = Z[j, l] + h2 * K1[j, l]
         _stage(model_id, t + h2, ZT, fh, cmd, p, U, K2, tau, rate, scale, limits, any_limits, fmax,
-               pmax, ucol, PT, zcol, SD, n2, ti, ri, ai, fi, has_tunable)
+               pmax, FA, SD, n2, ti, ri, ai, fi, has_tunable)
         for j in range(m):
             for l in range(L):
                 ZT[j, l] = Z[j, l] + h2 * K2[j, l]
         _stage(model_id, t + h2, ZT, fh, cmd, p, U, K3, tau, rate, scale, limits, any_limits, fmax,
-               pmax, ucol, PT, zcol, SD, n2, ti, ri, ai, fi, has_tunable)
+               pmax, FA, SD, n2, ti, ri, ai, fi, has_tunable)
         for j in range(m):
             for l in range(L):
                 ZT[j, l] = Z[j, l] + dt * K3[j, l]
         _stage(model_id, t + dt, ZT, f1, cmd, p, U, K4, tau, rate, scale, limits, any_limits, fmax,
-               pmax, ucol, PT, zcol, SD, n2, ti, ri, ai, fi, has_tunable)
+               pmax, FA, SD, n2, ti, ri, ai, fi, has_tunable)
         f0 = f1
         for j in range(m):
             for l in range(L):
@@ -475,7 +494,7 @@ def _parabola_peak(y0, y1, y2):  # pragma: no cover - compiled
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits, fmax, pmax,
-           ucol, PT, zcol, SD, n2, ti, ri, ai, fi, has_tunable):  # pragma: no cover - compiled
+           FA, SD, n2, ti, ri, ai, fi, has_tunable):  # pragma: no cover - compiled
     """dz/dt of every lane (``integrator._deriv``): the actuator's rate and the model's inputs,
     then the generated right-hand side on each lane's column — the loop LLVM vectorizes."""
     L = Z.shape[1]
@@ -493,26 +512,19 @@ def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_li
             if ai >= 0:
                 U[ai, l] = sddot * scale[l]
             SD[l] = sdot
-        if any_limits:  # force/power limits: lane by lane (integrator._limited_rate)
+        if any_limits:  # force/power limits (integrator._limited_rate) as selects, every lane
+            dispatch.actuator_force_lanes(model_id, t, Z, U, p, FA)
             for l in range(L):
-                if not limits[l]:
-                    continue
-                for j in range(n2 + 1):
-                    zcol[j] = Z[j, l]
-                for j in range(U.shape[0]):
-                    ucol[j] = U[j, l]
-                f = dispatch.actuator_force(model_id, t, zcol, ucol, PT[l])
+                f = FA[l]
                 sdot = SD[l]
-                limited = sdot
-                if abs(f) > fmax[l] and f * sdot > 0.0:
-                    limited = 0.0
-                else:
-                    work = abs(f) * scale[l]
-                    if work * abs(sdot) > pmax[l]:
-                        cap = pmax[l] / work
-                        limited = cap if sdot > 0.0 else -cap
-                if limited != sdot and ai >= 0:
-                    U[ai, l] = 0.0
+                work = abs(f) * scale[l]
+                cap = pmax[l] / work  # used only where the power limit holds (then work > 0)
+                powered = cap if sdot > 0.0 else -cap
+                limited = powered if work * abs(sdot) > pmax[l] else sdot
+                limited = 0.0 if (abs(f) > fmax[l]) & (f * sdot > 0.0) else limited
+                limited = limited if limits[l] else sdot
+                if ai >= 0:
+                    U[ai, l] = 0.0 if limits[l] & (limited != sdot) else U[ai, l]
                 SD[l] = limited
         if ri >= 0:
             for l in range(L):
