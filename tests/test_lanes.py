@@ -122,3 +122,24 @@ def test_shared_stft_of_the_excitation_is_each_lane_s_own(base):
     got = simulate_batch(d, base, kernel="lanes")
     pd.testing.assert_frame_equal(got, simulate_batch(d, base, kernel="scalar"), check_exact=True)
     assert got["tuner_updates"].min() > 0 and got["primary.x_max_cm"].nunique() == n
+
+
+def test_hermite_bound_caps_every_interior_candidate():
+    """The lane kernel skips a group's Hermite peaks when no lane's `_hermite_bound` exceeds its
+    running peak: exact only if the bound caps the computed peak (interior candidates included)."""
+    rng = np.random.default_rng(3)
+    scales = 10.0 ** rng.uniform(-12, 12, (4000, 1))
+    cases = list(rng.standard_normal((4000, 4)) * scales)
+    # near-harmonic steps (the kernel's case: small a and b), a = 0 and b = 0
+    h = rng.uniform(1e-3, 0.3, 2000)
+    ph = rng.uniform(0, 2 * np.pi, 2000)
+    cases += list(np.stack([np.sin(ph), h * np.cos(ph), np.sin(ph + h), h * np.cos(ph + h)], 1))
+    cases += [(1.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 0.0), (1.0, 1.0, 2.0, 1.0), (0.5, 3.0, 0.2, -3.0)]
+    hits = 0
+    for c in cases:
+        c = tuple(float(v) for v in c)
+        peak = lanes._hermite_peak(*c)
+        ends = max(abs(c[0]), abs(c[2]))
+        assert peak <= max(ends, lanes._hermite_bound(*c)), c
+        hits += peak > ends
+    assert hits > 100  # interior extrema do occur in the cases

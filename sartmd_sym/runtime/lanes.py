@@ -332,6 +332,8 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
             parabola = peaks0 and step >= 2
             for c in range(n):
                 j = 3 * c
+                need_q = 0  # lanes whose Hermite peak of q (of q̇) might exceed their running peak
+                need_v = 0
                 for l in range(L):
                     r0, r1, r2 = Z[c, l], Z[n + c, l], K1[n + c, l]
                     s0, s1, s2 = stats[j, l], stats[j + 1, l], stats[j + 2, l]
@@ -345,14 +347,27 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                     stats[n3 + j + 1, l] += r1 * r1
                     stats[n3 + j + 2, l] += r2 * r2
                     if hermite:
-                        a = _hermite_peak(prev[j, l], prev[j + 1, l] * dt, r0, r1 * dt)
-                        s0 = a if a > s0 else s0
-                        a = _hermite_peak(prev[j + 1, l], prev[j + 2, l] * dt, r1, r2 * dt)
-                        s1 = a if a > s1 else s1
+                        bound = _hermite_bound(prev[j, l], prev[j + 1, l] * dt, r0, r1 * dt)
+                        need_q += 1 if bound > s0 else 0
+                        bound = _hermite_bound(prev[j + 1, l], prev[j + 2, l] * dt, r1, r2 * dt)
+                        need_v += 1 if bound > s1 else 0
                     if parabola:
                         a = _parabola_peak(prev2[j + 2, l], prev[j + 2, l], r2)
                         s2 = a if a > s2 else s2
                     stats[j, l], stats[j + 1, l], stats[j + 2, l] = s0, s1, s2
+                # the Hermite peaks, only when some lane's might count (`_hermite_bound`): the
+                # maxima are those of integrator._loop (max is order-free on finite values)
+                if need_q > 0:
+                    for l in range(L):
+                        a = _hermite_peak(prev[j, l], prev[j + 1, l] * dt, Z[c, l], Z[n + c, l] * dt)
+                        s0 = stats[j, l]
+                        stats[j, l] = a if a > s0 else s0
+                if need_v > 0:
+                    for l in range(L):
+                        a = _hermite_peak(prev[j + 1, l], prev[j + 2, l] * dt, Z[n + c, l],
+                                          K1[n + c, l] * dt)
+                        s1 = stats[j + 1, l]
+                        stats[j + 1, l] = a if a > s1 else s1
                 if peaks0:
                     for l in range(L):
                         prev2[j + 2, l] = prev[j + 2, l]
@@ -481,6 +496,17 @@ def _hermite_peak(p0, m0, p1, m1):  # pragma: no cover - compiled
     v = abs((b * s + m0) * s + p0)
     best = v if (a == 0.0) & (b != 0.0) & (0.0 < s) & (s < 1.0) & (v > best) else best
     return best
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _hermite_bound(p0, m0, p1, m1):  # pragma: no cover - compiled
+    """An upper bound of every interior candidate ``_hermite_peak`` computes (the same a and b):
+    for 0 < s < 1 each rounded step of abs(((a s + b) s + m0) s + p0) stays below the rounded
+    partial sums of |a| + |b| + |m0| + |p0| (rounding is monotone, |x s| <= |x|). Its peak can
+    therefore raise a running maximum only where this bound exceeds it; inf on overflow."""
+    a = 2.0 * (p0 - p1) + m0 + m1
+    b = 3.0 * (p1 - p0) - 2.0 * m0 - m1
+    return ((abs(a) + abs(b)) + abs(m0)) + abs(p0)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
