@@ -11,9 +11,15 @@ LLVM's loop vectorizer turns into packed instructions, one lane per vector eleme
 
 Each lane keeps its own tuner (fixed, STFT as a sliding DFT, or ideal, with its own off-tuning
 draws; when every lane of a group runs the same STFT of the excitation force, the group computes
-that one sliding DFT once and each lane applies its own draw and tuning law), actuator state (lag, rate, force and power limits) and statistics (peaks, interpolated
-peaks, RMS, the actuator's budget, blow-up information); those parts run lane by lane (their
-branches do not vectorize) and call the very functions the scalar loop calls.
+that one sliding DFT once and each lane applies its own draw and tuning law; the DFT's tables are
+built once per distinct window, length and band in the group), actuator state (lag, rate, force
+and power limits) and statistics (peaks, interpolated peaks, RMS, the actuator's budget, blow-up
+information). The actuator's force (the generated ``actuator_force_lanes``), its limits and
+budget, and the statistics of a group whose lanes are all alive are loops over the lanes written
+as selects, so they vectorize too; the interpolated (Hermite) peaks of a coordinate run only in
+the steps where some lane's bound (`_hermite_bound`) says its peak might raise the running
+maximum — skipping the others changes no result. The tuner updates and a group with a blown-up
+lane run lane by lane and call the very functions the scalar loop calls.
 
 Equal to the scalar kernel: every lane performs the floating-point operations of
 ``integrator._loop`` in the same order (no fast-math, so no contraction into FMAs and no
