@@ -770,9 +770,11 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, t_batch_scalar, vec, 
 
     # --- the targets
     need = 5000 * fl["total"] / 1e9
-    why_rate = (f"the lane kernel vectorizes the RK4 stages and the generated right-hand side "
-                f"({t_batch_scalar / t_batch:.2f}x the scalar kernel), but each lane's tuner, "
-                f"interpolated peaks and actuator budget still run lane by lane: {batch_rate:.2f} GFLOP/s = "
+    why_rate = (f"the lane kernel vectorizes the RK4 stages, the generated right-hand side and "
+                f"actuator force, the actuator's limits and budget and the statistics "
+                f"({t_batch_scalar / t_batch:.2f}x the scalar kernel; each lane's tuner updates "
+                f"still run lane by lane, and the divisions and square roots of the model and the "
+                f"peaks bound the vector units): {batch_rate:.2f} GFLOP/s = "
                 f"{100 * batch_rate / (threads * peak1):.1f} % of the {threads}-thread SIMD FMA peak; "
                 f"5000 sims/s needs {need:.1f} GFLOP/s = {100 * need / (threads * peak1):.0f} % of it "
                 f"(ODE {100 * fl['ode'] / fl['total']:.0f} % of the flops, STFT "
