@@ -56,8 +56,10 @@ def _beta_accel(cfg, h):
 
 
 def _inputs(cfg, h, k):
+    """P, R2, Ṙ2, R̈2 at row k, then x_g = x_g'' = 0 (no ground motion): the model's six inputs."""
     r1 = cfg.absorber.r1
-    return np.array([h["P"][k], h["beta"][k] * r1, _beta_rate(cfg, h)[k] * r1, _beta_accel(cfg, h)[k] * r1])
+    return np.array([h["P"][k], h["beta"][k] * r1, _beta_rate(cfg, h)[k] * r1, _beta_accel(cfg, h)[k] * r1,
+                     0.0, 0.0])
 
 
 def _energy_terms(cfg, plan, h):
@@ -66,8 +68,7 @@ def _energy_terms(cfg, plan, h):
     E, P = np.empty(n), np.empty(n)
     for k in range(n):
         x = np.array([h["x"][k], h["u"][k], h["x_dot"][k], h["u_dot"][k]])
-        u = np.zeros(len(mod.INPUTS))  # no ground motion: x_g, x_g'' stay 0
-        u[:4] = _inputs(cfg, h, k)
+        u = _inputs(cfg, h, k)
         E[k] = mod.kinetic_energy(0.0, x, u, plan.p) + mod.potential_energy(0.0, x, u, plan.p)
         P[k] = (mod.power_external(0.0, x, u, plan.p) + mod.power_dissipation(0.0, x, u, plan.p)
                 + mod.power_actuator(0.0, x, u, plan.p))

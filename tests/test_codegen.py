@@ -91,7 +91,7 @@ def _energy_closure(mod, p, R0, Ramp, Om, x0, t_end=1.0, P_amp=0.0, P_om=0.0):
     def inputs(t):
         return np.array([P_amp * np.sin(P_om * t), R0 * (1 + Ramp * np.sin(Om * t)),
                          R0 * Ramp * Om * np.cos(Om * t),
-                         -R0 * Ramp * Om**2 * np.sin(Om * t)])[: len(mod.INPUTS)]
+                         -R0 * Ramp * Om**2 * np.sin(Om * t), 0.0, 0.0])[: len(mod.INPUTS)]  # x_g, x_g'' = 0
 
     def f(t, z):
         u = inputs(t)

@@ -9,9 +9,8 @@ What each path must give (independent checks, cheap runs of 0.2 s or so):
   compiled tuning law's value for the forcing frequency (`linear.tuned_beta`, clipped to the
   range), through the actuator's lag; the stft tuner stays in the device's range;
 - batch: a batch row of the base design equals the single run bit for bit;
-- sweep: the ``sartmd sweep`` command's row equals the batch row bit for bit; on a shear frame
-  (the floor-referenced couplings) the batch and the sweep are not there yet and refuse in one
-  line naming ``structure`` (exit 2), never a wrong number;
+- sweep: the ``sartmd sweep`` command's row equals the batch row bit for bit, on an SDOF host and
+  on a shear frame (the floor-referenced couplings) alike;
 - linear analysis: the static limit (0 Hz) of the host's receptance is statics: under a force on
   the host floor j of a shear frame x_j = Σ_{i≤j} 1/k_i (1/K_p on the SDOF), under the ground's
   acceleration x_j = −Σ_{i≤j} (mass above storey i, the device's translating mass included)/k_i
@@ -26,7 +25,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sartmd_sym.batch import BatchError, simulate_batch
+from sartmd_sym.batch import simulate_batch
 from sartmd_sym.cli import main
 from sartmd_sym.config import config_from_dict
 from sartmd_sym.experiments.design import toml_text
@@ -103,7 +102,7 @@ def _tunable_history(res, spec) -> np.ndarray:
 
 
 @pytest.mark.parametrize("kind, coupling, tuner", _cases())
-def test_every_device_reference_and_tuner_through_every_path(kind, coupling, tuner, tmp_path, capsys):
+def test_every_device_reference_and_tuner_through_every_path(kind, coupling, tuner, tmp_path):
     spec = registry.DEVICES[kind]
     assert kind in DEVICES, f"{kind}: give it a design in DEVICES"
     doc, f = _document(kind, coupling, tuner)
@@ -126,17 +125,7 @@ def test_every_device_reference_and_tuner_through_every_path(kind, coupling, tun
     (tmp_path / "base.toml").write_text(toml_text(doc), encoding="utf-8")
     (tmp_path / "sweep.toml").write_text(f'base = "base.toml"\n[axes]\n"excitation.amplitude" = [{amp!r}, {0.5 * amp!r}]\n',
                                          encoding="utf-8")
-    if cfg.structure is not None:
-        # not yet: the batch (and the sweep on it) takes the SDOF primary only; it says so in
-        # one line naming the field, never a wrong number
-        with pytest.raises(BatchError) as info:
-            simulate_batch(pd.DataFrame({"excitation.amplitude": [amp]}), cfg)
-        assert info.value.field == "structure"
-        assert main(["sweep", str(tmp_path / "sweep.toml"), "--out", str(tmp_path / "out")]) == 2
-        err = capsys.readouterr().err.strip()
-        assert len(err.splitlines()) == 1 and "structure" in err
-    else:
-        _batch_and_sweep(cfg, amp, tmp_path)
+    _batch_and_sweep(cfg, amp, tmp_path)  # shear frames too (the floor-referenced couplings)
     _linear_statics(cfg)
 
 

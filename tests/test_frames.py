@@ -584,7 +584,7 @@ def test_pis_below_the_roof_are_against_the_same_floor_and_force(force_floor):
     ref = simulate(uncontrolled(cfg), record=False)
     floors, bare_floors = run.floor_summary()["floors"], bare_run.floor_summary()["floors"]
     want = floors[1]["x_max_cm"] / bare_floors[1]["x_max_cm"]
-    assert performance_indices(run, ref)["d_max"] == want
+    assert performance_indices(run, ref)["d_max"] == pytest.approx(want, rel=1e-14)  # ratio of x100 cm
     assert ref.summary()["primary"] == bare_floors[1]
     roof = bare_floors[2]["x_max_cm"]
     assert abs(performance_indices(run, ref)["d_max"] - floors[1]["x_max_cm"] / roof) > 1e-3

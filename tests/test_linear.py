@@ -67,10 +67,10 @@ def test_state_space_structure_and_input_matrix():
     np.testing.assert_array_equal(ss.A[:2], np.hstack([np.zeros((2, 2)), np.eye(2)]))
     # B = [0; M⁻¹ e_x] with M the generated mass matrix at the same β
     module = generated.sartmd_2dof_inertial
-    from sartmd_sym.runtime.simulate import model_params
+    from sartmd_sym.runtime.simulate import frozen_inputs, model_params
 
     p = model_params(cfg, module)
-    mm = module.mass_matrix(0.0, np.zeros(4), np.array([0.0, 0.5 * cfg.absorber.r1, 0.0]), p)
+    mm = module.mass_matrix(0.0, np.zeros(4), frozen_inputs(module, p, 0.5), p)
     np.testing.assert_allclose(ss.B[2:, 0], np.linalg.solve(mm, [1.0, 0.0]), rtol=1e-12)
     np.testing.assert_array_equal(ss.B[:2, 0], 0.0)
     with pytest.raises(ValueError):

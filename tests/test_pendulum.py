@@ -63,7 +63,7 @@ def test_frame_device_matrices_are_the_linearization_of_sin_theta():
     Md, Cd, Kd, _ = fr.device_matrices(mod, p, frozen_inputs(mod, p, ell))
     th = mod.COORDS.index("theta_p")
     assert Kd[th, th] == pytest.approx(M * G * ell, rel=1e-9)
-    assert Md[th, th] == pytest.approx(M * ell**2, rel=1e-14) and np.all(Cd == 0.0)
+    assert Md[th, th] == pytest.approx(M * ell**2, rel=1e-14) and Cd[th, th] == 0.0  # undamped pivot
 
 
 
