@@ -39,7 +39,7 @@ from sartmd_sym import generated
 from sartmd_sym.config import Config, FixedTuner, StftTuner
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import integrator as core
-from sartmd_sym.runtime.simulate import Plan, frozen_inputs, model_info, off_tune_draws
+from sartmd_sym.runtime.simulate import Plan, frozen_inputs, model_info, n_tuner_updates, off_tune_draws
 
 __all__ = ["numeric_role", "ColumnPlan", "column_plan"]
 
@@ -291,7 +291,7 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
     n_noise = np.full(rows, plan.noise.shape[0], dtype=np.int64)
     if ("tuner", "off_tune") in vals or ("tuner", "seed") in vals:
         tuner = tmpl.tuner
-        n_updates = plan.n_steps // int(plan.cp["sample_every"]) + 2
+        n_updates = n_tuner_updates(tuner, plan.n_steps, int(plan.cp["sample_every"]))
         period = float(plan.cp["sample_every"]) * sim.dt * (int(plan.cp["hop"]) if tuner.kind == "stft" else 1)
         off = x_of("tuner", "off_tune", np.full(rows, tuner.off_tune))
         seed = x_of("tuner", "seed", np.full(rows, tuner.seed))

@@ -27,8 +27,36 @@ def test_default_model_is_white_and_the_plan_unchanged():
     cfg = with_overrides(config_from_dict(paper_case_dict()), {"tuner.off_tune": 0.1, "tuner.seed": 3})
     assert cfg.tuner.off_tune_model == "white"
     plan = prepare(cfg)
-    n = cfg.simulation.t_end / cfg.simulation.dt // 5 + 2  # 5 integrator steps per sample
-    assert np.array_equal(plan.noise, 0.1 * np.random.default_rng(3).uniform(-1.0, 1.0, int(n)))
+    samples = round(cfg.simulation.t_end / cfg.simulation.dt) // 5 + 1  # 5 integrator steps per sample
+    n = (samples - cfg.tuner.window) // cfg.tuner.hop + 2  # one per hop once the window is full, a spare
+    assert np.array_equal(plan.noise, 0.1 * np.random.default_rng(3).uniform(-1.0, 1.0, n))
+
+
+@pytest.mark.parametrize("kind, window, hop", [("stft", 64, 10), ("stft", 200, 7), ("stft", 900, 10),
+                                               ("ideal", None, None)])
+def test_the_draws_cover_every_update_and_more_change_nothing(kind, window, hop):
+    """The loop makes at most len(noise) - 1 updates, the STFT tuner exactly as many
+    (n_tuner_updates is tight, also with a window that fills late in the run), and running on ten times as many draws of the same seed
+    (a longer draw extends a shorter one) gives bit-identical results."""
+    from sartmd_sym.runtime.simulate import n_tuner_updates, run_plan
+
+    over = {"tuner.off_tune": 0.1, "tuner.seed": 3, "simulation.t_end": 1.0}
+    if kind == "stft":
+        over.update({"tuner.window": window, "tuner.hop": hop, "tuner.nfft": 1024})
+    d = paper_case_dict()
+    if kind == "ideal":
+        d["tuner"] = {"kind": "ideal"}
+    plan = prepare(with_overrides(config_from_dict(d), over))
+    tu = with_overrides(config_from_dict(d), over).tuner
+    res = run_plan(plan, record=False)
+    n = plan.noise.shape[0]
+    assert n == n_tuner_updates(tu, plan.n_steps, int(plan.cp["sample_every"]))
+    assert res.tuner_updates <= n - 1
+    if kind == "stft":  # every draw but the spare is used: the count is exact
+        assert res.tuner_updates == n - 1
+    longer = dataclasses.replace(plan, noise=off_tune_draws(tu, 10 * n, 0.01))
+    again = run_plan(longer, record=False)
+    assert again.stats == res.stats and again.tuner_updates == res.tuner_updates
 
 
 def test_bias_is_one_draw():

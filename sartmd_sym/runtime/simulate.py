@@ -193,6 +193,18 @@ def _signal_coord(info: dict, signal: str) -> int:
     return info["STROKE"] if info["STROKE"] >= 0 else 0
 
 
+def n_tuner_updates(tuner, n_steps: int, sample_every: int) -> int:
+    """How many updates the ``tuner`` section's tuner can make in ``n_steps`` steps, sampling
+    every ``sample_every`` steps: every sample (ideal), or every ``hop`` samples once the STFT
+    window is full. The off-tuning draws are this many (and one spare): the loop never indexes
+    past them, and a shorter draw is a prefix of a longer one, so the count changes no result.
+    """
+    n_samples = n_steps // sample_every + 1
+    if tuner.kind == "stft":
+        n_samples = max(n_samples - tuner.window, -1) // tuner.hop + 1
+    return max(n_samples, 0) + 1
+
+
 def off_tune_draws(tuner, n_updates: int, period: float) -> np.ndarray:
     """The relative tuning errors of ``n_updates`` tuner updates ``period`` s apart, for the
     ``tuner`` section (its ``off_tune``, ``seed``, ``off_tune_model``, hold and correlation time).
@@ -327,7 +339,7 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
             cp["nfft"], cp["k_lo"], cp["k_hi"] = nfft, k_lo, k_hi
             cp["interpolate"] = 1 if tuner.interpolate else 0
         if tuner.kind != "fixed" and tuner.off_tune:
-            n_updates = n_steps // int(cp["sample_every"]) + 2
+            n_updates = n_tuner_updates(tuner, n_steps, int(cp["sample_every"]))
             period = float(cp["sample_every"]) * sim.dt * (int(cp["hop"]) if tuner.kind == "stft" else 1)
             noise = off_tune_draws(tuner, n_updates, period)
         tunables = [lo, hi]
