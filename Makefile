@@ -35,6 +35,7 @@ reproduce: $(STAMP)
 
 # speed claims live here: a table with the baseline measured in the same run
 bench: $(STAMP)
+	$(BIN)/pip install --quiet -e '.[dev,dask,bench]' || echo "heyoka (the 'bench' extra) not installable: the peer's rows say so"
 	$(BIN)/python -m sartmd_sym.experiments.bench
 
 # execute every notebook at full size (the tests run them in small mode)

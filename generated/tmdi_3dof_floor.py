@@ -60,9 +60,11 @@ TUNABLE_ACCEL_INPUT = -1
 TUNABLE_SCALE = -1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _gauss_solve(A, b):
-    """Solve A y = b in place (b becomes y); partial pivoting. A is destroyed."""
+    """Solve A y = b in place (b becomes y); partial pivoting. A is destroyed. A call, not inlined
+    into its callers' IR: inlined three levels deep (loop, dispatch, model) its loop-carried
+    names trip Numba's IR-scope check (NumbaIRAssumptionWarning)."""
     n = b.shape[0]
     for col in range(n):
         piv = col

@@ -51,12 +51,12 @@ def test_compiled_tuning_law_clips_to_the_range_and_matches_brentq():
     mid, p, cp = int(plan.cp["model"]), plan.p, plan.cp[()]
     lo, hi = float(cp["s_lo"]), float(cp["s_hi"])
     f_lo, f_hi = (float(cp[k]) / (2 * math.pi) for k in ("w_at_hi", "w_at_lo"))
-    assert core.tune(mid, 0.5 * f_lo, p, cp) == hi and core.tune(mid, 2 * f_hi, p, cp) == lo
-    assert core.tune(mid, 0.0, p, cp) == hi and core.tune(mid, math.nan, p, cp) == hi
+    assert core.tune_at(mid, 0.5 * f_lo, p, cp) == hi and core.tune_at(mid, 2 * f_hi, p, cp) == lo
+    assert core.tune_at(mid, 0.0, p, cp) == hi and core.tune_at(mid, math.nan, p, cp) == hi
     mod = getattr(generated, plan.model)
     for f in np.linspace(f_lo * 1.001, f_hi * 0.999, 17):
         ref = brentq(lambda b: mod.natural_frequency(b, p) - 2 * math.pi * f, lo, hi, xtol=1e-15)
-        assert core.tune(mid, f, p, cp) == pytest.approx(ref, rel=1e-12)
+        assert core.tune_at(mid, f, p, cp) == pytest.approx(ref, rel=1e-12)
 
 
 def test_passive_device_has_no_tunable_and_no_inverse():

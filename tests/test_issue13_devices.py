@@ -138,7 +138,7 @@ def test_power_balance_closes_with_k_moving():
     X = np.column_stack([h["x"], h["u"], h["x_dot"], h["u_dot"]])
     t, kv, force, omega_p = h["t"], h["k_v"], h["P"], h["omega_p"]
     model_id = int(cp["model"])
-    cmd = np.array([float(cp["s0"]) if w != w else core.tune(model_id, w / (2 * math.pi), p, cp[()])
+    cmd = np.array([float(cp["s0"]) if w != w else core.tune_at(model_id, w / (2 * math.pi), p, cp[()])
                     for w in omega_p])
     tau = cfg.actuator.time_constant
     right = (cmd - kv) / tau

@@ -853,7 +853,7 @@ def _power_balance(coupling, sample_rate, tau, rate, dt, t_end=2.5):
     # the actuator law: the command held over [t_k, t_k+1) is the tuning law at the recorded
     # omega_p (beta0 before the first update); beta' = clip((cmd - beta)/tau, +-rate)
     model_id = int(cp["model"])
-    cmd = np.array([float(cp["s0"]) if w != w else core.tune(model_id, w / (2 * math.pi), p, cp[()])
+    cmd = np.array([float(cp["s0"]) if w != w else core.tune_at(model_id, w / (2 * math.pi), p, cp[()])
                     for w in omega_p])
     lim = rate if math.isfinite(rate) else 1e300
     bdot_right = np.clip((cmd - beta) / tau, -lim, lim)  # at t_k+, the new command
