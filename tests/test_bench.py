@@ -113,3 +113,15 @@ def test_simd_microkernel_uses_zmm_where_the_cpu_has_avx512():
     flags = open("/proc/cpuinfo").read() if sys.platform.startswith("linux") else ""
     if " avx512f" in flags:
         assert peak["zmm"]["zmm"]
+
+
+def test_baseline_is_the_paper_case_the_straightforward_way():
+    """The SciPy baseline (lambdify of the derived M, F and solve_ivp per control interval, the
+    STFT tuner re-implemented with NumPy) reproduces our paper-case statistics: it is the same
+    problem, so the speed ratio in the table compares like with like."""
+    from sartmd_sym.runtime.simulate import prepare, run_plan
+
+    cfg = with_overrides(bench.paper_base(2e-4), {"simulation.t_end": 1.0})
+    ref = bench.baseline_run(cfg, rtol=1e-9, grid_dt=2e-4)
+    ours = run_plan(prepare(cfg), record=False).stats
+    assert bench._rel_errors(ours, ref) < 1e-4  # measured 2.0e-5: RK4 at 0.2 ms against DOP853

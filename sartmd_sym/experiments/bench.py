@@ -62,6 +62,12 @@ def _baseline_model():
     Mp, Fp = plain(d.mass_matrix), plain(d.forcing)
     names = ["x", "u", "x_dot", "u_dot", "P", "R2", "R2_dot"] + [s.name for s in d.model.params]
     syms = {s.name: s for s in Mp.free_symbols | Fp.free_symbols}
+    # the paper case is force-excited: the ground input (x_g'' in the forcing) is zero
+    ground = {sym: 0 for name, sym in syms.items() if name.startswith("x_g")}
+    Mp, Fp = Mp.subs(ground), Fp.subs(ground)
+    free = {s.name for s in Mp.free_symbols | Fp.free_symbols} - set(names)
+    if free:  # an input the baseline does not drive would leave lambdify symbolic
+        raise ValueError(f"baseline model: symbols {sorted(free)} are not arguments")
     args = [syms.get(n, sp.Symbol(n)) for n in names]
     return sp.lambdify(args, Mp, "numpy"), sp.lambdify(args, Fp, "numpy")
 
