@@ -346,8 +346,14 @@ def validate_designs(designs: pd.DataFrame, base: Config) -> None:
     _prepared_groups(designs, base, {}, run=False)
 
 
+#: Design rows per kernel call of `simulate_batch`: 16 lane groups of 32, so both threads stay
+#: busy and each chunk's fixed cost (a template configuration, its plan, the column-wise
+#: preparation) is spread over enough rows; results do not depend on it (rows are independent).
+CHUNK_ROWS = 512
+
+
 def simulate_batch(designs: pd.DataFrame, base: Config, *, progress: bool | None = None,
-                   chunk_rows: int = 256, kernel: str = "auto") -> pd.DataFrame:
+                   chunk_rows: int = CHUNK_ROWS, kernel: str = "auto") -> pd.DataFrame:
     """Simulate every design row in compiled code, rows in parallel; no histories kept.
 
     Parameters
@@ -363,8 +369,8 @@ def simulate_batch(designs: pd.DataFrame, base: Config, *, progress: bool | None
         Show a tqdm progress bar over chunks on stderr. None (default): only for more than
         `PROGRESS_MIN_ROWS` rows and when stderr is a terminal.
     chunk_rows : int, optional
-        Design rows per kernel call (>= 1); the working arrays are O(chunk_rows), independent of
-        the number of rows.
+        Design rows per kernel call (>= 1, default `CHUNK_ROWS`); the working arrays are
+        O(chunk_rows), independent of the number of rows.
     kernel : {"auto", "lanes", "scalar"}, optional
         ``"lanes"``: the lane kernel (`runtime.lanes`, designs in SIMD lanes) wherever it can run
         a kernel call's rows (one model, dt, number of steps and excitation), the scalar kernel

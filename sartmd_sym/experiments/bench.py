@@ -643,7 +643,7 @@ def main() -> int:
     return 0
 
 
-MEMORY_SMALL_ROWS = 250
+MEMORY_SMALL_ROWS = 512  # one chunk (batch.CHUNK_ROWS): flat means no growth beyond it
 THREAD_ROWS = 500
 SWEEP_ROWS = 2000  # 10 gear ratios x 20 masses x 10 seeds
 
