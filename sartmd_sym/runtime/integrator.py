@@ -55,6 +55,7 @@ from pathlib import Path
 import numpy as np
 import numba
 from numba import literally, njit, types
+from numba.extending import intrinsic
 
 from sartmd_sym import generated
 from sartmd_sym.codegen import gauss
@@ -510,6 +511,31 @@ def for_model(kernel, model_id, args):
     return compiled.entry_point if compiled is not None else kernel.compile(sig)
 
 
+@intrinsic
+def _unowned(typingctx, arr):
+    """A view of ``arr`` that owns nothing (a null meminfo): copying it between the loop's
+    inlined helpers costs a null test instead of an atomic reference count. The caller keeps
+    ``arr`` alive (:func:`_alive`) for as long as the view is used."""
+    if not isinstance(arr, types.Array):
+        return None
+
+    def codegen(context, builder, sig, args):
+        src = context.make_array(sig.args[0])(context, builder, value=args[0])
+        dst = context.make_array(sig.return_type)(context, builder)
+        context.populate_array(dst, data=src.data, shape=src.shape, strides=src.strides,
+                               itemsize=src.itemsize, meminfo=None, parent=None)
+        return dst._getvalue()
+
+    return arr(arr), codegen
+
+
+@njit(cache=True)
+def _alive(*arrays):
+    """A use of ``arrays`` (the owners of :func:`_unowned` views): none is freed before this call."""
+    return len(arrays)
+
+
+
 @njit(cache=True)
 def _tune_args(model_id, args):
     """:func:`tune` with its arguments in a tuple, ``model_id`` a literal."""
@@ -547,14 +573,23 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     fs = 1.0 / (sample_every * dt)
 
     m = n2 + 1
-    z = np.empty(m)
-    z[:n2] = x0
-    z[n2] = cp.s0
-    k1, k2, k3, k4, zt = np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m)
-    u = np.zeros(max(cp.n_inputs, 1))
+    z_own = np.empty(m)
+    z_own[:n2] = x0
+    z_own[n2] = cp.s0
+    k_own = np.empty((5, m))
+    u_own = np.zeros(max(cp.n_inputs, 1))
     nd = max(cp.dev_n, 1)
-    ws = (np.zeros((nd, nd)), np.zeros(nd), np.zeros(2 * nd), np.zeros((nd, nd)), np.zeros(2 * nd),
-          np.zeros(nd))  # M_d, F_d, the block's scratch, its matrix; the device's state, accelerations
+    w_own = (np.zeros((nd, nd)), np.zeros(nd), np.zeros(2 * nd), np.zeros((nd, nd)), np.zeros(2 * nd),
+             np.zeros(nd))  # M_d, F_d, the block's scratch, its matrix; the device's state, accelerations
+    # the hot loop works on views that own nothing: the RK4 stages pass these arrays through
+    # inlined helpers, and each owning copy would be a pair of atomic reference counts
+    z = _unowned(z_own)
+    k1, k2, k3, k4, zt = (_unowned(k_own[0]), _unowned(k_own[1]), _unowned(k_own[2]),
+                          _unowned(k_own[3]), _unowned(k_own[4]))
+    u = _unowned(u_own)
+    ws = (_unowned(w_own[0]), _unowned(w_own[1]), _unowned(w_own[2]), _unowned(w_own[3]),
+          _unowned(w_own[4]), _unowned(w_own[5]))
+    p = _unowned(p)
     floors = cp.floors
     base = cp.base > 0
     n_struct = cp.n_struct
@@ -724,7 +759,8 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
                 info[4] = INFO_STATISTICS
                 break
     info[2] = n_upd
-    return z
+    _alive(z_own, k_own, u_own, w_own[0], w_own[1], w_own[2], w_own[3], w_own[4], w_own[5])
+    return z_own
 
 
 def recompile_stale() -> None:

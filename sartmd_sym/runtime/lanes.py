@@ -195,6 +195,15 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
         uniform_peaks = uniform_peaks and (cps[l].peaks > 0) == peaks0
     n_upd = np.zeros(L, np.int64)
     f_d = np.full(L, math.nan)
+    # the RK4 stages pass these through ``_stage`` (inlined): views that own nothing, so each
+    # copy costs a null test, not a pair of atomic reference counts (``integrator._unowned``);
+    # ``own`` holds the arrays until the end
+    own = (tau, rate, scale, fmax, pmax, cmd, limits, Z, K1, K2, K3, K4, ZT, U, FA, SD)
+    tau, rate, scale, fmax, pmax, cmd = (core._unowned(tau), core._unowned(rate), core._unowned(scale),
+                                         core._unowned(fmax), core._unowned(pmax), core._unowned(cmd))
+    limits, Z, ZT, U = core._unowned(limits), core._unowned(Z), core._unowned(ZT), core._unowned(U)
+    K1, K2, K3, K4 = core._unowned(K1), core._unowned(K2), core._unowned(K3), core._unowned(K4)
+    FA, SD, p = core._unowned(FA), core._unowned(SD), core._unowned(p)
 
     # the STFT tuners' sliding DFTs (lane by lane: their own window, band and length). The tables
     # cost O(angles x window) sines and cosines: built once per distinct (window, nfft, band) in
@@ -482,6 +491,7 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                     info[4, l] = core.INFO_STATISTICS
                     break
         info[2, l] = n_upd[l]
+    core._alive(own)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
