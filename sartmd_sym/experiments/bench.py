@@ -810,10 +810,11 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, t_batch_scalar, vec, 
     if len(t_threads) == 2:
         s2 = t_threads[1] / t_threads[2]
         print(f"- 2 threads >= 1.8x 1 thread: {s2:.2f}x — {_met(s2 >= 1.8)}"
-              + ("" if s2 >= 1.8 else ": the 2 cores are shared with other processes (noisy), and "
-                 f"the Python part of simulate_batch ({100 * (1 - share):.0f} % of its time: templates, "
-                 "column-wise plans, off-tuning draws, pandas) runs on one — Amdahl's bound at 2 "
-                 f"threads is {1 / ((1 - share) + share / 2):.2f}x"))
+              + ("" if s2 >= 1.8 else ": the Python part of simulate_batch "
+                 f"({100 * (1 - share):.0f} % of its time with 2 threads: templates, column-wise "
+                 "plans, off-tuning draws, pandas) runs on one thread; with the kernel's share s "
+                 "measured at 2 threads, a kernel that scaled perfectly would bound the speed-up at "
+                 f"1 + s = {1 + share:.2f}x (Amdahl)"))
     else:
         print("- 2 threads >= 1.8x 1 thread: not measured (one Numba thread here)")
     sw = SWEEP_ROWS / t_sweep
