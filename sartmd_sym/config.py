@@ -108,6 +108,7 @@ __all__ = [
     "field_reference_markdown",
     "default_band_hz",
     "all_fields",
+    "reference_of",
 ]
 
 #: Real-axis stability limit of the classical 4th-order Runge-Kutta method:
@@ -225,8 +226,9 @@ FIELDS: tuple[Field, ...] = (
     Field("absorber", "reference", "str", "-",
           "What the device's rotating inertia or inerter is referenced to (-): 'ground', 'host' (the host "
           "floor: the SARTMD's rack_on_primary, the TMDI's 'host'), or 'floor:k' (floor k != absorber.floor "
-          f"of a shear frame; {_FLOOR_REFERENCED_TEXT}); selects the coupling, default the device's first. For the "
-          "SARTMD also spelled with coupling ('inertial' = 'ground', 'rack_on_primary' = 'host').",
+          f"of a shear frame; {_FLOOR_REFERENCED_TEXT}); selects the coupling; required (no default: it decides what "
+          "the device is). For the SARTMD also spelled as its coupling ('inertial' = 'ground', 'rack_on_primary' = "
+          "'host'), in absorber.reference or absorber.coupling.",
           kinds=_REFERENCED),
     # [tuner]
     Field("tuner", "kind", "str", "-",
@@ -1442,6 +1444,8 @@ def _parse_absorber(s: _Section) -> NoAbsorber | DeviceConfig:
                                        f"absorber.{ckey} = {named!r}; give one of them")
         coupling = coupling or named
     if coupling is None:
+        if _is_referenced(spec):  # no silent default: the reference decides what the device is
+            raise s.error("reference", f"required for absorber.kind '{kind}' (one of {_reference_choices(spec)})")
         coupling = spec.couplings[0].name
     values = {f.name: s.read(f) for f in spec.fields}
     if spec.mass_split is not None:
@@ -1474,9 +1478,34 @@ def _parse_absorber(s: _Section) -> NoAbsorber | DeviceConfig:
                         floor=s.read(common["floor"]), reference_floor=reference_floor)
 
 
+def _is_referenced(spec: DeviceSpec) -> bool:
+    """Whether the device's couplings differ by what its inertia is referenced to (SARTMD, TMDI)."""
+    return len(spec.couplings) > 1 and any(c.reference for c in spec.couplings)
+
+
+def _reference_choices(spec: DeviceSpec) -> str:
+    """The values of ``absorber.reference`` a device takes, as the error messages list them."""
+    refs = [c.reference for c in spec.couplings if c.reference]
+    return ", ".join(repr(r) for r in refs if r != "floor") + (", 'floor:k'" if "floor" in refs else "")
+
+
+def reference_of(ab: DeviceConfig) -> str | None:
+    """``absorber.reference`` of a device in the one vocabulary: 'ground', 'host' or 'floor:k'
+    (None for a device whose inertia has no reference: TMD, VS-TMD, pendulum)."""
+    if not isinstance(ab, DeviceConfig) or not _is_referenced(ab.spec):
+        return None
+    ref = ab.spec.coupling(ab.coupling).reference
+    return f"floor:{ab.reference_floor}" if ref == "floor" else ref
+
+
 def _reference_coupling(s: _Section, spec: DeviceSpec, ref: str) -> tuple[str, int | None]:
-    """The coupling ``absorber.reference`` selects, and the reference floor of 'floor:k'."""
+    """The coupling ``absorber.reference`` selects, and the reference floor of 'floor:k'. A
+    coupling's own name is accepted as an alias of its reference (the SARTMD's 'inertial' =
+    'ground', 'rack_on_primary' = 'host', 'rack_on_floor' = 'floor:k' needs its k)."""
     kinds = {c.reference: c.name for c in spec.couplings if c.reference}
+    alias = {c.name: c.reference for c in spec.couplings if c.reference and c.name != c.reference}
+    if ref in alias and alias[ref] != "floor":
+        ref = alias[ref]
     if ref.startswith("floor:"):
         if "floor" not in kinds:
             raise s.error("reference", f"{ref!r}: the {spec.kind} has no floor-referenced coupling (only "
@@ -1487,9 +1516,7 @@ def _reference_coupling(s: _Section, spec: DeviceSpec, ref: str) -> tuple[str, i
             raise s.error("reference", f"'floor:k' needs a floor number k >= 1 (got {ref!r})")
         return kinds["floor"], int(text)
     if ref not in kinds:
-        raise s.error("reference", f"unknown value {_safe_repr(ref)} (expected one of "
-                                   + ", ".join(repr(k) for k in kinds if k != "floor")
-                                   + (", 'floor:k'" if "floor" in kinds else "") + ")")
+        raise s.error("reference", f"unknown value {_safe_repr(ref)} (expected one of {_reference_choices(spec)})")
     return kinds[ref], None
 
 
@@ -2119,8 +2146,8 @@ def _absorber_to_dict(ab: NoAbsorber | DeviceConfig) -> dict[str, Any]:
             skip.update(ms.parts)  # the default split: re-derived when the total is overridden
     out: dict[str, Any] = {"kind": ab.kind}
     out.update({k: _plain(v) for k, v in ab.values.items() if v is not None and k not in skip})
-    if ab.reference_floor is not None:
-        out["reference"] = f"floor:{ab.reference_floor}"
+    if reference_of(ab) is not None:  # always written: a referenced device has no default
+        out["reference"] = reference_of(ab)
     elif ab.coupling != spec.couplings[0].name:
         out[spec.coupling_key] = ab.coupling
     if ab.floor is not None:
@@ -2217,6 +2244,11 @@ def with_overrides(
             raise ConfigError(name, f"not a configuration field{hint}")
         parsed.append((section, key, value))
     touched = {(s, k) for s, k, _ in parsed}
+    if {("absorber", k) for k in ("reference", *_COUPLING_KEYS)} & touched:
+        # the coupling key and the reference spell one choice: the override replaces both
+        for k in ("reference", *_COUPLING_KEYS):
+            if ("absorber", k) not in touched:
+                d.get("absorber", {}).pop(k, None)
     for section, key, value in parsed:
         if key is None:
             if value is None:
@@ -2286,7 +2318,7 @@ def paper_case_dict() -> dict[str, Any]:
             "r1": 0.1,
             "beta_min": 0.3,
             "beta_max": 0.7,
-            "coupling": "inertial",
+            "reference": "ground",
         },
         "tuner": {
             "kind": "stft",

@@ -65,6 +65,8 @@ def apply(d, changes):
                 d[section] = value
             continue
         table = d.setdefault(section, {})
+        if (section, key) == ("absorber", "coupling"):  # one choice, two spellings: replace both
+            table.pop("reference", None)
         if value is DELETE:
             table.pop(key, None)
         else:
@@ -254,6 +256,9 @@ BAD = [
         "did you mean 'machine_startup'?",
     ),
     ("bad-coupling", lambda t: paper(**{"absorber.coupling": "rack"}), "absorber.coupling", "rack_on_primary"),
+    ("no-reference", lambda t: paper(**{"absorber.reference": DELETE}), "absorber.reference",
+     "required for absorber.kind 'sartmd' (one of 'ground', 'host', 'floor:k')"),
+    ("bad-reference", lambda t: paper(**{"absorber.reference": "roof"}), "absorber.reference", "'ground', 'host', 'floor:k'"),
     ("bad-signal", lambda t: paper(**{"tuner.signal": "excitaton"}), "tuner.signal", "did you mean 'excitation'?"),
     ("tmd-given-beta-min", lambda t: tmd_dict(**{"absorber.beta_min": 0.3}), "absorber.beta_min", "only for kind = 'sartmd'"),
     ("tmd-given-gear-ratio", lambda t: tmd_dict(**{"absorber.gear_ratio": 4.0}), "absorber.gear_ratio", "only for"),

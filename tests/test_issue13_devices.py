@@ -338,13 +338,15 @@ def test_cli_optimize_bad_options_exit_2(tmp_path, capsys, argv, field):
 
 # --------------------------------------------------------------------------- bad input
 
-TMDI_OK = {"kind": "tmdi", "mass": M, "stiffness": K, "damping": C, "inertance": B}
+TMDI_OK = {"kind": "tmdi", "mass": M, "stiffness": K, "damping": C, "inertance": B, "reference": "ground"}
 BAD = [
     ({**TMDI_OK, "inertance": -1.0}, None, "absorber.inertance", "> 0"),
     ({k: v for k, v in TMDI_OK.items() if k != "inertance"}, None, "absorber.inertance", "missing"),
     ({**TMDI_OK, "reference": "floor:2"}, None, "absorber.reference", "shear_frame"),
     ({**TMDI_OK, "reference": "roof"}, None, "absorber.reference", "ground"),
     ({**TMDI_OK, "coupling": "ground"}, None, "absorber.coupling", "only for"),
+    ({k: v for k, v in TMDI_OK.items() if k != "reference"}, None, "absorber.reference",
+     "required for absorber.kind 'tmdi' (one of 'ground', 'host', 'floor:k')"),
     ({"kind": "tmd", "mass": M, "stiffness": K, "damping": C, "reference": "ground"}, None,
      "absorber.reference", "only for"),
     ({**VS, "stiffness_min": 3e5}, "ideal", "absorber.stiffness_min", "must be <"),
@@ -411,7 +413,8 @@ def test_batch_runs_the_tmdi_references_and_the_vs_tmd():
 
 
 def test_sweep_runs_the_tmdi(tmp_path):
-    path = _toml(tmp_path, 'kind = "tmdi"\nmass = 4.0\nstiffness = 1.2e5\ndamping_ratio = 0.1\ninertance = 2.0')
+    path = _toml(tmp_path, 'kind = "tmdi"\nmass = 4.0\nstiffness = 1.2e5\ndamping_ratio = 0.1\ninertance = 2.0\n'
+                           'reference = "ground"')
     (tmp_path / "sweep.toml").write_text(f'base = "{path.name}"\n[axes]\n"absorber.reference" = ["ground", "host"]\n'
                                          '"absorber.inertance" = [1.0, 2.0]\n', encoding="utf-8")
     assert main(["sweep", str(tmp_path / "sweep.toml"), "--out", str(tmp_path / "out")]) == 0

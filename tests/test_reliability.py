@@ -539,7 +539,7 @@ def _bases() -> dict[str, dict]:
     tmd = {"kind": "tmd", "mass": 1.54, "stiffness": 123370.0, "damping": 7.85}
     return {
         "paper": paper(),
-        "rack": paper(absorber={**paper_case_dict()["absorber"], "coupling": "rack_on_primary"}),
+        "rack": paper(absorber={**paper_case_dict()["absorber"], "reference": "rack_on_primary"}),
         "tmd": paper(absorber=tmd, tuner=None, actuator=None),
         "none": paper(absorber={"kind": "none"}, tuner=None, actuator=None),
         "harmonic": paper(excitation={"kind": "harmonic", "amplitude": 10.0, "frequency": 25.0}),
@@ -701,7 +701,7 @@ def _design(kind: str, beta: float = 0.5, **over) -> dict:
     """Paper case as a dict: kind 'inertial' / 'rack_on_primary' (SARTMD, fixed beta), 'tmd', 'none'."""
     d = paper_case_dict()
     if kind in ("inertial", "rack_on_primary"):
-        d["absorber"]["coupling"] = kind
+        d["absorber"]["reference"] = kind
         d["tuner"] = {"kind": "fixed", "beta": beta}
     else:
         d["absorber"] = ({"kind": "tmd", "mass": 1.54, "stiffness": 123370.0, "damping": 7.85}
@@ -838,7 +838,7 @@ def _power_balance(coupling, sample_rate, tau, rate, dt, t_end=2.5):
     """Residual of E(t) - E(0) - int_0^t (P_ext + P_diss + P_act) dt along the recorded history of
     an ideal-tuner run on the paper's start-up; plus the scales the test compares it with."""
     d = paper_case_dict()
-    d["absorber"]["coupling"] = coupling
+    d["absorber"]["reference"] = coupling
     d["tuner"] = {"kind": "ideal"} if sample_rate is None else {"kind": "ideal", "sample_rate": sample_rate}
     d["actuator"] = {"time_constant": tau, "beta_rate_max": rate}
     d["simulation"] = {"t_end": t_end, "dt": dt}
