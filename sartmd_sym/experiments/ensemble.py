@@ -1,0 +1,72 @@
+"""Ensembles: a random load is judged over many realisations, never one.
+
+A performance index of one Kanai–Tajimi sample is one draw of a random variable; its spread over
+seeds is as large as the differences between devices (issue 19: a device "worse than no device"
+on one seed had a mean PI_d,max of 0.944 over 30, with 5 of 30 above 1). Every verdict on a random
+excitation is therefore taken over an ensemble (`members`) and reported with its spread
+(`spread`): ``mean``, ``std`` (the sample standard deviation, ddof = 1), ``p16`` and ``p84`` (the
+16th and 84th percentiles, ± one standard deviation of a normal variable, by NumPy's default
+linear interpolation), ``n``, and for a performance index ``above_1`` (how many realisations the
+device made worse than no device).
+
+Members: a Kanai–Tajimi excitation gives ``realisations`` seeds, ``excitation.seed`` + 0, 1, …;
+every other excitation is deterministic and its ensemble is the configuration itself.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sartmd_sym.config import Config, ConfigError, with_overrides
+
+__all__ = ["DEFAULT_REALISATIONS", "is_random", "members", "spread", "describe", "check_realisations"]
+
+#: Realisations of a random excitation when none are asked for (-).
+DEFAULT_REALISATIONS = 30
+
+
+def is_random(cfg: Config) -> bool:
+    """Whether ``cfg``'s excitation is a random process sampled by a seed (Kanai–Tajimi)."""
+    return cfg.excitation.kind == "kanai_tajimi"
+
+
+def check_realisations(n, field: str = "--realisations") -> int:
+    """``n`` as an int >= 1, else a `ConfigError` naming ``field``."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ConfigError(field, f"must be an integer >= 1 (got {n!r})")
+    return int(n)
+
+
+def members(cfg: Config, realisations: int | None = None) -> list[Config]:
+    """The configurations of ``cfg``'s ensemble: one per seed ``excitation.seed + i``,
+    i < ``realisations`` (default `DEFAULT_REALISATIONS`), for a random excitation; ``[cfg]``
+    otherwise."""
+    n = check_realisations(DEFAULT_REALISATIONS if realisations is None else realisations)
+    if not is_random(cfg):
+        return [cfg]
+    seed0 = int(cfg.excitation.seed or 0)
+    return [with_overrides(cfg, {"excitation.seed": seed0 + i}) for i in range(n)]
+
+
+def spread(values) -> dict:
+    """``{"mean", "std", "p16", "p84", "n", "above_1"}`` of ``values`` (finite floats; std with
+    ddof = 1, 0 for one value). A non-finite value is an error: a failed realisation is never
+    averaged away."""
+    v = np.asarray(list(values), dtype=float)
+    if v.size == 0 or not np.all(np.isfinite(v)):
+        raise ValueError(f"spread: {v.size} values, not all finite: {v.tolist()!r}")
+    p16, p84 = np.percentile(v, [16.0, 84.0])
+    return {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if v.size > 1 else 0.0,
+            "p16": float(p16), "p84": float(p84), "n": int(v.size), "above_1": int(np.sum(v > 1.0))}
+
+
+def describe(s: dict, digits: int = 3) -> str:
+    """A spread as a verdict names it: "mean 0.944 (p16–p84 0.90–0.99, 5 of 30 above 1)", or
+    the value alone for one realisation."""
+    f = lambda x: f"{x:.{digits}g}"  # noqa: E731
+    if s["n"] == 1:
+        return f(s["mean"])
+    return (f"mean {f(s['mean'])} (p16–p84 {f(s['p16'])}–{f(s['p84'])}, {s['above_1']} of {s['n']} above 1)"
+            if math.isfinite(s["mean"]) else "n/a")
