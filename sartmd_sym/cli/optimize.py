@@ -33,9 +33,17 @@ def add_parser(subparsers) -> None:
     p.add_argument("--json", metavar="PATH", help="write the optimum as JSON")
     p.set_defaults(func=run_optimize_command)
 
-    p = subparsers.add_parser("compare", help="every device at the same physical mass, each at its optimum")
+    p = subparsers.add_parser("compare", help="every device at equal physical mass and equal inertance, each at "
+                                              "its optimum, semi-active ones beside their passive twins")
     p.add_argument("config", metavar="CONFIG.toml")
-    p.add_argument("--mass", type=float, metavar="KG", help="physical mass of every device; default absorber.mass")
+    p.add_argument("--mass", type=float, metavar="KG",
+                   help="physical mass of every device (kg); default the configured device's (absorber.mass + m_case)")
+    p.add_argument("--inertance", type=float, metavar="KG",
+                   help="inertance of every inerter-like device (kg); default the configured device's own at its "
+                        "nominal tunable value (the SARTMD's Mbar(beta_nominal) - M), or the mass if it has none")
+    p.add_argument("--realisations", type=int, metavar="N",
+                   help="seeds of a random excitation (Kanai-Tajimi) each row is run over (default 30); every PI "
+                        "is then mean, std, p16, p84, n")
     p.add_argument("--objective", choices=OBJECTIVES, default=None,
                    help="passive optimum; default as the excitation suggests: h2 for a record or Kanai-Tajimi, "
                         "hinf otherwise (on the ground's acceleration for a ground motion)")
@@ -99,7 +107,8 @@ def run_compare_command(args) -> int:
     from sartmd_sym.config import load_config
     from sartmd_sym.experiments.compare import compare, format_table
 
-    rows = compare(load_config(args.config), args.mass, args.objective)
+    rows = compare(load_config(args.config), args.mass, args.objective, inertance=args.inertance,
+                   realisations=args.realisations)
     print(format_table(rows))
     if args.json:
         write_output("json", args.json, json.dumps(rows, indent=2, allow_nan=True) + "\n")

@@ -1,56 +1,70 @@
-"""Every device at the same physical mass on the configured structure and excitation.
+"""Every device at equal resources on the configured structure and excitation: a fair verdict.
 
-Each device is built at the physical mass M (``--mass``, default the configured absorber's
-``absorber.mass``) from a template (below), passive ones at their H∞ or H2 optimum from
-`sartmd_sym.experiments.optimize`, semi-active ones with the configured tuner (the ideal tuner if
-the configuration has none) and their damping ratio at the passive optimum for their own μ. The
-optimum is the one the excitation suggests (`passive_objective`): under a ground motion the
-optimisation's input is the ground's acceleration (``excitation = "base"``), else a force on the
-host; a record or a random process (Kanai–Tajimi) is broadband, so H2, a single or swept
-frequency H∞ (``objective`` overrides the choice of norm). Each
-is simulated on the configured excitation; the row holds its performance indices against the
-uncontrolled run and its peak stroke. A device that cannot be built for the case is a row with
-its reason, never silently dropped.
+A comparison is fair or it is not printed (issue 19). Every row spends the same resources:
 
-Templates (stated in each row's ``note``):
+- **physical mass** M (kg, ``--mass``; default the configured device's, `resources.resources`);
+- **inertance** B (kg, ``--inertance``) for every device that has one — the TMDI's inerter and the
+  SARTMD's rotating inertia M̄(β_nominal) − M; default the configured device's own at its nominal
+  tunable value (for the paper's SARTMD 2.25 M = 3.465 kg), or B = M when the configured device
+  has none;
+- each inerter-like device (TMDI, SARTMD) once per **reference** that can be built: ``ground``
+  and ``host``, and on a shear frame the floor below the host (``floor:j−1``). A ground reference
+  for a device above the first floor is run but reported with ``status = "needs a fixed
+  reference"`` and the reason (a rack or inerter from floor j ≥ 2 to the ground is not a device a
+  building can carry);
+- **each rival at its own optimum**: passive devices at their H∞ or H2 optimum
+  (`sartmd_sym.experiments.optimize`, the norm and input the excitation suggests,
+  `passive_objective`), semi-active ones with the configured tuner and their damping from their
+  own effective mass ratio at the tuning point (`tuning_point`): c = 2 ζ* m_d(s_t) ω_d(s_t), ζ* the
+  passive optimum's damping ratio of the device frozen at s_t — not another device's optimum, not
+  a mid-range value;
+- **semi-activity isolated**: every semi-active row carries its ``passive_twin``, the same device
+  (same stiffness, same range, same references) frozen at its best fixed value with its best
+  damping (the objective minimised over both, `passive_twin`), run on the same excitation, and
+  ``semi_active_gain`` = 1 − pi.d_max / passive_twin.pi.d_max. A negative gain carries its
+  measurable causes in ``note`` (`_loss_causes`: the tuning point outside the band, damping off
+  the twin's optimum, the tracker's lag measured by the ideal tuner);
+- **ensembles**: a random excitation (Kanai–Tajimi) is run over ``realisations`` seeds
+  (`ensemble.members`; default `ensemble.DEFAULT_REALISATIONS`) and every PI and stroke is a
+  spread ``{"mean", "std", "p16", "p84", "n", "above_1"}``; a deterministic excitation gives
+  plain numbers.
 
-- ``tmd``: mass M;
-- ``tmdi``: mass M and inertance b = M (an inertance ratio of 1), inerter to the ground;
-- ``vs_tmd``: mass M, stiffness range [M (ω_lo)², M (ω_hi)²] spanning the configured tuner band
-  (the excitation's frequency ÷/× 1.5 when there is none), the configured actuator's time
-  constant and no rate limit (a configured rate limit is in another device's unit);
-- ``pendulum``: bob mass M, length range [g/ω_hi², g/ω_lo²] spanning the same band (the
-  length ω = √(g/L) needs), nominal length at the band's geometric middle, the configured
-  tuner, the actuator's time constant only;
-- ``sartmd``: the configured SARTMD with its total mass set to M (a SARTMD needs a design,
-  ``sartmd design``, so it is compared only when the configuration holds one).
+Each row also states its resources, kept apart (`sartmd_sym.resources`): ``mass``, ``inertance``,
+``reference``, ``mass_ratio``, ``inertance_ratio``, ``effective_mass_ratio``.
 
-Buildability (`buildable`), checked before a device is run; a device that fails it is a row with
-``status = "not built"`` and the reason:
+Templates (stated in each row's ``note``): ``tmd`` mass M; ``tmdi`` mass M and inertance B;
+``vs_tmd`` mass M, stiffness range [M ω_lo², M ω_hi²] over the tuner's band (the excitation's
+frequency ÷/× 1.5 when there is none); ``pendulum`` bob M, length range [g/ω_hi², g/ω_lo²];
+``sartmd`` the configured SARTMD at total mass M − m_case, its gear ratio set so that
+M̄(β_nominal) − M = B and its stiffness scaled by M̄_new/M̄_old at β_nominal (its tuning at
+β_nominal kept; with the default M and B it is the configured device), and compared only when the
+configuration holds one (a SARTMD needs a design, ``sartmd design``).
 
-- the pendulum is modelled as a point mass on a massless arm; a real bob of mass m is at least a
-  steel sphere of radius r = (3 m / (4 π ρ))^(1/3), ρ = `STEEL_DENSITY`, whose own rotational
-  inertia (2/5) m r² adds (2/5)(r/L)² to m L². The model (and the tuning law ω = √(g/L)) holds
-  to `POINT_MASS_ERROR` = 0.4 % only for L ≥ 10 r: a pendulum whose shortest needed length
-  g/ω_hi² is below `MIN_LENGTH_PER_RADIUS` × r is not built (at 25 Hz, L = g/ω² ≈ 0.4 mm);
-- every device: the values its template needs are finite and positive (else the reason is the
-  configuration error naming the field), and its run finishes.
+Buildability (`buildable`): the pendulum is modelled as a point mass on a massless arm, valid to
+`POINT_MASS_ERROR` only for L ≥ `MIN_LENGTH_PER_RADIUS` radii of a steel bob of its mass; a device
+whose values are not finite and positive, or whose run fails, is a row with ``status = "not
+built"`` and the reason, never silently dropped.
 
-The stroke is reported in the device's own coordinate, ``stroke_max`` with ``stroke_unit``: a
-length in m (the table prints cm), the pendulum's angle in rad.
+The stroke is in the device's own coordinate, ``stroke_max`` with ``stroke_unit``: m, or rad for
+the pendulum's angle.
 """
 
 from __future__ import annotations
 
 import math
 
-from sartmd_sym.config import Config, ConfigError, DeviceConfig, config_to_dict, config_from_dict
+import numpy as np
+import scipy.optimize
+
+from sartmd_sym.config import Config, ConfigError, DeviceConfig, config_from_dict, config_to_dict, with_overrides
+from sartmd_sym.experiments import ensemble
 from sartmd_sym.experiments import optimize as opt
+from sartmd_sym.resources import resources
 from sartmd_sym.runtime.simulate import (SimulationError, coordinate_unit, performance_indices, prepare,
                                          simulate, uncontrolled)
 
-__all__ = ["compare", "designs", "format_table", "buildable", "passive_objective", "STEEL_DENSITY",
-           "MIN_LENGTH_PER_RADIUS"]
+__all__ = ["compare", "designs", "format_table", "buildable", "passive_objective", "passive_twin",
+           "tuning_point", "default_inertance", "STEEL_DENSITY", "MIN_LENGTH_PER_RADIUS", "NEEDS_FIXED_REFERENCE"]
 
 #: Density of the densest common bob material, steel (kg/m³): the smallest bob of a given mass.
 STEEL_DENSITY = 7850.0
@@ -59,6 +73,14 @@ MIN_LENGTH_PER_RADIUS = 10.0
 POINT_MASS_ERROR = 0.4 * MIN_LENGTH_PER_RADIUS**-2
 #: Standard gravity (m/s²), the pendulum's ``gravity`` default.
 _G = 9.80665
+#: Status of a row whose inertia is referenced to the ground from above the first floor.
+NEEDS_FIXED_REFERENCE = "needs a fixed reference"
+#: The performance indices a row reports (eqs 34-39).
+_PI_KEYS = ("d_max", "d_rms", "v_max", "v_rms", "a_max", "a_rms")
+#: Relative change of the damping ratio named as a cause of a loss (-).
+_DAMPING_OFF = 0.2
+#: Time constant of the actuator a passive twin carries (s): its tunable never moves.
+_TWIN_TAU = 0.01
 
 
 def buildable(absorber: dict) -> tuple[bool, str]:
@@ -89,19 +111,93 @@ def passive_objective(cfg: Config, objective: str | None = None) -> tuple[str, s
     return objective, ("base" if kind.is_base else "force")
 
 
+def _omega1(cfg: Config) -> float:
+    return math.sqrt(cfg.primary.stiffness / cfg.primary.mass)
+
+
+def tuning_frequency(cfg: Config) -> float:
+    """ω_t (rad/s), the frequency a semi-active device is tuned to most of the run: a harmonic's
+    ``frequency``, a run-up's ``f_max``, else (a broadband load) the host's first mode ω_1."""
+    ex = cfg.excitation
+    f = getattr(ex, "frequency", None) or getattr(ex, "f_max", None)
+    return 2.0 * math.pi * float(f) if f else _omega1(cfg)
+
+
+def tuning_point(cfg: Config) -> tuple[float, bool]:
+    """(s_t, inside): the device's tunable value whose natural frequency is `tuning_frequency`
+    (the derived inverse law), clipped to its range, and whether it lay inside."""
+    ab = cfg.absorber
+    from sartmd_sym.generated import registry
+
+    inverse = registry.LAWS[ab.kind]["tunable_for_frequency"]
+    lo, hi = ab.tunable_range
+    s = float(inverse(tuning_frequency(cfg), dict(ab.params)))
+    if not math.isfinite(s):
+        return float(ab.tunable_mid), False
+    return min(max(s, lo), hi), lo <= s <= hi
+
+
 def _band_hz(cfg: Config) -> tuple[float, float]:
     tu = cfg.tuner
     if tu is not None and getattr(tu, "band", None):
         lo, hi = tu.band
         if lo > 0:
             return float(lo), float(hi)
-    ex = cfg.excitation
-    f = getattr(ex, "frequency", None) or getattr(ex, "f_max", None) or math.sqrt(
-        cfg.primary.stiffness / cfg.primary.mass) / (2 * math.pi)
+    f = tuning_frequency(cfg) / (2 * math.pi)
     return f / 1.5, f * 1.5
 
 
-def _templates(cfg: Config, mass: float) -> dict:
+def default_inertance(cfg: Config) -> float:
+    """B (kg) when ``--inertance`` is not given: the configured device's own inertance at its
+    nominal tunable value (`resources.resources`), else (a device without one) its mass."""
+    if not isinstance(cfg.absorber, DeviceConfig):
+        raise ConfigError("--inertance", "give --inertance (the configuration has no device)")
+    res = resources(cfg)
+    return res.inertance if res.inertance > 0 else res.mass
+
+
+def _references(cfg: Config) -> list[tuple[str, str | None]]:
+    """(reference, status) of every reference an inerter-like device is compared at: ground
+    (flagged above the first floor), host, and on a frame the floor below the host."""
+    j = cfg.host_floor
+    refs = [("ground", None if j == 1 else NEEDS_FIXED_REFERENCE), ("host", None)]
+    if cfg.structure is not None and j >= 2:
+        refs.append((f"floor:{j - 1}", None))
+    return refs
+
+
+def _sartmd_at(ab: dict, cfg: Config, mass: float, inertance: float) -> dict:
+    """The configured SARTMD at physical mass ``mass`` and inertance ``inertance`` (the module
+    docstring): total mass mass − m_case, gear ratio solved for M̄(β_nom) − mass = inertance,
+    stiffness scaled to keep the natural frequency at β_nom."""
+    old = cfg.absorber
+    s_nom = float(old.tunable_mid)
+    ab = {k: v for k, v in ab.items() if k not in ("m1", "m2", "damping", "damping_ratio")}
+    m_case = float(ab.get("m_case", 0.0))
+    ab["mass"] = mass - m_case
+    if ab["mass"] <= 0:
+        raise ConfigError("--mass", f"must exceed the SARTMD's m_case = {m_case:g} kg (got {mass!r})")
+    probe = config_from_dict({**config_to_dict(cfg), "absorber": {**ab, "damping": 0.0}}).absorber
+    params = dict(probe.params)
+    sign = -1.0 if params["r_g"] < 0 else 1.0
+
+    def b_of(rg):
+        return probe._law("mass")(s_nom, {**params, "r_g": sign * rg}) - mass
+
+    b_min = b_of(0.0)
+    if not inertance > b_min:
+        raise ConfigError("--inertance", f"the SARTMD of {mass:g} kg has at least the gear's own rotating inertia "
+                                         f"{b_min:.4g} kg at beta = {s_nom:g} (got {inertance!r})")
+    rg = scipy.optimize.brentq(lambda g: b_of(g) - inertance, 0.0, 1e6, xtol=1e-14, rtol=1e-15)
+    ab["gear_ratio"] = sign * rg
+    mbar_old = float(old.effective_mass(s_nom))
+    ab["stiffness"] = float(old.values["stiffness"]) * (mass + inertance) / mbar_old
+    ab["damping_ratio"] = 0.1  # a placeholder: every row's damping is set explicitly below
+    return ab
+
+
+def _templates(cfg: Config, mass: float, inertance: float) -> list[tuple]:
+    """(label, device kind, absorber table, semi-active (tuner, actuator) or None, note, status)."""
     base = config_to_dict(cfg)
     lo, hi = _band_hz(cfg)
     tuner = base.get("tuner") or {"kind": "ideal"}
@@ -112,123 +208,305 @@ def _templates(cfg: Config, mass: float) -> dict:
     if tuner.get("kind") == "fixed":
         tuner = {"kind": "ideal"}
     w = lambda f: (2 * math.pi * f) ** 2  # noqa: E731
-    out = {
-        "tmd": ({"kind": "tmd", "mass": mass, "stiffness": mass * w(lo), "damping_ratio": 0.1}, None,
-                "mass M, passive at its optimum"),
-        "tmdi": ({"kind": "tmdi", "mass": mass, "inertance": mass, "reference": "ground",
-                  "stiffness": mass * w(lo), "damping_ratio": 0.1}, None,
-                 "mass M, inertance b = M to the ground, passive at its optimum"),
-        "vs_tmd": ({"kind": "vs_tmd", "mass": mass, "stiffness_min": mass * w(lo),
-                    "stiffness_max": mass * w(hi), "damping_ratio": 0.1}, (tuner, other_actuator),
-                   f"mass M, k_v in [M (2 pi {lo:.3g} Hz)^2, M (2 pi {hi:.3g} Hz)^2], tuner {tuner['kind']}, "
-                   "actuator time constant only (no rate limit)"),
-    }
-    g = _G
-    out["pendulum"] = ({"kind": "pendulum", "mass": mass, "length_min": g / w(hi), "length_max": g / w(lo),
-                        "length": g / w(math.sqrt(lo * hi)), "damping_ratio": 0.1}, (tuner, other_actuator),
-                       f"bob mass M, L in [g/(2 pi {hi:.3g} Hz)^2, g/(2 pi {lo:.3g} Hz)^2], tuner {tuner['kind']}, "
-                       "actuator time constant only (no rate limit)")
+    refs = _references(cfg)
+    out = [("tmd", "tmd", {"kind": "tmd", "mass": mass, "stiffness": mass * w(lo), "damping_ratio": 0.1}, None,
+            "mass M, passive at its optimum", None)]
+    for ref, status in refs:
+        out.append((f"tmdi/{ref}", "tmdi", {"kind": "tmdi", "mass": mass, "inertance": inertance, "reference": ref,
+                                            "stiffness": mass * w(lo), "damping_ratio": 0.1}, None,
+                    f"mass M, inertance B to the {ref}, passive at its optimum", status))
+    out.append(("vs_tmd", "vs_tmd", {"kind": "vs_tmd", "mass": mass, "stiffness_min": mass * w(lo),
+                                     "stiffness_max": mass * w(hi), "damping_ratio": 0.1}, (tuner, other_actuator),
+                f"mass M, k_v in [M (2 pi {lo:.3g} Hz)^2, M (2 pi {hi:.3g} Hz)^2], tuner {tuner['kind']}, "
+                "actuator time constant only (no rate limit)", None))
+    out.append(("pendulum", "pendulum", {"kind": "pendulum", "mass": mass, "length_min": _G / w(hi),
+                                         "length_max": _G / w(lo), "length": _G / w(math.sqrt(lo * hi)),
+                                         "damping_ratio": 0.1}, (tuner, other_actuator),
+                f"bob mass M, L in [g/(2 pi {hi:.3g} Hz)^2, g/(2 pi {lo:.3g} Hz)^2], tuner {tuner['kind']}, "
+                "actuator time constant only (no rate limit)", None))
     if cfg.absorber.kind == "sartmd":
-        ab = dict(base["absorber"])
-        ab.pop("m1", None), ab.pop("m2", None)
-        ab["mass"] = mass
-        out["sartmd"] = (ab, (tuner, actuator), f"the configured SARTMD at total mass M, tuner {tuner['kind']}")
+        ab = _sartmd_at(dict(base["absorber"]), cfg, mass, inertance)
+        for ref, status in refs:
+            out.append((f"sartmd/{ref}", "sartmd", {**ab, "reference": ref, "coupling": None}, (tuner, actuator),
+                        f"the configured SARTMD at mass M and inertance B (gear ratio {ab['gear_ratio']:.4g}), "
+                        f"rack to the {ref}, tuner {tuner['kind']}", status))
     return out
 
 
-def designs(cfg: Config, mass: float | None = None, objective: str | None = None) -> dict:
-    """Every device of the registry built at the physical mass ``mass`` (the module docstring):
-    ``{kind: row}``, a row with ``status`` ("ok" with the device's run ``config`` and its
-    ``note``, ``mass_ratio``, ``frequency_ratio``, ``damping_ratio``, ``semi_active``,
-    ``objective``, ``excitation``; or "not built" with the ``reason``). ``objective``: None for
-    the one the excitation suggests (`passive_objective`). Nothing is simulated but the time-step
-    check."""
+def _positive(value, field: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
+        raise ConfigError(field, f"must be a finite number > 0 kg (got {value!r})")
+    return float(value)
+
+
+def _resolve(cfg: Config, mass: float | None, inertance: float | None) -> tuple[float, float]:
+    """(M, B): the given values, else the configured device's (`default_inertance`)."""
+    if not isinstance(cfg.absorber, DeviceConfig) and (mass is None or inertance is None):
+        raise ConfigError("--mass" if mass is None else "--inertance",
+                          "give --mass and --inertance (the configuration has no device)")
+    mass = _positive(resources(cfg).mass if mass is None else mass, "--mass")
+    inertance = _positive(default_inertance(cfg) if inertance is None else inertance, "--inertance")
+    return mass, inertance
+
+
+def _clean(ab: dict) -> dict:
+    return {k: v for k, v in ab.items() if v is not None}
+
+
+def _objective_at(cfg: Config, s: float, c: float, objective: str, excitation: str) -> float:
+    """The objective of ``cfg``'s device frozen at ``s`` with damping coefficient ``c``."""
+    from sartmd_sym.runtime import linear
+
+    new = with_overrides(cfg, {"absorber.damping": c, "absorber.damping_ratio": None,
+                               "tuner": {"kind": "fixed", "value": s}})
+    ss = linear.state_space(new, s, input=excitation)
+    scale = cfg.primary.stiffness if excitation == "force" else _omega1(cfg) ** 2
+    if objective == "hinf":
+        return opt.hinf_peak(ss, scale)
+    return opt.h2_norm(ss) * scale**2 / _omega1(cfg)
+
+
+def _c_of(ab: DeviceConfig, s: float, zeta: float) -> float:
+    """c = 2 ζ m_d(s) ω_d(s) (the device's own unit: N s/m, or N m s/rad for the pendulum)."""
+    return 2.0 * zeta * float(ab.effective_mass(s)) * float(ab.natural_frequency(s))
+
+
+def passive_twin(cfg: Config, objective: str, excitation: str) -> dict:
+    """The passive twin of ``cfg``'s semi-active device: the same device frozen at the value s*
+    in its range and with the damping ratio ζ* that minimise ``objective`` (the objective's own
+    value over (s, log ζ) by Nelder–Mead from the passive optimum at the tuning point, s kept in
+    range by a logistic map). Returns ``{"frozen", "damping_ratio", "damping", "value",
+    "config"}``, the config with a fixed tuner at s* and ``absorber.damping`` = c(s*, ζ*)."""
+    ab = cfg.absorber
+    lo, hi = ab.tunable_range
+    s_t, _ = tuning_point(cfg)
+    frozen = with_overrides(cfg, {"tuner": {"kind": "fixed", "value": s_t},
+                                  "actuator": {"time_constant": _TWIN_TAU}})
+    zeta_t = opt.optimize(frozen, objective, excitation).damping_ratio
+    span = math.log(hi / lo)
+
+    def s_of(y):
+        return lo * math.exp(span / (1.0 + math.exp(-y)))
+
+    def cost(z):
+        s, zeta = s_of(z[0]), math.exp(z[1])
+        if zeta >= 1.0:
+            return math.inf
+        return _objective_at(frozen, s, _c_of(ab, s, zeta), objective, excitation)
+
+    frac = min(max(math.log(s_t / lo) / span, 1e-6), 1 - 1e-6)
+    best = None
+    for start in (frac, 0.5):
+        z0 = np.array([math.log(start / (1 - start)), math.log(zeta_t)])
+        res = scipy.optimize.minimize(cost, z0, method="Nelder-Mead",
+                                      options={"xatol": 1e-6, "fatol": 1e-10, "maxiter": 800})
+        if best is None or res.fun < best.fun:
+            best = res
+    s, zeta = s_of(best.x[0]), math.exp(best.x[1])
+    c = _c_of(ab, s, zeta)
+    twin = with_overrides(frozen, {"absorber.damping": c, "absorber.damping_ratio": None,
+                                   "tuner": {"kind": "fixed", "value": s}})
+    return {"frozen": s, "damping_ratio": zeta, "damping": c, "value": float(best.fun), "config": twin}
+
+
+def designs(cfg: Config, mass: float | None = None, objective: str | None = None,
+            inertance: float | None = None) -> list[dict]:
+    """Every row's design (the module docstring), nothing simulated but the time-step check:
+    ``[row]``, a row with ``label``, ``device``, ``status`` ("ok" or `NEEDS_FIXED_REFERENCE`
+    with the run ``config``, ``note``, the resources, ``frequency_ratio`` and ``damping_ratio``
+    (of the passive optimum, or of the semi-active device at its tuning point), ``semi_active``,
+    ``objective``, ``excitation``, and for a semi-active row ``twin`` (`passive_twin`) and
+    ``tuning_point``; or "not built" with the ``reason``)."""
+    mass, inertance = _resolve(cfg, mass, inertance)
+    objective, excitation = passive_objective(cfg, objective)
     from sartmd_sym.generated import registry
 
-    if mass is None:
-        if not isinstance(cfg.absorber, DeviceConfig) or cfg.absorber.values.get("mass") is None:
-            raise ConfigError("--mass", "give --mass (the configuration has no absorber.mass)")
-        mass = float(cfg.absorber.values["mass"])
-    if not (math.isfinite(mass) and mass > 0):
-        raise ConfigError("--mass", f"must be > 0 kg (got {mass!r})")
-    objective, excitation = passive_objective(cfg, objective)
     base = config_to_dict(cfg)
-    templates = _templates(cfg, mass)
-    out = {}
+    try:
+        templates = _templates(cfg, mass, inertance)
+    except ConfigError:
+        raise
+    labels = {t[1] for t in templates}
+    out = []
     for kind in registry.DEVICES:
-        row = {"device": kind, "mass": mass}
-        if kind not in templates:
-            out[kind] = {**row, "status": "not built", "reason": f"{kind}: no template at this mass "
-                         "(a SARTMD needs a design: give a configuration with one)"}
-            continue
-        ab, semi, note = templates[kind]
+        if kind not in labels:
+            out.append({"label": kind, "device": kind, "mass": mass, "status": "not built",
+                        "reason": f"{kind}: no template at this mass (a SARTMD needs a design: give a "
+                                  "configuration with one)"})
+    for label, kind, ab, semi, note, status in templates:
+        row = {"label": label, "device": kind, "mass": mass}
         ok, why = buildable(ab)
         if not ok:
-            out[kind] = {**row, "status": "not built", "reason": why}
+            out.append({**row, "status": "not built", "reason": why})
             continue
-        d = {**base, "absorber": ab}
-        d.pop("tuner", None), d.pop("actuator", None)
+        d = {k: v for k, v in base.items() if k not in ("tuner", "actuator")}
+        d["absorber"] = _clean(ab)
+        spec = registry.DEVICES[kind]
         try:
-            passive = config_from_dict({**d, "tuner": {"kind": "fixed", "value": _mid(ab, registry.DEVICES[kind])},
-                                        "actuator": {"time_constant": 0.01}} if registry.DEVICES[kind].tunable else d)
-            best = opt.optimize(passive, objective, excitation)
-            if semi is None:
+            if spec.tunable is None:
+                passive = config_from_dict(d)
+                best = opt.optimize(passive, objective, excitation)
                 run_cfg, _ = opt.realize(passive, best.frequency_ratio, best.damping_ratio)
+                extra = {"frequency_ratio": best.frequency_ratio, "damping_ratio": best.damping_ratio}
             else:
-                ab = {**ab, "damping_ratio": best.damping_ratio}
-                run_cfg = config_from_dict({**d, "absorber": ab, "tuner": semi[0], "actuator": semi[1]})
+                semi_cfg = config_from_dict({**d, "tuner": semi[0], "actuator": semi[1]})
+                s_t, inside = tuning_point(semi_cfg)
+                frozen = with_overrides(semi_cfg, {"tuner": {"kind": "fixed", "value": s_t},
+                                                   "actuator": {"time_constant": _TWIN_TAU}})
+                zeta = opt.optimize(frozen, objective, excitation).damping_ratio
+                run_cfg = with_overrides(semi_cfg, {"absorber.damping": _c_of(semi_cfg.absorber, s_t, zeta),
+                                                    "absorber.damping_ratio": None})
+                twin = passive_twin(run_cfg, objective, excitation)
+                prepare(twin["config"])
+                w_d = float(run_cfg.absorber.natural_frequency(s_t))
+                extra = {"frequency_ratio": w_d / _omega1(cfg), "damping_ratio": zeta,
+                         "tuning_point": {"value": s_t, "inside_range": inside,
+                                          "frequency_hz": tuning_frequency(cfg) / (2 * math.pi)},
+                         "twin": twin}
             prepare(run_cfg)  # the time-step check
+            res = resources(run_cfg)  # a semi-active device's at its nominal value: the design's B
         except (ConfigError, ValueError) as err:
-            out[kind] = {**row, "status": "not built", "reason": " ".join(str(err).split())}
+            out.append({**row, "status": "not built", "reason": " ".join(str(err).split())})
             continue
-        out[kind] = {**row, "status": "ok", "config": run_cfg, "note": note, "mass_ratio": best.mass_ratio,
-                     "frequency_ratio": best.frequency_ratio, "damping_ratio": best.damping_ratio,
-                     "semi_active": semi is not None, "objective": objective, "excitation": excitation}
+        reason = ({"reason": f"a {ref} reference from floor {cfg.host_floor}: the {kind}'s inertia needs a fixed "
+                             "support there (a rack or inerter reaching the ground)"}
+                  if status == NEEDS_FIXED_REFERENCE and (ref := ab.get("reference")) else {})
+        out.append({**row, "status": status or "ok", **reason, "config": run_cfg, "note": note,
+                    "absorber": config_to_dict(run_cfg)["absorber"],
+                    **{k: v for k, v in res.as_json().items() if k not in ("tunable_value",)},
+                    "semi_active": semi is not None, "objective": objective, "excitation": excitation, **extra})
     return out
 
 
-def compare(cfg: Config, mass: float | None = None, objective: str | None = None) -> list[dict]:
-    """One row per device of the registry (see the module docstring), each built by `designs`
-    and simulated on the configured excitation (JSON-ready: no ``config``)."""
+def _run(run_cfg: Config, members_seeds: list[int] | None, refs: dict) -> dict:
+    """PIs and peak stroke of ``run_cfg``: plain numbers for a deterministic excitation, spreads
+    over the members' seeds for a random one (each member against its own uncontrolled run)."""
     from sartmd_sym.generated import registry
 
-    built = designs(cfg, mass, objective)
-    ref = simulate(uncontrolled(cfg), record=False)
+    cfgs = ([run_cfg] if members_seeds is None
+            else [with_overrides(run_cfg, {"excitation.seed": s}) for s in members_seeds])
+    pis, strokes, unit = [], [], None
+    for c in cfgs:
+        key = c.excitation.seed if members_seeds is not None else None
+        if key not in refs:
+            refs[key] = simulate(uncontrolled(c), record=False)
+        res = simulate(c, record=False)
+        info = registry.MODELS[res.model]
+        pis.append(performance_indices(res, refs[key]))
+        strokes.append(res.stats[f"{info['COORDS'][info['STROKE']]}_max"])
+        unit = coordinate_unit(res.model, info["STROKE"])
+    if members_seeds is None:
+        return {"pi": {k: pis[0][k] for k in _PI_KEYS if k in pis[0]}, "stroke_max": strokes[0], "stroke_unit": unit}
+    return {"pi": {k: ensemble.spread([p[k] for p in pis]) for k in _PI_KEYS if k in pis[0]},
+            "stroke_max": ensemble.spread(strokes), "stroke_unit": unit}
+
+
+def _mean(v) -> float:
+    return v["mean"] if isinstance(v, dict) else float(v)
+
+
+def _loss_causes(row: dict, run_cfg: Config, twin: dict, members_seeds, refs) -> str:
+    """The measurable causes of a semi-active row losing to its passive twin (its ``note``): the
+    tuning point outside the band, damping off the twin's optimum, and the tracker (the same
+    device with the ideal tuner, which commands the law's value for the true forcing frequency)."""
+    causes = []
+    tp = row["tuning_point"]
+    ab = run_cfg.absorber
+    if not tp["inside_range"]:
+        lo, hi = ab.achievable_band_hz
+        causes.append(f"the tuning point {tp['frequency_hz']:.4g} Hz is outside the device's band "
+                      f"[{lo:.4g}, {hi:.4g}] Hz")
+    s = twin["frozen"]
+    zeta_here = ab.c / (2.0 * float(ab.effective_mass(s)) * float(ab.natural_frequency(s)))
+    if abs(zeta_here / twin["damping_ratio"] - 1.0) > _DAMPING_OFF:
+        causes.append(f"at the twin's value {s:.4g} its damping ratio is {zeta_here / twin['damping_ratio']:.3g}x "
+                      f"the twin's optimum {twin['damping_ratio']:.4g}")
+    g = row["semi_active_gain"]
+    if run_cfg.tuner is not None and run_cfg.tuner.kind != "ideal":
+        ideal = _run(with_overrides(run_cfg, {"tuner": {"kind": "ideal"}}), members_seeds, refs)
+        g = 1.0 - _mean(ideal["pi"]["d_max"]) / _mean(row["passive_twin"]["pi"]["d_max"])
+        causes.append(f"with the ideal tuner (no tracking error) the gain is {g:+.3f}"
+                      + (", so the loss is the tracker's" if g >= 0 else ""))
+    if g < 0:
+        causes.append(f"tracking the forcing frequency exactly (tuning point {tp['value']:.4g}) is worse here than "
+                      f"the twin's fixed value {s:.4g}, which detunes from it as the passive optimum does")
+    return "; ".join(causes)
+
+
+def compare(cfg: Config, mass: float | None = None, objective: str | None = None, *,
+            inertance: float | None = None, realisations: int | None = None) -> list[dict]:
+    """One row per device and reference (the module docstring), each built by `designs` and
+    simulated on the configured excitation — over `ensemble.members` for a random one — JSON-ready
+    (no configs): ``absorber`` (the device's ``[absorber]`` table as run, SI: what to build),
+    ``pi`` and ``stroke_max`` (numbers, or spreads for an ensemble), and for a semi-active row
+    ``passive_twin`` ``{"frozen", "damping_ratio", "damping", "objective_value", "absorber", "pi",
+    "stroke_max"}`` and ``semi_active_gain``."""
+    if realisations is not None:
+        ensemble.check_realisations(realisations)
+    built = designs(cfg, mass, objective, inertance)
+    seeds = None
+    if ensemble.is_random(cfg):
+        seeds = [m.excitation.seed for m in ensemble.members(cfg, realisations)]
+    refs: dict = {}
     rows = []
-    for kind, row in built.items():
+    for row in built:
         row = dict(row)
         run_cfg = row.pop("config", None)
-        if row["status"] == "ok":
+        twin = row.pop("twin", None)
+        if row["status"] in ("ok", NEEDS_FIXED_REFERENCE):
             try:
-                res = simulate(run_cfg, record=False)
+                row.update(_run(run_cfg, seeds, refs))
+                if twin is not None:
+                    t = _run(twin["config"], seeds, refs)
+                    row["passive_twin"] = {"frozen": twin["frozen"], "damping_ratio": twin["damping_ratio"],
+                                           "damping": twin["damping"], "objective_value": twin["value"],
+                                           "absorber": config_to_dict(twin["config"])["absorber"],
+                                           "pi": t["pi"], "stroke_max": t["stroke_max"]}
+                    row["semi_active_gain"] = 1.0 - _mean(row["pi"]["d_max"]) / _mean(t["pi"]["d_max"])
+                    if row["semi_active_gain"] < 0:
+                        row["note"] += "; loses to its passive twin: " + _loss_causes(row, run_cfg, twin, seeds, refs)
             except SimulationError as err:
-                rows.append({"device": kind, "mass": row["mass"], "status": "not built",
-                             "reason": " ".join(str(err).split())})
-                continue
-            info = registry.MODELS[res.model]
-            row.update(pi=performance_indices(res, ref), stroke_max=res.stats.get(f"{info['COORDS'][info['STROKE']]}_max"),
-                       stroke_unit=coordinate_unit(res.model, info["STROKE"]))
+                row = {k: row[k] for k in ("label", "device", "mass")}
+                row.update(status="not built", reason=" ".join(str(err).split()))
+        if seeds is not None:
+            row["realisations"] = len(seeds)
         rows.append(row)
     return rows
 
 
-def _mid(ab: dict, spec) -> float:
-    lo, hi = spec.tunable.range_keys
-    return 0.5 * (ab[lo] + ab[hi])
+def _num(v, fmt: str) -> str:
+    if isinstance(v, dict):
+        return format(v["mean"], fmt) + "±" + format(v["std"], ".2g")
+    return format(v, fmt)
 
 
 def format_table(rows: list[dict]) -> str:
-    """The rows as a plain-text table (PIs of eqs 34-39, stroke in cm, or rad for an angle)."""
+    """The rows as a plain-text table: resources (m, b in kg; μ_m, μ_b, μ_eq), the optimum's or
+    tuning point's f and ζ, PIs of eqs 34-39 (mean ± std over an ensemble), stroke in cm (or rad),
+    the semi-active gain over the passive twin."""
     keys = ("d_max", "d_rms", "a_max", "a_rms")
-    head = f"{'device':<8} {'mu':>7} {'f':>7} {'zeta':>7} " + " ".join(f"{k:>7}" for k in keys) + f" {'stroke':>13}"
+    head = (f"{'device':<16} {'m kg':>6} {'b kg':>6} {'mu_m':>7} {'mu_b':>7} {'mu_eq':>7} {'f':>6} {'zeta':>6} "
+            + " ".join(f"{k:>7}" for k in keys) + f" {'stroke':>12} {'gain':>7}")
     lines = [head]
+    ens = next((r["realisations"] for r in rows if "realisations" in r), None)
     for r in rows:
-        if r["status"] != "ok":
-            lines.append(f"{r['device']:<8} not built: {r['reason']}")
+        if r["status"] == "not built":
+            lines.append(f"{r['label']:<16} not built: {r['reason']}")
             continue
-        pis = " ".join(f"{r['pi'].get(k, math.nan):7.3f}" for k in keys)
-        stroke = (f"{100 * r['stroke_max']:9.4f} cm " if r["stroke_unit"] == "m"
-                  else f"{r['stroke_max']:9.4f} {r['stroke_unit']}")
-        lines.append(f"{r['device']:<8} {r['mass_ratio']:7.4f} {r['frequency_ratio']:7.4f} "
-                     f"{r['damping_ratio']:7.4f} {pis} {stroke}")
+        pis = " ".join(f"{_num(r['pi'].get(k, math.nan), '7.3f')}" for k in keys)
+        sm = r["stroke_max"]
+        stroke = (f"{_num(100 * _mean(sm), '8.4f')} cm" if r["stroke_unit"] == "m"
+                  else f"{_num(_mean(sm), '8.4f')} {r['stroke_unit']}")
+        gain = f"{r['semi_active_gain']:+7.3f}" if "semi_active_gain" in r else f"{'-':>7}"
+        flag = " (needs a fixed reference)" if r["status"] == NEEDS_FIXED_REFERENCE else ""
+        lines.append(f"{r['label']:<16} {r['mass']:6.3g} {r['inertance']:6.3g} {r['mass_ratio']:7.4f} "
+                     f"{r['inertance_ratio']:7.4f} {r['effective_mass_ratio']:7.4f} {r['frequency_ratio']:6.3f} "
+                     f"{r['damping_ratio']:6.3f} {pis} {stroke:>12} {gain}{flag}")
+        if "passive_twin" in r:
+            t = r["passive_twin"]
+            tp = " ".join(f"{_num(t['pi'].get(k, math.nan), '7.3f')}" for k in keys)
+            lines.append(f"{'  passive twin':<16} {'':6} {'':6} {'':7} {'':7} {'':7} {'':6} "
+                         f"{t['damping_ratio']:6.3f} {tp}   frozen at {t['frozen']:.4g}")
+    if ens:
+        lines.append(f"PIs over {ens} realisations: mean±std")
     return "\n".join(lines)
