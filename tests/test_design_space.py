@@ -50,14 +50,14 @@ def test_pendulum_buildability_rule_at_its_boundary():
 
 
 def test_compare_builds_the_pendulum_only_where_it_can_be_built(tmp_path):
-    rows = {r["device"]: r for r in cmp.compare(config_from_dict(_short_paper_case()))}
+    rows = {r["label"]: r for r in cmp.compare(config_from_dict(_short_paper_case()))}
     assert rows["pendulum"]["status"] == "not built" and "mm" in rows["pendulum"]["reason"]
-    assert rows["sartmd"]["status"] == "ok" and rows["sartmd"]["stroke_unit"] == "m"
+    assert rows["sartmd/ground"]["status"] == "ok" and rows["sartmd/ground"]["stroke_unit"] == "m"
     low = {"primary": {"mass": 100.0, "stiffness": 100.0 * math.pi**2, "damping_ratio": 0.02},  # 0.5 Hz
            "absorber": {"kind": "tmd", "mass": 2.0, "stiffness": 19.0, "damping_ratio": 0.1},
            "excitation": {"kind": "harmonic", "amplitude": 1.0, "frequency": 0.5},
            "simulation": {"t_end": 20.0, "dt": 2e-3}}
-    rows = {r["device"]: r for r in cmp.compare(config_from_dict(low))}
+    rows = {r["label"]: r for r in cmp.compare(config_from_dict(low))}
     p = rows["pendulum"]
     assert p["status"] == "ok" and p["stroke_unit"] == "rad" and 0 < p["pi"]["d_max"] < 1
     assert p["mass_ratio"] == pytest.approx(0.02, rel=1e-12)  # m/M_p: the bob, not m L²

@@ -303,11 +303,13 @@ def test_cli_optimize_writes_the_json(tmp_path, capsys):
 def test_cli_compare_reports_every_device(tmp_path, capsys):
     out = tmp_path / "c.json"
     assert main(["compare", str(_toml(tmp_path, TMD_LINES)), "--json", str(out)]) == 0
-    rows = {r["device"]: r for r in json.loads(out.read_text())}
-    assert set(rows) == set(generated.registry.DEVICES)
+    rows = {r["label"]: r for r in json.loads(out.read_text())}
+    assert {r["device"] for r in rows.values()} == set(generated.registry.DEVICES)
     assert rows["sartmd"]["status"] == "not built" and rows["sartmd"]["reason"]
-    for kind in ("tmd", "tmdi", "vs_tmd"):
+    for kind in ("tmd", "tmdi/ground", "tmdi/host", "vs_tmd"):
         assert rows[kind]["status"] == "ok" and 0 < rows[kind]["pi"]["d_max"] < 1
+    # a TMD configured: the inerter-like rivals get an inertance equal to its mass
+    assert rows["tmdi/host"]["inertance"] == rows["tmdi/host"]["mass"] == 5.0
 
 
 def test_cli_compare_under_kanai_tajimi_uses_the_base_h2_optima(tmp_path, capsys):
@@ -317,12 +319,13 @@ def test_cli_compare_under_kanai_tajimi_uses_the_base_h2_optima(tmp_path, capsys
                     'seed = 1\n[simulation]\nt_end = 0.5\ndt = 1e-4\n', encoding="utf-8")
     out = tmp_path / "kt.json"
     assert main(["compare", str(path), "--json", str(out)]) == 0
-    rows = {r["device"]: r for r in json.loads(out.read_text())}
+    rows = {r["label"]: r for r in json.loads(out.read_text())}
     mu = MU
-    for kind in ("tmd", "tmdi"):
+    for kind in ("tmd", "tmdi/ground"):
         r = rows[kind]
         assert r["status"] == "ok" and r["objective"] == "h2" and r["excitation"] == "base"
-        assert 0 < r["pi"]["d_rms"] < 1
+        assert r["realisations"] == 30 and r["pi"]["d_rms"]["n"] == 30
+        assert 0 < r["pi"]["d_rms"]["mean"] < 1
     assert rows["tmd"]["frequency_ratio"] == pytest.approx(math.sqrt(1 - mu / 2) / (1 + mu), rel=1e-5)
 
 

@@ -95,27 +95,44 @@ def render_block() -> str:
 
 
 def _rivals_paragraph() -> str:
-    """Every device at the SARTMD's physical mass on the paper's start-up (`compare`, notebook 07)."""
+    """Every device at equal mass and equal inertance on the paper's start-up, each at its own
+    optimum, semi-active ones beside their passive twins (`compare`, notebook 07)."""
     from sartmd_sym.experiments.compare import compare
     from sartmd_sym.experiments.paper_case import paper_config
 
     cfg = paper_config()
     rows = compare(cfg)
-    ok = sorted((r for r in rows if r["status"] == "ok"), key=lambda r: r["pi"]["d_max"])
+    built = [r for r in rows if r["status"] != "not built"]
+    ok = sorted(built, key=lambda r: r["pi"]["d_max"])
+    mass, b = built[0]["mass"], next(r["inertance"] for r in built if r["inertance"] > 0)
     parts = []
     for r in ok:
         stroke = (f"{100 * r['stroke_max']:.3g} cm" if r["stroke_unit"] == "m"
                   else f"{r['stroke_max']:.3g} {r['stroke_unit']}")
-        parts.append(f"{r['device']} {r['pi']['d_max']:.3f} (μ = {r['mass_ratio']:.4f}, peak stroke {stroke})")
-    off = [f"{r['device']} not built — {r['reason']}" for r in rows if r["status"] != "ok"]
-    return ("**Rivals at the same physical mass** (`sartmd compare`, notebook `07_rivals`): on the paper's "
-            f"start-up, every device at M = {cfg.absorber.mass:g} kg, passive ones at their H∞ optimum, semi-active "
-            f"ones with the paper's {cfg.tuner.kind.upper()} tuner; PI_d,max: " + "; ".join(parts) + ". "
+        text = (f"{r['label']} {r['pi']['d_max']:.3f} (μ_eq = {r['effective_mass_ratio']:.4f}, "
+                f"peak stroke {stroke}")
+        if "passive_twin" in r:
+            t = r["passive_twin"]
+            text += (f"; its passive twin frozen at {t['frozen']:.4g}: {t['pi']['d_max']:.3f}, "
+                     f"semi-active gain {100 * r['semi_active_gain']:+.1f} %")
+        parts.append(text + ")")
+    off = [f"{r['label']} not built — {r['reason']}" for r in rows if r["status"] == "not built"]
+    best = ok[0]
+    best_passive = next(r for r in ok if not r["semi_active"])
+    return ("**Rivals at equal resources** (`sartmd compare`, notebook `07_rivals`): on the paper's start-up "
+            f"(one deterministic run, so no spread), every device at physical mass M = {mass:g} kg (μ_m = "
+            f"{mass / cfg.primary.mass:.4f}) and every inerter-like one at the same inertance B = {b:.4g} kg (the "
+            "SARTMD's rotating inertia M̄(β_nominal) − M; μ_b = " f"{b / cfg.primary.mass:.4f}), once per reference "
+            "(ground, host); passive ones at their H∞ optimum, semi-active ones with the paper's "
+            f"{cfg.tuner.kind.upper()} tuner and their own optimal damping at the tuning point, each beside its "
+            "passive twin (the same device frozen at its best value and damping). PI_d,max: " + "; ".join(parts) + ". "
             + " ".join(f"{o}." for o in off)
-            + " Notebook 07 adds a harmonic frequency sweep, off-tuning robustness, 50 × 50 contour maps of "
-              "PI_d,max and stroke over r_g × M and β range × M, and each device's Pareto front of PI against "
-              "mass and stroke, and every device on the roof of notebook 06's frame under its Kanai–Tajimi ground "
-              "motion (passive ones at their H2 optimum for the ground's acceleration, `sartmd optimize --excitation base`).")
+            + f" At these resources the best is {best['label']} ({best['pi']['d_max']:.3f}), the best passive "
+              f"{best_passive['label']} ({best_passive['pi']['d_max']:.3f}): what the rack or inerter is referenced to "
+              "decides more than semi-activity does. Notebook 07 adds a harmonic frequency sweep, off-tuning "
+              "robustness, 50 × 50 contour maps of PI_d,max and stroke over r_g × M and β range × M, each device's "
+              "Pareto front of PI against mass and stroke, and every device on the roof of notebook 06's frame under "
+              "its Kanai–Tajimi ground motion.")
 
 
 def render_field_reference() -> str:
