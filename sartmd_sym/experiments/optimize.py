@@ -155,17 +155,37 @@ def realize(cfg: Config, frequency_ratio: float, damping_ratio: float) -> tuple[
     return with_overrides(cfg, over), s0
 
 
+def _host_receptance(ss: linear.StateSpace):
+    """f (Hz, array) -> H_x(2π i f) of the host: by the eigen-decomposition A = V Λ V⁻¹,
+    H_x = Σ_k (V)_xk (V⁻¹ B)_k / (iω − λ_k) (a few flops per frequency), or `linear.frf`'s
+    solve when V is ill-conditioned (a defective A)."""
+    A, B = np.asarray(ss.A), np.asarray(ss.B)[:, 0]
+    lam, V = np.linalg.eig(A)
+    i = ss.index(ss.host)
+    if np.linalg.cond(V) < 1e8:
+        w = V[i, :] * np.linalg.solve(V, B.astype(complex))
+
+        def h(f):
+            s = 2j * np.pi * np.asarray(f, dtype=float)
+            return (w[None, :] / (s.reshape(-1)[:, None] - lam[None, :])).sum(axis=1).reshape(np.shape(f))
+        return h
+    return lambda f: linear.frf(ss, np.asarray(f, dtype=float))[ss.host]
+
+
 def hinf_peak(ss: linear.StateSpace, scale: float) -> float:
-    """max over f of |scale · H_x(2π i f)| (grid to 3× the highest mode, each peak refined)."""
+    """max over f of |scale · H_x(2π i f)| (grid to 3× the highest mode, each local maximum
+    within 10 % of the largest refined by a bounded scalar search)."""
     top = max(md.frequency_hz for md in linear.modes(ss))
     f = np.linspace(0.0, 3.0 * top, _GRID)
-    mag = np.abs(linear.frf(ss, f)[ss.host]) * scale
+    h = _host_receptance(ss)
+    mag = np.abs(h(f)) * scale
     best = float(mag.max())
     df = f[1] - f[0]
-    peaks = [i for i in range(1, f.size - 1) if mag[i] >= mag[i - 1] and mag[i] >= mag[i + 1]]
+    inner = mag[1:-1]
+    peaks = np.flatnonzero((inner >= mag[:-2]) & (inner >= mag[2:]) & (inner >= 0.9 * best)) + 1
     for i in peaks:
         res = scipy.optimize.minimize_scalar(
-            lambda fr: -abs(linear.frf(ss, np.array([fr]))[ss.host][0]) * scale,
+            lambda fr: -abs(h(np.array([fr]))[0]) * scale,
             bounds=(f[i] - df, f[i] + df), method="bounded", options={"xatol": 1e-10 * max(top, 1.0)})
         best = max(best, -float(res.fun))
     return best
