@@ -95,6 +95,8 @@ RECOMMENDED_BETA = (0.2, 0.8)
 GEAR_RATIO_CAP = 10
 #: Couplings a design's simulate configuration can use (`Design.simulate_config`).
 COUPLINGS = ("inertial", "rack_on_primary")
+#: ``absorber.reference`` of each coupling (the one vocabulary of references).
+_REFERENCE_OF = {"inertial": "ground", "rack_on_primary": "host"}
 
 _EPS = 1e-9
 
@@ -246,7 +248,16 @@ class Design:
             out[name] = list(value) if isinstance(value, tuple) else value
         out["mass_ratio"] = self.mass_ratio
         out["mass_saving"] = self.mass_saving
+        out["resources"] = {ref: self.resources(c).as_json() for c, ref in _REFERENCE_OF.items()}
         return out
+
+    def resources(self, coupling: str = "inertial"):
+        """The design's mass, inertance and ratios kept apart (`sartmd_sym.resources.Resources`)
+        at its nominal β, the rack to the ground (``inertial``) or on the primary."""
+        from sartmd_sym.config import config_from_dict
+        from sartmd_sym.resources import resources
+
+        return resources(config_from_dict(self.simulate_config(coupling)))
 
     def simulate_config(self, coupling: str = "inertial") -> dict:
         """A ``sartmd simulate`` configuration of this design (nested dict, SI units).
@@ -282,7 +293,7 @@ class Design:
             "kind": "sartmd", "mass": self.mass, "stiffness": self.stiffness,
             "damping_ratio": self.absorber_damping_ratio, "gear_ratio": float(self.gear_ratio),
             "r1": self.r1, "beta_min": self.beta_min, "beta_max": self.beta_max,
-            "coupling": coupling,
+            "reference": _REFERENCE_OF[coupling],
         }
         if self.case_mass > 0:
             absorber["m_case"] = self.case_mass
@@ -627,8 +638,13 @@ def format_design(d: Design) -> str:
         "at mid-range beta",
         f"mass: {d.mass + d.case_mass:.4g} kg of a {d.mass_budget:g} kg budget; "
         f"{100 * d.mass_saving:.1f} % of the equivalent TMD, mu = {100 * d.mass_ratio:.3g} %",
-        f"rule: {d.choice}",
     ]
+    for coupling, ref in _REFERENCE_OF.items():
+        r = d.resources(coupling)
+        lines.append(f"resources, rack to the {ref}: mass {r.mass:.4g} kg (mu_m = {100 * r.mass_ratio:.3g} %), "
+                     f"inertance {r.inertance:.4g} kg at beta = {r.tunable_value:.4g} (mu_b = "
+                     f"{100 * r.inertance_ratio:.3g} %), equivalent TMD mu_eq = {100 * r.effective_mass_ratio:.3g} %")
+    lines.append(f"rule: {d.choice}")
     return "\n".join(lines)
 
 
