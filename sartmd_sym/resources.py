@@ -74,13 +74,14 @@ class Resources:
 
 
 def equivalent_tmd_mass(m: float, b: float, rho: float) -> float:
-    """m_eq = (m + b (1 − ρ))² / (m + b) (kg): the classical TMD a mass m with an inertance b
-    referenced to a terminal moving ρ times the host amounts to (the module docstring)."""
+    """m_eq = (m + b (1 − ρ))² / (m + b) (kg): the classical TMD a mass ``m`` (kg) with an
+    inertance ``b`` (kg) referenced to a terminal moving ``rho`` = ρ times the host (-) amounts
+    to (the module docstring)."""
     return (m + b * (1.0 - rho)) ** 2 / (m + b)
 
 
 def reference_motion(cfg: Config) -> float:
-    """ρ (-): the reference terminal's motion per unit motion of the host — 0 for the ground, 1
+    """ρ (-) of ``cfg``'s device: its reference terminal's motion per unit motion of the host — 0 for the ground, 1
     for the host, φ_k/φ_j in the first mode of a shear frame for ``floor:k`` (host floor j)."""
     ref = reference_of(cfg.absorber)
     if ref in (None, "ground"):

@@ -11,7 +11,8 @@ PUBLIC_MODULES = (
     "sartmd_sym.runtime.linear", "sartmd_sym.runtime.excitation", "sartmd_sym.runtime.stft",
     "sartmd_sym.runtime.integrator", "sartmd_sym.runtime.structure",
     "sartmd_sym.experiments.design", "sartmd_sym.experiments.parametric",
-    "sartmd_sym.experiments.paper_case",
+    "sartmd_sym.experiments.paper_case", "sartmd_sym.resources", "sartmd_sym.experiments.compare",
+    "sartmd_sym.experiments.ensemble",
 )
 
 

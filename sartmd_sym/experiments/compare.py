@@ -116,7 +116,7 @@ def _omega1(cfg: Config) -> float:
 
 
 def tuning_frequency(cfg: Config) -> float:
-    """ω_t (rad/s), the frequency a semi-active device is tuned to most of the run: a harmonic's
+    """ω_t (rad/s), the frequency a semi-active device is tuned to most of ``cfg``'s run: a harmonic's
     ``frequency``, a run-up's ``f_max``, else (a broadband load) the host's first mode ω_1."""
     ex = cfg.excitation
     f = getattr(ex, "frequency", None) or getattr(ex, "f_max", None)
@@ -124,7 +124,7 @@ def tuning_frequency(cfg: Config) -> float:
 
 
 def tuning_point(cfg: Config) -> tuple[float, bool]:
-    """(s_t, inside): the device's tunable value whose natural frequency is `tuning_frequency`
+    """(s_t, inside): ``cfg``'s device's tunable value whose natural frequency is `tuning_frequency`
     (the derived inverse law), clipped to its range, and whether it lay inside."""
     ab = cfg.absorber
     from sartmd_sym.generated import registry
@@ -148,7 +148,7 @@ def _band_hz(cfg: Config) -> tuple[float, float]:
 
 
 def default_inertance(cfg: Config) -> float:
-    """B (kg) when ``--inertance`` is not given: the configured device's own inertance at its
+    """B (kg) when ``--inertance`` is not given: ``cfg``'s device's own inertance at its
     nominal tunable value (`resources.resources`), else (a device without one) its mass."""
     if not isinstance(cfg.absorber, DeviceConfig):
         raise ConfigError("--inertance", "give --inertance (the configuration has no device)")
@@ -273,7 +273,8 @@ def _c_of(ab: DeviceConfig, s: float, zeta: float) -> float:
 
 def passive_twin(cfg: Config, objective: str, excitation: str) -> dict:
     """The passive twin of ``cfg``'s semi-active device: the same device frozen at the value s*
-    in its range and with the damping ratio ζ* that minimise ``objective`` (the objective's own
+    in its range and with the damping ratio ζ* that minimise ``objective`` under ``excitation``
+    ("force" or "base", as `optimize.optimize`) (the objective's own
     value over (s, log ζ) by Nelder–Mead from the passive optimum at the tuning point, s kept in
     range by a logistic map). Returns ``{"frozen", "damping_ratio", "damping", "value",
     "config"}``, the config with a fixed tuner at s* and ``absorber.damping`` = c(s*, ζ*)."""
@@ -311,7 +312,10 @@ def passive_twin(cfg: Config, objective: str, excitation: str) -> dict:
 
 def designs(cfg: Config, mass: float | None = None, objective: str | None = None,
             inertance: float | None = None) -> list[dict]:
-    """Every row's design (the module docstring), nothing simulated but the time-step check:
+    """Every row's design (the module docstring) on ``cfg``'s structure and excitation, at
+    physical mass ``mass`` and inertance ``inertance`` (kg; None: `default_inertance` and the
+    configured device's mass), passive optima of ``objective`` (None: `passive_objective`);
+    nothing simulated but the time-step check:
     ``[row]``, a row with ``label``, ``device``, ``status`` ("ok" or `NEEDS_FIXED_REFERENCE`
     with the run ``config``, ``note``, the resources, ``frequency_ratio`` and ``damping_ratio``
     (of the passive optimum, or of the semi-active device at its tuning point), ``semi_active``,
@@ -434,16 +438,21 @@ def _loss_causes(row: dict, run_cfg: Config, twin: dict, members_seeds, refs) ->
 
 
 def compare(cfg: Config, mass: float | None = None, objective: str | None = None, *,
-            inertance: float | None = None, realisations: int | None = None) -> list[dict]:
-    """One row per device and reference (the module docstring), each built by `designs` and
+            inertance: float | None = None, realisations: int | None = None,
+            built: list[dict] | None = None) -> list[dict]:
+    """One row per device and reference (the module docstring), each built by `designs` (``cfg``,
+    ``mass``, ``objective``, ``inertance`` as there; ``realisations`` the seeds of a random
+    excitation, default `ensemble.DEFAULT_REALISATIONS`) and
     simulated on the configured excitation — over `ensemble.members` for a random one — JSON-ready
     (no configs): ``absorber`` (the device's ``[absorber]`` table as run, SI: what to build),
     ``pi`` and ``stroke_max`` (numbers, or spreads for an ensemble), and for a semi-active row
     ``passive_twin`` ``{"frozen", "damping_ratio", "damping", "objective_value", "absorber", "pi",
-    "stroke_max"}`` and ``semi_active_gain``."""
+    "stroke_max"}`` and ``semi_active_gain``. ``built``: the rows of `designs` for these
+    arguments when the caller has them already (they are not rebuilt)."""
     if realisations is not None:
         ensemble.check_realisations(realisations)
-    built = designs(cfg, mass, objective, inertance)
+    if built is None:
+        built = designs(cfg, mass, objective, inertance)
     seeds = None
     if ensemble.is_random(cfg):
         seeds = [m.excitation.seed for m in ensemble.members(cfg, realisations)]

@@ -63,8 +63,8 @@ def spread(values) -> dict:
 
 
 def describe(s: dict, digits: int = 3) -> str:
-    """A spread as a verdict names it: "mean 0.944 (p16–p84 0.90–0.99, 5 of 30 above 1)", or
-    the value alone for one realisation."""
+    """A spread ``s`` (`spread`) as a verdict names it, to ``digits`` significant digits:
+    "mean 0.944 (p16–p84 0.90–0.99, 5 of 30 above 1)", or the value alone for one realisation."""
     f = lambda x: f"{x:.{digits}g}"  # noqa: E731
     if s["n"] == 1:
         return f(s["mean"])
