@@ -155,3 +155,49 @@ def test_device_front_is_the_mask_of_its_points():
     assert f.on_front.any() and np.all((f.pi > 0) & (f.pi < 1))
     with pytest.raises(ConfigError, match="steel bob"):
         ds.device_front(cfg, "pendulum", [1.0], [0.1])
+
+
+def _front_point_config(cfg, kind: str, m: float, zeta: float):
+    """The configuration of one front point, built without `device_front`: the front's stated rule
+    (the module docstring of `design_space`) applied to the device at mass ``m``."""
+    from sartmd_sym.config import config_to_dict
+    from sartmd_sym.experiments import optimize as opt
+
+    d = config_to_dict(cfg)
+    tuner, actuator = d.pop("tuner"), d.pop("actuator")
+    if kind in ("tmd", "tmdi"):
+        ab = {"kind": kind, "mass": m, "stiffness": 1.0e3, "damping_ratio": 0.1}
+        if kind == "tmdi":
+            ab.update(inertance=m, reference="ground")  # the rule: b = m, inerter to the ground
+        best = opt.optimize(config_from_dict({**d, "absorber": ab}), "hinf")
+        m_d = m + (m if kind == "tmdi" else 0.0)
+        w_d = best.frequency_ratio * math.sqrt(cfg.primary.stiffness / cfg.primary.mass)
+        ab = {**{k: v for k, v in ab.items() if k != "damping_ratio"}, "stiffness": m_d * w_d**2,
+              "damping": 2.0 * zeta * m_d * w_d}
+        return config_from_dict({**d, "absorber": ab})
+    if kind == "sartmd":
+        ab = {k: v for k, v in d["absorber"].items() if k not in ("m1", "m2", "damping")}
+        return config_from_dict({**d, "absorber": {**ab, "mass": m, "damping_ratio": zeta},
+                                 "tuner": tuner, "actuator": actuator})
+    ab, (tu, act), _ = cmp._templates(cfg, m)[kind]
+    return config_from_dict({**d, "absorber": {**ab, "damping_ratio": zeta}, "tuner": tu, "actuator": act})
+
+
+@pytest.mark.parametrize("kind", ["tmdi", "tmd", "sartmd", "vs_tmd"])
+def test_every_front_point_is_its_own_simulation(kind):
+    """Issue 19: each point of a device's front equals `simulate` of that point's own design (the
+    TMDI's inertance follows its mass, b = m, at every point; before, every row ran with the last
+    mass's b while k and c were tuned for its own)."""
+    cfg = config_from_dict(_short_paper_case())
+    masses, zetas = [0.5, 3.0], [0.05, 0.2]
+    f = ds.device_front(cfg, kind, masses, zetas)
+    ref = simulate(uncontrolled(cfg), record=False)
+    i = 0
+    for m in masses:
+        for z in zetas:
+            one = _front_point_config(cfg, kind, m, z)
+            res = simulate(one, record=False)
+            assert f.pi[i] == pytest.approx(performance_indices(res, ref)["d_max"], rel=1e-12), (kind, m, z)
+            assert f.stroke[i] == pytest.approx(res.stats["u_max"], rel=1e-12), (kind, m, z)
+            assert f.mass[i] == m and f.damping_ratio[i] == z
+            i += 1

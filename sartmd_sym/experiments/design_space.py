@@ -8,10 +8,17 @@
   field unless ``label`` is given).
 - `pareto_mask(points)`: the non-dominated rows of a set of objective vectors, every objective
   minimised: row i is dominated when some row j is ≤ in every objective and < in one.
-- `device_front(cfg, kind, masses, damping_ratios)`: one device (the templates of
-  `sartmd_sym.experiments.compare`, passive ones tuned at their H∞-optimal frequency ratio for each
-  mass) over physical mass × absorber damping ratio in one batch; its points (PI_d,max, physical
-  mass kg, peak stroke in the device's unit: m, or rad for the pendulum) and their Pareto front.
+- `device_front(cfg, kind, masses, damping_ratios)`: one device over physical mass × absorber
+  damping ratio in one batch; its points (PI_d,max, physical mass kg, peak stroke in the device's
+  unit: m, or rad for the pendulum) and their Pareto front. Each point is the device of
+  `sartmd_sym.experiments.compare`'s template at its own mass m, every key of the template that
+  follows m set in that point's row: the TMDI keeps the template's rule b = m (an inertance
+  equal to its mass, inerter to the ground, inertance ratio b/M_h = m/M_h), the SARTMD its
+  configured design at total mass m, the vs_tmd and the pendulum their ranges spanning the
+  tuner band. A passive device (tmd, tmdi) is tuned at its H∞ (``objective``) optimum for its
+  own m — k = m_d (f ω_1)², m_d = m (tmd) or m + b (tmdi) — and the damping ratio ζ of the
+  point gives c = 2 ζ m_d f ω_1; a semi-active one runs with the configured tuner and
+  ``absorber.damping_ratio`` = ζ. Each point equals `simulate` of its own configuration.
 """
 
 from __future__ import annotations
@@ -112,6 +119,19 @@ def contour_map(cfg: Config, x: dict, y: dict, *, x_label: str | None = None, y_
                      values=values)
 
 
+def _mass_keys(ab: dict, drop: tuple) -> dict:
+    """The batch columns of a template's numeric keys (every key that may follow the mass: mass,
+    inertance, stiffness, ranges, ...), ``drop`` and ``kind`` left out."""
+    return {f"absorber.{k}": float(v) for k, v in ab.items()
+            if k != "kind" and k not in drop and isinstance(v, float)}
+
+
+def _fixed_keys(ab: dict) -> dict:
+    """A template's keys that are not floats (reference, coupling, floor, flags): the batch's base
+    holds them, so they must not change with the mass."""
+    return {k: v for k, v in ab.items() if not isinstance(v, float)}
+
+
 def device_front(cfg: Config, kind: str, masses, damping_ratios, objective: str = "hinf") -> Front:
     """Designs of device ``kind`` over physical mass × damping ratio and their Pareto front in
     (PI_d,max, mass, stroke), through one batch (the module docstring)."""
@@ -134,6 +154,8 @@ def device_front(cfg: Config, kind: str, masses, damping_ratios, objective: str 
         ok, why = cmp.buildable(ab)
         if not ok:
             raise ConfigError("absorber.kind", why)
+        if semi is not None:  # the point's damping ratio sets c: a configured coefficient would win
+            ab = {k: v for k, v in ab.items() if k != "damping"}
         d = {**base, "absorber": ab}
         d.pop("tuner", None), d.pop("actuator", None)
         if semi is None:  # passive: tuned at its H∞ optimum for this mass, the damping ratio varied
@@ -141,15 +163,19 @@ def device_front(cfg: Config, kind: str, masses, damping_ratios, objective: str 
             tuned, _ = opt.realize(config_from_dict(d), best.frequency_ratio, best.damping_ratio)
             ab = {**config_to_dict(tuned)["absorber"]}
             w_d, m_d = best.frequency_ratio * opt._omega1(tuned), opt.absorber_inertia(tuned)
+            per_row = _mass_keys(ab, drop=("damping", "damping_ratio"))
             for z in zetas:
-                rows.append({"absorber.mass": float(mass), "absorber.stiffness": ab["stiffness"],
-                             "absorber.damping": 2.0 * z * m_d * w_d})
+                rows.append({**per_row, "absorber.damping": 2.0 * z * m_d * w_d})
         else:
             d.update({"tuner": semi[0], "actuator": semi[1]})
+            per_row = _mass_keys(ab, drop=("damping_ratio",))
             for z in zetas:
-                row = {f"absorber.{k}": v for k, v in ab.items() if k != "kind" and isinstance(v, float)}
-                rows.append({**row, "absorber.damping_ratio": float(z)})
-        bases = bases or d
+                rows.append({**per_row, "absorber.damping_ratio": float(z)})
+        if bases is None:
+            bases, fixed = d, _fixed_keys(ab)
+        elif _fixed_keys(ab) != fixed:  # a key the batch cannot set per row follows the mass
+            raise ConfigError("absorber.kind", f"{kind!r}: its template's non-numeric keys change with the "
+                                               f"mass ({fixed} vs {_fixed_keys(ab)}); one batch cannot run it")
     if semi is None:
         bases["absorber"] = {k: v for k, v in ab.items() if k != "damping_ratio"}
     base_cfg = config_from_dict(bases)
