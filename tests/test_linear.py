@@ -245,3 +245,18 @@ def test_tuned_beta_inverts_the_derived_effective_mass():
     beta = tuned_beta(cfg, 25.0)
     assert mbar_of(ab, beta) == pytest.approx(ab.stiffness / (2 * np.pi * 25.0) ** 2, rel=1e-12)
     assert tuned_beta(cfg, 100.0) == ab.beta_min and tuned_beta(cfg, 5.0) == ab.beta_max
+
+
+@pytest.mark.parametrize("excitation", ["force", "base"])
+@pytest.mark.parametrize("zeta", [0.02, 0.05, 0.3])
+def test_h2_of_the_bare_sdof_is_one_over_four_zeta(excitation, zeta):
+    """The H2 objective's normalisation (`optimize`'s docstring): unit-intensity white noise,
+    E[w(t) w(t + τ)] = δ(τ), gives s² σ_x² / ω_1 = 1/(4ζ) for the bare SDOF under a force
+    (s = K_p) and under the ground's acceleration (s = ω_1²); π/(2ζ) would be a density of 1 per rad/s."""
+    from sartmd_sym.experiments.optimize import h2_norm
+
+    cfg = with_overrides(paper(), {"absorber.kind": "none", "primary.damping_ratio": zeta})
+    w1 = math.sqrt(cfg.primary.stiffness / cfg.primary.mass)
+    scale = cfg.primary.stiffness if excitation == "force" else w1**2
+    value = h2_norm(state_space(cfg, input=excitation)) * scale**2 / w1
+    assert value == pytest.approx(1.0 / (4.0 * zeta), rel=1e-9)

@@ -17,7 +17,8 @@ def add_parser(subparsers) -> None:
                                                "time-domain PI over chosen fields (--vary)")
     p.add_argument("config", metavar="CONFIG.toml")
     p.add_argument("--objective", choices=OBJECTIVES + time_domain.OBJECTIVES, required=True,
-                   help="hinf: peak of |s H_x|; h2: s^2 var(x) / omega_1 under a white-noise input (s = K_p for "
+                   help="hinf: peak of |s H_x|; h2: s^2 var(x) / omega_1 under unit-intensity white noise, "
+                        "E[w(t) w(t+tau)] = delta(tau) (1/(4 zeta_1) for the bare SDOF; s = K_p for "
                         "a force, omega_1^2 for base); "
                         "pi_d_max (or pi_<k>): the configured run's performance index, minimised over --vary "
                         "by differential evolution on the batch")

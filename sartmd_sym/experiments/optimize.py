@@ -20,9 +20,12 @@ acceleration ẍ_g, scale s = ω_1²):
 
 - ``hinf``: max over ω of |s H_x(iω)|, the peak dynamic amplification (-), found on a grid up to
   three times the highest mode and refined at every local maximum by a bounded scalar search;
-- ``h2``: s² σ_x² / ω_1 (-), σ_x² the variance of x for a white-noise input of unit two-sided
-  spectral density, σ_x² = Σ_xx with A Σ + Σ Aᵀ + B Bᵀ = 0 (`scipy.linalg.solve_continuous_lyapunov`);
-  π/(2ζ_1) for the bare SDOF under either excitation.
+- ``h2``: s² σ_x² / ω_1 (-), σ_x² the stationary variance of x for a unit-intensity white-noise
+  input w, E[w(t) w(t + τ)] = δ(τ) (a two-sided spectral density of 1/(2π) per rad/s, 1 per Hz),
+  σ_x² = Σ_xx with A Σ + Σ Aᵀ + B Bᵀ = 0 (`scipy.linalg.solve_continuous_lyapunov`); 1/(4ζ_1) for
+  the bare SDOF under either excitation (σ_x² = 1/(4 ζ_1 ω_1³ M_p²) for a force,
+  1/(4 ζ_1 ω_1³) for the ground's acceleration). A two-sided density S_0 per rad/s multiplies it
+  by 2π S_0 (the textbook π S_0/(2ζ_1) at S_0 = 1).
 
 On a shear frame the state space is the whole frame's with the device on its host floor j
 (`linear.state_space`) and x is floor j's displacement; M_p, K_p and ω_1 are those of the
@@ -172,8 +175,9 @@ def hinf_peak(ss: linear.StateSpace, scale: float) -> float:
 
 
 def h2_norm(ss: linear.StateSpace) -> float:
-    """σ_x²: the Lyapunov variance of x for a unit two-sided white-noise input (m²/(N² s) for a
-    force, m² s³ for the ground's acceleration)."""
+    """σ_x²: the Lyapunov variance of x for a unit-intensity white-noise input, E[w(t) w(t + τ)] =
+    δ(τ) (two-sided density 1/(2π) per rad/s; m²/(N² s) for a force, m² s³ for the ground's
+    acceleration)."""
     if np.any(np.linalg.eigvals(ss.A).real >= 0.0):
         return math.inf
     sigma = scipy.linalg.solve_continuous_lyapunov(np.asarray(ss.A), -np.asarray(ss.B) @ np.asarray(ss.B).T)
@@ -202,8 +206,9 @@ def optimize(cfg: Config, objective: str = "hinf", excitation: str = "force") ->
         A configuration with a device; a tunable device is frozen at its fixed tuner's value,
         else at mid-range (`linear.default_beta`), except a device whose stiffness is its tunable.
     objective : str
-        ``"hinf"`` (peak of |s H_x|) or ``"h2"`` (s² σ_x² / ω_1 under a white-noise input), s = K_p
-        for a force, ω_1² for the ground's acceleration.
+        ``"hinf"`` (peak of |s H_x|) or ``"h2"`` (s² σ_x² / ω_1 under unit-intensity white noise,
+        E[w(t) w(t + τ)] = δ(τ): 1/(4ζ_1) for the bare SDOF), s = K_p for a force, ω_1² for the
+        ground's acceleration.
     excitation : str
         ``"force"`` on the host or ``"base"`` (the ground's acceleration; x stays relative to the
         ground): the input of `linear.state_space`.
