@@ -109,7 +109,10 @@ def test_cli_optimize_pi_d_max_writes_the_json(tmp_path):
                  "--maxiter", "1", "--popsize", "3", "--mass-budget", "2.0", "--json", str(out)]) == 0
     data = json.loads(out.read_text())
     assert {"device", "objective", "excitation", "mass_ratio", "frequency_ratio", "damping_ratio", "value",
-            "varied"} <= set(data)
+            "varied", "mass", "inertance", "reference", "inertance_ratio", "effective_mass_ratio",
+            "inertia_ratio"} <= set(data)
+    best = with_overrides(config_from_dict(_short_paper_case()), data["varied"])
+    assert data["mass_ratio"] == pytest.approx(best.absorber.mass / best.primary.mass, rel=1e-14)  # physical
     assert data["value"] <= data["start_value"] and set(data["varied"]) == {"absorber.gear_ratio"}
     for argv, fld in ((["--vary", "absorber.gear_ratioo"], "absorber.gear_ratioo"),
                       ([], "--vary"),

@@ -211,15 +211,23 @@ def test_grounded_tmdi_optimum_is_the_tmd_optimum_at_m_plus_b():
                   "reference": "ground"}, UNDAMPED)
     best = opt.optimize(cfg, "h2")
     mu = 2 * 0.03
-    assert best.mass_ratio == pytest.approx(mu, rel=1e-14)
+    assert best.inertia_ratio == pytest.approx(mu, rel=1e-14)  # m_d = m + b: the ratio f and zeta use
+    # what it spends, kept apart (issue 19): 3 % of mass and 3 % of inertance, a TMD of m + b to the ground
+    assert (best.mass, best.inertance, best.reference) == (pytest.approx(m), pytest.approx(m), "ground")
+    assert best.mass_ratio == pytest.approx(0.03, rel=1e-14)
+    assert best.inertance_ratio == pytest.approx(0.03, rel=1e-14)
+    assert best.effective_mass_ratio == pytest.approx(mu, rel=1e-14)
     assert best.frequency_ratio == pytest.approx(math.sqrt(1 + mu / 2) / (1 + mu), rel=1e-5)
 
 
 def test_frozen_sartmd_and_vs_tmd_optimise():
     sart = config_from_dict(paper_case_dict())
     best = opt.optimize(sart, "h2")
-    assert best.mass_ratio == pytest.approx(sart.absorber.effective_mass(linear.default_beta(sart))
-                                            / sart.primary.mass, rel=1e-14)
+    mbar = sart.absorber.effective_mass(linear.default_beta(sart))
+    assert best.inertia_ratio == pytest.approx(mbar / sart.primary.mass, rel=1e-14)
+    assert best.mass_ratio == pytest.approx(sart.absorber.mass / sart.primary.mass, rel=1e-14)  # physical
+    assert best.inertance == pytest.approx(mbar - sart.absorber.mass, rel=1e-14)
+    assert best.reference == "ground" and best.effective_mass_ratio == pytest.approx(best.inertia_ratio, rel=1e-14)
     assert best.value > 0 and 0.5 < best.frequency_ratio < 1.5
     vs = cfg_of(VS, UNDAMPED, tuner={"kind": "fixed", "value": 1.5e5}, actuator=ACT)
     b2 = opt.optimize(vs, "h2")
@@ -298,6 +306,39 @@ def test_cli_optimize_writes_the_json(tmp_path, capsys):
     data = json.loads(out.read_text())
     assert {"device", "objective", "excitation", "mass_ratio", "frequency_ratio", "damping_ratio", "value"} <= set(data)
     assert data["frequency_ratio"] == pytest.approx(math.sqrt(1 + MU / 2) / (1 + MU), rel=1e-5)
+
+
+@pytest.mark.parametrize("reference, rho", [("ground", 0.0), ("host", 1.0)])
+def test_cli_optimize_keeps_mass_and_inertance_apart(tmp_path, capsys, reference, rho):
+    """Issue 19: the optimum of a TMDI reports its mass and inertance apart (kg, and over M_p), its
+    reference, the equivalent TMD's mass ratio, and the inertia ratio m_d/M_p = (m + b)/M_p its
+    frequency and damping ratios are defined with; all equal `resources` at the optimum."""
+    from sartmd_sym.config import load_config
+    from sartmd_sym.resources import resources
+
+    m, b = 3.0, 2.0
+    path = _toml(tmp_path, f'kind = "tmdi"\nmass = {m}\ninertance = {b}\nreference = "{reference}"\n'
+                           'stiffness = 1.4e5\ndamping_ratio = 0.1')
+    out = tmp_path / "o.json"
+    assert main(["optimize", str(path), "--objective", "hinf", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    r = resources(load_config(path)).as_json()
+    for key in ("mass", "inertance", "reference", "mass_ratio", "inertance_ratio", "effective_mass_ratio"):
+        assert data[key] == r[key], key
+    assert (data["mass"], data["inertance"], data["reference"]) == (m, b, reference)
+    assert data["mass_ratio"] == pytest.approx(m / 100.0, rel=1e-14)
+    assert data["inertance_ratio"] == pytest.approx(b / 100.0, rel=1e-14)
+    assert data["effective_mass_ratio"] == pytest.approx((m + b * (1 - rho)) ** 2 / (m + b) / 100.0, rel=1e-14)
+    assert data["inertia_ratio"] == pytest.approx((m + b) / 100.0, rel=1e-14)
+    assert "mass_ratio = m/M_p" in data["conventions"] and "inertia_ratio = m_d/M_p" in data["conventions"]
+    assert "effective_mass_ratio" in capsys.readouterr().out
+
+
+def test_cli_optimize_tmdi_without_reference_is_exit_2(tmp_path, capsys):
+    path = _toml(tmp_path, 'kind = "tmdi"\nmass = 3.0\ninertance = 2.0\nstiffness = 1.4e5\ndamping_ratio = 0.1')
+    assert main(["optimize", str(path), "--objective", "hinf"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "absorber.reference" in err[0]
 
 
 def test_cli_compare_reports_every_device(tmp_path, capsys):

@@ -46,7 +46,11 @@ def add_parser(subparsers) -> None:
 
 CONVENTIONS = ("frequency_ratio = omega_d/omega_1, omega_d = sqrt(k/m_d), omega_1 = sqrt(K_p/M_p) of the "
                "bare structure; damping_ratio = c/(2 m_d omega_d); m_d the absorber's own inertia "
-               "(m; m + b for a TMDI; Mbar(beta) for the SARTMD); mass_ratio = m_d/M_p")
+               "(m; m + b for a TMDI; Mbar(beta) for the SARTMD); inertia_ratio = m_d/M_p (m_d/(M_p L^2) "
+               "for an angle stroke); mass (m) and inertance (b) in kg, kept apart: mass_ratio = m/M_p "
+               "(physical mass), inertance_ratio = b/M_p, effective_mass_ratio = m_eq/M_p, m_eq the "
+               "equivalent TMD's mass (m + b (1 - rho))^2/(m + b), rho the reference's motion per unit "
+               "host motion (0 ground, 1 host)")
 
 
 def _parse_bounds(text: str | None) -> dict:
@@ -89,7 +93,7 @@ def run_optimize_command(args) -> int:
     data = best.as_json()
     for k, v in data.items():
         if k != "evaluated_masses":
-            print(f"{k:>16}: {v}")
+            print(f"{k:>20}: {v}")
     print(f"conventions: {CONVENTIONS}")
     if args.json:
         write_output("json", args.json, json.dumps({**data, "conventions": CONVENTIONS}, indent=2) + "\n")

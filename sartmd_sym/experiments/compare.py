@@ -181,7 +181,7 @@ def designs(cfg: Config, mass: float | None = None, objective: str | None = None
         except (ConfigError, ValueError) as err:
             out[kind] = {**row, "status": "not built", "reason": " ".join(str(err).split())}
             continue
-        out[kind] = {**row, "status": "ok", "config": run_cfg, "note": note, "mass_ratio": best.mass_ratio,
+        out[kind] = {**row, "status": "ok", "config": run_cfg, "note": note, "mass_ratio": best.inertia_ratio,
                      "frequency_ratio": best.frequency_ratio, "damping_ratio": best.damping_ratio,
                      "semi_active": semi is not None, "objective": objective, "excitation": excitation}
     return out

@@ -9,10 +9,17 @@ fixed stiffness, a SARTMD at a fixed β; any coupling) the two design variables 
 
 with m_d the absorber's own inertia: its derived effective mass on a rigid host at the frozen
 tunable input (m for a TMD; m + b for a TMDI, either reference; M̄(β) for the SARTMD; m L² in
-kg·m² for the pendulum, whose k is m g L in N·m/rad and c its pivot's N·m·s/rad). The mass ratio
-is μ = m_d/(M_p ℓ²), ℓ = 1 for a stroke that is a length and the lever ``DeviceSpec.stroke_lever``
-for an angle (the pendulum's L: μ = m/M_p). The device realises (f, ζ) with k = m_d (f ω_1)² (its stiffness key, or its
-tunable when the stiffness is the tunable) and c = 2 ζ m_d f ω_1.
+kg·m² for the pendulum, whose k is m g L in N·m/rad and c its pivot's N·m·s/rad). The ratio the
+two are defined with is the *inertia ratio* ``inertia_ratio`` = m_d/(M_p ℓ²), ℓ = 1 for a stroke
+that is a length and the lever ``DeviceSpec.stroke_lever`` for an angle (the pendulum's L: m/M_p)
+— for a TMDI or a SARTMD a mass and an inertance added together, so it is not what the device
+weighs. The device realises (f, ζ) with k = m_d (f ω_1)² (its stiffness key, or its tunable when
+the stiffness is the tunable) and c = 2 ζ m_d f ω_1.
+
+What the optimum spends is reported apart (`sartmd_sym.resources`, at the optimum's frozen
+tunable value): ``mass`` m and ``inertance`` b (kg), ``reference``, ``mass_ratio`` = m/M_h (the
+physical mass), ``inertance_ratio`` = b/M_h and ``effective_mass_ratio`` = m_eq/M_h (m_eq the
+mass of the classical TMD the device amounts to), M_h = M_p.
 
 Objectives (the host displacement x relative to the ground, from `linear.state_space`), under
 the excitation ``force`` (a force P on the host, scale s = K_p) or ``base`` (the ground's
@@ -48,7 +55,7 @@ from sartmd_sym.config import Config, ConfigError, DeviceConfig, with_overrides
 from sartmd_sym.runtime import linear
 
 __all__ = ["Optimum", "OBJECTIVES", "EXCITATIONS", "optimize", "realize", "objective_value",
-           "absorber_inertia", "hinf_peak", "h2_norm"]
+           "absorber_inertia", "inertia_ratio", "hinf_peak", "h2_norm"]
 
 OBJECTIVES = ("hinf", "h2")
 EXCITATIONS = ("force", "base")
@@ -60,15 +67,23 @@ _GRID = 4000
 @dataclass(frozen=True)
 class TunedDesign:
     """What every optimum reports (conventions: the module docstring): the device, the objective
-    and excitation, μ, the frequency and damping ratios, and the objective's value."""
+    and excitation, the inertia ratio m_d/(M_p ℓ²) the frequency and damping ratios are defined
+    with, those ratios, the objective's value, and the device's resources kept apart (mass m and
+    inertance b in kg, the inertance's reference, m/M_h, b/M_h, m_eq/M_h; `sartmd_sym.resources`)."""
 
     device: str
     objective: str
     excitation: str
-    mass_ratio: float
+    inertia_ratio: float
     frequency_ratio: float
     damping_ratio: float
     value: float
+    mass: float
+    inertance: float
+    reference: str | None
+    mass_ratio: float
+    inertance_ratio: float
+    effective_mass_ratio: float
 
 
 @dataclass(frozen=True)
@@ -104,8 +119,21 @@ def absorber_inertia(cfg: Config) -> float:
     return float(cfg.absorber.effective_mass(0.0 if s0 is None else s0))
 
 
-def mass_ratio(cfg: Config) -> float:
-    """μ = m_d/(M_p ℓ²) (-): ℓ the device's stroke lever (m) at its frozen input, 1 for a length stroke."""
+def resource_fields(cfg: Config, tunable_value: float | None) -> dict:
+    """The resource fields of a `TunedDesign` (``mass``, ``inertance``, ``reference``,
+    ``mass_ratio``, ``inertance_ratio``, ``effective_mass_ratio``) of ``cfg``'s device frozen at
+    ``tunable_value`` (`sartmd_sym.resources.resources`)."""
+    from sartmd_sym.resources import resources
+
+    r = resources(cfg, tunable_value)
+    return {"mass": r.mass, "inertance": r.inertance, "reference": r.reference, "mass_ratio": r.mass_ratio,
+            "inertance_ratio": r.inertance_ratio, "effective_mass_ratio": r.effective_mass_ratio}
+
+
+def inertia_ratio(cfg: Config) -> float:
+    """m_d/(M_p ℓ²) (-): the device's own inertia m_d over the host's mass, ℓ the device's stroke
+    lever (m) at its frozen input, 1 for a length stroke (not the physical mass ratio: m_d holds
+    a TMDI's or a SARTMD's inertance too)."""
     ab = cfg.absorber
     lever = 1.0
     if ab.spec.stroke_lever is not None:
@@ -218,7 +246,7 @@ def optimize(cfg: Config, objective: str = "hinf", excitation: str = "force") ->
     Optimum
     """
     ab = _check(cfg, objective, excitation)
-    mu = mass_ratio(cfg)
+    mu = inertia_ratio(cfg)
     start = (math.log(1.0 / (1.0 + mu)), math.log(math.sqrt(3.0 * mu / (8.0 * (1.0 + mu) ** 3))))
 
     def cost(z):
@@ -233,6 +261,6 @@ def optimize(cfg: Config, objective: str = "hinf", excitation: str = "force") ->
     _, s0 = realize(cfg, f, zeta)
     rng = ab.tunable_range
     inside = rng is None or s0 is None or (rng[0] <= s0 <= rng[1])
-    return Optimum(device=ab.kind, objective=objective, excitation=excitation, mass_ratio=mu,
-                   frequency_ratio=f, damping_ratio=zeta, value=float(res.fun), coupling=ab.coupling,
-                   tunable_value=s0, within_range=bool(inside))
+    return Optimum(device=ab.kind, objective=objective, excitation=excitation, inertia_ratio=mu,
+                   frequency_ratio=f, damping_ratio=zeta, value=float(res.fun), **resource_fields(cfg, s0),
+                   coupling=ab.coupling, tunable_value=s0, within_range=bool(inside))

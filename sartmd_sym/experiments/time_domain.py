@@ -222,12 +222,14 @@ def optimize_time_domain(cfg: Config, vary, *, objective: str = "pi_d_max", boun
     ab = best.absorber
     mid = ab.tunable_mid if ab.tunable_mid is not None else 0.0
     w_d = ab.natural_frequency(mid)
-    from sartmd_sym.experiments.optimize import mass_ratio
+    from sartmd_sym.experiments.optimize import inertia_ratio, resource_fields
+    from sartmd_sym.runtime.linear import default_beta
 
     return TimeDomainOptimum(
         device=ab.kind, objective=objective, excitation=cfg.excitation.kind,
-        mass_ratio=mass_ratio(best), frequency_ratio=w_d / _omega1(best),
-        damping_ratio=ab.c / (2.0 * ab.effective_mass(mid) * w_d), value=value, start_value=start,
+        inertia_ratio=inertia_ratio(best), frequency_ratio=w_d / _omega1(best),
+        damping_ratio=ab.c / (2.0 * ab.effective_mass(mid) * w_d), value=value,
+        **resource_fields(best, default_beta(best)), start_value=start,
         varied=best_x, bounds={k: list(b) for k, b in zip(vary, box)}, bounds_source=source,
         mass_budget=mass_budget, evaluations=counts["evaluations"], rejected=counts["rejected"],
         generations=int(res.nit), evaluated_masses=tuple(evaluated))
