@@ -43,6 +43,7 @@ import numpy as np
 import pandas as pd
 
 from sartmd_sym import columns
+from sartmd_sym.columns import RESOURCE_COLUMNS
 from sartmd_sym import config as _config
 from sartmd_sym.config import Config, ConfigError, with_overrides
 from sartmd_sym.generated import dispatch
@@ -297,12 +298,29 @@ def result_columns(base: Config | None = None) -> list[str]:
     such a device; on a shear frame ``primary`` is the host floor), ``pi.<k>`` for each
     performance index in ``PI_KEYS`` (-), for a frame ``base`` of N storeys `floor_columns`
     (``floor<i>.x_max_cm``, ``floor<i>.a_max_cm_s2``, ``drift<i>.max_cm`` for i = 1..N), then
-    ``tuner_updates`` (-).
+    ``tuner_updates`` (-), then the row's device's resources (`sartmd_sym.resources`, its tunable
+    frozen at `linear.default_beta`): ``mass`` (kg, physical), ``inertance`` (kg), ``mass_ratio``
+    = mass/M_h, ``inertance_ratio`` = inertance/M_h, ``effective_mass_ratio`` = m_eq/M_h (-; all
+    0 without a device).
     """
     keys = summary_keys(model_name(base) if base is not None else "")
     cols = [f"{block}.{key}" for block, (names, _) in keys.items() for key in names]
     floors = [name for name, _ in floor_columns(_floors_of(base))]
-    return cols + [f"pi.{k}" for k in PI_KEYS] + floors + ["tuner_updates"]
+    return cols + [f"pi.{k}" for k in PI_KEYS] + floors + ["tuner_updates"] + list(RESOURCE_COLUMNS)
+
+
+def _resource_row(cfg: Config) -> np.ndarray:
+    """`RESOURCE_COLUMNS` of one row's configuration (`resources.resources`): zeros without a
+    device, NaN where it refuses the device's values."""
+    from sartmd_sym.resources import resources
+
+    if not isinstance(cfg.absorber, _config.DeviceConfig):
+        return np.zeros((1, len(RESOURCE_COLUMNS)))
+    try:
+        r = resources(cfg)
+    except ValueError:
+        return np.full((1, len(RESOURCE_COLUMNS)), np.nan)
+    return np.array([[r.mass, r.inertance, r.mass_ratio, r.inertance_ratio, r.effective_mass_ratio]])
 
 
 def _floors_of(cfg: Config | None) -> int:
@@ -410,9 +428,10 @@ def simulate_batch(designs: pd.DataFrame, base: Config, *, progress: bool | None
         raise ValueError(f"kernel must be one of {', '.join(map(repr, KERNELS))} (got {kernel!r})")
     n_rows = len(designs)
 
-    cols = result_columns(base)
+    cols = result_columns(base)[:-len(RESOURCE_COLUMNS)]
     out_values = np.zeros((n_rows, len(cols) - 1))
     updates = np.zeros(n_rows, dtype=np.int64)
+    spent = np.zeros((n_rows, len(RESOURCE_COLUMNS)))
     references: dict[tuple, Result] = {}
     state = {"recompiled": False, "kernel": kernel}
 
@@ -426,9 +445,10 @@ def simulate_batch(designs: pd.DataFrame, base: Config, *, progress: bool | None
     try:
         for start in starts:
             chunk = designs.iloc[start:start + chunk_rows]
-            values, upd = _run_chunk(chunk, base, references, state)
+            values, upd, res = _run_chunk(chunk, base, references, state)
             out_values[start:start + len(chunk)] = values
             updates[start:start + len(chunk)] = upd
+            spent[start:start + len(chunk)] = res
             if bar is not None:
                 bar.update(1)
     finally:
@@ -439,6 +459,8 @@ def simulate_batch(designs: pd.DataFrame, base: Config, *, progress: bool | None
     for j, name in enumerate(cols[:-1]):
         out[name] = out_values[:, j]
     out["tuner_updates"] = updates
+    for j, name in enumerate(RESOURCE_COLUMNS):
+        out[name] = spent[:, j]
     out.attrs["uncontrolled_runs"] = len(references)
     return out
 
@@ -456,7 +478,9 @@ def _run_chunk(chunk: pd.DataFrame, base: Config, references: dict, state: dict)
     distinct: list = []
     seen: dict = {}
     blocks: dict[tuple, list] = {}  # layout (model, coords, floors) -> [(positions, _Packed)]
-    for pos, key, pk in groups:
+    spent = np.zeros((n, len(RESOURCE_COLUMNS)))
+    for pos, key, pk, res in groups:
+        spent[pos] = res
         for p, k in zip(pos, key):
             ident = (id(k[0]), id(k[1]), id(k[2]))
             j = seen.get(ident)
@@ -503,7 +527,7 @@ def _run_chunk(chunk: pd.DataFrame, base: Config, references: dict, state: dict)
         _check_blowup(info[n + j], chunk.index[new_refs[key][1]], "uncontrolled reference: ")
         plan = new_refs[key][0]
         references[key] = (_pack([plan]).layout, plan.layout["HOST"], stats[n + j])
-    values = np.empty((n, len(result_columns(base)) - 1))
+    values = np.empty((n, len(result_columns(base)) - 1 - len(RESOURCE_COLUMNS)))
     refs = [references[key] for key, _ in distinct]
     for layout, bl in blocks.items():
         rows = np.concatenate([pos for pos, _ in bl])
@@ -512,7 +536,7 @@ def _run_chunk(chunk: pd.DataFrame, base: Config, references: dict, state: dict)
         rows, hosts = rows[mine], hosts[mine]
         if rows.size:
             values[rows] = _result_values(layout, bl[0][1].stroke, hosts, stats[rows], row_key[rows], refs)
-    return values, info[:n, 2].astype(np.int64)
+    return values, info[:n, 2].astype(np.int64), spent
 
 
 def _hosts(pk: _Packed) -> np.ndarray:
@@ -663,7 +687,7 @@ def _pack_columns(plan: Plan, cp, rows: np.ndarray) -> _Packed:
 
 
 def _prepared_groups(chunk: pd.DataFrame, base: Config, configs: dict, run: bool = True):
-    """The chunk's rows as [(positions, reference keys, _Packed)]: rows that differ from their
+    """The chunk's rows as [(positions, reference keys, _Packed, resources)]: rows that differ from their
     group's template only in numeric columns packed column-wise (`columns.column_plan`), the
     others (and rows the column-wise checks did not clear) through ``with_overrides`` and
     ``prepare``. ``configs`` receives a configuration of every reference key met. Raises the
@@ -720,7 +744,7 @@ def _prepared_groups(chunk: pd.DataFrame, base: Config, configs: dict, run: bool
             scalar_rows.extend(sub_pos[~cp.ok])
             if good.size and run:
                 keys = [(cp.primary[i], t2.excitation, t2.simulation) for i in good]
-                out.append((sub_pos[good], keys, _pack_columns(p2, cp, good)))
+                out.append((sub_pos[good], keys, _pack_columns(p2, cp, good), cp.resources[good]))
                 for key in {id(k[0]): k for k in keys}.values():  # one per distinct primary
                     configs.setdefault(key, t2)
     for p in sorted(scalar_rows):
@@ -735,7 +759,7 @@ def _prepared_groups(chunk: pd.DataFrame, base: Config, configs: dict, run: bool
         if run:
             key = _reference_key(cfg)
             configs.setdefault(key, cfg)
-            out.append((np.array([p]), [key], _pack([pl])))
+            out.append((np.array([p]), [key], _pack([pl]), _resource_row(cfg)))
     if errors:
         raise min(errors, key=lambda e: e[0])[1]
     return out

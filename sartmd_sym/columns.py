@@ -41,7 +41,7 @@ from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime.simulate import Plan, frozen_inputs, model_info, n_tuner_updates, off_tune_draws
 
-__all__ = ["numeric_role", "ColumnPlan", "column_plan"]
+__all__ = ["numeric_role", "ColumnPlan", "column_plan", "RESOURCE_COLUMNS", "resource_values"]
 
 _PRIMARY_KEYS = ("mass", "stiffness", "damping_ratio", "damping")
 _ACTUATOR_KEYS = ("time_constant", "rate_max", "force_max", "power_max")
@@ -156,6 +156,30 @@ class ColumnPlan:
     noise: np.ndarray  # (rows, U); U = 0 without off-tuning
     n_noise: np.ndarray  # draws of each row (0: none)
     primary: list  # PrimaryConfig of every row (the reference's key)
+    resources: np.ndarray  # (rows, 5): `resource_values` of every row (RESOURCE_COLUMNS' order)
+
+
+#: The resource columns of a batch row (`sartmd_sym.resources`): kg, kg, -, -, -
+RESOURCE_COLUMNS = ("mass", "inertance", "mass_ratio", "inertance_ratio", "effective_mass_ratio")
+
+
+def resource_values(m, b, rho, host) -> np.ndarray:
+    """(rows, 5) `RESOURCE_COLUMNS` from the physical mass ``m``, the inertance before its clip
+    ``b`` = M̄(s0) − m (kg; NumPy arrays or floats) and ``rho`` (None: a device without inertance),
+    with the operations of `resources.resources` in its order (so bit-identical to it); NaN where
+    it would refuse the values."""
+    m, host = np.asarray(m, float), np.asarray(host, float)
+    with np.errstate(all="ignore"):
+        if rho is None:
+            b, m_eq = np.zeros_like(m), m
+        else:
+            b = np.asarray(b, float)
+            m_eq = (m + b * (1.0 - rho)) ** 2 / (m + b)
+        bad = ~(np.isfinite(m) & np.isfinite(b) & np.isfinite(m_eq)) | (b < -1e-12 * np.maximum(m, 1.0))
+        b = np.maximum(b, 0.0)
+        out = np.column_stack(np.broadcast_arrays(m, b, m / host, b / host, m_eq / host)).astype(float)
+    out[np.broadcast_to(bad, (out.shape[0],))] = np.nan
+    return out
 
 
 def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarray]],
@@ -237,6 +261,26 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
                 params[rule.symbol] = c
             m_hi = np.maximum(m_ends[0], m_ends[1])
             ok &= m_hi <= _config._MAX_MASS_RATIO * M  # config._check_derived
+            # the resources (`resources.resources`: the tunable frozen at `linear.default_beta`)
+            m_phys = sum((np.asarray(values[k], float) if isinstance(values[k], np.ndarray) else float(values[k] or 0.0))
+                         for k in ("mass", "m_case") if k in values)
+            if t is None:
+                s0 = 0.0
+            elif isinstance(tmpl.tuner, FixedTuner):
+                s0 = vals.get(("tuner", "value"), float(tmpl.tuner.value))
+            else:
+                s0 = float(ab.tunable_mid)
+            ref = _config.reference_of(ab)
+            rho = None
+            if ref is not None:
+                from sartmd_sym.resources import reference_motion
+
+                rho = reference_motion(tmpl)
+            m_phys = np.broadcast_to(np.asarray(m_phys, float), (rows,))
+            b_raw = np.asarray(laws["mass"](s0, params), float) - m_phys if rho is not None else None
+            res = resource_values(m_phys, b_raw, rho, M)
+    else:
+        res = np.zeros((rows, len(RESOURCE_COLUMNS)))
     P = np.empty((rows, len(module.PARAMS)))
     for j, sym in enumerate(module.PARAMS):
         P[:, j] = host[sym] if sym in host else params[sym]
@@ -310,7 +354,7 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
                 noise[i, :d.shape[0]] = d
                 n_noise[i] = d.shape[0]
     primaries = _primaries(pr, vals, rows)
-    return ColumnPlan(name, ok, P, CP, noise, n_noise, primaries)
+    return ColumnPlan(name, ok, P, CP, noise, n_noise, primaries, res)
 
 
 def _ideal_s0(tmpl: Config, plan: Plan) -> float:

@@ -55,7 +55,17 @@ def expected_row(cfg):
     out = {f"{b}.{k}": v for b, vals in res.summary().items() for k, v in vals.items()}
     out.update({f"pi.{k}": v for k, v in performance_indices(res, ref).items()})
     out["tuner_updates"] = res.tuner_updates
+    out.update(resource_row(cfg))
     return out
+
+
+def resource_row(cfg):
+    """The batch's resource columns of ``cfg`` from `resources.resources` (zeros without a device)."""
+    from sartmd_sym.resources import resources
+
+    if cfg.absorber.kind == "none":
+        return dict.fromkeys(batch.RESOURCE_COLUMNS, 0.0)
+    return {k: v for k, v in resources(cfg).as_json().items() if k in batch.RESOURCE_COLUMNS}
 
 
 def test_columns_and_index(batch_out, designs):
@@ -63,8 +73,9 @@ def test_columns_and_index(batch_out, designs):
     assert batch_out.index.equals(designs.index)
     pd.testing.assert_frame_equal(batch_out[designs.columns], designs)
     assert result_columns()[:2] == ["primary.x_max_cm", "primary.x_rms_cm"]
-    assert result_columns()[-8:] == ["absorber.a_rms_cm_s2", "pi.d_max", "pi.v_max", "pi.a_max",
-                                     "pi.d_rms", "pi.v_rms", "pi.a_rms", "tuner_updates"]
+    assert result_columns()[-13:] == ["absorber.a_rms_cm_s2", "pi.d_max", "pi.v_max", "pi.a_max",
+                                      "pi.d_rms", "pi.v_rms", "pi.a_rms", "tuner_updates", "mass", "inertance",
+                                      "mass_ratio", "inertance_ratio", "effective_mass_ratio"]
     assert batch_out["tuner_updates"].dtype == np.int64
 
 
@@ -356,3 +367,52 @@ def test_column_wise_errors_are_the_rows_own(base):
         validate_designs(d.iloc[[3]], fixed)
     with pytest.raises(BatchError, match=r"^row 0: absorber.mass: must be a finite number \(got nan\)$"):
         simulate_batch(pd.DataFrame({"absorber.mass": [np.nan]}), base)
+
+
+@pytest.mark.parametrize("kernel, path", [("auto", "columns"), ("scalar", "columns"), ("auto", "rows")])
+def test_resource_columns_are_each_rows_own_resources(kernel, path, monkeypatch):
+    """Issue 19: the batch's ``mass``, ``inertance`` and ratio columns equal `resources` of every
+    row's own configuration, bit for bit, column-wise and through the scalar path: a TMDI whose
+    mass, inertance, reference and host differ by row, a SARTMD (inertance M̄(β) − m at the fixed
+    tuner's β), a TMD, and a row without a device (zeros)."""
+    if path == "rows":  # every row through with_overrides and prepare (frames, rows a check did not clear)
+        from sartmd_sym import columns
+
+        real = columns.column_plan
+
+        def refuse_all(*args):
+            cp = real(*args)
+            cp.ok[:] = False
+            return cp
+
+        monkeypatch.setattr(columns, "column_plan", refuse_all)
+    base = with_overrides(short_base(t_end=0.2), {"absorber": {
+        "kind": "tmdi", "mass": 2.0, "inertance": 3.0, "reference": "ground", "stiffness": 1.0e5,
+        "damping_ratio": 0.1}, "tuner": None, "actuator": None})
+    rng = np.random.default_rng(19)
+    n = 12
+    d = pd.DataFrame({"absorber.mass": rng.uniform(1.0, 3.0, n), "absorber.inertance": rng.uniform(0.5, 4.0, n),
+                      "absorber.reference": ["ground", "host"] * (n // 2),
+                      "primary.mass": rng.uniform(90.0, 110.0, n)})
+    out = simulate_batch(d, base, kernel=kernel)
+    sart = with_overrides(short_base(t_end=0.2), {"tuner": {"kind": "fixed", "beta": 0.5}})
+    s = pd.DataFrame({"absorber.mass": [1.4, 1.6, 1.8], "tuner.beta": [0.35, 0.5, 0.65],
+                      "absorber.m_case": [0.0, 0.2, 0.4], "absorber.gear_ratio": [3.0, 4.0, 5.0]})
+    out_s = simulate_batch(s, sart, kernel=kernel)
+    tmd = with_overrides(base, {"absorber": {"kind": "tmd", "mass": 2.0, "stiffness": 1.0e5, "damping_ratio": 0.1}})
+    t = pd.DataFrame({"absorber.mass": [1.0, 2.5], "absorber.kind": ["tmd", "none"]})
+    out_t = simulate_batch(t, tmd, kernel=kernel)
+    for table, cfg, rows in ((out, base, d), (out_s, sart, s), (out_t, tmd, t)):
+        for k in range(len(rows)):
+            want = resource_row(row_config(cfg, rows, k))
+            for name, value in want.items():
+                assert table.iloc[k][name] == value, (k, name)  # bit-identical
+    np.testing.assert_allclose(out["inertance"], d["absorber.inertance"], rtol=1e-13)  # (m + b) - m
+    assert (out["mass_ratio"] == d["absorber.mass"] / d["primary.mass"]).all()
+    host = d["absorber.reference"] == "host"
+    m, b = d["absorber.mass"], d["absorber.inertance"]
+    np.testing.assert_allclose(out["effective_mass_ratio"][host], (m**2 / (m + b) / d["primary.mass"])[host],
+                               rtol=1e-14)
+    np.testing.assert_allclose(out["effective_mass_ratio"][~host], ((m + b) / d["primary.mass"])[~host],
+                               rtol=1e-14)
+    assert out_t.iloc[1][list(batch.RESOURCE_COLUMNS)].tolist() == [0.0] * 5
