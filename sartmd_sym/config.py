@@ -1490,8 +1490,9 @@ def _reference_choices(spec: DeviceSpec) -> str:
 
 
 def reference_of(ab: DeviceConfig) -> str | None:
-    """``absorber.reference`` of a device in the one vocabulary: 'ground', 'host' or 'floor:k'
-    (None for a device whose inertia has no reference: TMD, VS-TMD, pendulum)."""
+    """``absorber.reference`` of the device ``ab`` (a `DeviceConfig`) in the one vocabulary:
+    'ground', 'host' or 'floor:k' (None for a device whose inertia has no reference: TMD, VS-TMD,
+    pendulum; and for ``ab`` not a device)."""
     if not isinstance(ab, DeviceConfig) or not _is_referenced(ab.spec):
         return None
     ref = ab.spec.coupling(ab.coupling).reference

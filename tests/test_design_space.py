@@ -203,4 +203,6 @@ def test_every_front_point_is_its_own_simulation(kind):
             assert f.pi[i] == pytest.approx(performance_indices(res, ref)["d_max"], rel=1e-12), (kind, m, z)
             assert f.stroke[i] == pytest.approx(res.stats["u_max"], rel=1e-12), (kind, m, z)
             assert f.mass[i] == m and f.damping_ratio[i] == z
+            assert f.inertance[i] == pytest.approx(m if kind == "tmdi" else (
+                one.absorber.effective_mass(one.absorber.tunable_mid) - m if kind == "sartmd" else 0.0), rel=1e-12)
             i += 1

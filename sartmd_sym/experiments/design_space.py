@@ -51,12 +51,15 @@ class DesignMap:
 class Front:
     """A device's designs and their Pareto front (``on_front`` a boolean mask over the rows).
 
-    ``pi`` (-), ``mass`` (kg), ``stroke`` (``stroke_unit``), ``damping_ratio`` (-) per design.
+    ``pi`` (-), ``mass`` (kg, physical), ``inertance`` (kg: the TMDI's b, the SARTMD's rotating
+    part M̄ − m at its nominal β, 0 for a device without one; the batch's column, `resources`),
+    ``stroke`` (``stroke_unit``), ``damping_ratio`` (-) per design.
     """
 
     device: str
     pi: np.ndarray
     mass: np.ndarray
+    inertance: np.ndarray
     stroke: np.ndarray
     stroke_unit: str
     damping_ratio: np.ndarray
@@ -187,5 +190,6 @@ def device_front(cfg: Config, kind: str, masses, damping_ratios, objective: str 
     mass = np.repeat(masses, len(zetas))
     strokes = table[stroke].to_numpy(dtype=float) * factor
     on = pareto_mask(np.column_stack([pi, mass, strokes]))
-    return Front(device=kind, pi=pi, mass=mass, stroke=strokes, stroke_unit="m" if unit == "cm" else unit,
+    return Front(device=kind, pi=pi, mass=mass, inertance=table["inertance"].to_numpy(dtype=float),
+                 stroke=strokes, stroke_unit="m" if unit == "cm" else unit,
                  damping_ratio=np.tile(zetas, len(masses)), on_front=on)
