@@ -22,7 +22,9 @@ tunable range, the actuator's lag at least dt, and RK4's time-step limit on ever
 matrices. A row that fails (or that a check cannot clear) goes through the scalar path, which
 raises its one-line ``row N: field: message`` error or, if it is valid after all, gives its plan.
 The arrays are computed with the same floating-point operations in the same order as
-``config`` and ``prepare``, so a row's numbers are bit-identical to its scalar run.
+``config`` and ``prepare``, so a row's numbers are bit-identical to its scalar run; so are the
+rows' resources (`RESOURCE_COLUMNS`: mass, inertance and their ratios, as `resources.resources`
+gives them for the row's own configuration).
 """
 
 from __future__ import annotations
@@ -262,8 +264,8 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
             m_hi = np.maximum(m_ends[0], m_ends[1])
             ok &= m_hi <= _config._MAX_MASS_RATIO * M  # config._check_derived
             # the resources (`resources.resources`: the tunable frozen at `linear.default_beta`)
-            m_phys = sum((np.asarray(values[k], float) if isinstance(values[k], np.ndarray) else float(values[k] or 0.0))
-                         for k in ("mass", "m_case") if k in values)
+            m_phys = sum((np.asarray(values[k], float) if isinstance(values[k], np.ndarray)
+                          else float(values[k] or 0.0)) for k in ("mass", "m_case") if k in values)
             if t is None:
                 s0 = 0.0
             elif isinstance(tmpl.tuner, FixedTuner):
