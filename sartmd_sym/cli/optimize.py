@@ -17,7 +17,8 @@ def add_parser(subparsers) -> None:
                                                "time-domain PI over chosen fields (--vary)")
     p.add_argument("config", metavar="CONFIG.toml")
     p.add_argument("--objective", choices=OBJECTIVES + time_domain.OBJECTIVES, required=True,
-                   help="hinf: peak of |s H_x|; h2: s^2 var(x) / omega_1 under a white-noise input (s = K_p for "
+                   help="hinf: peak of |s H_x|; h2: s^2 var(x) / omega_1 under unit-intensity white noise, "
+                        "E[w(t) w(t+tau)] = delta(tau) (1/(4 zeta_1) for the bare SDOF; s = K_p for "
                         "a force, omega_1^2 for base); "
                         "pi_d_max (or pi_<k>): the configured run's performance index, minimised over --vary "
                         "by differential evolution on the batch")
@@ -53,7 +54,11 @@ def add_parser(subparsers) -> None:
 
 CONVENTIONS = ("frequency_ratio = omega_d/omega_1, omega_d = sqrt(k/m_d), omega_1 = sqrt(K_p/M_p) of the "
                "bare structure; damping_ratio = c/(2 m_d omega_d); m_d the absorber's own inertia "
-               "(m; m + b for a TMDI; Mbar(beta) for the SARTMD); mass_ratio = m_d/M_p")
+               "(m; m + b for a TMDI; Mbar(beta) for the SARTMD); inertia_ratio = m_d/M_p (m_d/(M_p L^2) "
+               "for an angle stroke); mass (m) and inertance (b) in kg, kept apart: mass_ratio = m/M_p "
+               "(physical mass), inertance_ratio = b/M_p, effective_mass_ratio = m_eq/M_p, m_eq the "
+               "equivalent TMD's mass (m + b (1 - rho))^2/(m + b), rho the reference's motion per unit "
+               "host motion (0 ground, 1 host)")
 
 
 def _parse_bounds(text: str | None) -> dict:
@@ -96,7 +101,7 @@ def run_optimize_command(args) -> int:
     data = best.as_json()
     for k, v in data.items():
         if k != "evaluated_masses":
-            print(f"{k:>16}: {v}")
+            print(f"{k:>20}: {v}")
     print(f"conventions: {CONVENTIONS}")
     if args.json:
         write_output("json", args.json, json.dumps({**data, "conventions": CONVENTIONS}, indent=2) + "\n")

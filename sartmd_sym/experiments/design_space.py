@@ -8,10 +8,18 @@
   field unless ``label`` is given).
 - `pareto_mask(points)`: the non-dominated rows of a set of objective vectors, every objective
   minimised: row i is dominated when some row j is ≤ in every objective and < in one.
-- `device_front(cfg, kind, masses, damping_ratios)`: one device (the templates of
-  `sartmd_sym.experiments.compare`, passive ones tuned at their H∞-optimal frequency ratio for each
-  mass) over physical mass × absorber damping ratio in one batch; its points (PI_d,max, physical
-  mass kg, peak stroke in the device's unit: m, or rad for the pendulum) and their Pareto front.
+- `device_front(cfg, kind, masses, damping_ratios)`: one device over physical mass × absorber
+  damping ratio in one batch; its points (PI_d,max, physical mass kg, peak stroke in the device's
+  unit: m, or rad for the pendulum) and their Pareto front. Each point is the device of
+  `sartmd_sym.experiments.compare`'s template at its own mass m, every key of the template that
+  follows m set in that point's row: an inerter-like device (TMDI, SARTMD) keeps the configured
+  device's inertance per unit mass, b = m B_cfg/M_cfg (b = m when the configured device has no
+  inertance), with its inertia to ``reference`` (default the ground) — the SARTMD its configured
+  design at total mass m, gear ratio and stiffness from compare's rule (its tuning at β_nominal
+  kept) —, the vs_tmd and the pendulum their ranges spanning the tuner band. A passive device (tmd, tmdi) is tuned at its H∞ (``objective``) optimum for its
+  own m — k = m_d (f ω_1)², m_d = m (tmd) or m + b (tmdi) — and the damping ratio ζ of the
+  point gives c = 2 ζ m_d f ω_1; a semi-active one runs with the configured tuner and
+  ``absorber.damping_ratio`` = ζ. Each point equals `simulate` of its own configuration.
 """
 
 from __future__ import annotations
@@ -44,12 +52,15 @@ class DesignMap:
 class Front:
     """A device's designs and their Pareto front (``on_front`` a boolean mask over the rows).
 
-    ``pi`` (-), ``mass`` (kg), ``stroke`` (``stroke_unit``), ``damping_ratio`` (-) per design.
+    ``pi`` (-), ``mass`` (kg, physical), ``inertance`` (kg: the TMDI's b, the SARTMD's rotating
+    part M̄ − m at its nominal β, 0 for a device without one; the batch's column, `resources`),
+    ``stroke`` (``stroke_unit``), ``damping_ratio`` (-) per design.
     """
 
     device: str
     pi: np.ndarray
     mass: np.ndarray
+    inertance: np.ndarray
     stroke: np.ndarray
     stroke_unit: str
     damping_ratio: np.ndarray
@@ -112,9 +123,39 @@ def contour_map(cfg: Config, x: dict, y: dict, *, x_label: str | None = None, y_
                      values=values)
 
 
-def device_front(cfg: Config, kind: str, masses, damping_ratios, objective: str = "hinf") -> Front:
+def _mass_keys(ab: dict, drop: tuple) -> dict:
+    """The batch columns of a template's numeric keys (every key that may follow the mass: mass,
+    inertance, stiffness, ranges, ...), ``drop`` and ``kind`` left out."""
+    return {f"absorber.{k}": float(v) for k, v in ab.items()
+            if k != "kind" and k not in drop and isinstance(v, float)}
+
+
+def _fixed_keys(ab: dict) -> dict:
+    """A template's keys that are not floats (reference, coupling, floor, flags): the batch's base
+    holds them, so they must not change with the mass."""
+    return {k: v for k, v in ab.items() if not isinstance(v, float)}
+
+
+def _template(cfg: Config, kind: str, mass: float, reference: str) -> tuple[dict, tuple | None]:
+    """Compare's template of ``kind`` at physical mass ``mass`` (kg), an inerter-like device with
+    its inertia to ``reference`` and the configured device's inertance per unit mass (b = m when
+    the configured device has no inertance): (absorber table, semi-active (tuner, actuator) or None)."""
+    from sartmd_sym.experiments import compare as cmp
+    from sartmd_sym.resources import resources
+
+    b = mass * cmp.default_inertance(cfg) / resources(cfg).mass
+    for _, k, ab, semi, _, _ in cmp._templates(cfg, mass, b):
+        if k == kind and ab.get("reference") in (None, reference):
+            return {key: v for key, v in ab.items() if v is not None}, semi
+    raise ConfigError("absorber.kind", f"{kind!r} has no template at this mass (compare's templates)")
+
+
+def device_front(cfg: Config, kind: str, masses, damping_ratios, objective: str = "hinf",
+                 reference: str = "ground") -> Front:
     """Designs of device ``kind`` over physical mass × damping ratio and their Pareto front in
-    (PI_d,max, mass, stroke), through one batch (the module docstring)."""
+    (PI_d,max, mass, stroke), through one batch (the module docstring); an inerter-like device
+    (TMDI, SARTMD) with its inertia to ``reference`` and the configured device's inertance per
+    unit mass at every mass (b = m when the configured device has none)."""
     import pandas as pd
 
     from sartmd_sym.batch import simulate_batch
@@ -127,13 +168,12 @@ def device_front(cfg: Config, kind: str, masses, damping_ratios, objective: str 
     base = config_to_dict(cfg)
     rows, bases = [], None
     for mass in masses:
-        templates = cmp._templates(cfg, float(mass))
-        if kind not in templates:
-            raise ConfigError("absorber.kind", f"{kind!r} has no template at this mass (compare's templates)")
-        ab, semi, _ = templates[kind]
+        ab, semi = _template(cfg, kind, float(mass), reference)
         ok, why = cmp.buildable(ab)
         if not ok:
             raise ConfigError("absorber.kind", why)
+        if semi is not None:  # the point's damping ratio sets c: a configured coefficient would win
+            ab = {k: v for k, v in ab.items() if k != "damping"}
         d = {**base, "absorber": ab}
         d.pop("tuner", None), d.pop("actuator", None)
         if semi is None:  # passive: tuned at its H∞ optimum for this mass, the damping ratio varied
@@ -141,15 +181,19 @@ def device_front(cfg: Config, kind: str, masses, damping_ratios, objective: str 
             tuned, _ = opt.realize(config_from_dict(d), best.frequency_ratio, best.damping_ratio)
             ab = {**config_to_dict(tuned)["absorber"]}
             w_d, m_d = best.frequency_ratio * opt._omega1(tuned), opt.absorber_inertia(tuned)
+            per_row = _mass_keys(ab, drop=("damping", "damping_ratio"))
             for z in zetas:
-                rows.append({"absorber.mass": float(mass), "absorber.stiffness": ab["stiffness"],
-                             "absorber.damping": 2.0 * z * m_d * w_d})
+                rows.append({**per_row, "absorber.damping": 2.0 * z * m_d * w_d})
         else:
             d.update({"tuner": semi[0], "actuator": semi[1]})
+            per_row = _mass_keys(ab, drop=("damping_ratio",))
             for z in zetas:
-                row = {f"absorber.{k}": v for k, v in ab.items() if k != "kind" and isinstance(v, float)}
-                rows.append({**row, "absorber.damping_ratio": float(z)})
-        bases = bases or d
+                rows.append({**per_row, "absorber.damping_ratio": float(z)})
+        if bases is None:
+            bases, fixed = d, _fixed_keys(ab)
+        elif _fixed_keys(ab) != fixed:  # a key the batch cannot set per row follows the mass
+            raise ConfigError("absorber.kind", f"{kind!r}: its template's non-numeric keys change with the "
+                                               f"mass ({fixed} vs {_fixed_keys(ab)}); one batch cannot run it")
     if semi is None:
         bases["absorber"] = {k: v for k, v in ab.items() if k != "damping_ratio"}
     base_cfg = config_from_dict(bases)
@@ -161,5 +205,6 @@ def device_front(cfg: Config, kind: str, masses, damping_ratios, objective: str 
     mass = np.repeat(masses, len(zetas))
     strokes = table[stroke].to_numpy(dtype=float) * factor
     on = pareto_mask(np.column_stack([pi, mass, strokes]))
-    return Front(device=kind, pi=pi, mass=mass, stroke=strokes, stroke_unit="m" if unit == "cm" else unit,
+    return Front(device=kind, pi=pi, mass=mass, inertance=table["inertance"].to_numpy(dtype=float),
+                 stroke=strokes, stroke_unit="m" if unit == "cm" else unit,
                  damping_ratio=np.tile(zetas, len(masses)), on_front=on)
