@@ -210,6 +210,10 @@ FIELDS: tuple[Field, ...] = (
           kinds=("shear_frame",), default=REQUIRED, **_POS),
     Field("structure", "storey_damping", "list", "N*s/m",
           "A dashpot per storey (N s/m), each >= 0; give it or damping_ratios.", kinds=("shear_frame",), lo=0.0),
+    Field("structure", "heights", "list", "m",
+          "Storey heights (m), each > 0, storey i first; one per storey; optional: with them a frame run's "
+          "floor_summary gives each storey's drift_ratio = peak drift / height (-). No effect on the dynamics.",
+          kinds=("shear_frame",), **_POS),
     Field("structure", "damping_ratios", "pair", "-",
           "Rayleigh damping C = a M + b K fitted to the damping ratios [zeta1, zeta2] of modes 1 and 2 (-), "
           "each 0 <= zeta < 1, N >= 2; the absorber's own elements get none; give it or storey_damping.",
@@ -335,8 +339,15 @@ FIELDS: tuple[Field, ...] = (
           "Path of the record (path), relative to the config file. record: the force, .npy or a one-column "
           ".csv/.txt, in N. base_record: the ground's acceleration, a two-column .csv (t in s, uniform "
           "steps; a in m/s^2; an optional header line such as t,a) or a PEER NGA .AT2 file (header NPTS, DT; values in g). Either may be shorter "
-          "than the run (0 after the last sample).",
-          kinds=("record", "base_record"), default=REQUIRED),
+          "than the run (0 after the last sample). Required for record; for base_record give it or files "
+          "(exactly one).",
+          kinds=("record", "base_record")),
+    Field("excitation", "files", "paths", "path",
+          "Paths of an ensemble of ground-acceleration records (path), a non-empty array, each as "
+          "excitation.file for base_record (relative to the config file, .csv or .AT2, scale applied to each), "
+          "no path twice; instead of file (exactly one). A single run refuses it: its members "
+          "(experiments.ensemble.members: one configuration per file, in order) are the runs.",
+          kinds=("base_record",)),
     Field("excitation", "scale", "float", "-",
           "Factor on the ground-acceleration record (-), finite, != 0; default 1.", kinds=("base_record",),
           default=1.0),
@@ -681,6 +692,7 @@ class StructureConfig:
         stiffnesses: Storey stiffnesses, storey i joining floor i-1 to floor i (N/m).
         storey_damping: A dashpot per storey (N s/m); None if damping_ratios is given.
         damping_ratios: Rayleigh damping ratios (zeta1, zeta2) of modes 1 and 2 (-); None if storey_damping is given.
+        heights: Storey heights, storey 1 first (m); None if not given (no drift ratios).
     """
 
     kind: str
@@ -688,6 +700,7 @@ class StructureConfig:
     stiffnesses: tuple
     storey_damping: tuple | None = None
     damping_ratios: tuple | None = None
+    heights: tuple | None = None
 
     @property
     def n(self) -> int:
@@ -1004,7 +1017,10 @@ class ExcitationConfig:
         tangential: Include the tangential force term (-).
         amplitude: Amplitude of the harmonic force (N).
         frequency: Frequency of the harmonic force (Hz).
-        file: Absolute path of the force record (path).
+        file: Absolute path of the force record or the ground-acceleration record (path).
+        files: Absolute paths of an ensemble of ground-acceleration records (path); None if file
+            is given. Each is read and checked when loaded; samples stay None (a single run refuses
+            an ensemble: `experiments.ensemble.members` gives one configuration per file).
         sample_rate: Sample rate of the force record (Hz); for base_record that of the file's time column.
         samples: Force record samples (N), or ground accelerations (m/s^2) for base_record (scale applied)
             and kanai_tajimi (drawn when loaded), read-only float64 array.
@@ -1030,6 +1046,7 @@ class ExcitationConfig:
     amplitude: float | None = None
     frequency: float | None = None
     file: Path | None = None
+    files: tuple | None = None
     sample_rate: float | None = None
     samples: np.ndarray | None = field(default=None, repr=False)
     floor: int | None = None
@@ -1187,6 +1204,8 @@ class _Section:
             return self._path(key, value)
         elif kind == "list":
             return self._list(key, fld, value)
+        elif kind == "paths":
+            return self._paths(key, value)
         else:  # pragma: no cover - schema.Field checks the type
             raise self.error(key, f"unsupported field type {kind!r}")
         self._bounds(key, fld, x)
@@ -1280,6 +1299,22 @@ class _Section:
             if not lo_ok:
                 raise self.error(key, f"element {i + 1} must be {fld.bounds_text()} (got {_num(x)})")
             out.append(x)
+        return tuple(out)
+
+    def _paths(self, key: str, value: Any) -> tuple[Path, ...]:
+        """A non-empty array of paths (each as `_path`), no path twice."""
+        if not isinstance(value, (list, tuple)) or not value:
+            raise self.error(key, f"must be a non-empty array of paths (got {_describe(value)})")
+        out: list[Path] = []
+        for i, item in enumerate(value):
+            try:
+                p = self._path(key, item)
+            except ConfigError as err:
+                raise self.error(key, f"element {i + 1}: {err.message}") from None
+            if p in out:
+                raise self.error(key, f"element {i + 1}: {str(p)!r} is element {out.index(p) + 1} already "
+                                      "(an ensemble has each record once)")
+            out.append(p)
         return tuple(out)
 
     def _path(self, key: str, value: Any) -> Path:
@@ -1381,8 +1416,12 @@ def _parse_structure(s: _Section) -> tuple[PrimaryConfig, StructureConfig | None
         for i, zi in enumerate(z):
             _require(0.0 <= zi < 1.0, s.f("damping_ratios"), f"element {i + 1} must satisfy 0 <= zeta < 1 (got {_num(zi)})")
         _rayleigh_check(s.f("damping_ratios"), masses, stiffnesses, z)
+    heights = s.read(fs["heights"])
+    if heights is not None:
+        _require(len(heights) == n, s.f("heights"),
+                 f"must have one entry per storey, as structure.masses ({n}) (got {len(heights)})")
     return None, StructureConfig(kind=kind, masses=masses, stiffnesses=stiffnesses, storey_damping=c,
-                                 damping_ratios=z)
+                                 damping_ratios=z, heights=heights)
 
 
 def _rayleigh_check(fld: str, masses, stiffnesses, z) -> None:
@@ -1721,13 +1760,26 @@ def _parse_excitation(s: _Section) -> ExcitationConfig:
     s.only_kind(kind, tuple(fs.values()))
     values = {name: s.read(f) for name, f in fs.items() if name != "kind" and f.applies_to(kind)}
     if kind == "record":
+        _require(values["file"] is not None, s.f("file"), "missing required key 'file' in [excitation]")
         values["samples"] = _load_record(s.f("file"), values["file"])
     if kind == "base_record":
         _require(values["scale"] != 0.0, s.f("scale"), "must be != 0 (got 0)")
-        samples, rate = load_ground_record(s.f("file"), values["file"])
-        samples = np.array(samples * values["scale"])
-        samples.setflags(write=False)
-        values["samples"], values["sample_rate"] = samples, rate
+        one, many = values["file"], values["files"]
+        if (one is None) == (many is None):
+            raise s.error("file" if one is None else "files",
+                          "give exactly one of file (one record) and files (an ensemble of records) in "
+                          f"[excitation] (got {'both' if one is not None else 'neither'})")
+        if many is not None:  # each record read and checked now; the runs are the members
+            for i, path in enumerate(many):
+                try:
+                    load_ground_record(s.f("files"), path)
+                except ConfigError as err:
+                    raise s.error("files", f"element {i + 1}: {err.message}") from None
+        else:
+            samples, rate = load_ground_record(s.f("file"), one)
+            samples = np.array(samples * values["scale"])
+            samples.setflags(write=False)
+            values["samples"], values["sample_rate"] = samples, rate
     if kind == "kanai_tajimi" and values["envelope"] == "jennings":
         for key in ("t1", "t2", "decay"):
             _require(values[key] is not None, s.f(key), f"missing: envelope = 'jennings' needs excitation.{key}")
@@ -2123,7 +2175,7 @@ def load_config(path: str | os.PathLike[str]) -> Config:
 
 def _plain(value: Any) -> Any:
     if isinstance(value, tuple):
-        return list(value)
+        return [_plain(v) for v in value]
     if isinstance(value, Path):
         return str(value)
     return value

@@ -47,7 +47,7 @@ class _Required:
 REQUIRED: Any = _Required()
 
 #: Field types and what a TOML value must be for each.
-FIELD_TYPES = ("float", "int", "bool", "str", "pair", "path", "list")
+FIELD_TYPES = ("float", "int", "bool", "str", "pair", "path", "list", "paths")
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,10 @@ linear interpolation), ``n``, and for a performance index ``above_1`` (how many 
 device made worse than no device).
 
 Members: a Kanai–Tajimi excitation gives ``realisations`` seeds, ``excitation.seed`` + 0, 1, …;
-every other excitation is deterministic and its ensemble is the configuration itself.
+an ensemble of records (``excitation.files``, a ``base_record``) gives one configuration per file,
+in order, each the single-record configuration (``excitation.file``) of that file (the first
+``realisations`` of them when given); every other excitation is deterministic and its ensemble is
+the configuration itself.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ import numpy as np
 
 from sartmd_sym.config import Config, ConfigError, with_overrides
 
-__all__ = ["DEFAULT_REALISATIONS", "is_random", "members", "spread", "describe", "check_realisations"]
+__all__ = ["DEFAULT_REALISATIONS", "is_random", "is_record_ensemble", "members", "spread", "describe", "check_realisations"]
 
 #: Realisations of a random excitation when none are asked for (-).
 DEFAULT_REALISATIONS = 30
@@ -30,6 +33,11 @@ DEFAULT_REALISATIONS = 30
 def is_random(cfg: Config) -> bool:
     """Whether ``cfg``'s excitation is a random process sampled by a seed (Kanai–Tajimi)."""
     return cfg.excitation.kind == "kanai_tajimi"
+
+
+def is_record_ensemble(cfg: Config) -> bool:
+    """Whether ``cfg``'s excitation is an ensemble of records (``excitation.files``)."""
+    return getattr(cfg.excitation, "files", None) is not None
 
 
 def check_realisations(n, field: str = "--realisations") -> int:
@@ -41,8 +49,15 @@ def check_realisations(n, field: str = "--realisations") -> int:
 
 def members(cfg: Config, realisations: int | None = None) -> list[Config]:
     """The configurations of ``cfg``'s ensemble: one per seed ``excitation.seed + i``,
-    i < ``realisations`` (default `DEFAULT_REALISATIONS`), for a random excitation; ``[cfg]``
-    otherwise."""
+    i < ``realisations`` (default `DEFAULT_REALISATIONS`), for a random excitation; one per file
+    of ``excitation.files`` (its first ``realisations``, default all; more than the files is a
+    `ConfigError`), each with ``excitation.file`` that file; ``[cfg]`` otherwise."""
+    if is_record_ensemble(cfg):
+        files = cfg.excitation.files
+        n = len(files) if realisations is None else check_realisations(realisations)
+        if n > len(files):
+            raise ConfigError("--realisations", f"must be <= the {len(files)} records of excitation.files (got {n})")
+        return [with_overrides(cfg, {"excitation.files": None, "excitation.file": str(f)}) for f in files[:n]]
     n = check_realisations(DEFAULT_REALISATIONS if realisations is None else realisations)
     if not is_random(cfg):
         return [cfg]

@@ -173,7 +173,15 @@ class Plan:
 def ground_record(ex, dt: float, t_end: float) -> tuple[np.ndarray, float]:
     """The sampled excitation of the [excitation] section ``ex`` and its sample rate (Hz): the
     force record, the ground-acceleration record, or the Kanai–Tajimi sample drawn at 1/``dt``
-    over ``t_end`` (s); empty for the other kinds."""
+    over ``t_end`` (s); empty for the other kinds.
+
+    An ensemble of records (``excitation.files``) is refused (a `ConfigError` naming the field):
+    one run of it would be one realisation passed off as the ensemble's verdict; its runs are
+    `experiments.ensemble.members`, one configuration per file."""
+    if getattr(ex, "files", None) is not None:
+        raise ConfigError("excitation.files", f"an ensemble of {len(ex.files)} records: a single run takes one "
+                                              "record (excitation.file); run the ensemble's members "
+                                              "(sartmd_sym.experiments.ensemble.members, one configuration per file)")
     if ex.kind == "kanai_tajimi":
         rec = exc.kanai_tajimi_record(ex.omega_g, ex.zeta_g, ex.s0, ex.seed, 1.0 / dt, t_end,
                                       envelope=ex.envelope, t1=ex.t1 or 0.0, t2=ex.t2 or 0.0,
@@ -447,6 +455,7 @@ class Result:
     actuator: dict | None = None
     layout: dict | None = None
     floors: int = 0
+    heights: tuple | None = None
 
     @property
     def roles(self) -> dict:
@@ -458,12 +467,16 @@ class Result:
     def floor_summary(self) -> dict:
         """A frame run's ``floors`` (floors 1..N, the keys of ``summary``'s blocks: displacement
         and velocity relative to the ground, acceleration absolute) and ``drifts`` (storey i
-        joining floor i−1 to i: max and RMS of x_i − x_(i−1), cm); empty for an SDOF run."""
+        joining floor i−1 to i: max and RMS of x_i − x_(i−1), cm, and with ``structure.heights``
+        ``drift_ratio``, the peak drift over the storey's height, -); empty for an SDOF run."""
         if not self.floors:
             return {}
         floors = [_block(self.stats, f"x{i + 1}") for i in range(self.floors)]
         drifts = [{"storey": i + 1, "max_cm": 100.0 * self.stats[f"drift{i + 1}_max"],
                    "rms_cm": 100.0 * self.stats[f"drift{i + 1}_rms"]} for i in range(self.floors)]
+        if self.heights is not None:
+            for d, h in zip(drifts, self.heights):
+                d["drift_ratio"] = self.stats[f"drift{d['storey']}_max"] / h
         return {"floors": floors, "drifts": drifts}
 
     def summary(self) -> dict:
@@ -537,7 +550,10 @@ def simulate(cfg: Config, record: bool = True, stride: int = 1) -> Result:
     Raises ``ConfigError`` (a time step beyond the stability limit) and ``SimulationError``
     (a non-finite state), as :func:`prepare` and :func:`run_plan`.
     """
-    return run_plan(prepare(cfg, stride), record)
+    res = run_plan(prepare(cfg, stride), record)
+    if cfg.structure is not None and cfg.structure.heights is not None:
+        res = dataclasses.replace(res, heights=tuple(cfg.structure.heights))
+    return res
 
 
 def uncontrolled(cfg: Config) -> Config:
