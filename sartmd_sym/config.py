@@ -1474,8 +1474,9 @@ def _parse_absorber(s: _Section) -> NoAbsorber | DeviceConfig:
             kinds = common[key].kinds
         raise s.error(key, f"only for {_kinds_text(kinds, 'kind')} (absorber.kind is '{kind}')")
     coupling, reference_floor = None, None
-    if "reference" in s.table and common["reference"].applies_to(kind):
-        coupling, reference_floor = _reference_coupling(s, spec, s.read(common["reference"]))
+    ref_given = s.read(common["reference"]) if common["reference"].applies_to(kind) else None
+    if ref_given is not None:  # reference = None (an override's deletion) is no reference
+        coupling, reference_floor = _reference_coupling(s, spec, ref_given)
     if ckey != "reference" and ckey in common:
         named = s.read(common[ckey], choices=tuple(c.name for c in spec.couplings))
         if named is not None and coupling is not None and named != coupling:
