@@ -244,6 +244,21 @@ def spreads(runs: dict, column: str) -> dict:
     return {name: ensemble.spread(table[column]) for name, table in runs.items() if column in table}
 
 
+#: The columns `spread_table` reports by default.
+SPREAD_COLUMNS = ("pi.d_max", "pi.d_rms", "pi.a_max", "pi.a_rms", "drift.ratio_max", "stroke.max_cm")
+
+
+def spread_table(runs: dict, columns: tuple = SPREAD_COLUMNS):
+    """pandas DataFrame, one row per case, columns (column, statistic) of `ensemble.spread`
+    (mean, std, p16, p84, n, above_1) of each of ``columns`` over the members."""
+    import pandas as pd
+
+    data = {}
+    for name, table in runs.items():
+        data[name] = {(c, k): v for c in columns if c in table for k, v in ensemble.spread(table[c]).items()}
+    return pd.DataFrame(data).T
+
+
 def profile(runs: dict, stem: str, storeys: int | None = None):
     """Per floor/storey mean, p16 and p84 of ``<stem><i>.<rest>`` columns (``stem`` like
     ``"drift{}.ratio"``) for every case: a pandas DataFrame indexed by (case, statistic)."""
@@ -395,5 +410,5 @@ def uniform_check(n: int = 5) -> float:
 __all__ = ["FRAME", "SARTMD", "BETA", "KANAI_TAJIMI", "RECORD_SOIL", "SEEDS", "RECORDS", "SMALL_SEEDS",
            "SMALL_RECORDS", "POSITIONS", "UNCONTROLLED", "TMD", "CASES", "RACKS", "Design", "sartmd_name",
            "equivalent_name", "reference_flag", "write_synthetic_at2", "base_document", "record_document",
-           "designs", "device_documents", "run_ensemble", "spreads", "profile", "paired_difference",
+           "designs", "device_documents", "run_ensemble", "spreads", "spread_table", "SPREAD_COLUMNS", "profile", "paired_difference",
            "resources_text", "tuning_table", "what_it_shows", "finding", "uniform_check"]
