@@ -324,7 +324,7 @@ def what_it_shows(runs_by_motion: dict) -> str:
     ranking by mean PI_d,max, each SARTMD against the plain TMD of its m_eq and against the TMD of
     its physical mass (paired over the same members), and whether the benefit follows the stillness
     of the rack's reference under every motion."""
-    parts, ordered = [], True
+    parts, ordered = [_lead(runs_by_motion)], True
     devices = CASES[1:]
     for motion, runs in runs_by_motion.items():
         pi = spreads(runs, "pi.d_max")
@@ -359,6 +359,22 @@ def what_it_shows(runs_by_motion: dict) -> str:
                        "moves less than the roof.")
     return text + ("The mean benefit does not follow the stillness of the rack's reference (ground, floor "
                    "below, roof) under every motion here.")
+
+
+def _lead(runs_by_motion: dict) -> str:
+    """The verdict on the device as built (rack on the roof), from the ensemble means: its mean roof
+    PI_d,max per motion, how close it is to the plain TMD of its m_eq and how far from the TMD of
+    its physical mass (paired over the same members)."""
+    s, eq = sartmd_name("roof"), equivalent_name("roof")
+    r = designs()[s].resources
+    means = [f"mean {spreads(runs, 'pi.d_max')[s]['mean']:.3g} ({spreads(runs, 'pi.d_max')[s]['above_1']} of "
+             f"{spreads(runs, 'pi.d_max')[s]['n']} above 1) over {motion}" for motion, runs in runs_by_motion.items()]
+    gap = max(abs(paired_difference(runs, s, eq)["mean"]) for runs in runs_by_motion.values())
+    vs = [paired_difference(runs, s, TMD)["mean"] for runs in runs_by_motion.values()]
+    return (f"as built — its rack on the roof — the SARTMD ({resources_text(s)}) gives a roof PI_d,max of "
+            + " and ".join(means) + f": within {gap:.2g} (mean paired difference) of a plain TMD of its "
+            f"m_eq = {r.effective_mass_ratio * r.host_mass:.3g} kg, and " + " and ".join(f"{v:+.3f}" for v in vs)
+            + f" (mean paired difference, per motion) against the {TMD} of its physical mass")
 
 
 def _ratio(s: dict, unit: str) -> str:
