@@ -1530,7 +1530,7 @@ def _reference_choices(spec: DeviceSpec) -> str:
 
 
 def reference_of(ab: DeviceConfig) -> str | None:
-    """``absorber.reference`` of a device in the one vocabulary: 'ground', 'host' or 'floor:k'
+    """``absorber.reference`` of the device ``ab`` in the one vocabulary: 'ground', 'host' or 'floor:k'
     (None for a device whose inertia has no reference: TMD, VS-TMD, pendulum)."""
     if not isinstance(ab, DeviceConfig) or not _is_referenced(ab.spec):
         return None

@@ -65,6 +65,7 @@ TMD = f"TMD {SARTMD['mass']:g} kg"
 
 
 def sartmd_name(position: str) -> str:
+    """The case name of the SARTMD with its rack at ``position`` (a key of `POSITIONS`)."""
     return f"SARTMD rack on {position}"
 
 
