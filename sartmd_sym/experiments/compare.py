@@ -426,12 +426,19 @@ def _loss_causes(row: dict, run_cfg: Config, twin: dict, members_seeds, refs) ->
         causes.append(f"at the twin's value {s:.4g} its damping ratio is {zeta_here / twin['damping_ratio']:.3g}x "
                       f"the twin's optimum {twin['damping_ratio']:.4g}")
     g = row["semi_active_gain"]
+    ideal_cfg = None
     if run_cfg.tuner is not None and run_cfg.tuner.kind != "ideal":
-        ideal = _run(with_overrides(run_cfg, {"tuner": {"kind": "ideal"}}), members_seeds, refs)
+        try:  # the ideal tuner needs a known forcing frequency (not a random load's)
+            ideal_cfg = with_overrides(run_cfg, {"tuner": {"kind": "ideal"}})
+        except ConfigError:
+            causes.append("the tracker's share is not measurable: the ideal tuner needs a known forcing "
+                          "frequency, which a random excitation has not")
+    if ideal_cfg is not None:
+        ideal = _run(ideal_cfg, members_seeds, refs)
         g = 1.0 - _mean(ideal["pi"]["d_max"]) / _mean(row["passive_twin"]["pi"]["d_max"])
         causes.append(f"with the ideal tuner (no tracking error) the gain is {g:+.3f}"
                       + (", so the loss is the tracker's" if g >= 0 else ""))
-    if g < 0:
+    if g < 0 and (ideal_cfg is not None or run_cfg.tuner is None or run_cfg.tuner.kind == "ideal"):
         causes.append(f"tracking the forcing frequency exactly (tuning point {tp['value']:.4g}) is worse here than "
                       f"the twin's fixed value {s:.4g}, which detunes from it as the passive optimum does")
     return "; ".join(causes)
