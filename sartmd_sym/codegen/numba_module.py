@@ -358,10 +358,25 @@ def model_roles(derived: DerivedModel, device=None) -> dict:
         "TUNABLE_RATE_INPUT": _index(lay.inputs, tun.input + "_dot") if tun is not None else -1,
         "TUNABLE_ACCEL_INPUT": _index(lay.inputs, tun.input + "_dot_dot") if tun is not None else -1,
         "TUNABLE_SCALE": _index(lay.params, tun.scale) if tun is not None and tun.scale else -1,
+        "TUNABLE_ACCEL_IN_EOM": _accel_in_eom(derived, tun),
     }
     if tun is not None and roles["TUNABLE_INPUT"] < 0:
         raise CodegenError(f"{derived.name}: tunable input {tun.input!r} is not an input of the model")
     return roles
+
+
+def _accel_in_eom(derived: DerivedModel, tun) -> bool:
+    """Whether the tunable input's acceleration (``<input>_dot_dot``, e.g. the pendulum's L̈)
+    appears in the model's equations of motion M q'' = F (not only in its actuator force or
+    energies): then the actuator's motion must be twice differentiable with that acceleration
+    its true derivative (``config``: ``actuator.order = 2``)."""
+    if tun is None:
+        return False
+    want = tun.input + "_dot_dot"
+    for s in derived.inputs:
+        if _name(s) == want:
+            return bool(derived.mass_matrix.has(s) or any(f.has(s) for f in derived.forcing))
+    return False
 
 
 def _tunable_force(derived: DerivedModel, device) -> sp.Expr:
