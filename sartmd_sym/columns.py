@@ -12,13 +12,14 @@ column-wise, in NumPy (not on a shear frame: a frame template's rows all take th
   damping ratio or coefficient;
 - the fixed tuner's value (``tuner.beta``), and ``tuner.off_tune``, ``tuner.seed`` (the off-tuning
   draws) of the other tuners;
-- ``actuator.time_constant``, ``actuator.rate_max``, ``actuator.force_max``, ``actuator.power_max``.
+- ``actuator.time_constant`` (a first-order lag's) or ``actuator.bandwidth`` (a second-order
+  follower's), ``actuator.rate_max``, ``actuator.force_max``, ``actuator.power_max``.
 
 Validation is column-wise and conservative: a row passes only when every check the scalar path
 would make holds for it — the field's type and bounds (from the one field table,
 `config.FIELDS` / the device's fields), the device's laws finite over the tunable range and the
 tunable changing its frequency, the damping coefficient, the mass ratio, the fixed value in the
-tunable range, the actuator's lag at least dt, and RK4's time-step limit on every design's state
+tunable range, the actuator's lag at least dt (its bandwidth at most 1/dt), and RK4's time-step limit on every design's state
 matrices. A row that fails (or that a check cannot clear) goes through the scalar path, which
 raises its one-line ``row N: field: message`` error or, if it is valid after all, gives its plan.
 The arrays are computed with the same floating-point operations in the same order as
@@ -44,7 +45,7 @@ from sartmd_sym.runtime.simulate import Plan, frozen_inputs, model_info, n_tuner
 __all__ = ["numeric_role", "ColumnPlan", "column_plan"]
 
 _PRIMARY_KEYS = ("mass", "stiffness", "damping_ratio", "damping")
-_ACTUATOR_KEYS = ("time_constant", "rate_max", "force_max", "power_max")
+_ACTUATOR_KEYS = ("time_constant", "bandwidth", "rate_max", "force_max", "power_max")
 _NOISE_KEYS = ("off_tune", "seed")
 
 
@@ -91,7 +92,12 @@ def numeric_role(name: str, tmpl: Config, tmpl_dict: dict) -> tuple | None:
         return ("tuner", f.name, f) if f.name in _NOISE_KEYS else None
     if section == "actuator" and tmpl.actuator is not None:
         f = _config._lookup("actuator", key)
-        return ("actuator", f.name, f) if f is not None and f.name in _ACTUATOR_KEYS else None
+        if f is None or f.name not in _ACTUATOR_KEYS:
+            return None
+        # the follower's own constant only: the other order's is refused by the scalar path
+        if f.name == ("bandwidth" if tmpl.actuator.order == 1 else "time_constant"):
+            return None
+        return ("actuator", f.name, f)
     return None
 
 
@@ -255,6 +261,9 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
         if ("actuator", "time_constant") in vals:
             CP["tau"] = vals[("actuator", "time_constant")]
             ok &= vals[("actuator", "time_constant")] >= sim.dt
+        if ("actuator", "bandwidth") in vals:
+            CP["bandwidth"] = vals[("actuator", "bandwidth")]
+            ok &= vals[("actuator", "bandwidth")] * sim.dt <= 1.0
         for key, field in (("rate_max", "rate"), ("force_max", "force_max"), ("power_max", "power_max")):
             if ("actuator", key) in vals:
                 x = vals[("actuator", key)]

@@ -108,6 +108,9 @@ __all__ = [
     "field_reference_markdown",
     "default_band_hz",
     "all_fields",
+    "accel_in_eom",
+    "equivalent_bandwidth",
+    "actuator_for",
 ]
 
 #: Real-axis stability limit of the classical 4th-order Runge-Kutta method:
@@ -276,8 +279,21 @@ FIELDS: tuple[Field, ...] = (
           "Correlation time of the 'lowpass' tuning error (s), > 0; default 0.1.",
           kinds=("stft", "ideal"), default=0.1, **_POS),
     # [actuator]
+    Field("actuator", "order", "int", "-",
+          "Order of the actuator's follower of the tuner's command (-), 1 or 2; default 1. 1: the first-order "
+          "lag r_dot = (cmd - r)/time_constant, whose rate jumps at every command step (its acceleration "
+          "carries impulses that no equation sees). 2: a critically damped second-order follower of natural "
+          "frequency bandwidth, r_ddot = 2 w (clip(w (cmd - r)/2, -rate_max, rate_max) - r_dot): r and r_dot "
+          "continuous, r_ddot finite and the true derivative of r_dot. A device whose tunable's acceleration "
+          "enters its equations of motion (the pendulum's L_ddot, TUNABLE_ACCEL_IN_EOM of its generated model) "
+          "needs order = 2.", default=1, lo=1.0, hi=2.0),
     Field("actuator", "time_constant", "float", "s",
-          "Time constant of the first-order actuator lag (s), > 0 and >= simulation.dt.", default=REQUIRED, **_POS),
+          "Time constant of the first-order actuator lag (s), > 0 and >= simulation.dt; required for "
+          "actuator.order = 1, refused for 2.", **_POS),
+    Field("actuator", "bandwidth", "float", "rad/s",
+          "Natural frequency w of the second-order follower (rad/s), > 0 and <= 1 / simulation.dt; required "
+          "for actuator.order = 2, refused for 1. Its step response is critically damped, with the mean delay "
+          "2 / w of a first-order lag of time constant 2 / w (config.equivalent_bandwidth).", **_POS),
     Field("actuator", "rate_max", "float", _RATE_UNIT,
           f"Maximum rate of change of the tunable input ({_RATE_UNIT}), > 0; default inf (no rate limit); "
           f"also spelled as the tunable's name + '_rate_max', for its device only ({_alias_text('_rate_max')}).",
@@ -954,22 +970,35 @@ class IdealTuner:
 class ActuatorConfig:
     """Actuator that moves the tunable input (section ``[actuator]``).
 
-    The realised input follows the command through a first-order lag with ``time_constant`` and,
-    optionally, a rate limit ``rate_max``.
+    The realised input r follows the command through a first-order lag with ``time_constant``
+    (``order`` 1) or a critically damped second-order follower of natural frequency ``bandwidth``
+    (``order`` 2), optionally with a rate limit ``rate_max`` and force and power limits.
+
+    Why two orders. The first-order lag's rate ṙ = (cmd − r)/τ jumps at every tuner update, so
+    r̈ holds an impulse there: a model whose equations of motion contain r̈ (the pendulum's host
+    feels −m L̈ sin θ) would be fed only the smooth part −ṙ/τ, not the derivative of the ṙ it
+    integrates. The second-order follower makes ṙ a state, r̈ = 2ω (v_d − ṙ) with the velocity
+    demand v_d = clip(ω (cmd − r)/2, ±rate_max) (unclipped: r̈ = ω² (cmd − r) − 2ω ṙ): r and ṙ are
+    continuous, r̈ is finite (it jumps by ω² Δcmd at an update) and is exactly what the equations
+    see, and |ṙ| ≤ rate_max holds without an impulse. The force and power limits cap v_d.
 
     Attributes:
-        time_constant: Time constant of the first-order lag (s).
+        time_constant: Time constant of the first-order lag (s); None for order 2.
         rate_max: Maximum rate of change of the tunable input (its unit per second, 1/s for beta); inf: no limit.
         initial: Initial value of the tunable input (its unit); None means the tuner's first command.
         force_max: Largest force on the tunable's input (N); inf: no limit (stall rule in FIELDS).
         power_max: Largest actuator power (W); inf: no limit (the rate saturates at power_max / |F|).
+        order: 1 (first-order lag) or 2 (critically damped second-order follower) (-).
+        bandwidth: Natural frequency of the second-order follower (rad/s); None for order 1.
     """
 
-    time_constant: float
+    time_constant: float | None = None
     rate_max: float = math.inf
     initial: float | None = None
     force_max: float = math.inf
     power_max: float = math.inf
+    order: int = 1
+    bandwidth: float | None = None
 
     @property
     def beta_rate_max(self) -> float:
@@ -1677,15 +1706,57 @@ def _own_alias(s: _Section, fld: Field, absorber: NoAbsorber | DeviceConfig) -> 
     return key
 
 
+def accel_in_eom(absorber: NoAbsorber | DeviceConfig) -> bool:
+    """Whether the tunable input's acceleration enters the equations of motion of the absorber's
+    generated model (its ``TUNABLE_ACCEL_IN_EOM`` role, from the derivation): the pendulum's L̈."""
+    if not isinstance(absorber, DeviceConfig):
+        return False
+    return bool(registry.MODELS[absorber.model].get("TUNABLE_ACCEL_IN_EOM", False))
+
+
+def equivalent_bandwidth(time_constant: float) -> float:
+    """The second-order follower's natural frequency (rad/s) with the mean delay of a first-order
+    lag of ``time_constant`` (s): both impulse responses have their first moment at τ = 2/ω."""
+    return 2.0 / time_constant
+
+
+def actuator_for(absorber: NoAbsorber | DeviceConfig, actuator: Mapping[str, Any]) -> dict[str, Any]:
+    """The follower keys of ``actuator`` (a TOML ``[actuator]`` table: order, time_constant or
+    bandwidth) as ``absorber`` accepts them: a first-order lag becomes the second-order follower
+    of `equivalent_bandwidth` for a device whose tunable's acceleration enters its equations of
+    motion (`accel_in_eom`); any other device keeps them. The rate, force and power limits and
+    the initial value (in the tunable's unit) are not carried over."""
+    order = int(actuator.get("order", 1))
+    if order == 1 and accel_in_eom(absorber):
+        return {"order": 2, "bandwidth": equivalent_bandwidth(float(actuator["time_constant"]))}
+    if order == 1:
+        return {"time_constant": float(actuator["time_constant"])}
+    return {"order": 2, "bandwidth": float(actuator["bandwidth"])}
+
+
 def _parse_actuator(s: _Section, absorber: NoAbsorber | DeviceConfig) -> ActuatorConfig:
     fs = _fields("actuator")
     _own_alias(s, fs["rate_max"], absorber)
-    tau, rate = s.read(fs["time_constant"]), s.read(fs["rate_max"])
+    order = s.read(fs["order"])
+    if order == 1 and accel_in_eom(absorber):
+        raise s.error("order", f"the first-order lag's rate jumps at every command step, an impulse of "
+                               f"the acceleration that the equations of motion of absorber.kind = "
+                               f"'{absorber.kind}' ({absorber.model}) contain; set actuator.order = 2 "
+                               "and actuator.bandwidth (rad/s)")
+    own, other = ("time_constant", "bandwidth") if order == 1 else ("bandwidth", "time_constant")
+    if s.table.get(other) is not None:
+        raise s.error(other, f"not for actuator.order = {order} (its follower is set by actuator.{own})")
+    if order == 2 and s.table.get("bandwidth") is None:
+        raise s.error("bandwidth", "missing required key 'bandwidth' in [actuator] (required for actuator.order = 2)")
+    tau = s.read(fs["time_constant"], required=order == 1)
+    bandwidth = s.read(fs["bandwidth"], required=order == 2)
+    rate = s.read(fs["rate_max"])
     key = _own_alias(s, fs["initial"], absorber)
     initial = s.read(fs["initial"])
     _in_range(s.f(key), initial, absorber)
     return ActuatorConfig(time_constant=tau, rate_max=rate, initial=initial,
-                          force_max=s.read(fs["force_max"]), power_max=s.read(fs["power_max"]))
+                          force_max=s.read(fs["force_max"]), power_max=s.read(fs["power_max"]),
+                          order=order, bandwidth=bandwidth)
 
 
 def _parse_excitation(s: _Section) -> ExcitationConfig:
@@ -1893,11 +1964,18 @@ def _cross_checks(cfg: Config) -> None:
             f"window of {tu.window} samples lasts {_num(length)} s, longer than the run "
             f"simulation.t_end = {_num(sim.t_end)} s",
         )
-    if ac is not None:
+    if ac is not None and ac.order == 1:
         _require(
             ac.time_constant >= dt,
             "actuator.time_constant",
             f"must be >= simulation.dt = {_num(dt)} s so the integrator resolves the lag (got {_num(ac.time_constant)})",
+        )
+    if ac is not None and ac.order == 2:
+        _require(
+            ac.bandwidth * dt <= 1.0,
+            "actuator.bandwidth",
+            f"must be <= 1 / simulation.dt = {_num(1.0 / dt)} rad/s so the integrator resolves the follower "
+            f"(got {_num(ac.bandwidth)})",
         )
     _check_time_grid(cfg)
     _check_derived(cfg)
@@ -2168,7 +2246,8 @@ def config_to_dict(cfg: Config) -> dict[str, Any]:
     if cfg.actuator is not None:
         ac = cfg.actuator
         out["actuator"] = _section_to_dict(ac, tuple(k for k in ("rate_max", "force_max", "power_max")
-                                                      if math.isinf(getattr(ac, k))))
+                                                      if math.isinf(getattr(ac, k)))
+                                           + (("order",) if ac.order == 1 else ()))
     out["excitation"] = _section_to_dict(cfg.excitation, ("samples", "sample_rate") if cfg.excitation.kind == "base_record"
                                          else ("samples",))
     out["simulation"] = _section_to_dict(cfg.simulation,

@@ -85,7 +85,9 @@ CONTROL_FIELDS = (
     ("w_at_lo", np.float64, "device natural frequency at s_lo (rad/s)"),
     ("w_at_hi", np.float64, "device natural frequency at s_hi (rad/s)"),
     ("s0", np.float64, "initial tunable value"),
-    ("tau", np.float64, "actuator lag time constant (s)"),
+    ("tau", np.float64, "actuator lag time constant (s; order 1)"),
+    ("order", np.int64, "actuator: 1 first-order lag, 2 critically damped second-order follower"),
+    ("bandwidth", np.float64, "natural frequency of the second-order follower (rad/s; order 2)"),
     ("rate", np.float64, "actuator rate limit (tunable unit/s; 1e300 = none)"),
     ("force_max", np.float64, "actuator force limit on the tunable's input (N; 1e300 = none)"),
     ("power_max", np.float64, "actuator power limit (W; 1e300 = none)"),
@@ -136,6 +138,7 @@ def new_control() -> np.ndarray:
     cp["tunable_rate_input"] = -1
     cp["tunable_accel_input"] = -1
     cp["scale"] = 1.0
+    cp["order"] = 1
     cp["rate"] = 1e300
     cp["force_max"] = 1e300
     cp["power_max"] = 1e300
@@ -236,6 +239,9 @@ def _deriv(model_id, t, z, force, cmd, p, cp, u, dz, ws):
     """
     n2 = 2 * cp.n
     sdot = 0.0
+    if cp.has_tunable > 0 and cp.order == 2:
+        _deriv_follower(model_id, t, z, force, cmd, p, cp, u, dz, ws)
+        return
     if cp.has_tunable > 0:
         sdot = (cmd - z[n2]) / cp.tau
         sddot = -sdot / cp.tau  # d/dt of the lag's rate (cmd held between updates)
@@ -265,6 +271,72 @@ def _deriv(model_id, t, z, force, cmd, p, cp, u, dz, ws):
     else:
         dispatch.rhs_out(model_id, t, z, u, p, dz)
     dz[n2] = sdot
+
+
+@njit(cache=True, inline="always")
+def _deriv_follower(model_id, t, z, force, cmd, p, cp, u, dz, ws):
+    """:func:`_deriv` with the second-order actuator (``cp.order`` 2): the extended state is
+    ``z = [x (2n), s, ṡ]`` and the follower, critically damped of natural frequency ω, is
+
+        s̈ = 2ω (v_d − ṡ),   v_d = clip(ω (cmd − s)/2, −ṡ_max, ṡ_max),
+
+    i.e. s̈ = ω² (cmd − s) − 2ω ṡ while the rate limit is not reached: a velocity loop of gain 2ω
+    tracking the demand v_d. s and ṡ are states, so both are continuous; s̈ is finite (it jumps
+    by ω² Δcmd at a tuner update, on a step boundary) and is the very derivative of the ṡ RK4
+    integrates — the input's acceleration the equations of motion see (the pendulum's host feels
+    −m L̈ sin θ) has no impulse left out. The rate limit caps the demand, so |ṡ| ≤ ṡ_max holds
+    without a jump in ṡ (s̈ → 0 continuously as ṡ reaches it); the right-hand side stays
+    Lipschitz. The force and power limits (:func:`_limited_rate`, at the load F with s̈ of the
+    rate-limited demand) cap the demand too: a stall (|F| > F_max, F v_d > 0) sets v_d = 0 and the
+    drive brakes to rest within its velocity loop's 1/(2ω) instead of stopping in zero time.
+    """
+    n2 = 2 * cp.n
+    w = cp.bandwidth
+    s = z[n2]
+    v = z[n2 + 1]
+    demand = 0.5 * w * (cmd - s)
+    rate = cp.rate
+    if demand > rate:
+        demand = rate
+    elif demand < -rate:
+        demand = -rate
+    sddot = 2.0 * w * (demand - v)
+    u[cp.tunable_input] = s * cp.scale
+    if cp.tunable_rate_input >= 0:
+        u[cp.tunable_rate_input] = v * cp.scale
+    if cp.tunable_accel_input >= 0:
+        u[cp.tunable_accel_input] = sddot * cp.scale
+    if cp.force_max < 1e300 or cp.power_max < 1e300:
+        if cp.floors > 0:  # the load F needs the device's accelerations in the whole frame
+            _set_excitation(force, cp, u)
+            _frame_rhs(model_id, t, z, 0.0 if cp.base > 0 else force, p, cp, u, dz, ws)
+        limited = _limited_rate(model_id, t, z, u, p, cp, demand, dz, ws)
+        if limited != demand:
+            sddot = 2.0 * w * (limited - v)
+            if cp.tunable_accel_input >= 0:
+                u[cp.tunable_accel_input] = sddot * cp.scale
+    _set_excitation(force, cp, u)
+    if cp.floors > 0:
+        _frame_rhs(model_id, t, z, 0.0 if cp.base > 0 else force, p, cp, u, dz, ws)
+    else:
+        dispatch.rhs_out(model_id, t, z, u, p, dz)
+    dz[n2] = v
+    dz[n2 + 1] = sddot
+
+
+@njit(cache=True, inline="always")
+def follower_accel(z, cmd, cp):
+    """s̈ of the second-order follower at (z, cmd) with the rate limit alone (no force or power
+    limit): what :func:`_deriv_follower` computes before those limits (to time their saturation)."""
+    n2 = 2 * cp.n
+    w = cp.bandwidth
+    demand = 0.5 * w * (cmd - z[n2])
+    rate = cp.rate
+    if demand > rate:
+        demand = rate
+    elif demand < -rate:
+        demand = -rate
+    return 2.0 * w * (demand - z[n2 + 1])
 
 
 @njit(cache=True, inline="always")
@@ -572,10 +644,13 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     exc_kind = cp.exc
     fs = 1.0 / (sample_every * dt)
 
-    m = n2 + 1
+    second = cp.has_tunable > 0 and cp.order == 2
+    m = n2 + 2 if second else n2 + 1  # [x, s] or, with the second-order follower, [x, s, ṡ]
     z_own = np.empty(m)
     z_own[:n2] = x0
     z_own[n2] = cp.s0
+    if second:
+        z_own[n2 + 1] = 0.0  # the tunable starts at rest
     k_own = np.empty((5, m))
     u_own = np.zeros(max(cp.n_inputs, 1))
     nd = max(cp.dev_n, 1)
@@ -708,7 +783,10 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
                 info[INFO_BUDGET + 1] = max(info[INFO_BUDGET + 1], abs(p_act))
                 info[INFO_BUDGET + 2] += abs(p_act) * dt
                 info[INFO_BUDGET + 3] += p_act * dt
-                if limits and abs(k1[n2]) < abs(_unlimited_rate(z, cmd, cp)):
+                if second:
+                    if limits and k1[n2 + 1] != follower_accel(z, cmd, cp):
+                        info[INFO_BUDGET + 4] += dt
+                elif limits and abs(k1[n2]) < abs(_unlimited_rate(z, cmd, cp)):
                     info[INFO_BUDGET + 4] += dt
         if step % stride == 0 and step // stride < h_rows:
             row = step // stride

@@ -75,14 +75,16 @@ GROUP = 4 * LANES
 def supports(CP: np.ndarray, E: np.ndarray, REC: np.ndarray, n_rec: np.ndarray, hist_rows: int) -> bool:
     """True when the lane kernel can run these packed rows (else use the scalar kernel): no
     histories, one model, one dt, one number of steps, one excitation (kind, parameters and
-    record), a force on an SDOF host (the lanes have neither the ground's input nor a frame)."""
+    record), one actuator order (the second-order follower's rate is a state: one more row of
+    the extended state), a force on an SDOF host (the lanes have neither the ground's input nor
+    a frame)."""
     if hist_rows or CP.shape[0] == 0:
         return False
     if (CP["floors"] != 0).any() or (CP["base"] != 0).any():
         return False  # shear frames (integrator._frame_rhs) and ground motion: the scalar loop's
     first = CP[0]
     for name in ("model", "n", "n_inputs", "force_input", "has_tunable", "tunable_input",
-                 "tunable_rate_input", "tunable_accel_input", "n_steps", "exc"):
+                 "tunable_rate_input", "tunable_accel_input", "n_steps", "exc", "order"):
         if (CP[name] != first[name]).any():
             return False
     if (CP["dt"] != first["dt"]).any():
@@ -147,16 +149,18 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     n = c0.n
     n2 = 2 * n
     n3 = 3 * n
-    m = n2 + 1
     dt = c0.dt
     n_steps = c0.n_steps
     exc_kind = c0.exc
     has_tunable = c0.has_tunable > 0
+    second = has_tunable and c0.order == 2  # the second-order follower: z = [x, s, ṡ]
+    m = n2 + 2 if second else n2 + 1
     ti, ri, ai, fi = c0.tunable_input, c0.tunable_rate_input, c0.tunable_accel_input, c0.force_input
     n_in = max(c0.n_inputs, 1)
 
     # per-lane parameters of the actuator and the tuner
     tau = np.empty(L)
+    bw = np.empty(L)
     rate = np.empty(L)
     scale = np.empty(L)
     fmax = np.empty(L)
@@ -167,6 +171,7 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     for l in range(L):
         cp = cps[l]
         tau[l], rate[l], scale[l] = cp.tau, cp.rate, cp.scale
+        bw[l] = cp.bandwidth
         fmax[l], pmax[l] = cp.force_max, cp.power_max
         cmd[l] = cp.s_fixed if cp.tuner == TunerKind.FIXED else cp.s0
         limits[l] = cp.force_max < 1e300 or cp.power_max < 1e300
@@ -178,11 +183,14 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
             Z[j, l] = x0[j, l]
     for l in range(L):
         Z[n2, l] = cps[l].s0
+        if second:
+            Z[n2 + 1, l] = 0.0  # the tunable starts at rest (integrator._loop)
     K1, K2, K3, K4, ZT = (np.empty((m, L)), np.empty((m, L)), np.empty((m, L)), np.empty((m, L)),
                           np.empty((m, L)))
     U = np.zeros((n_in, L))
     FA = np.empty(L)  # the lanes' actuator forces
     SD = np.empty(L)  # the lanes' actuator rates in a stage
+    SA = np.empty(L)  # and accelerations (the second-order follower)
     PT = np.ascontiguousarray(p.T)  # each lane's parameters as a row (the scalar calls take them)
     prev = np.zeros((n3, L))
     prev2 = np.zeros((n3, L))
@@ -198,12 +206,13 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     # the RK4 stages pass these through ``_stage`` (inlined): views that own nothing, so each
     # copy costs a null test, not a pair of atomic reference counts (``integrator._unowned``);
     # ``own`` holds the arrays until the end
-    own = (tau, rate, scale, fmax, pmax, cmd, limits, Z, K1, K2, K3, K4, ZT, U, FA, SD)
+    own = (tau, rate, scale, fmax, pmax, cmd, limits, Z, K1, K2, K3, K4, ZT, U, FA, SD, SA, bw)
     tau, rate, scale, fmax, pmax, cmd = (core._unowned(tau), core._unowned(rate), core._unowned(scale),
                                          core._unowned(fmax), core._unowned(pmax), core._unowned(cmd))
     limits, Z, ZT, U = core._unowned(limits), core._unowned(Z), core._unowned(ZT), core._unowned(U)
     K1, K2, K3, K4 = core._unowned(K1), core._unowned(K2), core._unowned(K3), core._unowned(K4)
     FA, SD, p = core._unowned(FA), core._unowned(SD), core._unowned(p)
+    SA, bw = core._unowned(SA), core._unowned(bw)
 
     # the STFT tuners' sliding DFTs (lane by lane: their own window, band and length). The tables
     # cost O(angles x window) sines and cosines: built once per distinct (window, nfft, band) in
@@ -332,7 +341,7 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                         n_upd[l] += 1
 
         _stage(model_id, t, Z, f0, cmd, p, U, K1, tau, rate, scale, limits, any_limits, fmax, pmax,
-               FA, SD, n2, ti, ri, ai, fi, has_tunable)
+               FA, SD, SA, bw, second, n2, ti, ri, ai, fi, has_tunable)
         # statistics at t: every lane alive and one peak mode -> loops over the lanes that
         # vectorize (branch-free selects, the same comparisons as integrator._loop); else lane
         # by lane
@@ -449,7 +458,12 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                 info[b + 2, l] = v if live else info[b + 2, l]
                 v = info[b + 3, l] + p_act * dt
                 info[b + 3, l] = v if live else info[b + 3, l]
-            if any_limits:
+            if any_limits and second:
+                for l in range(L):
+                    slow = K1[n2 + 1, l] != _follower_accel(Z[n2, l], Z[n2 + 1, l], cmd[l], bw[l], rate[l])
+                    v = info[b + 4, l] + dt
+                    info[b + 4, l] = v if alive[l] & limits[l] & slow else info[b + 4, l]
+            elif any_limits:
                 for l in range(L):
                     sd = (cmd[l] - Z[n2, l]) / tau[l]
                     slow = abs(K1[n2, l]) < abs(min(max(sd, -rate[l]), rate[l]))
@@ -463,17 +477,17 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
             for l in range(L):
                 ZT[j, l] = Z[j, l] + h2 * K1[j, l]
         _stage(model_id, t + h2, ZT, fh, cmd, p, U, K2, tau, rate, scale, limits, any_limits, fmax,
-               pmax, FA, SD, n2, ti, ri, ai, fi, has_tunable)
+               pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, fi, has_tunable)
         for j in range(m):
             for l in range(L):
                 ZT[j, l] = Z[j, l] + h2 * K2[j, l]
         _stage(model_id, t + h2, ZT, fh, cmd, p, U, K3, tau, rate, scale, limits, any_limits, fmax,
-               pmax, FA, SD, n2, ti, ri, ai, fi, has_tunable)
+               pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, fi, has_tunable)
         for j in range(m):
             for l in range(L):
                 ZT[j, l] = Z[j, l] + dt * K3[j, l]
         _stage(model_id, t + dt, ZT, f1, cmd, p, U, K4, tau, rate, scale, limits, any_limits, fmax,
-               pmax, FA, SD, n2, ti, ri, ai, fi, has_tunable)
+               pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, fi, has_tunable)
         f0 = f1
         for j in range(m):
             for l in range(L):
@@ -540,11 +554,40 @@ def _parabola_peak(y0, y1, y2):  # pragma: no cover - compiled
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits, fmax, pmax,
-           FA, SD, n2, ti, ri, ai, fi, has_tunable):  # pragma: no cover - compiled
+           FA, SD, SA, bw, second, n2, ti, ri, ai, fi, has_tunable):  # pragma: no cover - compiled
     """dz/dt of every lane (``integrator._deriv``): the actuator's rate and the model's inputs,
-    then the generated right-hand side on each lane's column — the loop LLVM vectorizes."""
+    then the generated right-hand side on each lane's column — the loop LLVM vectorizes. With
+    ``second`` the actuator is the second-order follower (``integrator._deriv_follower``, the
+    same operations in the same order): its rate ṡ is row n2 + 1 of Z, its acceleration ``SA``."""
     L = Z.shape[1]
-    if has_tunable:
+    if second:
+        for l in range(L):
+            v = Z[n2 + 1, l]
+            sddot = _follower_accel(Z[n2, l], v, cmd[l], bw[l], rate[l])
+            U[ti, l] = Z[n2, l] * scale[l]
+            if ri >= 0:
+                U[ri, l] = v * scale[l]
+            if ai >= 0:
+                U[ai, l] = sddot * scale[l]
+            SA[l] = sddot
+        if any_limits:  # the limits cap the velocity demand (integrator._limited_rate), as selects
+            dispatch.actuator_force_lanes(model_id, t, Z, U, p, FA)
+            for l in range(L):
+                f = FA[l]
+                demand = _follower_demand(Z[n2, l], cmd[l], bw[l], rate[l])
+                work = abs(f) * scale[l]
+                cap = pmax[l] / work
+                powered = cap if demand > 0.0 else -cap
+                limited = powered if work * abs(demand) > pmax[l] else demand
+                limited = 0.0 if (abs(f) > fmax[l]) & (f * demand > 0.0) else limited
+                changed = limits[l] & (limited != demand)
+                sddot = 2.0 * bw[l] * (limited - Z[n2 + 1, l])
+                SA[l] = sddot if changed else SA[l]
+                if ai >= 0:
+                    U[ai, l] = sddot * scale[l] if changed else U[ai, l]
+        for l in range(L):
+            SD[l] = Z[n2 + 1, l]
+    elif has_tunable:
         for l in range(L):
             sdot = (cmd[l] - Z[n2, l]) / tau[l]
             sddot = -sdot / tau[l]
@@ -584,6 +627,24 @@ def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_li
     dispatch.rhs_lanes(model_id, t, Z, U, p, K)  # the generated lane loop (vectorized)
     for l in range(L):
         K[n2, l] = SD[l]
+    if second:
+        for l in range(L):
+            K[n2 + 1, l] = SA[l]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _follower_demand(s, cmd, w, rate):  # pragma: no cover - compiled
+    """The second-order follower's velocity demand clip(ω (cmd − s)/2, ±rate)
+    (``integrator._deriv_follower``'s arithmetic, as selects)."""
+    demand = 0.5 * w * (cmd - s)
+    demand = rate if demand > rate else demand
+    return -rate if demand < -rate else demand
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _follower_accel(s, v, cmd, w, rate):  # pragma: no cover - compiled
+    """s̈ = 2ω (demand − ṡ) of the second-order follower (``integrator.follower_accel``)."""
+    return 2.0 * w * (_follower_demand(s, cmd, w, rate) - v)
 
 
 # --------------------------------------------------------------------------- vectorization report

@@ -307,7 +307,11 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
         cp["s_lo"], cp["s_hi"] = lo, hi
         cp["w_at_lo"] = module.natural_frequency(lo, p)
         cp["w_at_hi"] = module.natural_frequency(hi, p)
-        cp["tau"] = act.time_constant
+        cp["order"] = act.order
+        if act.order == 2:
+            cp["bandwidth"] = act.bandwidth
+        else:
+            cp["tau"] = act.time_constant
         cp["rate"] = act.rate_max if math.isfinite(act.rate_max) else 1e300
         cp["force_max"] = act.force_max if math.isfinite(act.force_max) else 1e300
         cp["power_max"] = act.power_max if math.isfinite(act.power_max) else 1e300
@@ -433,7 +437,8 @@ class Result:
     tuner_updates : int
         Number of tuning-law updates made.
     final_state : ndarray
-        Extended state at t_end: [x (2n), tunable].
+        Extended state at t_end: [x (2n), tunable] (the second-order actuator's rate, a state of
+        the loop, is not kept).
     actuator : dict or None
         The tunable's actuator budget (``integrator.BUDGET_NAMES``: peak force N, peak power W,
         ∫|P_act| dt J, ∫P_act dt J, time force/power-limited s); None without a tunable.
@@ -519,7 +524,7 @@ def run_plan(plan: Plan, record: bool = True) -> Result:
     history = None
     if record:
         history = {name: hist[:, j].copy() for j, name in enumerate(names)}
-    return Result(plan.model, dict(zip(keys, map(float, stats))), history, int(info[2]), z,
+    return Result(plan.model, dict(zip(keys, map(float, stats))), history, int(info[2]), z[: len(plan.x0) + 1],
                   actuator_budget(plan, info), None if plan.coords is None else plan.layout, plan.floors)
 
 
