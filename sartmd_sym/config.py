@@ -110,6 +110,7 @@ __all__ = [
     "all_fields",
     "accel_in_eom",
     "equivalent_bandwidth",
+    "needs_second_order",
     "actuator_for",
 ]
 
@@ -1720,14 +1721,22 @@ def equivalent_bandwidth(time_constant: float) -> float:
     return 2.0 / time_constant
 
 
-def actuator_for(absorber: NoAbsorber | DeviceConfig, actuator: Mapping[str, Any]) -> dict[str, Any]:
+def needs_second_order(kind: str) -> bool:
+    """Whether some coupling of device ``kind`` has a generated model whose equations of motion
+    contain the tunable's acceleration (`accel_in_eom`): its actuator must have order 2."""
+    spec = registry.DEVICES.get(kind)
+    return spec is not None and any(bool(registry.MODELS[c.model].get("TUNABLE_ACCEL_IN_EOM", False))
+                                    for c in spec.couplings)
+
+
+def actuator_for(kind: str, actuator: Mapping[str, Any]) -> dict[str, Any]:
     """The follower keys of ``actuator`` (a TOML ``[actuator]`` table: order, time_constant or
-    bandwidth) as ``absorber`` accepts them: a first-order lag becomes the second-order follower
-    of `equivalent_bandwidth` for a device whose tunable's acceleration enters its equations of
-    motion (`accel_in_eom`); any other device keeps them. The rate, force and power limits and
-    the initial value (in the tunable's unit) are not carried over."""
+    bandwidth) as device ``kind`` accepts them: a first-order lag becomes the second-order
+    follower of `equivalent_bandwidth` for a device whose tunable's acceleration enters its
+    equations of motion (`needs_second_order`); any other device keeps them. The rate, force and
+    power limits and the initial value (in the configured tunable's unit) are not carried over."""
     order = int(actuator.get("order", 1))
-    if order == 1 and accel_in_eom(absorber):
+    if order == 1 and needs_second_order(kind):
         return {"order": 2, "bandwidth": equivalent_bandwidth(float(actuator["time_constant"]))}
     if order == 1:
         return {"time_constant": float(actuator["time_constant"])}

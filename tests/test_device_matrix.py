@@ -27,7 +27,7 @@ import pytest
 
 from sartmd_sym.batch import simulate_batch
 from sartmd_sym.cli import main
-from sartmd_sym.config import config_from_dict
+from sartmd_sym.config import actuator_for, config_from_dict
 from sartmd_sym.experiments.design import toml_text
 from sartmd_sym.generated import registry
 from sartmd_sym.runtime import linear
@@ -93,7 +93,7 @@ def _document(kind: str, coupling, tuner: str | None) -> tuple[dict, float]:
                         "ideal": {"kind": "ideal"},
                         "stft": {"kind": "stft", "signal": "excitation", "sample_rate": 100.0 if on_frame else 1000.0,
                                  "window": 64, "hop": 8, "nfft": 256}}[tuner]  # 10 steps a sample
-        doc["actuator"] = {"time_constant": 0.01}
+        doc["actuator"] = actuator_for(ab["kind"], {"time_constant": 0.01})  # the pendulum: order 2
     return doc, f
 
 

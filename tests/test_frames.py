@@ -623,7 +623,8 @@ def test_pendulum_actuator_force_on_a_frame_uses_the_frames_accelerations():
     ell = 0.5
     ab = {"kind": "pendulum", "mass": 40.0, "length": ell, "length_min": 0.3, "length_max": 0.8,
           "damping_ratio": 0.05}
-    cfg = config_from_dict(_frame_doc(ab, {"kind": "fixed", "value": ell}, {"time_constant": 0.05, "initial": ell}))
+    cfg = config_from_dict(_frame_doc(ab, {"kind": "fixed", "value": ell},
+                                       {"order": 2, "bandwidth": 40.0, "initial": ell}))
     h = simulate(cfg).history
     assert np.all(h["length"] == ell)
     th = h["theta_p"]

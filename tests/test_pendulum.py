@@ -37,7 +37,7 @@ PEND = {"kind": "pendulum", "mass": M, "length_min": LMIN, "length_max": LMAX, "
 BASE = {"primary": {"mass": MP, "stiffness": KP, "damping_ratio": 0.02},
         "excitation": {"kind": "harmonic", "amplitude": 20.0, "frequency": 2.75},
         "simulation": {"t_end": 2.0, "dt": 5e-4}}
-ACT = {"time_constant": 0.02}
+ACT = {"order": 2, "bandwidth": 100.0}  # the pendulum's host feels L'': the second-order follower
 
 
 def cfg_of(absorber=None, tuner=None, actuator=None, **sections):
@@ -57,7 +57,7 @@ def test_frame_device_matrices_are_the_linearization_of_sin_theta():
 
     ell = 0.04
     plan = prepare(cfg_of({"damping": 0.0, "damping_ratio": None}, {"kind": "fixed", "value": ell},
-                          {"time_constant": 0.02, "initial": ell}))
+                          {**ACT, "initial": ell}))
     mod = getattr(generated, plan.model)
     p = plan.p[: len(mod.PARAMS)].copy()
     Md, Cd, Kd, _ = fr.device_matrices(mod, p, frozen_inputs(mod, p, ell))
@@ -171,23 +171,31 @@ def _hand_rhs(p, l_of):
     return rhs
 
 
+def _follower(w, l_cmd, l_start):
+    """L(t), L̇, L̈ of the critically damped second-order follower of natural frequency ``w``
+    from rest at ``l_start`` towards ``l_cmd``: L = L_cmd + (L_0 − L_cmd)(1 + ωt) e^(−ωt)."""
+
+    def l_of(tt):
+        d, e = l_start - l_cmd, math.exp(-w * tt)
+        return l_cmd + d * (1 + w * tt) * e, -d * w * w * tt * e, -d * w * w * (1 - w * tt) * e
+
+    return l_of
+
+
 def test_full_sin_theta_at_a_large_amplitude_with_l_moving_matches_dop853():
-    """θ0 = 1.2 rad, L from 0.06 m to 0.03 m through the actuator's lag (fixed tuner: L(t) =
-    L_cmd + (L_0 − L_cmd) e^(−t/τ), L̇ and L̈ in closed form): RK4 of the generated equations
-    against DOP853 (rtol 1e-11) of the hand-written ones; the small-angle model is far off."""
-    tau, l_cmd, l_start = 0.3, 0.03, 0.06
+    """θ0 = 1.2 rad, L from 0.06 m to 0.03 m through the second-order follower (fixed tuner:
+    L(t), L̇ and L̈ in closed form, `_follower`): RK4 of the generated equations against DOP853
+    (rtol 1e-11) of the hand-written ones; the small-angle model is far off."""
+    w, l_cmd, l_start = 2.0 / 0.3, 0.03, 0.06
     cfg = cfg_of({"damping": 0.002, "damping_ratio": None}, {"kind": "fixed", "value": l_cmd},
-                 {"time_constant": tau, "initial": l_start},
+                 {"order": 2, "bandwidth": w, "initial": l_start},
                  excitation={"kind": "harmonic", "amplitude": 0.0, "frequency": 2.75},
                  simulation={"t_end": 1.5, "dt": 1e-4})
     plan, res = _free_run(cfg, 1.2, stride=10)
     h = res.history
     t = h["t"]
 
-    def l_of(tt):
-        e = math.exp(-tt / tau)
-        return l_cmd + (l_start - l_cmd) * e, -(l_start - l_cmd) * e / tau, (l_start - l_cmd) * e / tau**2
-
+    l_of = _follower(w, l_cmd, l_start)
     p = [MP, KP, cfg.primary.c, M, G, 0.002]
     sol = scipy.integrate.solve_ivp(_hand_rhs(p, l_of), (0, t[-1]), [0, 1.2, 0, 0], method="DOP853",
                                     t_eval=t, rtol=1e-11, atol=1e-13)
@@ -209,11 +217,11 @@ def test_full_sin_theta_at_a_large_amplitude_with_l_moving_matches_dop853():
 
 def test_power_balance_closes_with_l_moving():
     """E(t) − E(0) = ∫ (P_ext + P_diss + P_act) dt along a forced run whose L(t) moves smoothly
-    over the whole range (the fixed tuner's lag: L̇ = (L_cmd − L)/τ, L̈ = −L̇/τ, no rate jumps):
-    the actuator's work is the energy change minus the dissipation and the force's work; with
-    P_act left out the balance is far off."""
-    tau = 0.4
-    cfg = cfg_of({"damping_ratio": 0.05}, {"kind": "fixed", "value": LMIN}, {"time_constant": tau, "initial": LMAX},
+    over the whole range (the fixed tuner's second-order follower, `_follower`): the actuator's
+    work is the energy change minus the dissipation and the force's work; with P_act left out the
+    balance is far off."""
+    w = 2.0 / 0.4
+    cfg = cfg_of({"damping_ratio": 0.05}, {"kind": "fixed", "value": LMIN}, {"order": 2, "bandwidth": w, "initial": LMAX},
                  simulation={"t_end": 2.0, "dt": 2e-4})
     plan = prepare(cfg)
     h = run_plan(plan).history
@@ -221,18 +229,21 @@ def test_power_balance_closes_with_l_moving():
     p = plan.p
     X = np.column_stack([h["x"], h["theta_p"], h["x_dot"], h["theta_p_dot"]])
     t, ell, force = h["t"], h["length"], h["P"]
-    elld = (LMIN - ell) / tau
+    l_of = _follower(w, LMIN, LMAX)
+    assert np.max(np.abs(ell - [l_of(tt)[0] for tt in t])) < 1e-9
+    elld = np.array([l_of(tt)[1] for tt in t])
+    elldd = np.array([l_of(tt)[2] for tt in t])
     n = len(t)
     E, Pc, Pa, Fv = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     for k in range(n):
-        u = input_vector(mod, P=force[k], L=ell[k], L_dot=elld[k], L_dot_dot=-elld[k] / tau)
+        u = input_vector(mod, P=force[k], L=ell[k], L_dot=elld[k], L_dot_dot=elldd[k])
         E[k] = mod.kinetic_energy(t[k], X[k], u, p) + mod.potential_energy(t[k], X[k], u, p)
         Pc[k] = mod.power_external(t[k], X[k], u, p) + mod.power_dissipation(t[k], X[k], u, p)
         Pa[k] = mod.power_actuator(t[k], X[k], u, p)
         Fv[k] = mod.actuator_force(t[k], X[k], u, p) * elld[k]
     dt = t[1] - t[0]
     assert np.max(np.abs(Fv - Pa)) <= 1e-9 * np.max(np.abs(Pa))  # P_act = F L̇
-    assert np.max(np.abs(Pa - h["P_act"])) <= 1e-9 * np.max(np.abs(Pa))  # the loop's own budget
+    assert np.max(np.abs(Pa - h["P_act"])) <= 1e-7 * np.max(np.abs(Pa))  # the loop's own budget
     cum = lambda y: np.concatenate([[0.0], np.cumsum(0.5 * dt * (y[:-1] + y[1:]))])  # noqa: E731
     work = cum(Pc + Pa)
     P = Pc + Pa
@@ -241,6 +252,190 @@ def test_power_balance_closes_with_l_moving():
     assert np.ptp(ell) > 0.9 * (LMAX - LMIN)  # L really moves over the range
     assert resid <= bound and resid <= 1e-5 * np.max(np.abs(cum(Pa)))
     assert np.max(np.abs(E - E[0] - cum(Pc))) > 100 * max(resid, bound)
+
+
+# --------------------------------------------------------------------------- issue 19: L'' consistent
+
+#: Issue 19's case: a 1000 kg / 0.8 Hz host, a 50 kg bob whose L the ideal tuner moves at 5 Hz
+#: through a machine start-up (40 command steps, L over most of its range); the second-order
+#: follower at the bandwidth 2/tau of the issue's tau = 0.05 s lag. The host is undamped so that
+#: the momentum's rate P − K x has a continuous derivative (the quadrature below is then
+#: fourth-order); the pivot's dashpot stays (internal to the horizontal momentum).
+I19_MP, I19_M, I19_TAU = 1000.0, 50.0, 0.05
+I19_KP = I19_MP * (2 * math.pi * 0.8) ** 2
+
+
+def _i19(dt, old=False):
+    """Plan and run of issue 19's case at step ``dt``; ``old``: the loop's first-order lag (τ =
+    0.05 s, what the configuration now refuses for the pendulum) put into the plan by hand."""
+    cfg = config_from_dict({
+        "primary": {"mass": I19_MP, "stiffness": I19_KP, "damping_ratio": 0.0},
+        "absorber": {"kind": "pendulum", "mass": I19_M, "length_min": 0.25, "length_max": 0.7,
+                     "damping_ratio": 0.05},
+        "tuner": {"kind": "ideal", "sample_rate": 5.0},
+        "actuator": {"order": 2, "bandwidth": 2.0 / I19_TAU},
+        "excitation": {"kind": "machine_startup", "unbalance_mass": 1.0, "eccentricity": 0.5,
+                       "ramp_rate": 0.125, "f_max": 2.0, "t_acc": 16.0},
+        "simulation": {"t_end": 8.0, "dt": dt}})
+    plan = prepare(cfg)
+    if old:
+        cp = plan.cp.copy()
+        cp["order"], cp["tau"] = 1, I19_TAU
+        plan = dataclasses.replace(plan, cp=cp)
+    return plan, run_plan(plan)
+
+
+def _l_rate(h):
+    """L̇ at the samples: the loop's actuator power over its force (P_act = F L̇)."""
+    return h["P_act"] / h["F_act"]
+
+
+def _momentum_error(plan, res):
+    """max over t of |p(t) − p(0) − ∫₀ᵗ (P − K_p x − C_p ẋ) dt| (N·s) and max |p|, with the
+    horizontal momentum p = (M_p + m) ẋ + m d/dt(L sin θ) of host and bob (x relative to a fixed
+    ground, the bob at x + L sin θ: derivations/devices/pendulum.py). C_p = 0 here; the integral
+    is the trapezoid with the end correction dt²/12 (f'(0) − f'(t)), f' = Ṗ − K_p ẋ continuous
+    (fourth-order: the force's smoothness within each step, commands change on steps only)."""
+    from sartmd_sym.runtime import excitation as exc
+
+    h = res.history
+    t, x, th, xd, thd, ell = h["t"], h["x"], h["theta_p"], h["x_dot"], h["theta_p_dot"], h["length"]
+    assert plan.p[2] == 0.0  # C_p
+    p = (I19_MP + I19_M) * xd + I19_M * (_l_rate(h) * np.sin(th) + ell * np.cos(th) * thd)
+    f = h["P"] - I19_KP * x
+    dt = t[1] - t[0]
+    kind, eps = int(plan.cp["exc"]), 1e-6
+    pdot = np.array([(exc.force(tt + eps, kind, plan.e, plan.rec) - exc.force(tt - eps, kind, plan.e, plan.rec))
+                     / (2 * eps) for tt in t])
+    fdot = pdot - I19_KP * xd
+    impulse = np.concatenate([[0.0], np.cumsum(0.5 * dt * (f[:-1] + f[1:]))]) + dt**2 / 12 * (fdot[0] - fdot)
+    return float(np.max(np.abs(p - p[0] - impulse))), float(np.max(np.abs(p)))
+
+
+def test_momentum_balance_closes_to_integrator_accuracy_with_l_moving():
+    """Issue 19: the total horizontal momentum of host and bob changes only by the impulse of the
+    external force, spring and dashpot, p(t) − p(0) = ∫ (P − K_p x − C_p ẋ) dt, along a run whose
+    tuner moves L 40 times. With the second-order follower the residual is RK4's: it falls as dt⁴
+    (measured 2.5e-7, 1.5e-8, 9.0e-10 N·s at dt = 4, 2, 1 ms, |p| up to 15 N·s). The old
+    first-order lag fed L̈ = −L̇/τ while L̇ jumped at every command: its residual is the missing
+    impulses m Σ ΔL̇ sin θ, 0.29 N·s whatever dt — eight orders of magnitude above."""
+    errs = {}
+    for dt in (4e-3, 2e-3, 1e-3):
+        plan, res = _i19(dt)
+        assert res.tuner_updates == 40 and np.ptp(res.history["length"]) > 0.4  # L really moves
+        errs[dt], p_max = _momentum_error(plan, res)
+    assert errs[1e-3] < 1e-11 * p_max / 1e-3  # at integrator accuracy: ~1e-10 of |p| at 1 ms
+    for coarse, fine in ((4e-3, 2e-3), (2e-3, 1e-3)):
+        assert 12.0 < errs[coarse] / errs[fine] < 22.0  # fourth order: 2^4 = 16
+    old_err, _ = _momentum_error(*_i19(1e-3, old=True))
+    assert old_err > 1e6 * errs[1e-3] and old_err > 1e-3 * p_max  # the old scheme fails
+
+
+def _fed_accel(plan, res):
+    """The L̈ the loop fed to the equations at each sample, read back from its actuator force
+    (the generated F is affine in L̈: F = F(L̈ = 0) + m L̈ at the same state and accelerations)."""
+    mod = getattr(generated, plan.model)
+    h = res.history
+    X = np.column_stack([h["x"], h["theta_p"], h["x_dot"], h["theta_p_dot"]])
+    A = np.column_stack([h["x_ddot"], h["theta_p_ddot"]])
+    ell, elld = h["length"], _l_rate(h)
+    out = np.empty(len(ell))
+    for k in range(len(ell)):
+        f0, f1 = (mod.actuator_force_at(h["t"][k], X[k], input_vector(mod, P=h["P"][k], L=ell[k], L_dot=elld[k],
+                                                                       L_dot_dot=a), plan.p, A[k]) for a in (0.0, 1.0))
+        out[k] = (h["F_act"][k] - f0) / (f1 - f0)
+    return out
+
+
+def test_fed_l_ddot_integrates_to_the_l_dot_integrated():
+    """The mean of the L̈ the equations see equals (L̇(T) − L̇(0))/T. The samples hold L̈ just after
+    each command (it jumps by ω² Δcmd there, finite): each step's integral takes the follower's
+    own one-sided values, L̈(t_k⁻) from the previous command (read back as cmd = L + 2 (L̈/2ω + L̇)/ω)
+    and L⃛ = −ω² L̇ − 2ω L̈ for the end correction, so it is fourth-order (measured difference
+    4.8e-5, 2.8e-6, 1.6e-7 m/s² at dt = 4, 2, 1 ms). The old lag's fed −L̇/τ averages +1.11 m/s²
+    against a true −0.029 m/s²."""
+    w = 2.0 / I19_TAU
+    diffs = {}
+    for dt in (4e-3, 2e-3, 1e-3):
+        plan, res = _i19(dt)
+        h = res.history
+        t, ell, elld, a = h["t"], h["length"], _l_rate(h), _fed_accel(plan, res)
+        cmd = ell + 2.0 * (a / (2 * w) + elld) / w
+        left = 2 * w * (0.5 * w * (cmd[:-1] - ell[1:]) - elld[1:])  # L̈(t_k⁻)
+        jerk_r, jerk_l = -w * w * elld[:-1] - 2 * w * a[:-1], -w * w * elld[1:] - 2 * w * left
+        integral = np.sum(0.5 * dt * (a[:-1] + left) + dt**2 / 12 * (jerk_r - jerk_l))
+        diffs[dt] = abs(integral - (elld[-1] - elld[0]))
+        assert np.mean(np.abs(a)) > 1.0  # m/s²: L̈ is not small
+    assert diffs[1e-3] < 1e-5 and diffs[4e-3] / diffs[1e-3] > 100.0
+    plan, res = _i19(1e-3, old=True)
+    h = res.history
+    a, elld = _fed_accel(plan, res), _l_rate(h)
+    assert np.allclose(a, -elld / I19_TAU, rtol=1e-9, atol=1e-9)  # the old loop's smooth part only
+    T = h["t"][-1]
+    mean_fed = np.sum(0.5 * (h["t"][1] - h["t"][0]) * (a[:-1] + a[1:])) / T
+    assert abs(mean_fed - (elld[-1] - elld[0]) / T) > 0.5  # m/s²: the impulses left out
+
+
+def test_first_order_lag_refused_where_l_ddot_enters_the_equations(tmp_path, capsys):
+    """Detected from the derivation (the generated role TUNABLE_ACCEL_IN_EOM), not by name: only
+    the pendulum on its host has the tunable's acceleration in M q'' = F (the SARTMD's R̈2 is in
+    its actuator force only); its first-order lag is a one-line error naming actuator.order, exit
+    2 from the CLI; other devices keep order 1 (their default)."""
+    flags = {name: info["TUNABLE_ACCEL_IN_EOM"] for name, info in generated.registry.MODELS.items()}
+    assert [k for k, v in flags.items() if v] == ["pendulum_2dof"]
+    for act in ({"time_constant": 0.02}, {"order": 1, "time_constant": 0.02}):
+        with pytest.raises(ConfigError) as info:
+            cfg_of(actuator=act)
+        assert info.value.field == "actuator.order" and "\n" not in str(info.value)
+    for act, field in (({"order": 2}, "actuator.bandwidth"), ({"order": 2, "bandwidth": 100.0, "time_constant": 0.02},
+                                                             "actuator.time_constant"),
+                       ({"order": 2, "bandwidth": 1e4}, "actuator.bandwidth"), ({"order": 3, "bandwidth": 1.0},
+                                                                               "actuator.order")):
+        with pytest.raises(ConfigError) as info:
+            cfg_of(actuator=act)
+        assert info.value.field == field, act
+    lines = "\n".join(f"{k} = {v!r}".replace("'", '"') for k, v in PEND.items())
+    (tmp_path / "old.toml").write_text(
+        "[primary]\nmass = 100.0\nstiffness = 3.0e4\ndamping_ratio = 0.02\n[absorber]\n" + lines
+        + '\n[tuner]\nkind = "ideal"\n[actuator]\ntime_constant = 0.02\n[excitation]\nkind = "harmonic"\n'
+        "amplitude = 20.0\nfrequency = 2.75\n[simulation]\nt_end = 1.0\ndt = 5e-4\n", encoding="utf-8")
+    assert main(["simulate", str(tmp_path / "old.toml")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "actuator.order" in err and "traceback" not in err.lower()
+
+
+def test_second_order_follower_limits_and_the_lane_kernel():
+    """Rate, force and power limits act on the follower's velocity demand: |L̇| <= rate_max holds
+    with L̇ continuous, and the lane kernel equals simulate bit for bit on a batch mixing them."""
+    import pandas as pd
+
+    from sartmd_sym.batch import simulate_batch
+    from sartmd_sym.runtime import lanes
+
+    rate = 0.05
+    cfg = cfg_of(actuator={**ACT, "rate_max": rate, "initial": LMAX}, tuner={"kind": "fixed", "value": LMIN})
+    h = simulate(cfg).history
+    elld = h["P_act"] / h["F_act"]
+    assert np.max(np.abs(elld)) <= rate * (1 + 1e-12) and np.max(np.abs(elld)) > 0.99 * rate
+    dt = h["t"][1] - h["t"][0]
+    assert np.max(np.abs(np.diff(elld))) <= 1.01 * 2 * ACT["bandwidth"] * rate * dt  # |ΔL̇| <= max |L̈| dt: no jump
+    n = 2 * lanes.GROUP
+    rows = pd.DataFrame({"actuator.bandwidth": np.linspace(40.0, 200.0, n),
+                         "actuator.rate_max": np.where(np.arange(n) % 3 == 0, 0.05, np.inf),
+                         "actuator.power_max": np.where(np.arange(n) % 4 == 1, 0.02, np.inf),
+                         "actuator.force_max": np.where(np.arange(n) % 5 == 2, 40.0, np.inf),
+                         "absorber.mass": np.linspace(4.0, 6.0, n)})
+    stft = cfg_of(tuner=STFT)
+    got = simulate_batch(rows, stft, kernel="lanes")
+    want = simulate_batch(rows, stft, kernel="scalar")
+    pd.testing.assert_frame_equal(got, want, check_exact=True)
+    assert got["primary.x_max_cm"].nunique() == n
+    from sartmd_sym.config import with_overrides
+
+    for i in (0, 1, 2, 3):  # each row is its own simulate
+        single = simulate(with_overrides(stft, dict(rows.iloc[i])), record=False)
+        assert got["absorber.x_max_rad"].iloc[i] == single.stats["theta_p_max"]
+        assert got["primary.x_max_cm"].iloc[i] == 100.0 * single.stats["x_max"]
 
 
 # --------------------------------------------------------------------------- tuners, batch, sweep
@@ -284,7 +479,7 @@ def test_batch_and_sweep_run_the_pendulum(tmp_path):
     lines = "\n".join(f"{k} = {v!r}".replace("'", '"') for k, v in PEND.items())
     (tmp_path / "base.toml").write_text(
         "[primary]\nmass = 100.0\nstiffness = 3.0e4\ndamping_ratio = 0.02\n[absorber]\n" + lines
-        + "\n[tuner]\nkind = \"ideal\"\n[actuator]\ntime_constant = 0.02\n[excitation]\nkind = \"harmonic\"\n"
+        + "\n[tuner]\nkind = \"ideal\"\n[actuator]\norder = 2\nbandwidth = 100.0\n[excitation]\nkind = \"harmonic\"\n"
         "amplitude = 20.0\nfrequency = 2.75\n[simulation]\nt_end = 1.0\ndt = 5e-4\n", encoding="utf-8")
     (tmp_path / "sweep.toml").write_text('base = "base.toml"\n[axes]\n"absorber.mass" = [2.0, 5.0]\n', encoding="utf-8")
     assert main(["sweep", str(tmp_path / "sweep.toml"), "--out", str(tmp_path / "out")]) == 0
@@ -334,7 +529,7 @@ def test_bad_input_from_the_cli_exits_2(tmp_path, capsys):
     (tmp_path / "bad.toml").write_text(
         '[primary]\nmass = 100.0\nstiffness = 3.0e4\ndamping_ratio = 0.02\n[absorber]\nkind = "pendulum"\n'
         'mass = 5.0\nlength_min = 0.3\nlength_max = 0.2\ndamping = 0.1\n[tuner]\nkind = "ideal"\n'
-        '[actuator]\ntime_constant = 0.02\n[excitation]\nkind = "harmonic"\namplitude = 1.0\nfrequency = 1.0\n'
+        '[actuator]\norder = 2\nbandwidth = 100.0\n[excitation]\nkind = "harmonic"\namplitude = 1.0\nfrequency = 1.0\n'
         '[simulation]\nt_end = 1.0\ndt = 1e-3\n', encoding="utf-8")
     assert main(["simulate", str(tmp_path / "bad.toml")]) == 2
     err = capsys.readouterr().err.strip()

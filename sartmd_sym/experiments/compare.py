@@ -44,7 +44,7 @@ from __future__ import annotations
 
 import math
 
-from sartmd_sym.config import Config, ConfigError, DeviceConfig, config_to_dict, config_from_dict
+from sartmd_sym.config import Config, ConfigError, DeviceConfig, actuator_for, config_to_dict, config_from_dict
 from sartmd_sym.experiments import optimize as opt
 from sartmd_sym.runtime.simulate import (SimulationError, coordinate_unit, performance_indices, prepare,
                                          simulate, uncontrolled)
@@ -107,8 +107,10 @@ def _templates(cfg: Config, mass: float) -> dict:
     tuner = base.get("tuner") or {"kind": "ideal"}
     actuator = base.get("actuator") or {"time_constant": 0.01}
     # a rate limit and an initial value are in the configured device's tunable unit: another
-    # device keeps the time constant only (no rate limit)
-    other_actuator = {"time_constant": actuator["time_constant"]}
+    # device keeps the follower only (its time constant or bandwidth, no rate limit), as a
+    # second-order follower where the device's equations of motion see the tunable's
+    # acceleration (the pendulum: config.actuator_for)
+    other_actuator = {kind: actuator_for(kind, actuator) for kind in ("vs_tmd", "pendulum")}
     if tuner.get("kind") == "fixed":
         tuner = {"kind": "ideal"}
     w = lambda f: (2 * math.pi * f) ** 2  # noqa: E731
@@ -119,15 +121,15 @@ def _templates(cfg: Config, mass: float) -> dict:
                   "stiffness": mass * w(lo), "damping_ratio": 0.1}, None,
                  "mass M, inertance b = M to the ground, passive at its optimum"),
         "vs_tmd": ({"kind": "vs_tmd", "mass": mass, "stiffness_min": mass * w(lo),
-                    "stiffness_max": mass * w(hi), "damping_ratio": 0.1}, (tuner, other_actuator),
+                    "stiffness_max": mass * w(hi), "damping_ratio": 0.1}, (tuner, other_actuator["vs_tmd"]),
                    f"mass M, k_v in [M (2 pi {lo:.3g} Hz)^2, M (2 pi {hi:.3g} Hz)^2], tuner {tuner['kind']}, "
                    "actuator time constant only (no rate limit)"),
     }
     g = _G
     out["pendulum"] = ({"kind": "pendulum", "mass": mass, "length_min": g / w(hi), "length_max": g / w(lo),
-                        "length": g / w(math.sqrt(lo * hi)), "damping_ratio": 0.1}, (tuner, other_actuator),
+                        "length": g / w(math.sqrt(lo * hi)), "damping_ratio": 0.1}, (tuner, other_actuator["pendulum"]),
                        f"bob mass M, L in [g/(2 pi {hi:.3g} Hz)^2, g/(2 pi {lo:.3g} Hz)^2], tuner {tuner['kind']}, "
-                       "actuator time constant only (no rate limit)")
+                       "actuator follower only (no rate limit; second order: L'' drives the host)")
     if cfg.absorber.kind == "sartmd":
         ab = dict(base["absorber"])
         ab.pop("m1", None), ab.pop("m2", None)
@@ -170,7 +172,8 @@ def designs(cfg: Config, mass: float | None = None, objective: str | None = None
         d.pop("tuner", None), d.pop("actuator", None)
         try:
             passive = config_from_dict({**d, "tuner": {"kind": "fixed", "value": _mid(ab, registry.DEVICES[kind])},
-                                        "actuator": {"time_constant": 0.01}} if registry.DEVICES[kind].tunable else d)
+                                        "actuator": actuator_for(kind, {"time_constant": 0.01})}
+                                       if registry.DEVICES[kind].tunable else d)
             best = opt.optimize(passive, objective, excitation)
             if semi is None:
                 run_cfg, _ = opt.realize(passive, best.frequency_ratio, best.damping_ratio)

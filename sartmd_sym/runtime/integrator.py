@@ -27,6 +27,12 @@ is an input too: s̈ = −ṡ/τ where the lag sets the rate, 0 where a limit do
 jumps at each tuner update (a step command), an impulse of s̈ that this leaves out: the
 budget then counts the smooth part, and ½ M_rad Ṙ2² changes by a jump at every update.
 
+With ``cp.order`` = 2 (``actuator.order``) the actuator is a critically damped second-order
+follower instead and the extended state is ``z = [x (2n), s, ṡ]`` (:func:`_deriv_follower`):
+s̈ = 2ω (clip(ω (cmd − s)/2, ±ṡ_max) − ṡ), so ṡ is continuous and the s̈ fed to the equations
+is the derivative of the ṡ integrated — required where s̈ enters the equations of motion (the
+pendulum's host feels −m L̈ sin θ; ``config`` refuses order 1 for such a model, issue 19).
+
 (for the SARTMD the input is R2 = β R1), so the rate entering the equations of motion is always
 consistent with s. s_cmd is held (zero-order hold) between tuner updates and lies in
 [s_lo, s_hi], so s stays inside the range.
