@@ -19,7 +19,7 @@ Validation is column-wise and conservative: a row passes only when every check t
 would make holds for it — the field's type and bounds (from the one field table,
 `config.FIELDS` / the device's fields), the device's laws finite over the tunable range and the
 tunable changing its frequency, the damping coefficient, the mass ratio, the fixed value in the
-tunable range, the actuator's lag at least dt (its bandwidth at most 1/dt), and RK4's time-step limit on every design's state
+tunable range, the actuator's lag at least dt (its bandwidth at most 2/dt), and RK4's time-step limit on every design's state
 matrices. A row that fails (or that a check cannot clear) goes through the scalar path, which
 raises its one-line ``row N: field: message`` error or, if it is valid after all, gives its plan.
 The arrays are computed with the same floating-point operations in the same order as
@@ -263,7 +263,7 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
             ok &= vals[("actuator", "time_constant")] >= sim.dt
         if ("actuator", "bandwidth") in vals:
             CP["bandwidth"] = vals[("actuator", "bandwidth")]
-            ok &= vals[("actuator", "bandwidth")] * sim.dt <= 1.0
+            ok &= vals[("actuator", "bandwidth")] * sim.dt <= 2.0
         for key, field in (("rate_max", "rate"), ("force_max", "force_max"), ("power_max", "power_max")):
             if ("actuator", key) in vals:
                 x = vals[("actuator", key)]

@@ -292,9 +292,10 @@ FIELDS: tuple[Field, ...] = (
           "Time constant of the first-order actuator lag (s), > 0 and >= simulation.dt; required for "
           "actuator.order = 1, refused for 2.", **_POS),
     Field("actuator", "bandwidth", "float", "rad/s",
-          "Natural frequency w of the second-order follower (rad/s), > 0 and <= 1 / simulation.dt; required "
-          "for actuator.order = 2, refused for 1. Its step response is critically damped, with the mean delay "
-          "2 / w of a first-order lag of time constant 2 / w (config.equivalent_bandwidth).", **_POS),
+          "Natural frequency w of the second-order follower (rad/s), > 0 and <= 2 / simulation.dt (its "
+          "equivalent lag 2 / w at least dt); required for actuator.order = 2, refused for 1. Its step response "
+          "is critically damped, with the mean delay 2 / w of a first-order lag of time constant 2 / w "
+          "(config.equivalent_bandwidth).", **_POS),
     Field("actuator", "rate_max", "float", _RATE_UNIT,
           f"Maximum rate of change of the tunable input ({_RATE_UNIT}), > 0; default inf (no rate limit); "
           f"also spelled as the tunable's name + '_rate_max', for its device only ({_alias_text('_rate_max')}).",
@@ -1981,10 +1982,10 @@ def _cross_checks(cfg: Config) -> None:
         )
     if ac is not None and ac.order == 2:
         _require(
-            ac.bandwidth * dt <= 1.0,
+            ac.bandwidth * dt <= 2.0,
             "actuator.bandwidth",
-            f"must be <= 1 / simulation.dt = {_num(1.0 / dt)} rad/s so the integrator resolves the follower "
-            f"(got {_num(ac.bandwidth)})",
+            f"must be <= 2 / simulation.dt = {_num(2.0 / dt)} rad/s so the integrator resolves the follower "
+            f"(its equivalent lag 2 / bandwidth at least dt; got {_num(ac.bandwidth)})",
         )
     _check_time_grid(cfg)
     _check_derived(cfg)

@@ -72,7 +72,7 @@ def test_registry_roles_match_the_generated_modules():
         mod, info = getattr(generated, name), registry.MODELS[name]
         assert info["states"] == mod.STATES and info["inputs"] == mod.INPUTS and info["params"] == mod.PARAMS
         for key in ("COORDS", "HOST", "STROKE", "FORCE_INPUT", "TUNABLE", "TUNABLE_INPUT",
-                    "TUNABLE_RATE_INPUT", "TUNABLE_SCALE"):
+                    "TUNABLE_RATE_INPUT", "TUNABLE_ACCEL_INPUT", "TUNABLE_SCALE", "TUNABLE_ACCEL_IN_EOM"):
             assert info[key] == getattr(mod, key), (name, key)
     assert registry.BARE_HOST == "primary_sdof"
     for kind, spec in registry.DEVICES.items():

@@ -66,6 +66,9 @@ def test_supports_only_one_dt_steps_and_excitation():
     e2 = e.copy()
     e2[2, 0] = 1.0
     assert not lanes.supports(cp, e2, rec, n_rec, 0)
+    mixed_order = cp.copy()
+    mixed_order["order"][1] = 2  # one actuator order per call: the follower's rate is a state row
+    assert not lanes.supports(mixed_order, e, rec, n_rec, 0)
 
 
 def test_kernel_argument(base):

@@ -648,7 +648,7 @@ def _check_accepted(cfg: Config, base_dir: Path) -> None:
     if ab.kind == "sartmd":
         assert 0.0 < ab.beta_min < ab.beta_max and ab.gear_ratio != 0.0 and ab.r1 > 0.0
         assert tu is not None and ac is not None
-        assert ac.time_constant >= sim.dt if ac.order == 1 else ac.bandwidth * sim.dt <= 1.0
+        assert ac.time_constant >= sim.dt if ac.order == 1 else ac.bandwidth * sim.dt <= 2.0
         if tu.kind == "fixed":
             assert ab.beta_min <= tu.beta <= ab.beta_max
         if ac.beta0 is not None:

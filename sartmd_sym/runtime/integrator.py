@@ -241,7 +241,8 @@ def _deriv(model_id, t, z, force, cmd, p, cp, u, dz, ws):
     Fills the model's inputs ``u`` (force or ground acceleration, tunable input and its rate) as
     a side output. The generated right-hand side reads the first 2n entries of ``z`` and writes
     the first 2n of ``dz`` (a frame run assembles the frame and the device instead,
-    :func:`_frame_rhs`, with the work arrays ``ws``); the last entry is the actuator's ṡ.
+    :func:`_frame_rhs`, with the work arrays ``ws``); the last entry is the actuator's ṡ (with
+    ``cp.order`` 2 the last two, ṡ and s̈: :func:`_deriv_follower`).
     """
     n2 = 2 * cp.n
     sdot = 0.0
@@ -332,8 +333,10 @@ def _deriv_follower(model_id, t, z, force, cmd, p, cp, u, dz, ws):
 
 @njit(cache=True, inline="always")
 def follower_accel(z, cmd, cp):
-    """s̈ of the second-order follower at (z, cmd) with the rate limit alone (no force or power
-    limit): what :func:`_deriv_follower` computes before those limits (to time their saturation)."""
+    """s̈ (tunable unit/s²) of the second-order follower at the extended state ``z`` = [x, s, ṡ]
+    and the command ``cmd`` with the rate limit of the control record ``cp`` alone (no force or
+    power limit): what :func:`_deriv_follower` computes before those limits (to time their
+    saturation in the actuator's budget)."""
     n2 = 2 * cp.n
     w = cp.bandwidth
     demand = 0.5 * w * (cmd - z[n2])
