@@ -56,7 +56,8 @@ import math
 import numpy as np
 import scipy.optimize
 
-from sartmd_sym.config import Config, ConfigError, DeviceConfig, config_from_dict, config_to_dict, with_overrides
+from sartmd_sym.config import (Config, ConfigError, DeviceConfig, actuator_for, config_from_dict, config_to_dict,
+                               with_overrides)
 from sartmd_sym.experiments import ensemble
 from sartmd_sym.experiments import optimize as opt
 from sartmd_sym.resources import resources
@@ -203,8 +204,10 @@ def _templates(cfg: Config, mass: float, inertance: float) -> list[tuple]:
     tuner = base.get("tuner") or {"kind": "ideal"}
     actuator = base.get("actuator") or {"time_constant": 0.01}
     # a rate limit and an initial value are in the configured device's tunable unit: another
-    # device keeps the time constant only (no rate limit)
-    other_actuator = {"time_constant": actuator["time_constant"]}
+    # device keeps the follower only (its time constant or bandwidth, no rate limit), as a
+    # second-order follower where the device's equations of motion see the tunable's
+    # acceleration (the pendulum: config.actuator_for)
+    other_actuator = {kind: actuator_for(kind, actuator) for kind in ("vs_tmd", "pendulum")}
     if tuner.get("kind") == "fixed":
         tuner = {"kind": "ideal"}
     w = lambda f: (2 * math.pi * f) ** 2  # noqa: E731
@@ -216,14 +219,14 @@ def _templates(cfg: Config, mass: float, inertance: float) -> list[tuple]:
                                             "stiffness": mass * w(lo), "damping_ratio": 0.1}, None,
                     f"mass M, inertance B to the {ref}, passive at its optimum", status))
     out.append(("vs_tmd", "vs_tmd", {"kind": "vs_tmd", "mass": mass, "stiffness_min": mass * w(lo),
-                                     "stiffness_max": mass * w(hi), "damping_ratio": 0.1}, (tuner, other_actuator),
+                                     "stiffness_max": mass * w(hi), "damping_ratio": 0.1}, (tuner, other_actuator["vs_tmd"]),
                 f"mass M, k_v in [M (2 pi {lo:.3g} Hz)^2, M (2 pi {hi:.3g} Hz)^2], tuner {tuner['kind']}, "
                 "actuator time constant only (no rate limit)", None))
     out.append(("pendulum", "pendulum", {"kind": "pendulum", "mass": mass, "length_min": _G / w(hi),
                                          "length_max": _G / w(lo), "length": _G / w(math.sqrt(lo * hi)),
-                                         "damping_ratio": 0.1}, (tuner, other_actuator),
+                                         "damping_ratio": 0.1}, (tuner, other_actuator["pendulum"]),
                 f"bob mass M, L in [g/(2 pi {hi:.3g} Hz)^2, g/(2 pi {lo:.3g} Hz)^2], tuner {tuner['kind']}, "
-                "actuator time constant only (no rate limit)", None))
+                "actuator follower only (no rate limit; second order: L'' drives the host)", None))
     if cfg.absorber.kind == "sartmd":
         ab = _sartmd_at(dict(base["absorber"]), cfg, mass, inertance)
         for ref, status in refs:
@@ -282,7 +285,7 @@ def passive_twin(cfg: Config, objective: str, excitation: str) -> dict:
     lo, hi = ab.tunable_range
     s_t, _ = tuning_point(cfg)
     frozen = with_overrides(cfg, {"tuner": {"kind": "fixed", "value": s_t},
-                                  "actuator": {"time_constant": _TWIN_TAU}})
+                                  "actuator": actuator_for(ab.kind, {"time_constant": _TWIN_TAU})})
     zeta_t = opt.optimize(frozen, objective, excitation).damping_ratio
     span = math.log(hi / lo)
 
@@ -356,7 +359,7 @@ def designs(cfg: Config, mass: float | None = None, objective: str | None = None
                 semi_cfg = config_from_dict({**d, "tuner": semi[0], "actuator": semi[1]})
                 s_t, inside = tuning_point(semi_cfg)
                 frozen = with_overrides(semi_cfg, {"tuner": {"kind": "fixed", "value": s_t},
-                                                   "actuator": {"time_constant": _TWIN_TAU}})
+                                                   "actuator": actuator_for(kind, {"time_constant": _TWIN_TAU})})
                 zeta = opt.optimize(frozen, objective, excitation).damping_ratio
                 run_cfg = with_overrides(semi_cfg, {"absorber.damping": _c_of(semi_cfg.absorber, s_t, zeta),
                                                     "absorber.damping_ratio": None})
