@@ -215,3 +215,21 @@ def test_spread_and_members():
     assert [m.excitation.seed for m in ensemble.members(cfg, 4)] == [5, 6, 7, 8]
     det = config_from_dict(paper_case_dict())
     assert ensemble.members(det, 4) == [det]
+
+
+def test_an_ensemble_of_records_runs_every_record(tmp_path):
+    from sartmd_sym.experiments.buildings import write_synthetic_at2
+
+    files = [str(write_synthetic_at2(tmp_path / f"r{i}.at2", 3.0, seed=s)) for i, s in enumerate((11, 12))]
+    doc = _frame_doc({"kind": "base_record", "files": files})
+    rows = {r["label"]: r for r in cmp.compare(config_from_dict(doc))}
+    tmd = rows["tmd"]
+    assert tmd["realisations"] == 2 and tmd["pi"]["d_max"]["n"] == 2
+    from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
+
+    one = []
+    for f in files:
+        member = config_from_dict({**doc, "absorber": tmd["absorber"], "excitation": {"kind": "base_record", "file": f}})
+        one.append(performance_indices(simulate(member, record=False),
+                                       simulate(uncontrolled(member), record=False))["d_max"])
+    assert tmd["pi"]["d_max"] == ensemble.spread(one)

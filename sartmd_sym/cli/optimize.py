@@ -43,8 +43,8 @@ def add_parser(subparsers) -> None:
                    help="inertance of every inerter-like device (kg); default the configured device's own at its "
                         "nominal tunable value (the SARTMD's Mbar(beta_nominal) - M), or the mass if it has none")
     p.add_argument("--realisations", type=int, metavar="N",
-                   help="seeds of a random excitation (Kanai-Tajimi) each row is run over (default 30); every PI "
-                        "is then mean, std, p16, p84, n")
+                   help="seeds of a random excitation (Kanai-Tajimi) each row is run over (default 30), or the "
+                        "first N records of excitation.files (default all); every PI is then mean, std, p16, p84, n")
     p.add_argument("--objective", choices=OBJECTIVES, default=None,
                    help="passive optimum; default as the excitation suggests: h2 for a record or Kanai-Tajimi, "
                         "hinf otherwise (on the ground's acceleration for a ground motion)")

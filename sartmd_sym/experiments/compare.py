@@ -25,9 +25,10 @@ A comparison is fair or it is not printed (issue 19). Every row spends the same 
   measurable causes in ``note`` (`_loss_causes`: the tuning point outside the band, damping off
   the twin's optimum, the tracker's lag measured by the ideal tuner);
 - **ensembles**: a random excitation (Kanai–Tajimi) is run over ``realisations`` seeds
-  (`ensemble.members`; default `ensemble.DEFAULT_REALISATIONS`) and every PI and stroke is a
-  spread ``{"mean", "std", "p16", "p84", "n", "above_1"}``; a deterministic excitation gives
-  plain numbers.
+  (default `ensemble.DEFAULT_REALISATIONS`), a set of records (``excitation.files``) over every
+  record (designed on the first), each member against its own uncontrolled run
+  (`ensemble.member_overrides`), and every PI and stroke is a spread ``{"mean", "std", "p16",
+  "p84", "n", "above_1"}``; a deterministic excitation gives plain numbers.
 
 Each row also states its resources, kept apart (`sartmd_sym.resources`): ``mass``, ``inertance``,
 ``reference``, ``mass_ratio``, ``inertance_ratio``, ``effective_mass_ratio``.
@@ -385,16 +386,15 @@ def designs(cfg: Config, mass: float | None = None, objective: str | None = None
     return out
 
 
-def _run(run_cfg: Config, members_seeds: list[int] | None, refs: dict) -> dict:
+def _run(run_cfg: Config, members: list[dict] | None, refs: dict) -> dict:
     """PIs and peak stroke of ``run_cfg``: plain numbers for a deterministic excitation, spreads
-    over the members' seeds for a random one (each member against its own uncontrolled run)."""
+    over the ensemble's ``members`` (`ensemble.member_overrides`) for a random one or a set of
+    records, each member against its own uncontrolled run (kept in ``refs``, by member)."""
     from sartmd_sym.generated import registry
 
-    cfgs = ([run_cfg] if members_seeds is None
-            else [with_overrides(run_cfg, {"excitation.seed": s}) for s in members_seeds])
+    cfgs = [run_cfg] if members is None else [with_overrides(run_cfg, o) for o in members]
     pis, strokes, unit = [], [], None
-    for c in cfgs:
-        key = c.excitation.seed if members_seeds is not None else None
+    for key, c in enumerate(cfgs):
         if key not in refs:
             refs[key] = simulate(uncontrolled(c), record=False)
         res = simulate(c, record=False)
@@ -402,7 +402,7 @@ def _run(run_cfg: Config, members_seeds: list[int] | None, refs: dict) -> dict:
         pis.append(performance_indices(res, refs[key]))
         strokes.append(res.stats[f"{info['COORDS'][info['STROKE']]}_max"])
         unit = coordinate_unit(res.model, info["STROKE"])
-    if members_seeds is None:
+    if members is None:
         return {"pi": {k: pis[0][k] for k in _PI_KEYS if k in pis[0]}, "stroke_max": strokes[0], "stroke_unit": unit}
     return {"pi": {k: ensemble.spread([p[k] for p in pis]) for k in _PI_KEYS if k in pis[0]},
             "stroke_max": ensemble.spread(strokes), "stroke_unit": unit}
@@ -412,7 +412,7 @@ def _mean(v) -> float:
     return v["mean"] if isinstance(v, dict) else float(v)
 
 
-def _loss_causes(row: dict, run_cfg: Config, twin: dict, members_seeds, refs) -> str:
+def _loss_causes(row: dict, run_cfg: Config, twin: dict, members, refs) -> str:
     """The measurable causes of a semi-active row losing to its passive twin (its ``note``): the
     tuning point outside the band, damping off the twin's optimum, and the tracker (the same
     device with the ideal tuner, which commands the law's value for the true forcing frequency)."""
@@ -437,7 +437,7 @@ def _loss_causes(row: dict, run_cfg: Config, twin: dict, members_seeds, refs) ->
             causes.append("the tracker's share is not measurable: the ideal tuner needs a known forcing "
                           "frequency, which a random excitation has not")
     if ideal_cfg is not None:
-        ideal = _run(ideal_cfg, members_seeds, refs)
+        ideal = _run(ideal_cfg, members, refs)
         g = 1.0 - _mean(ideal["pi"]["d_max"]) / _mean(row["passive_twin"]["pi"]["d_max"])
         causes.append(f"with the ideal tuner (no tracking error) the gain is {g:+.3f}"
                       + (", so the loss is the tracker's" if g >= 0 else ""))
@@ -452,7 +452,8 @@ def compare(cfg: Config, mass: float | None = None, objective: str | None = None
             built: list[dict] | None = None) -> list[dict]:
     """One row per device and reference (the module docstring), each built by `designs` (``cfg``,
     ``mass``, ``objective``, ``inertance`` as there; ``realisations`` the seeds of a random
-    excitation, default `ensemble.DEFAULT_REALISATIONS`) and
+    excitation, default `ensemble.DEFAULT_REALISATIONS`, or the first records of
+    ``excitation.files``, default all) and
     simulated on the configured excitation — over `ensemble.members` for a random one — JSON-ready
     (no configs): ``absorber`` (the device's ``[absorber]`` table as run, SI: what to build),
     ``pi`` and ``stroke_max`` (numbers, or spreads for an ensemble), and for a semi-active row
@@ -461,11 +462,11 @@ def compare(cfg: Config, mass: float | None = None, objective: str | None = None
     arguments when the caller has them already (they are not rebuilt)."""
     if realisations is not None:
         ensemble.check_realisations(realisations)
+    members = ensemble.member_overrides(cfg, realisations)
+    if ensemble.is_record_ensemble(cfg):  # designed on the first record, run on every one
+        cfg = with_overrides(cfg, members[0])
     if built is None:
         built = designs(cfg, mass, objective, inertance)
-    seeds = None
-    if ensemble.is_random(cfg):
-        seeds = [m.excitation.seed for m in ensemble.members(cfg, realisations)]
     refs: dict = {}
     rows = []
     for row in built:
@@ -474,21 +475,21 @@ def compare(cfg: Config, mass: float | None = None, objective: str | None = None
         twin = row.pop("twin", None)
         if row["status"] in ("ok", NEEDS_FIXED_REFERENCE):
             try:
-                row.update(_run(run_cfg, seeds, refs))
+                row.update(_run(run_cfg, members, refs))
                 if twin is not None:
-                    t = _run(twin["config"], seeds, refs)
+                    t = _run(twin["config"], members, refs)
                     row["passive_twin"] = {"frozen": twin["frozen"], "damping_ratio": twin["damping_ratio"],
                                            "damping": twin["damping"], "objective_value": twin["value"],
                                            "absorber": config_to_dict(twin["config"])["absorber"],
                                            "pi": t["pi"], "stroke_max": t["stroke_max"]}
                     row["semi_active_gain"] = 1.0 - _mean(row["pi"]["d_max"]) / _mean(t["pi"]["d_max"])
                     if row["semi_active_gain"] < 0:
-                        row["note"] += "; loses to its passive twin: " + _loss_causes(row, run_cfg, twin, seeds, refs)
+                        row["note"] += "; loses to its passive twin: " + _loss_causes(row, run_cfg, twin, members, refs)
             except SimulationError as err:
                 row = {k: row[k] for k in ("label", "device", "mass")}
                 row.update(status="not built", reason=" ".join(str(err).split()))
-        if seeds is not None:
-            row["realisations"] = len(seeds)
+        if members is not None:
+            row["realisations"] = len(members)
         rows.append(row)
     return rows
 

@@ -24,7 +24,7 @@ import numpy as np
 
 from sartmd_sym.config import Config, ConfigError, with_overrides
 
-__all__ = ["DEFAULT_REALISATIONS", "is_random", "is_record_ensemble", "members", "spread", "describe", "check_realisations"]
+__all__ = ["DEFAULT_REALISATIONS", "is_random", "is_record_ensemble", "members", "member_overrides", "spread", "describe", "check_realisations"]
 
 #: Realisations of a random excitation when none are asked for (-).
 DEFAULT_REALISATIONS = 30
@@ -52,17 +52,26 @@ def members(cfg: Config, realisations: int | None = None) -> list[Config]:
     i < ``realisations`` (default `DEFAULT_REALISATIONS`), for a random excitation; one per file
     of ``excitation.files`` (its first ``realisations``, default all; more than the files is a
     `ConfigError`), each with ``excitation.file`` that file; ``[cfg]`` otherwise."""
+    over = member_overrides(cfg, realisations)
+    return [cfg] if over is None else [with_overrides(cfg, o) for o in over]
+
+
+def member_overrides(cfg: Config, realisations: int | None = None) -> list[dict] | None:
+    """What makes each member of ``cfg``'s ensemble (`members`, ``realisations`` as there), as
+    `config.with_overrides` mappings that any configuration on the same excitation takes:
+    ``{"excitation.seed": s}`` per seed, ``{"excitation.files": None, "excitation.file": f}`` per
+    record; None for a deterministic excitation."""
     if is_record_ensemble(cfg):
         files = cfg.excitation.files
         n = len(files) if realisations is None else check_realisations(realisations)
         if n > len(files):
             raise ConfigError("--realisations", f"must be <= the {len(files)} records of excitation.files (got {n})")
-        return [with_overrides(cfg, {"excitation.files": None, "excitation.file": str(f)}) for f in files[:n]]
+        return [{"excitation.files": None, "excitation.file": str(f)} for f in files[:n]]
     n = check_realisations(DEFAULT_REALISATIONS if realisations is None else realisations)
     if not is_random(cfg):
-        return [cfg]
+        return None
     seed0 = int(cfg.excitation.seed or 0)
-    return [with_overrides(cfg, {"excitation.seed": seed0 + i}) for i in range(n)]
+    return [{"excitation.seed": seed0 + i} for i in range(n)]
 
 
 def spread(values) -> dict:

@@ -119,6 +119,13 @@ def _rivals_paragraph() -> str:
     off = [f"{r['label']} not built — {r['reason']}" for r in rows if r["status"] == "not built"]
     best = ok[0]
     best_passive = next(r for r in ok if not r["semi_active"])
+    by_ref = {r["reference"]: r["pi"]["d_max"] for r in ok if r["device"] == best["device"] and r["reference"]}
+    gains = [r["semi_active_gain"] * r["passive_twin"]["pi"]["d_max"] for r in ok if "semi_active_gain" in r]
+    ref_span = max(by_ref.values()) - min(by_ref.values()) if len(by_ref) > 1 else 0.0
+    verdict = (f"the reference moves the {best['device']}'s PI_d,max by {ref_span:.3f}, semi-activity by at most "
+               f"{max(gains):.3f}: what the rack or inerter is referenced to decides more than semi-activity does"
+               if gains and ref_span > max(gains) else
+               f"semi-activity moves PI_d,max by up to {max(gains) if gains else 0.0:.3f}")
     return ("**Rivals at equal resources** (`sartmd compare`, notebook `07_rivals`): on the paper's start-up "
             f"(one deterministic run, so no spread), every device at physical mass M = {mass:g} kg (μ_m = "
             f"{mass / cfg.primary.mass:.4f}) and every inerter-like one at the same inertance B = {b:.4g} kg (the "
@@ -128,8 +135,7 @@ def _rivals_paragraph() -> str:
             "passive twin (the same device frozen at its best value and damping). PI_d,max: " + "; ".join(parts) + ". "
             + " ".join(f"{o}." for o in off)
             + f" At these resources the best is {best['label']} ({best['pi']['d_max']:.3f}), the best passive "
-              f"{best_passive['label']} ({best_passive['pi']['d_max']:.3f}): what the rack or inerter is referenced to "
-              "decides more than semi-activity does. Notebook 07 adds a harmonic frequency sweep, off-tuning "
+              f"{best_passive['label']} ({best_passive['pi']['d_max']:.3f}); {verdict}. Notebook 07 adds a harmonic frequency sweep, off-tuning "
               "robustness, 50 × 50 contour maps of PI_d,max and stroke over r_g × M and β range × M, each device's "
               "Pareto front of PI against mass and stroke, and every device on the roof of notebook 06's frame under "
               "its Kanai–Tajimi ground motion.")
