@@ -154,7 +154,7 @@ def default_inertance(cfg: Config) -> float:
     nominal tunable value (`resources.resources`), else (a device without one) its mass."""
     if not isinstance(cfg.absorber, DeviceConfig):
         raise ConfigError("--inertance", "give --inertance (the configuration has no device)")
-    res = resources(cfg)
+    res = resources(cfg, cfg.absorber.tunable_mid)  # nominal, not a fixed tuner's value
     return res.inertance if res.inertance > 0 else res.mass
 
 
