@@ -40,6 +40,7 @@ import numpy as np
 from sartmd_sym import config as _config
 from sartmd_sym import generated
 from sartmd_sym.config import Config, FixedTuner, StftTuner
+from sartmd_sym.constants import NO_LIMIT
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime.simulate import Plan, frozen_inputs, model_info, n_tuner_updates, off_tune_draws
@@ -313,7 +314,7 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
         for key, field in (("rate_max", "rate"), ("force_max", "force_max"), ("power_max", "power_max")):
             if ("actuator", key) in vals:
                 x = vals[("actuator", key)]
-                CP[field] = np.where(np.isfinite(x), x, 1e300)
+                CP[field] = np.where(np.isfinite(x), x, NO_LIMIT)
         tuner = tmpl.tuner
         if isinstance(tuner, FixedTuner):
             if ("tuner", "value") in vals:

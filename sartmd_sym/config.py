@@ -66,6 +66,7 @@ from typing import Any
 
 import numpy as np
 
+from sartmd_sym.constants import G
 from sartmd_sym.generated import registry
 from sartmd_sym.schema import (
     REQUIRED,
@@ -129,7 +130,6 @@ BAND_MARGIN = 0.25
 
 _RECORD_SUFFIXES = (".npy", ".csv", ".txt")
 _GROUND_SUFFIXES = (".csv", ".at2")
-G_ACCEL = 9.80665  # standard gravity (m/s²): PEER .AT2 records are in g
 MAX_STOREYS = 50
 _BASE_KINDS = tuple(k.toml for k in ExcitationKind if k.is_base)
 _FORCE_KINDS = tuple(k.toml for k in ExcitationKind if not k.is_base)
@@ -1877,7 +1877,7 @@ def load_ground_record(fld: str, path: Path) -> tuple[np.ndarray, float]:
 
     ``.csv``: two columns t (s), a (m/s²), t starting at 0 with uniform steps (to 1e-6 relative);
     ``.AT2`` (PEER NGA): four header lines, the fourth giving NPTS and DT (``NPTS= 5000, DT= .005
-    SEC`` or ``5000 .005 NPTS, DT``), then NPTS values in g (converted with g = 9.80665 m/s²).
+    SEC`` or ``5000 .005 NPTS, DT``), then NPTS values in g (converted with ``constants.G``).
     """
     try:
         exists, is_file = path.exists(), path.is_file()
@@ -1960,7 +1960,7 @@ def _parse_at2(fld: str, path: Path, text: str) -> tuple[np.ndarray, float]:
     _require(npts >= 2, fld, f"record must have at least 2 samples (got {npts})")
     bad = np.flatnonzero(~np.isfinite(values))
     _require(bad.size == 0, fld, f"record contains a non-finite value at index {int(bad[0]) if bad.size else 0}")
-    return values * G_ACCEL, 1.0 / dt
+    return values * G, 1.0 / dt
 
 
 def _load_record(fld: str, path: Path) -> np.ndarray:

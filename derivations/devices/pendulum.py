@@ -23,6 +23,7 @@ from __future__ import annotations
 import sympy as sp
 from sympy.physics.mechanics import Point, ReferenceFrame, dynamicsymbols
 
+from sartmd_sym.constants import G
 from sartmd_sym.derivations.energies import half, host_velocity, on_sdof_host
 from sartmd_sym.derivations.symbols import P, m, x
 from sartmd_sym.schema import REQUIRED, Coupling, DampingRule, DeviceSpec, Field, Tunable
@@ -63,7 +64,7 @@ DEVICE = DeviceSpec(
               "c_theta = 2 zeta m L0**2 sqrt(g / L0).", lo=0.0, hi=1.0, hi_open=True),
         Field("absorber", "gravity", "float", "m/s^2",
               "Gravitational acceleration g (m/s^2), > 0; default the standard 9.80665.",
-              default=9.80665, symbol="g", **_POS),
+              default=G, symbol="g", **_POS),
     ),
     couplings=(Coupling("on_host", "pendulum_2dof", "the pivot rides on the host; the bob swings at theta"),),
     alone_model="pendulum",

@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from sartmd_sym.config import config_from_dict, config_to_dict
+from sartmd_sym.constants import G
 from sartmd_sym.experiments import ensemble
 from sartmd_sym.experiments.design import den_hartog_tmd
 
@@ -108,7 +109,7 @@ def write_synthetic_at2(path: Path, duration: float, seed: int | None = None) ->
     seed = RECORD_SOIL["seed"] if seed is None else int(seed)
     a = kanai_tajimi_record(RECORD_SOIL["omega_g"], RECORD_SOIL["zeta_g"], RECORD_SOIL["s0"],
                             seed, 1.0 / RECORD_DT, duration, envelope="jennings",
-                            t1=1.5, t2=0.4 * duration, decay=0.4) / 9.80665
+                            t1=1.5, t2=0.4 * duration, decay=0.4) / G
     lines = ["PEER NGA STRONG MOTION DATABASE RECORD",
              f"SYNTHETIC KANAI-TAJIMI SAMPLE SEED {seed} (sartmd_sym.experiments.buildings), NOT A RECORDED EVENT",
              "ACCELERATION TIME SERIES IN UNITS OF G",

@@ -57,6 +57,8 @@ import math
 import numpy as np
 import scipy.optimize
 
+from sartmd_sym.constants import G
+
 from sartmd_sym.config import (Config, ConfigError, DeviceConfig, actuator_for, config_from_dict, config_to_dict,
                                with_overrides)
 from sartmd_sym.experiments import ensemble
@@ -73,8 +75,6 @@ STEEL_DENSITY = 7850.0
 #: Shortest arm per bob radius for the point-mass pendulum model (-): (2/5)(1/10)² = 0.4 % inertia error.
 MIN_LENGTH_PER_RADIUS = 10.0
 POINT_MASS_ERROR = 0.4 * MIN_LENGTH_PER_RADIUS**-2
-#: Standard gravity (m/s²), the pendulum's ``gravity`` default.
-_G = 9.80665
 #: Status of a row whose inertia is referenced to the ground from above the first floor.
 NEEDS_FIXED_REFERENCE = "needs a fixed reference"
 #: The performance indices a row reports (eqs 34-39).
@@ -92,7 +92,7 @@ def buildable(absorber: dict) -> tuple[bool, str]:
         m, l_min = float(absorber["mass"]), float(absorber["length_min"])
         r = (3.0 * m / (4.0 * math.pi * STEEL_DENSITY)) ** (1.0 / 3.0)
         if l_min < MIN_LENGTH_PER_RADIUS * r:
-            g = float(absorber.get("gravity", _G))
+            g = float(absorber.get("gravity", G))
             f_hi = math.sqrt(g / l_min) / (2 * math.pi)
             return False, (f"pendulum: tuning to {f_hi:.3g} Hz needs L = g/omega^2 = {1e3 * l_min:.3g} mm, "
                            f"shorter than {MIN_LENGTH_PER_RADIUS:g} x the radius {1e3 * r:.3g} mm of a steel bob "
@@ -223,8 +223,8 @@ def _templates(cfg: Config, mass: float, inertance: float) -> list[tuple]:
                                      "stiffness_max": mass * w(hi), "damping_ratio": 0.1}, (tuner, other_actuator["vs_tmd"]),
                 f"mass M, k_v in [M (2 pi {lo:.3g} Hz)^2, M (2 pi {hi:.3g} Hz)^2], tuner {tuner['kind']}, "
                 "actuator time constant only (no rate limit)", None))
-    out.append(("pendulum", "pendulum", {"kind": "pendulum", "mass": mass, "length_min": _G / w(hi),
-                                         "length_max": _G / w(lo), "length": _G / w(math.sqrt(lo * hi)),
+    out.append(("pendulum", "pendulum", {"kind": "pendulum", "mass": mass, "length_min": G / w(hi),
+                                         "length_max": G / w(lo), "length": G / w(math.sqrt(lo * hi)),
                                          "damping_ratio": 0.1}, (tuner, other_actuator["pendulum"]),
                 f"bob mass M, L in [g/(2 pi {hi:.3g} Hz)^2, g/(2 pi {lo:.3g} Hz)^2], tuner {tuner['kind']}, "
                 "actuator follower only (no rate limit; second order: L'' drives the host)", None))

@@ -66,6 +66,7 @@ from numba.extending import intrinsic
 from sartmd_sym import generated
 from sartmd_sym.codegen import gauss
 from sartmd_sym.codegen.gauss import _gauss_solve
+from sartmd_sym.constants import NO_LIMIT
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import stft
@@ -94,9 +95,9 @@ CONTROL_FIELDS = (
     ("tau", np.float64, "actuator lag time constant (s; order 1)"),
     ("order", np.int64, "actuator: 1 first-order lag, 2 critically damped second-order follower"),
     ("bandwidth", np.float64, "natural frequency of the second-order follower (rad/s; order 2)"),
-    ("rate", np.float64, "actuator rate limit (tunable unit/s; 1e300 = none)"),
-    ("force_max", np.float64, "actuator force limit on the tunable's input (N; 1e300 = none)"),
-    ("power_max", np.float64, "actuator power limit (W; 1e300 = none)"),
+    ("rate", np.float64, "actuator rate limit (tunable unit/s; NO_LIMIT = none)"),
+    ("force_max", np.float64, "actuator force limit on the tunable's input (N; NO_LIMIT = none)"),
+    ("power_max", np.float64, "actuator power limit (W; NO_LIMIT = none)"),
     ("tuner", np.int64, "schema.TunerKind"),
     ("s_fixed", np.float64, "command of the fixed tuner"),
     ("signal_coord", np.int64, "coordinate the STFT analyses; -1 = the excitation force"),
@@ -145,9 +146,9 @@ def new_control() -> np.ndarray:
     cp["tunable_accel_input"] = -1
     cp["scale"] = 1.0
     cp["order"] = 1
-    cp["rate"] = 1e300
-    cp["force_max"] = 1e300
-    cp["power_max"] = 1e300
+    cp["rate"] = NO_LIMIT
+    cp["force_max"] = NO_LIMIT
+    cp["power_max"] = NO_LIMIT
     cp["sample_every"] = 1
     cp["hop"] = 1
     cp["stride"] = 1
@@ -262,7 +263,7 @@ def _deriv(model_id, t, z, force, cmd, p, cp, u, dz, ws):
         u[cp.tunable_input] = z[n2] * cp.scale
         if cp.tunable_accel_input >= 0:
             u[cp.tunable_accel_input] = sddot * cp.scale
-        if cp.force_max < 1e300 or cp.power_max < 1e300:
+        if cp.force_max < NO_LIMIT or cp.power_max < NO_LIMIT:
             if cp.floors > 0:  # the load F needs the device's accelerations in the whole frame
                 _set_excitation(force, cp, u)
                 _frame_rhs(model_id, t, z, 0.0 if cp.base > 0 else force, p, cp, u, dz, ws)
@@ -313,7 +314,7 @@ def _deriv_follower(model_id, t, z, force, cmd, p, cp, u, dz, ws):
         u[cp.tunable_rate_input] = v * cp.scale
     if cp.tunable_accel_input >= 0:
         u[cp.tunable_accel_input] = sddot * cp.scale
-    if cp.force_max < 1e300 or cp.power_max < 1e300:
+    if cp.force_max < NO_LIMIT or cp.power_max < NO_LIMIT:
         if cp.floors > 0:  # the load F needs the device's accelerations in the whole frame
             _set_excitation(force, cp, u)
             _frame_rhs(model_id, t, z, 0.0 if cp.base > 0 else force, p, cp, u, dz, ws)
@@ -699,7 +700,7 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     info[4] = 0.0
     for j in range(INFO_BUDGET, info.shape[0]):
         info[j] = 0.0
-    limits = cp.force_max < 1e300 or cp.power_max < 1e300
+    limits = cp.force_max < NO_LIMIT or cp.power_max < NO_LIMIT
     rate_in = cp.tunable_rate_input
     h_rows = hist.shape[0]
     interpolate_peaks = cp.peaks > 0

@@ -44,6 +44,7 @@ import numba
 import numpy as np
 from numba import literally, njit
 
+from sartmd_sym.constants import NO_LIMIT
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import integrator as core
@@ -174,7 +175,7 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
         bw[l] = cp.bandwidth
         fmax[l], pmax[l] = cp.force_max, cp.power_max
         cmd[l] = cp.s_fixed if cp.tuner == TunerKind.FIXED else cp.s0
-        limits[l] = cp.force_max < 1e300 or cp.power_max < 1e300
+        limits[l] = cp.force_max < NO_LIMIT or cp.power_max < NO_LIMIT
         any_limits = any_limits or limits[l]
 
     Z = np.empty((m, L))

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sartmd_sym import generated
+from sartmd_sym.constants import limit_or_none
 from sartmd_sym.config import Config, ConfigError, NoAbsorber, check_time_step
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import frame as fr
@@ -320,9 +321,9 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
             cp["bandwidth"] = act.bandwidth
         else:
             cp["tau"] = act.time_constant
-        cp["rate"] = act.rate_max if math.isfinite(act.rate_max) else 1e300
-        cp["force_max"] = act.force_max if math.isfinite(act.force_max) else 1e300
-        cp["power_max"] = act.power_max if math.isfinite(act.power_max) else 1e300
+        cp["rate"] = limit_or_none(act.rate_max)
+        cp["force_max"] = limit_or_none(act.force_max)
+        cp["power_max"] = limit_or_none(act.power_max)
         cp["tuner"] = TUNER_KINDS[tuner.kind]
         cp["sample_every"] = cfg.steps_per_sample or 1
         if tuner.kind == "fixed":
