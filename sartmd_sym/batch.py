@@ -31,7 +31,6 @@ a block of zipped random axes.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 import numbers
 import sys
@@ -809,8 +808,7 @@ def _count(name: str, spec: Mapping, key: str) -> int:
 def _check_keys(name: str, spec: Mapping, allowed: tuple[str, ...]) -> None:
     for key in spec:
         if key not in allowed:
-            match = difflib.get_close_matches(str(key), list(allowed), n=1, cutoff=0.6)
-            hint = f" (did you mean '{match[0]}'?)" if match else ""
+            hint = _config.did_you_mean(key, allowed)
             raise _axis_error(name, f"unknown key {key!r} in the axis spec (expected "
                                     f"{', '.join(allowed)}){hint}")
 
@@ -820,8 +818,7 @@ def _check_field(name) -> str:
         raise ConfigError("axes", f"axis names must be strings (got {name!r})")
     known = settable_fields()
     if name not in known:
-        match = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
-        hint = f" (did you mean '{match[0]}'?)" if match else ""
+        hint = _config.did_you_mean(name, known)
         if name == "excitation.samples":
             hint = " (derived from excitation.file, not settable)"
         raise _axis_error(name, f"not a configuration field{hint}")

@@ -49,7 +49,6 @@ pure-Python `sartmd_sym.generated.registry` only (no SymPy, Numba or SciPy).
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import functools
 import io
 import math
@@ -77,6 +76,8 @@ from sartmd_sym.schema import (
     MassSplit,
     SignalKind,
     TunerKind,
+    did_you_mean,
+    render_doc,
 )
 
 __all__ = [
@@ -107,6 +108,8 @@ __all__ = [
     "paper_case_dict",
     "settable_fields",
     "field_reference_markdown",
+    "render_doc",
+    "did_you_mean",
     "default_band_hz",
     "all_fields",
     "reference_of",
@@ -167,9 +170,9 @@ def _coupling_fields() -> tuple[Field, ...]:
             continue
         kinds = tuple(k for k in _MULTI_COUPLING if registry.DEVICES[k].coupling_key == key)
         names = tuple(dict.fromkeys(c.name for k in kinds for c in registry.DEVICES[k].couplings))
-        listing = "; ".join(f"{k}: " + ", ".join(repr(c.name) for c in registry.DEVICES[k].couplings) for k in kinds)
+        listing = "; ".join(f"{k}: {registry.DEVICES[k].couplings[0].name!r}" for k in kinds)
         out.append(Field("absorber", key, "str", "-",
-                         f"How the device couples to the primary (-), one of its couplings; default its first ({listing}).",
+                         f"How the device couples to the primary, one of its couplings; omitted: its first ({listing}).",
                          choices=names, kinds=kinds))
     return tuple(out)
 
@@ -193,46 +196,44 @@ def _tunables_text() -> str:
 #: A device's own ``[absorber]`` keys are ``registry.DEVICES[kind].fields``.
 FIELDS: tuple[Field, ...] = (
     # [primary]
-    Field("primary", "mass", "float", "kg", "Mass M of the primary structure (kg), > 0.",
+    Field("primary", "mass", "float", "kg", "Mass M of the primary structure.",
           default=REQUIRED, symbol="M_p", **_POS),
-    Field("primary", "stiffness", "float", "N/m", "Stiffness K of the primary structure (N/m), > 0.",
+    Field("primary", "stiffness", "float", "N/m", "Stiffness K of the primary structure.",
           default=REQUIRED, symbol="K_p", **_POS),
     Field("primary", "damping_ratio", "float", "-",
-          "Viscous damping ratio zeta of the primary, 0 <= zeta < 1 (-); 0 is an undamped primary; "
-          "give it or damping.", lo=0.0, hi=1.0, hi_open=True),
+          "Viscous damping ratio zeta of the primary; 0 is an undamped primary; give it or damping.", lo=0.0, hi=1.0, hi_open=True),
     Field("primary", "damping", "float", "N*s/m",
-          "Viscous damping coefficient C of the primary (N s/m), >= 0; overrides damping_ratio.", lo=0.0),
+          "Viscous damping coefficient C of the primary; overrides damping_ratio.", lo=0.0),
     # [structure]: kind "sdof" reads the [primary] keys (below, copied with section "structure")
     Field("structure", "kind", "str", "-",
-          "Structure the absorber is on (-): 'sdof' (the single-degree-of-freedom primary; its keys are "
+          "Structure the absorber is on: 'sdof' (the single-degree-of-freedom primary; its keys are "
           "those of [primary], which stays accepted) or 'shear_frame' (N storeys, floor 1 the lowest, floor 0 "
           "the ground; 1 <= N <= 50).", choices=("sdof", "shear_frame"), default=REQUIRED),
-    Field("structure", "masses", "list", "kg", "Floor masses, floor 1 first (kg), each > 0; one per storey.",
+    Field("structure", "masses", "list", "kg", "Floor masses, floor 1 first; one per storey.",
           kinds=("shear_frame",), default=REQUIRED, **_POS),
     Field("structure", "stiffnesses", "list", "N/m",
-          "Storey stiffnesses (N/m), each > 0; storey i joins floor i-1 to floor i; one per storey.",
+          "Storey stiffnesses; storey i joins floor i-1 to floor i; one per storey.",
           kinds=("shear_frame",), default=REQUIRED, **_POS),
     Field("structure", "storey_damping", "list", "N*s/m",
-          "A dashpot per storey (N s/m), each >= 0; give it or damping_ratios.", kinds=("shear_frame",), lo=0.0),
+          "A dashpot per storey; give it or damping_ratios.", kinds=("shear_frame",), lo=0.0),
     Field("structure", "heights", "list", "m",
-          "Storey heights (m), each > 0, storey i first; one per storey; optional: with them a frame run's "
+          "Storey heights, storey 1 first; one per storey; with them a frame run's "
           "floor_summary gives each storey's drift_ratio = peak drift / height (-). No effect on the dynamics.",
           kinds=("shear_frame",), **_POS),
     Field("structure", "damping_ratios", "pair", "-",
-          "Rayleigh damping C = a M + b K fitted to the damping ratios [zeta1, zeta2] of modes 1 and 2 (-), "
+          "Rayleigh damping C = a M + b K fitted to the damping ratios [zeta1, zeta2] of modes 1 and 2, "
           "each 0 <= zeta < 1, N >= 2; the absorber's own elements get none; give it or storey_damping.",
           kinds=("shear_frame",)),
     # [absorber], common to every device
     Field("absorber", "kind", "str", "-",
-          f"Absorber type (-), one of {', '.join(repr(k) for k in _ABSORBER_KINDS)}; a device's "
-          "other keys are its own (see the device fields below).",
+          "Absorber type; a device's other keys are its own (see the device fields below).",
           choices=_ABSORBER_KINDS, default=REQUIRED),
     *_COUPLING_FIELDS,
     Field("absorber", "floor", "int", "-",
-          "Floor j the absorber sits on (its host), 1 <= j <= N (-); default the top floor (1 on an SDOF).",
+          "Floor j the absorber sits on (its host), j <= N; omitted: the top floor (1 on an SDOF).",
           lo=1.0),
     Field("absorber", "reference", "str", "-",
-          "What the device's rotating inertia or inerter is referenced to (-): 'ground', 'host' (the host "
+          "What the device's rotating inertia or inerter is referenced to: 'ground', 'host' (the host "
           "floor: the SARTMD's rack_on_primary, the TMDI's 'host'), or 'floor:k' (floor k != absorber.floor "
           f"of a shear frame; {_FLOOR_REFERENCED_TEXT}); selects the coupling; required (no default: it decides what "
           "the device is). For the SARTMD also spelled as its coupling ('inertial' = 'ground', 'rack_on_primary' = "
@@ -240,54 +241,53 @@ FIELDS: tuple[Field, ...] = (
           kinds=_REFERENCED),
     # [tuner]
     Field("tuner", "kind", "str", "-",
-          "Tuning law (-): 'fixed' holds the tunable, 'stft' tunes to the dominant frequency of "
+          "Tuning law: 'fixed' holds the tunable, 'stft' tunes to the dominant frequency of "
           "signal estimated by a short-time Fourier transform, 'ideal' to the true excitation frequency.",
           choices=TunerKind.names(), default=REQUIRED),
     Field("tuner", "value", "float", _TUNABLE_UNIT,
-          f"Constant value of the tunable input commanded by the fixed tuner ({_TUNABLE_UNIT}), > 0, "
+          "Constant value of the tunable input commanded by the fixed tuner, "
           f"within the device's tunable range; the key may be spelled as the tunable, for its device only ({_tunables_text()}).",
           kinds=("fixed",), default=REQUIRED, aliases=_TUNABLE_NAMES, **_POS),
     Field("tuner", "signal", "str", "-",
-          "Signal analysed by the stft tuner (-), 'primary_displacement', 'excitation' or 'absorber_stroke'.",
+          "Signal analysed by the stft tuner.",
           choices=SignalKind.names(), kinds=("stft",), default=REQUIRED),
     Field("tuner", "sample_rate", "float", "Hz",
-          "Controller sample rate (Hz), > 0; required for stft; for ideal, omitted means every integrator step.",
+          "Controller sample rate; required for stft; for ideal, omitted means every integrator step.",
           kinds=("stft", "ideal"), **_POS),
-    Field("tuner", "window", "int", "samples", "STFT window length (samples), integer >= 8.",
+    Field("tuner", "window", "int", "samples", "STFT window length.",
           kinds=("stft",), default=REQUIRED, lo=8.0),
-    Field("tuner", "hop", "int", "samples", "Samples between STFT updates (samples), integer >= 1.",
+    Field("tuner", "hop", "int", "samples", "Samples between STFT updates.",
           kinds=("stft",), default=REQUIRED, lo=1.0),
     Field("tuner", "nfft", "int", "samples",
-          "DFT length, zero padding included (samples), integer >= window; default window.",
+          "DFT length, zero padding included; >= window; omitted: window.",
           kinds=("stft",), lo=1.0),
     Field("tuner", "interpolate", "bool", "-",
-          "Refine the STFT peak by parabolic interpolation (-); default true.",
+          "Refine the STFT peak by parabolic interpolation.",
           kinds=("stft",), default=True),
     Field("tuner", "band", "pair", "Hz",
-          "Frequency search band [f_lo, f_hi] of the stft tuner (Hz), 0 <= f_lo < f_hi <= sample_rate / 2; "
-          f"default the device's achievable band widened by BAND_MARGIN = {BAND_MARGIN:g}: "
+          "Frequency search band [f_lo, f_hi] of the stft tuner, 0 <= f_lo < f_hi <= sample_rate / 2; "
+          f"omitted: the device's achievable band widened by BAND_MARGIN = {BAND_MARGIN:g}: "
           f"[f_lo / {1 + BAND_MARGIN:g}, f_hi * {1 + BAND_MARGIN:g}], f_hi clipped to sample_rate / 2.",
           kinds=("stft",)),
     Field("tuner", "off_tune", "float", "-",
-          "Relative amplitude of the tuning error injected into the frequency estimate, "
-          "0 <= off_tune < 1 (-); default 0.", kinds=("stft", "ideal"), default=0.0, lo=0.0, hi=1.0, hi_open=True),
-    Field("tuner", "seed", "int", "-", "Seed of the random tuning error (-), integer >= 0; default 0.",
+          "Relative amplitude of the tuning error injected into the frequency estimate.", kinds=("stft", "ideal"), default=0.0, lo=0.0, hi=1.0, hi_open=True),
+    Field("tuner", "seed", "int", "-", "Seed of the random tuning error.",
           kinds=("stft", "ideal"), default=0, lo=0.0),
     Field("tuner", "off_tune_model", "str", "-",
           "How the tuning error enters (the paper does not say): 'white' a fresh draw off_tune x U(-1, 1) "
-          "at every tuner update (default, the paper case's numbers), 'held' one draw held for "
+          "at every tuner update (the paper case's numbers), 'held' one draw held for "
           "off_tune_hold s, 'lowpass' first-order filtered white noise of correlation time off_tune_tau s "
-          "rescaled to the white draws' RMS off_tune/sqrt(3), 'bias' one draw for the whole run (-).",
+          "rescaled to the white draws' RMS off_tune/sqrt(3), 'bias' one draw for the whole run.",
           kinds=("stft", "ideal"), default="white", choices=("white", "held", "lowpass", "bias")),
     Field("tuner", "off_tune_hold", "float", "s",
-          "Time each draw of the 'held' tuning error is held (s), > 0; default 0.1 (ten STFT updates of the paper case).",
+          "Time each draw of the 'held' tuning error is held (the default: ten STFT updates of the paper case).",
           kinds=("stft", "ideal"), default=0.1, **_POS),
     Field("tuner", "off_tune_tau", "float", "s",
-          "Correlation time of the 'lowpass' tuning error (s), > 0; default 0.1.",
+          "Correlation time of the 'lowpass' tuning error.",
           kinds=("stft", "ideal"), default=0.1, **_POS),
     # [actuator]
     Field("actuator", "order", "int", "-",
-          "Order of the actuator's follower of the tuner's command (-), 1 or 2; default 1. 1: the first-order "
+          "Order of the actuator's follower of the tuner's command. 1: the first-order "
           "lag r_dot = (cmd - r)/time_constant, whose rate jumps at every command step (its acceleration "
           "carries impulses that no equation sees). 2: a critically damped second-order follower of natural "
           "frequency bandwidth, r_ddot = 2 w (clip(w (cmd - r)/2, -rate_max, rate_max) - r_dot): r and r_dot "
@@ -295,115 +295,115 @@ FIELDS: tuple[Field, ...] = (
           "enters its equations of motion (the pendulum's L_ddot, TUNABLE_ACCEL_IN_EOM of its generated model) "
           "needs order = 2.", default=1, lo=1.0, hi=2.0),
     Field("actuator", "time_constant", "float", "s",
-          "Time constant of the first-order actuator lag (s), > 0 and >= simulation.dt; required for "
+          "Time constant of the first-order actuator lag, >= simulation.dt; required for "
           "actuator.order = 1, refused for 2.", **_POS),
     Field("actuator", "bandwidth", "float", "rad/s",
-          "Natural frequency w of the second-order follower (rad/s), > 0 and <= 2 / simulation.dt (its "
+          "Natural frequency w of the second-order follower, <= 2 / simulation.dt (its "
           "equivalent lag 2 / w at least dt); required for actuator.order = 2, refused for 1. Its step response "
           "is critically damped, with the mean delay 2 / w of a first-order lag of time constant 2 / w "
           "(config.equivalent_bandwidth).", **_POS),
     Field("actuator", "rate_max", "float", _RATE_UNIT,
-          f"Maximum rate of change of the tunable input ({_RATE_UNIT}), > 0; default inf (no rate limit); "
+          "Maximum rate of change of the tunable input (inf: no rate limit); "
           f"also spelled as the tunable's name + '_rate_max', for its device only ({_alias_text('_rate_max')}).",
           default=math.inf, allow_inf=True, aliases=tuple(f"{n}_rate_max" for n in _TUNABLE_NAMES), **_POS),
     Field("actuator", "initial", "float", _TUNABLE_UNIT,
-          f"Initial value of the tunable input at t = 0 ({_TUNABLE_UNIT}), > 0, within the device's tunable "
+          "Initial value of the tunable input at t = 0, within the device's tunable "
           "range; omitted means the tuner's first command (fixed: its value; ideal: the command for the "
           "forcing frequency at t = 0; stft: the range end of the lowest frequency, held until the first "
           f"window is full); also spelled as the tunable's name + '0', for its device only ({_alias_text('0')}).",
           aliases=tuple(f"{n}0" for n in _TUNABLE_NAMES), **_POS),
     Field("actuator", "force_max", "float", "N",
-          "Largest force the actuator can exert on the tunable's input, for the SARTMD its radius R2 (N), "
-          "> 0; default inf. A load beyond it stalls the actuator where moving would take positive "
-          "work (F r_dot > 0: the input is held, a self-locking drive); moving with the load is allowed.",
+          "Largest force the actuator can exert on the tunable's input, for the SARTMD its radius R2 "
+          "(inf: no limit). A load beyond it stalls the actuator where moving would take positive "
+          "work (F r_dot positive: the input is held, a self-locking drive); moving with the load is allowed.",
           default=math.inf, allow_inf=True, **_POS),
     Field("actuator", "power_max", "float", "W",
-          "Largest power the actuator can deliver (W), > 0; default inf. The rate is saturated at "
+          "Largest power the actuator can deliver (inf: no limit). The rate is saturated at "
           "|r_dot| <= power_max / |F| (F the load on the input r), in both directions.",
           default=math.inf, allow_inf=True, **_POS),
     # [excitation]
     Field("excitation", "kind", "str", "-",
-          "Excitation type (-): forces on a floor, 'machine_startup' (rotating unbalance whose frequency "
+          "Excitation type: forces on a floor, 'machine_startup' (rotating unbalance whose frequency "
           "ramps as f = ramp_rate t up to f_max), 'harmonic' (amplitude sin(2 pi frequency t)) or 'record' "
           "(a sampled force, linearly interpolated); ground motions (the ground's acceleration, entering "
           "through the energies), 'base_harmonic' (amplitude sin(2 pi frequency t) in m/s^2), 'base_record' "
           "(an acceleration record from file) or 'kanai_tajimi' (seeded filtered white noise).",
           choices=ExcitationKind.names(), default=REQUIRED),
     Field("excitation", "floor", "int", "-",
-          "Floor i the force acts on, 1 <= i <= N (-); default the absorber's host floor; force kinds only.",
+          "Floor i the force acts on, i <= N; omitted: the absorber's host floor; force kinds only.",
           kinds=_FORCE_KINDS, lo=1.0),
-    Field("excitation", "unbalance_mass", "float", "kg", "Unbalanced rotating mass m of the machine (kg), > 0.",
+    Field("excitation", "unbalance_mass", "float", "kg", "Unbalanced rotating mass m of the machine.",
           kinds=("machine_startup",), default=REQUIRED, **_POS),
-    Field("excitation", "eccentricity", "float", "m", "Eccentricity r of the unbalanced mass (m), > 0.",
+    Field("excitation", "eccentricity", "float", "m", "Eccentricity r of the unbalanced mass.",
           kinds=("machine_startup",), default=REQUIRED, **_POS),
     Field("excitation", "ramp_rate", "float", "Hz/s",
-          "Rate of the frequency run-up (Hz/s), > 0; ramp_rate * min(t_acc, t_end) <= 1 / (2 simulation.dt).",
+          "Rate of the frequency run-up; ramp_rate * min(t_acc, t_end) <= 1 / (2 simulation.dt).",
           kinds=("machine_startup",), default=REQUIRED, **_POS),
     Field("excitation", "f_max", "float", "Hz",
-          "Rotation frequency after the run-up (Hz), > 0; <= 1 / (2 simulation.dt) if reached (t_acc < t_end).",
+          "Rotation frequency after the run-up; <= 1 / (2 simulation.dt) if reached (t_acc < t_end).",
           kinds=("machine_startup",), default=REQUIRED, **_POS),
-    Field("excitation", "t_acc", "float", "s", "Duration of the run-up (s), > 0.",
+    Field("excitation", "t_acc", "float", "s", "Duration of the run-up.",
           kinds=("machine_startup",), default=REQUIRED, **_POS),
     Field("excitation", "tangential", "bool", "-",
-          "Include the tangential force term -m r domega/dt cos(phi) (-); default false.",
+          "Include the tangential force term -m r domega/dt cos(phi).",
           kinds=("machine_startup",), default=False),
     Field("excitation", "amplitude", "float", "N or m/s^2",
-          "Amplitude (N or m/s^2) of the harmonic force (N), or of the ground's acceleration for base_harmonic (m/s^2), finite.",
+          "Amplitude of the harmonic force (N), or of the ground's acceleration for base_harmonic (m/s^2).",
           kinds=("harmonic", "base_harmonic"), default=REQUIRED),
     Field("excitation", "frequency", "float", "Hz",
-          "Frequency of the harmonic force or ground acceleration (Hz), 0 < frequency <= 1 / (2 simulation.dt).",
+          "Frequency of the harmonic force or ground acceleration; <= 1 / (2 simulation.dt).",
           kinds=("harmonic", "base_harmonic"), default=REQUIRED, **_POS),
     Field("excitation", "file", "path", "path",
-          "Path of the record (path), relative to the config file. record: the force, .npy or a one-column "
+          "Path of the record, relative to the config file. record: the force, .npy or a one-column "
           ".csv/.txt, in N. base_record: the ground's acceleration, a two-column .csv (t in s, uniform "
           "steps; a in m/s^2; an optional header line such as t,a) or a PEER NGA .AT2 file (header NPTS, DT; values in g). Either may be shorter "
           "than the run (0 after the last sample). Required for record; for base_record give it or files "
           "(exactly one).",
           kinds=("record", "base_record")),
     Field("excitation", "files", "paths", "path",
-          "Paths of an ensemble of ground-acceleration records (path), a non-empty array, each as "
+          "Paths of an ensemble of ground-acceleration records, a non-empty array, each as "
           "excitation.file for base_record (relative to the config file, .csv or .AT2, scale applied to each), "
           "no path twice; instead of file (exactly one). A single run refuses it: its members "
           "(experiments.ensemble.members: one configuration per file, in order) are the runs.",
           kinds=("base_record",)),
     Field("excitation", "scale", "float", "-",
-          "Factor on the ground-acceleration record (-), finite, != 0; default 1.", kinds=("base_record",),
+          "Factor on the ground-acceleration record, != 0.", kinds=("base_record",),
           default=1.0),
-    Field("excitation", "omega_g", "float", "rad/s", "Kanai-Tajimi ground (soil) frequency omega_g (rad/s), > 0.",
+    Field("excitation", "omega_g", "float", "rad/s", "Kanai-Tajimi ground (soil) frequency omega_g.",
           kinds=("kanai_tajimi",), default=REQUIRED, **_POS),
-    Field("excitation", "zeta_g", "float", "-", "Kanai-Tajimi ground damping ratio zeta_g (-), > 0.",
+    Field("excitation", "zeta_g", "float", "-", "Kanai-Tajimi ground damping ratio zeta_g.",
           kinds=("kanai_tajimi",), default=REQUIRED, **_POS),
     Field("excitation", "s0", "float", "m^2/s^3",
-          "Two-sided PSD s0 of the bedrock white noise, per rad/s (m^2/s^3), > 0; the ground acceleration's "
+          "Two-sided PSD s0 of the bedrock white noise, per rad/s; the ground acceleration's "
           "PSD is s0 (omega_g^4 + 4 zeta_g^2 omega_g^2 w^2) / ((omega_g^2 - w^2)^2 + 4 zeta_g^2 omega_g^2 w^2), "
           "sampled at 1 / simulation.dt over t_end.",
           kinds=("kanai_tajimi",), default=REQUIRED, **_POS),
-    Field("excitation", "seed", "int", "-", "Seed of the Kanai-Tajimi sample's random phases (-), >= 0; default 0.",
+    Field("excitation", "seed", "int", "-", "Seed of the Kanai-Tajimi sample's random phases.",
           kinds=("kanai_tajimi",), default=0, lo=0.0),
     Field("excitation", "envelope", "str", "-",
-          "Envelope of the Kanai-Tajimi sample (-): 'none' (stationary) or 'jennings' ((t/t1)^2 up to t1, 1 up "
-          "to t2, exp(-decay (t - t2)) after); default 'none'.",
+          "Envelope of the Kanai-Tajimi sample: 'none' (stationary) or 'jennings' ((t/t1)^2 up to t1, 1 up "
+          "to t2, exp(-decay (t - t2)) after).",
           kinds=("kanai_tajimi",), default="none", choices=("none", "jennings")),
-    Field("excitation", "t1", "float", "s", "End of the Jennings envelope's rise (s), > 0.",
+    Field("excitation", "t1", "float", "s", "End of the Jennings envelope's rise.",
           kinds=("kanai_tajimi",), **_POS),
-    Field("excitation", "t2", "float", "s", "End of the Jennings envelope's plateau (s), >= t1.",
+    Field("excitation", "t2", "float", "s", "End of the Jennings envelope's plateau; >= t1.",
           kinds=("kanai_tajimi",), **_POS),
-    Field("excitation", "decay", "float", "1/s", "Decay rate of the Jennings envelope after t2 (1/s), > 0.",
+    Field("excitation", "decay", "float", "1/s", "Decay rate of the Jennings envelope after t2.",
           kinds=("kanai_tajimi",), **_POS),
-    Field("excitation", "sample_rate", "float", "Hz", "Sample rate of the force record (Hz), > 0.",
+    Field("excitation", "sample_rate", "float", "Hz", "Sample rate of the force record.",
           kinds=("record",), default=REQUIRED, **_POS),
     # [simulation]
     Field("simulation", "t_end", "float", "s",
-          "Duration of the simulated run (s), > 0; an integer multiple of dt (to within 1e-9 relative).",
+          "Duration of the simulated run; an integer multiple of dt (to within 1e-9 relative).",
           default=REQUIRED, **_POS),
     Field("simulation", "dt", "float", "s",
-          "Integrator time step (s), 0 < dt <= t_end, at most 10**9 steps per run; must divide t_end "
+          "Integrator time step, dt <= t_end, at most 10**9 steps per run; must divide t_end "
           "and 1 / tuner.sample_rate.", default=REQUIRED, **_POS),
     Field("simulation", "peaks", "str", "-",
-          "How peaks are read off the step grid (-): 'samples' (the largest sample, today's), or "
+          "How peaks are read off the step grid: 'samples' (the largest sample), or "
           "'interpolated' (the extremum of the cubic Hermite through the state and its rate within "
           "each step for displacements and velocities, of the parabola through three samples for "
-          "accelerations), which keeps the peaks accurate at a larger dt; default 'samples'.",
+          "accelerations), which keeps the peaks accurate at a larger dt.",
           choices=("samples", "interpolated"), default="samples"),
 )
 
@@ -480,7 +480,8 @@ def _build_field_docs() -> Mapping[str, str]:
     docs: dict[str, list[str]] = {}
     for f, applies in all_fields():
         for key in _spellings(f):
-            text = f.doc if key == f.name else f"Alternative spelling of {f.dotted}: {f.doc}"
+            doc = render_doc(f)
+            text = doc if key == f.name else f"Alternative spelling of {f.dotted}: {doc}"
             if f.section == "absorber" and applies.startswith("absorber.kind"):
                 text = f"[{applies}] {text}"
             entry = docs.setdefault(f"{f.section}.{key}", [])
@@ -490,8 +491,8 @@ def _build_field_docs() -> Mapping[str, str]:
 
 
 #: Read-only mapping from every settable dotted key (e.g. ``"absorber.gear_ratio"``) to its
-#: one-line documentation with SI unit, from the field declarations (device fields included, a
-#: key shared by devices with each device's doc).
+#: one-line documentation, `render_doc` of its declaration: meaning, SI unit, bounds, choices,
+#: default (device fields included, a key shared by devices with each device's doc).
 FIELD_DOCS: Mapping[str, str] = _build_field_docs()
 
 
@@ -517,7 +518,8 @@ def field_reference_markdown() -> str:
     """A Markdown table of every configuration field, from the declarations.
 
     Columns: the dotted key (with its alternative spellings), type, unit, default ("required",
-    "-" for none or derived, else the value), the kinds it applies to, and its one-line doc.
+    "-" for none or derived, else the value), the kinds it applies to, and its one-line doc
+    (`render_doc`: the meaning, then unit, bounds, choices and default rendered from the field).
     """
     def cell(text: str) -> str:
         return text.replace("\\", "\\\\").replace("|", "\\|").replace("*", "\\*").replace("<", "&lt;")
@@ -526,7 +528,7 @@ def field_reference_markdown() -> str:
     for f, applies in all_fields():
         key = f"`{f.dotted}`" + (f" (or `{'`, `'.join(f.aliases)}`)" if f.aliases else "")
         lines.append(f"| {key} | {cell(_type_text(f))} | {cell(f.unit)} | {cell(_default_text(f))} | "
-                     f"{cell(applies or 'all')} | {cell(f.doc)} |")
+                     f"{cell(applies or 'all')} | {cell(render_doc(f))} |")
     return "\n".join(lines)
 
 
@@ -604,13 +606,6 @@ def _key_text(name: str) -> str:
     return f'"{inner}"'
 
 
-def _did_you_mean(word: str, candidates: tuple[str, ...] | list[str], quote: str = "'") -> str:
-    match = difflib.get_close_matches(word, list(candidates), n=1, cutoff=0.6)
-    if match:
-        return f" (did you mean {quote}{match[0]}{']' if quote == '[' else quote}?)"
-    return ""
-
-
 def _choices(items: tuple[str, ...]) -> str:
     return ", ".join(f"'{s}'" for s in items)
 
@@ -629,6 +624,53 @@ def _finite(compute: Any) -> float:
 
 
 # --------------------------------------------------------------------------- dataclasses
+
+#: The Python type of each ``Field.type`` (annotations of the section dataclasses).
+_PY_TYPES = types.MappingProxyType({"float": "float", "int": "int", "bool": "bool", "str": "str",
+                                    "pair": "tuple", "path": "Path", "list": "tuple", "paths": "tuple"})
+
+
+def section_fields(section: str, kind: str | None = None) -> tuple[Field, ...]:
+    """The `FIELDS` of ``section`` (not the devices'), those that apply to ``kind`` when given: the
+    attributes of the section's dataclass, in this order."""
+    return tuple(f for f in FIELDS if f.section == section and (kind is None or f.applies_to(kind)))
+
+
+def _from_fields(section: str, kind: str | None = None, *, required: tuple = (), all_optional: bool = False,
+                 extra_docs: Mapping[str, str] | None = None, **options: Any):
+    """Class decorator: a frozen, keyword-only dataclass whose attributes are `section_fields`
+    (``section``, ``kind``), one source with the parser. An attribute's default is its field's
+    (``kind`` a tagged union member's own kind); ``required`` names fields the parser always
+    fills (a derived default: ``nfft``, ``band``); ``all_optional`` makes every field but
+    ``kind`` default to None (a section whose keys belong to one of its kinds). Attributes the
+    class body annotates itself are derived ones (``samples``), documented by ``extra_docs``. The
+    docstring gains an ``Attributes:`` list, `render_doc` of each field."""
+    def build(cls):
+        own = dict(cls.__dict__.get("__annotations__", {}))
+        annotations: dict[str, str] = {}
+        lines = []
+        for f in section_fields(section, kind):
+            if f.name in own:
+                raise TypeError(f"{cls.__name__}.{f.name} is declared by FIELDS ({f.dotted}); do not restate it")
+            if f.name == "kind" and kind is not None:
+                default: Any = kind
+            elif f.name in required or (f.required and not (all_optional and f.name != "kind")):
+                default = dataclasses.MISSING
+            elif all_optional and f.name != "kind":
+                default = None
+            else:
+                default = f.default
+            annotations[f.name] = _PY_TYPES[f.type] + (" | None" if default is None else "")
+            if default is not dataclasses.MISSING:
+                setattr(cls, f.name, default)
+            lines.append(f"        {f.name}: {render_doc(f)}")
+        for name in own:
+            lines.append(f"        {name}: {(extra_docs or {})[name]}")
+        cls.__annotations__ = {**annotations, **own}
+        cls.__doc__ = (cls.__doc__ or "").rstrip() + "\n\n    Attributes:\n" + "\n".join(lines) + "\n"
+        return dataclass(frozen=True, kw_only=True, **options)(cls)
+    return build
+
 
 
 class FrozenMap(Mapping):
@@ -665,21 +707,10 @@ class FrozenMap(Mapping):
         return (FrozenMap, (self._items,))
 
 
-@dataclass(frozen=True)
+@_from_fields("primary")
 class PrimaryConfig:
-    """Primary structure (section ``[primary]``): a single-degree-of-freedom oscillator.
-
-    Attributes:
-        mass: Mass M of the primary structure (kg), > 0.
-        stiffness: Stiffness K of the primary structure (N/m), > 0.
-        damping_ratio: Viscous damping ratio zeta (-); None if only damping is given.
-        damping: Viscous damping coefficient C (N s/m); None if not given.
-    """
-
-    mass: float
-    stiffness: float
-    damping_ratio: float | None = None
-    damping: float | None = None
+    """Primary structure (section ``[primary]``): a single-degree-of-freedom oscillator; a key not
+    given is None."""
 
     @property
     def c(self) -> float:
@@ -700,25 +731,10 @@ class PrimaryConfig:
         return self.omega_n / (2.0 * math.pi)
 
 
-@dataclass(frozen=True)
+@_from_fields("structure", "shear_frame")
 class StructureConfig:
     """A shear frame (``[structure] kind = "shear_frame"``); an SDOF structure is `PrimaryConfig`.
-
-    Attributes:
-        kind: Always 'shear_frame' (-).
-        masses: Floor masses, floor 1 (the lowest) first (kg).
-        stiffnesses: Storey stiffnesses, storey i joining floor i-1 to floor i (N/m).
-        storey_damping: A dashpot per storey (N s/m); None if damping_ratios is given.
-        damping_ratios: Rayleigh damping ratios (zeta1, zeta2) of modes 1 and 2 (-); None if storey_damping is given.
-        heights: Storey heights, storey 1 first (m); None if not given (no drift ratios).
-    """
-
-    kind: str
-    masses: tuple
-    stiffnesses: tuple
-    storey_damping: tuple | None = None
-    damping_ratios: tuple | None = None
-    heights: tuple | None = None
+    A key not given is None (one of storey_damping and damping_ratios is)."""
 
     @property
     def n(self) -> int:
@@ -895,17 +911,10 @@ class DeviceConfig:
         return 0.0 if rule is None else float(self.params[rule.symbol])
 
 
-@dataclass(frozen=True, kw_only=True)
+@_from_fields("tuner", "fixed")
 class FixedTuner:
-    """The fixed tuner (``tuner.kind = "fixed"``): holds the tunable input at ``value``.
-
-    Attributes:
-        kind: Always 'fixed' (-).
-        value: The commanded tunable input (its unit, - for beta); TOML key tuner.<tunable> or tuner.value.
-    """
-
-    kind: str = "fixed"
-    value: float
+    """The fixed tuner (``tuner.kind = "fixed"``): holds the tunable input at ``value`` (TOML key
+    tuner.<tunable> or tuner.value)."""
 
     def __post_init__(self) -> None:
         if self.kind != "fixed":
@@ -917,73 +926,27 @@ class FixedTuner:
         return self.value
 
 
-@dataclass(frozen=True, kw_only=True)
+@_from_fields("tuner", "stft", required=("sample_rate", "nfft", "band"))
 class StftTuner:
-    """The STFT tuner (``tuner.kind = "stft"``): tunes to the dominant frequency of ``signal``.
-
-    Attributes:
-        kind: Always 'stft' (-).
-        signal: Signal analysed, 'primary_displacement', 'excitation' or 'absorber_stroke' (-).
-        sample_rate: Controller sample rate (Hz).
-        window: STFT window length (samples).
-        hop: Samples between STFT updates (samples).
-        nfft: DFT length, zero padding included (samples), >= window.
-        interpolate: Refine the peak by parabolic interpolation (-).
-        band: Frequency search band (f_lo, f_hi) (Hz), as given or the default from the device's achievable band.
-        off_tune: Relative amplitude of the injected tuning error (-).
-        seed: Seed of the random tuning error (-).
-        off_tune_model: 'white', 'held', 'lowpass' or 'bias': how the tuning error enters (-).
-        off_tune_hold: Hold time of the 'held' error (s).
-        off_tune_tau: Correlation time of the 'lowpass' error (s).
-    """
-
-    kind: str = "stft"
-    signal: str
-    sample_rate: float
-    window: int
-    hop: int
-    nfft: int
-    interpolate: bool = True
-    band: tuple[float, float]
-    off_tune: float = 0.0
-    seed: int = 0
-    off_tune_model: str = "white"
-    off_tune_hold: float = 0.1
-    off_tune_tau: float = 0.1
+    """The STFT tuner (``tuner.kind = "stft"``): tunes to the dominant frequency of ``signal``;
+    ``nfft`` and ``band`` are as given or their defaults (``window``; the device's achievable band)."""
 
     def __post_init__(self) -> None:
         if self.kind != "stft":
             raise ValueError(f"StftTuner.kind must be 'stft' (got {self.kind!r})")
 
 
-@dataclass(frozen=True, kw_only=True)
+@_from_fields("tuner", "ideal")
 class IdealTuner:
-    """The ideal tuner (``tuner.kind = "ideal"``): tunes to the true excitation frequency.
-
-    Attributes:
-        kind: Always 'ideal' (-).
-        sample_rate: Controller sample rate (Hz); None means every integrator step.
-        off_tune: Relative amplitude of the injected tuning error (-).
-        seed: Seed of the random tuning error (-).
-        off_tune_model: 'white', 'held', 'lowpass' or 'bias': how the tuning error enters (-).
-        off_tune_hold: Hold time of the 'held' error (s).
-        off_tune_tau: Correlation time of the 'lowpass' error (s).
-    """
-
-    kind: str = "ideal"
-    sample_rate: float | None = None
-    off_tune: float = 0.0
-    seed: int = 0
-    off_tune_model: str = "white"
-    off_tune_hold: float = 0.1
-    off_tune_tau: float = 0.1
+    """The ideal tuner (``tuner.kind = "ideal"``): tunes to the true excitation frequency;
+    ``sample_rate`` None means every integrator step."""
 
     def __post_init__(self) -> None:
         if self.kind != "ideal":
             raise ValueError(f"IdealTuner.kind must be 'ideal' (got {self.kind!r})")
 
 
-@dataclass(frozen=True)
+@_from_fields("actuator")
 class ActuatorConfig:
     """Actuator that moves the tunable input (section ``[actuator]``).
 
@@ -998,24 +961,7 @@ class ActuatorConfig:
     demand v_d = clip(ω (cmd − r)/2, ±rate_max) (unclipped: r̈ = ω² (cmd − r) − 2ω ṙ): r and ṙ are
     continuous, r̈ is finite (it jumps by ω² Δcmd at an update) and is exactly what the equations
     see, and |ṙ| ≤ rate_max holds without an impulse. The force and power limits cap v_d.
-
-    Attributes:
-        time_constant: Time constant of the first-order lag (s); None for order 2.
-        rate_max: Maximum rate of change of the tunable input (its unit per second, 1/s for beta); inf: no limit.
-        initial: Initial value of the tunable input (its unit); None means the tuner's first command.
-        force_max: Largest force on the tunable's input (N); inf: no limit (stall rule in FIELDS).
-        power_max: Largest actuator power (W); inf: no limit (the rate saturates at power_max / |F|).
-        order: 1 (first-order lag) or 2 (critically damped second-order follower) (-).
-        bandwidth: Natural frequency of the second-order follower (rad/s); None for order 1.
     """
-
-    time_constant: float | None = None
-    rate_max: float = math.inf
-    initial: float | None = None
-    force_max: float = math.inf
-    power_max: float = math.inf
-    order: int = 1
-    bandwidth: float | None = None
 
     @property
     def beta_rate_max(self) -> float:
@@ -1028,7 +974,11 @@ class ActuatorConfig:
         return self.initial
 
 
-@dataclass(frozen=True, eq=False)
+@_from_fields("excitation", all_optional=True, eq=False, extra_docs={
+    "samples": "Force record samples (N), or ground accelerations (m/s^2) for base_record (scale "
+               "applied) and kanai_tajimi (drawn when loaded), read-only float64 array; None for the "
+               "other kinds and for an ensemble (files).",
+})
 class ExcitationConfig:
     """External force on a floor or ground motion (section ``[excitation]``); keys not of ``kind`` are None.
 
@@ -1038,58 +988,12 @@ class ExcitationConfig:
     interpolated between samples; a record shorter than the run is allowed and the force is 0
     after its last sample (the rest of the run is free vibration).
 
-    Attributes:
-        kind: Excitation type (-).
-        unbalance_mass: Unbalanced rotating mass (kg).
-        eccentricity: Eccentricity of the unbalanced mass (m).
-        ramp_rate: Rate of the frequency run-up (Hz/s).
-        f_max: Rotation frequency after the run-up (Hz).
-        t_acc: Duration of the run-up (s).
-        tangential: Include the tangential force term (-).
-        amplitude: Amplitude of the harmonic force (N).
-        frequency: Frequency of the harmonic force (Hz).
-        file: Absolute path of the force record or the ground-acceleration record (path).
-        files: Absolute paths of an ensemble of ground-acceleration records (path); None if file
-            is given. Each is read and checked when loaded; samples stay None (a single run refuses
-            an ensemble: `experiments.ensemble.members` gives one configuration per file).
-        sample_rate: Sample rate of the force record (Hz); for base_record that of the file's time column.
-        samples: Force record samples (N), or ground accelerations (m/s^2) for base_record (scale applied)
-            and kanai_tajimi (drawn when loaded), read-only float64 array.
-        floor: Floor the force acts on, 1-based (-); None: the host floor.
-        scale: Factor on the ground-acceleration record (-).
-        omega_g: Kanai-Tajimi ground frequency (rad/s).
-        zeta_g: Kanai-Tajimi ground damping ratio (-).
-        s0: Kanai-Tajimi bedrock white-noise PSD, two-sided per rad/s (m^2/s^3).
-        seed: Seed of the Kanai-Tajimi sample (-).
-        envelope: Envelope of the Kanai-Tajimi sample, 'none' or 'jennings' (-).
-        t1: End of the Jennings envelope's rise (s).
-        t2: End of its plateau (s).
-        decay: Its decay rate after t2 (1/s).
+    A relative ``file`` or ``files`` is stored absolute; ``sample_rate`` of a base_record is that
+    of its file's time column; ``files`` (an ensemble) are each read and checked when loaded, and a
+    single run refuses them (`experiments.ensemble.members` gives one configuration per file).
     """
 
-    kind: str
-    unbalance_mass: float | None = None
-    eccentricity: float | None = None
-    ramp_rate: float | None = None
-    f_max: float | None = None
-    t_acc: float | None = None
-    tangential: bool | None = None
-    amplitude: float | None = None
-    frequency: float | None = None
-    file: Path | None = None
-    files: tuple | None = None
-    sample_rate: float | None = None
     samples: np.ndarray | None = field(default=None, repr=False)
-    floor: int | None = None
-    scale: float | None = None
-    omega_g: float | None = None
-    zeta_g: float | None = None
-    s0: float | None = None
-    seed: int | None = None
-    envelope: str | None = None
-    t1: float | None = None
-    t2: float | None = None
-    decay: float | None = None
 
     @property
     def is_base(self) -> bool:
@@ -1112,19 +1016,9 @@ class ExcitationConfig:
         return hash(self._key())
 
 
-@dataclass(frozen=True)
+@_from_fields("simulation")
 class SimulationSettings:
-    """Time integration (section ``[simulation]``).
-
-    Attributes:
-        t_end: Duration of the simulated run (s).
-        dt: Integrator time step (s).
-        peaks: How peaks are read off the step grid, 'samples' or 'interpolated' (-).
-    """
-
-    t_end: float
-    dt: float
-    peaks: str = "samples"
+    """Time integration (section ``[simulation]``)."""
 
 
 #: The tagged union of the ``[absorber]`` section (by ``kind``).
@@ -1289,7 +1183,7 @@ class _Section:
         if allowed and value not in allowed:
             raise self.error(
                 key,
-                f"unknown value {_safe_repr(value)} (expected one of {_choices(allowed)})" + _did_you_mean(value, allowed),
+                f"unknown value {_safe_repr(value)} (expected one of {_choices(allowed)})" + did_you_mean(value, allowed),
             )
         return value
 
@@ -1380,9 +1274,7 @@ def _check_keys(name: str, table: Mapping[str, Any]) -> None:
         if not isinstance(key, str):
             raise ConfigError(name, f"keys in [{name}] must be strings (got {_describe(key)})")
         if key not in known:
-            hint = _did_you_mean(key, known)
-            if not hint:
-                hint = f" (known keys: {', '.join(known)})"
+            hint = did_you_mean(key, known, otherwise=f" (known keys: {', '.join(known)})")
             raise ConfigError(f"{name}.{_key_text(key)}", f"unknown key {_safe_repr(key)} in [{name}]{hint}")
 
 
@@ -2162,9 +2054,7 @@ def _config_from_dict(d: Mapping[str, Any], base_dir: Path | None) -> Config:
         if not isinstance(name, str):
             raise ConfigError("<config>", f"section names must be strings (got {_describe(name)})")
         if name not in _SECTIONS:
-            hint = _did_you_mean(name, _SECTIONS, quote="[")
-            if not hint:
-                hint = f" (known sections: {', '.join(_SECTIONS)})"
+            hint = did_you_mean(name, _SECTIONS, quote="[", otherwise=f" (known sections: {', '.join(_SECTIONS)})")
             raise ConfigError(_key_text(name), f"unknown section [{_key_text(name)}]{hint}")
     tables: dict[str, _Section | None] = {}
     for name in _SECTIONS:
@@ -2374,14 +2264,14 @@ def with_overrides(
             raise ConfigError("<overrides>", f"override names must be strings (got {_describe(name)})")
         section, dot, key = name.partition(".")
         if section not in _SECTIONS:
-            raise ConfigError(name, f"not a configuration field{_did_you_mean(name, all_names + list(_SECTIONS))}")
+            raise ConfigError(name, f"not a configuration field{did_you_mean(name, all_names + list(_SECTIONS))}")
         if not dot:
             if value is not None and not isinstance(value, Mapping):
                 raise ConfigError(name, f"a section override must be a table or None (got {_describe(value)})")
             parsed.append((section, None, value))
             continue
         if _lookup(section, key) is None:
-            hint = _did_you_mean(name, all_names)
+            hint = did_you_mean(name, all_names)
             if name in _DERIVED:
                 hint = f" (derived field, not settable){hint}"
             raise ConfigError(name, f"not a configuration field{hint}")

@@ -3,8 +3,10 @@
 Each fact is declared once, here or in a device's module under ``derivations/devices/``:
 
 - :class:`Field` is one TOML key: section, name, type, unit, bounds, the kinds of its section it
-  applies to, default and doc. The parser, the validation, ``config.FIELD_DOCS``, the did-you-mean
-  hints and the README's field reference all read these declarations.
+  applies to, default and doc. The doc says what the key means; its unit, bounds, choices and
+  default are rendered from the declaration (`Field.doc_suffix`, `render_doc`). The parser, the
+  validation, ``config.FIELD_DOCS``, the did-you-mean hints and the README's field reference all
+  read these declarations.
 - :class:`Kind` enums are named after their TOML strings (``TunerKind.STFT.toml == "stft"``); the
   runtime uses their integer values inside compiled code.
 - :class:`DeviceSpec` is what a device declares besides its energies: its TOML fields (each naming
@@ -19,11 +21,12 @@ parameters, N steps, H history rows, C history channels, B batch rows.
 
 from __future__ import annotations
 
+import difflib
 import enum
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["REQUIRED", "Field", "Kind", "TunerKind", "SignalKind", "ExcitationKind", "Tunable",
+__all__ = ["REQUIRED", "Field", "render_doc", "did_you_mean", "Kind", "TunerKind", "SignalKind", "ExcitationKind", "Tunable",
            "MassSplit", "DampingRule", "Coupling", "DeviceSpec"]
 
 
@@ -65,7 +68,8 @@ class Field:
     unit : str
         SI unit (``"kg"``, ``"N/m"``, ``"-"``).
     doc : str
-        One line: what the key is, its bounds and default in words.
+        One line: what the key means (and what no declaration says: cross-field rules, a derived
+        default). Its unit, bounds, choices and default are not restated: `render_doc` adds them.
     lo, hi : float or None
         Bounds; ``lo_open``/``hi_open`` make them strict.
     choices : tuple of str
@@ -128,6 +132,67 @@ class Field:
         if hi:
             return hi
         return ""
+
+
+    def default_text(self) -> str:
+        """The default in words: ``"required"``, ``"optional"`` (no default), else ``"default 0.1"``."""
+        if self.required:
+            return "required"
+        if self.default is None:
+            return "optional"
+        d = self.default
+        if isinstance(d, bool):
+            text = "true" if d else "false"
+        elif isinstance(d, float):
+            text = "inf" if d == float("inf") else _fmt(d)
+        elif isinstance(d, str):
+            text = repr(d)
+        else:
+            text = str(d)
+        return f"default {text}"
+
+    def doc_suffix(self) -> str:
+        """What the declaration says besides the doc, in words: ``"(kg); > 0; required."``.
+
+        The unit in parentheses (``*`` written as a space: ``N s/m``), then the bounds
+        (`bounds_text`; ``each`` for a list, ``integer`` for an int; ``or inf`` when ``+inf`` is
+        valid), the choices of an enumeration, and `default_text`.
+        """
+        parts = [f"({self.unit.replace('*', ' ')})"]
+        bounds = self.bounds_text()
+        if self.type == "int":
+            bounds = f"integer {bounds}".rstrip()
+        elif self.type == "list" and bounds:
+            bounds = f"each {bounds}"
+        if bounds and self.allow_inf:
+            bounds += " or inf"
+        if bounds:
+            parts.append(bounds)
+        if self.choices:
+            parts.append("one of " + ", ".join(repr(c) for c in self.choices))
+        parts.append(self.default_text())
+        return "; ".join(parts) + "."
+
+
+def render_doc(f: Field) -> str:
+    """The one-line documentation of ``f``: its doc (meaning) and `Field.doc_suffix` (unit, bounds,
+    choices, default), e.g. ``"Mass M of the primary structure. (kg); > 0; required."``. Error
+    messages, ``config.FIELD_DOCS``, the dataclasses' attribute docs and the README read it."""
+    doc = f.doc.strip()
+    if doc and doc[-1] not in ".!?":
+        doc += "."
+    return f"{doc} {f.doc_suffix()}" if doc else f.doc_suffix()
+
+
+def did_you_mean(word: Any, candidates, quote: str = "'", otherwise: str = "") -> str:
+    """The hint ``" (did you mean 'x'?)"`` for ``word`` among ``candidates`` (the closest one by
+    `difflib`, ratio >= 0.6), else ``otherwise`` (``" (expected one of ...)"`` or empty); ``quote``
+    ``"["`` writes a section, ``[x]``. Every did-you-mean of the toolkit (config keys, sections and
+    values, overrides, sweep files, sweep and design axes) is this function."""
+    match = difflib.get_close_matches(str(word), [str(c) for c in candidates], n=1, cutoff=0.6)
+    if match:
+        return f" (did you mean {quote}{match[0]}{']' if quote == '[' else quote}?)"
+    return otherwise
 
 
 def _fmt(x: float) -> str:

@@ -47,7 +47,6 @@ pandas, Numba and dask are imported when a sweep runs.
 from __future__ import annotations
 
 import contextlib
-import difflib
 import hashlib
 import json
 import logging
@@ -58,6 +57,8 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from sartmd_sym.schema import did_you_mean
 
 __all__ = ["main_sweep", "load_sweep", "run_sweep", "compute_chunk", "Sweep", "SweepError",
            "SweepRunError", "MANIFEST", "RESULTS", "DEFAULT_CHUNK_ROWS", "FILE_FORMATS",
@@ -140,8 +141,7 @@ class Sweep:
 
 
 def _hint(word: str, known: tuple[str, ...]) -> str:
-    match = difflib.get_close_matches(word, list(known), n=1, cutoff=0.6)
-    return f" (did you mean '{match[0]}'?)" if match else f" (expected one of {', '.join(known)})"
+    return did_you_mean(word, known, otherwise=f" (expected one of {', '.join(known)})")
 
 
 def parquet_available() -> bool:

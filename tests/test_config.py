@@ -718,11 +718,111 @@ def _unit_text(unit):
 
 
 def test_every_field_has_a_doc_with_its_unit():
+    """The rendered doc of every field (the table's and every device's) ends in its unit, bounds,
+    choices and default, all read off the declaration."""
+    from sartmd_sym.schema import render_doc
+
     fields = [f for f, _ in C.all_fields()]
     assert {f.section for f in fields} == set(SECTIONS)
     for f in fields:
         assert f.doc and "\n" not in f.doc, f.dotted
-        assert f"({_unit_text(f.unit)})" in f.doc, f"{f.dotted}: no unit ({f.unit}) in {f.doc!r}"
+        text = render_doc(f)
+        assert text.startswith(f.doc.rstrip(".")), f.dotted
+        suffix = f.doc_suffix()
+        assert text.endswith(suffix) and suffix.startswith(f"({_unit_text(f.unit)})"), (f.dotted, text)
+        if f.bounds_text():
+            assert f.bounds_text() in suffix, (f.dotted, suffix)
+        assert suffix.endswith("required." if f.required else "optional." if f.default is None
+                               else f"default {f.default_text().removeprefix('default ')}."), (f.dotted, suffix)
+        for c in f.choices:
+            assert repr(c) in suffix, (f.dotted, c)
+    f = C._fields("primary")["damping_ratio"]
+    assert render_doc(f).endswith(" (-); 0 <= damping_ratio < 1; optional."), render_doc(f)
+    assert FIELD_DOCS["tuner.window"] == "STFT window length. (samples); integer >= 8; required."
+    assert FIELD_DOCS["primary.damping"].endswith(" (N s/m); >= 0; optional.")
+    assert FIELD_DOCS["actuator.rate_max"].endswith("((tunable unit)/s); > 0 or inf; default inf.")
+    assert FIELD_DOCS["structure.masses"].endswith("(kg); each > 0; required.")
+    assert FIELD_DOCS["tuner.off_tune_model"].endswith("one of 'white', 'held', 'lowpass', 'bias'; default 'white'.")
+
+
+def _restated(f) -> list[str]:
+    """What the doc of ``f`` says that its declaration renders: its unit in parentheses, its
+    bounds (either side of a comparison), its default."""
+    import re
+
+    out = []
+    if f"({_unit_text(f.unit)})" in f.doc:
+        out.append(f"unit ({f.unit})")
+    for x in (f.lo, f.hi):
+        if x is None:
+            continue
+        num = re.escape(f"{x:g}")
+        if re.search(rf"(?<![\w.*/^])(?:>=?|<=?)\s*{num}(?![\w.])|(?<![\w.])(?<!\*\*){num}\s*(?:<=?|>=?)", f.doc):
+            out.append(f"bound {x:g}")
+    if f.bounds_text() and f.bounds_text() in f.doc:
+        out.append(f"bounds {f.bounds_text()!r}")
+    if not f.required and f.default is not None and re.search(
+            rf"\bdefault {re.escape(f.default_text().removeprefix('default '))}(?!\w|\.\d)", f.doc):
+        out.append(f"default {f.default!r}")
+    if f.choices and ", ".join(f"'{c}'" for c in f.choices) in f.doc:
+        out.append("choices")
+    return out
+
+
+def test_field_docs_do_not_restate_the_declaration():
+    """A source test: no Field's doc (config.FIELDS, every device module's fields as the
+    generated registry copies them) restates its unit, bounds, choices or default in words."""
+    from sartmd_sym.generated import registry
+
+    fields = list(FIELDS) + [f for spec in registry.DEVICES.values() for f in spec.fields]
+    bad = {f"{f.dotted}": r for f in fields if (r := _restated(f))}
+    assert not bad, bad
+    # the checker does catch a restatement
+    probe = dataclasses.replace(C._fields("primary")["damping_ratio"], doc="Ratio, 0 <= zeta < 1 (-); default 0.")
+    assert _restated(probe) == ["unit (-)", "bound 0", "bound 1"]
+    probe = dataclasses.replace(C._fields("tuner")["off_tune_hold"], doc="Hold time (s), > 0; default 0.1.")
+    assert _restated(probe) == ["unit (s)", "bound 0", "bounds '> 0'", "default 0.1"]
+
+
+def test_section_dataclasses_are_the_field_table():
+    """Each section dataclass's attributes are its section's FIELDS (for a tagged union member,
+    those of its kind), in order, with the declared defaults; nothing else but derived ones."""
+    cases = [
+        (PrimaryConfig, "primary", None, ()),
+        (C.StructureConfig, "structure", "shear_frame", ()),
+        (FixedTuner, "tuner", "fixed", ()),
+        (StftTuner, "tuner", "stft", ()),
+        (IdealTuner, "tuner", "ideal", ()),
+        (ActuatorConfig, "actuator", None, ()),
+        (ExcitationConfig, "excitation", None, ("samples",)),
+        (SimulationSettings, "simulation", None, ()),
+    ]
+    missing = dataclasses.MISSING
+    for cls, section, kind, derived in cases:
+        declared = [f for f in FIELDS if f.section == section and (kind is None or f.applies_to(kind))]
+        assert declared and declared == list(C.section_fields(section, kind))
+        attrs = dataclasses.fields(cls)
+        assert [a.name for a in attrs] == [f.name for f in declared] + list(derived), cls.__name__
+        for a, f in zip(attrs, declared):
+            if f.name == "kind":
+                assert a.default == (kind if kind is not None else missing), cls.__name__
+            elif cls is ExcitationConfig:
+                assert a.default is None, f.dotted  # a key of another kind is None
+            elif f.required or (cls is StftTuner and f.name in ("sample_rate", "nfft", "band")):
+                assert a.default is missing, f.dotted
+            else:
+                assert a.default == f.default and type(a.default) is type(f.default), f.dotted
+            assert f"    {f.name}: {C.render_doc(f)}" in cls.__doc__, f.dotted
+    # the off-tune defaults are the fields' (declared once)
+    for name in ("off_tune", "seed", "off_tune_model", "off_tune_hold", "off_tune_tau"):
+        f = C._fields("tuner")[name]
+        assert getattr(StftTuner(signal="excitation", sample_rate=1e3, window=8, hop=1, nfft=8, band=(1.0, 2.0)),
+                       name) == f.default == getattr(IdealTuner(), name)
+    assert IdealTuner().sample_rate is None and ActuatorConfig().rate_max == math.inf
+    with pytest.raises(TypeError):
+        PrimaryConfig(100.0, 1e3)  # keyword-only: a new field cannot shift the others
+    src = Path(C.__file__).read_text()
+    assert "off_tune_hold: float" not in src and "0.1  #" not in src
 
 
 def test_field_docs_cover_every_settable_key():

@@ -45,25 +45,25 @@ DEVICE = DeviceSpec(
     kind="pendulum",
     title="pendulum tuned mass damper of variable length (semi-active)",
     fields=(
-        Field("absorber", "mass", "float", "kg", "Mass m of the pendulum's bob, a point mass (kg), > 0.",
+        Field("absorber", "mass", "float", "kg", "Mass m of the pendulum's bob, a point mass.",
               default=REQUIRED, symbol="m", **_POS),
         Field("absorber", "length", "float", "m",
-              "Nominal length L0 of the pendulum, pivot to bob (m), length_min <= length <= length_max; "
+              "Nominal length L0 of the pendulum, pivot to bob, within [length_min, length_max]; "
               "default the middle of the range: the length a linear analysis or a passive optimisation "
               "freezes it at and the one damping_ratio refers to.", **_POS),
-        Field("absorber", "length_min", "float", "m", "Shortest length L of the pendulum (m), > 0.",
+        Field("absorber", "length_min", "float", "m", "Shortest length L of the pendulum.",
               default=REQUIRED, **_POS),
-        Field("absorber", "length_max", "float", "m", "Longest length L of the pendulum (m), > length_min.",
+        Field("absorber", "length_max", "float", "m", "Longest length L of the pendulum; > length_min.",
               default=REQUIRED, **_POS),
         Field("absorber", "damping", "float", "N*m*s/rad",
-              "Rotational viscous damping coefficient c_theta of the pivot (N m s/rad), >= 0: the torque "
+              "Rotational viscous damping coefficient c_theta of the pivot: the torque "
               "-c_theta dtheta/dt on the arm (a force -c_theta (dtheta/dt) / L on the bob, normal to the "
               "arm); overrides damping_ratio.", lo=0.0),
         Field("absorber", "damping_ratio", "float", "-",
-              "Damping ratio zeta of the pendulum at its nominal length L0, 0 <= zeta < 1 (-); "
+              "Damping ratio zeta of the pendulum at its nominal length L0: "
               "c_theta = 2 zeta m L0**2 sqrt(g / L0).", lo=0.0, hi=1.0, hi_open=True),
         Field("absorber", "gravity", "float", "m/s^2",
-              "Gravitational acceleration g (m/s^2), > 0; default the standard 9.80665.",
+              "Gravitational acceleration g (the default is standard gravity, constants.G).",
               default=G, symbol="g", **_POS),
     ),
     couplings=(Coupling("on_host", "pendulum_2dof", "the pivot rides on the host; the bob swings at theta"),),

@@ -41,43 +41,43 @@ DEVICE = DeviceSpec(
     title="semiactive rolling tuned mass damper (variable-radius flywheel)",
     fields=(
         Field("absorber", "mass", "float", "kg",
-              "Total mass M = M1 + M2 of the SARTMD (kg), > 0 (m_case is extra); may be omitted "
+              "Total mass M = M1 + M2 of the SARTMD (m_case is extra); may be omitted "
               "if m1 and m2 are given.", **_POS),
-        Field("absorber", "stiffness", "float", "N/m", "Stiffness K of the absorber spring (N/m), > 0.",
+        Field("absorber", "stiffness", "float", "N/m", "Stiffness K of the absorber spring.",
               default=REQUIRED, symbol="K", **_POS),
         Field("absorber", "damping_ratio", "float", "-",
-              "Damping ratio zeta of the absorber, 0 <= zeta < 1 (-); c = 2 zeta sqrt(K Mbar(beta_mid)) "
+              "Damping ratio zeta of the absorber: c = 2 zeta sqrt(K Mbar(beta_mid)) "
               "with beta_mid the middle of [beta_min, beta_max].", lo=0.0, hi=1.0, hi_open=True),
         Field("absorber", "damping", "float", "N*s/m",
-              "Damping coefficient C of the absorber (N s/m), >= 0; overrides damping_ratio.", lo=0.0),
+              "Damping coefficient C of the absorber; overrides damping_ratio.", lo=0.0),
         Field("absorber", "gear_ratio", "float", "-",
               "Gear ratio r_g of the SARTMD, nonzero; negative allowed (planetary configuration B) "
-              "since only r_g**2 enters (-).", default=REQUIRED, symbol="r_g"),
-        Field("absorber", "r1", "float", "m", "Radius R1 of the SARTMD's rolling gear (m), > 0.",
+              "since only r_g**2 enters.", default=REQUIRED, symbol="r_g"),
+        Field("absorber", "r1", "float", "m", "Radius R1 of the SARTMD's rolling gear.",
               default=REQUIRED, symbol="R1", **_POS),
         Field("absorber", "beta_min", "float", "-",
-              "Smallest radius ratio beta = R2/R1 of the SARTMD, > 0 (-).", default=REQUIRED, **_POS),
+              "Smallest radius ratio beta = R2/R1 of the SARTMD.", default=REQUIRED, **_POS),
         Field("absorber", "beta_max", "float", "-",
-              "Largest radius ratio beta = R2/R1 of the SARTMD, > beta_min (-).", default=REQUIRED, **_POS),
+              "Largest radius ratio beta = R2/R1 of the SARTMD; > beta_min.", default=REQUIRED, **_POS),
         Field("absorber", "m1", "float", "kg",
-              "Mass M1 of the rolling gear, a solid disk (kg), > 0; give with m2, else mass / 2.",
+              "Mass M1 of the rolling gear, a solid disk; give with m2, else mass / 2.",
               symbol="M1", **_POS),
         Field("absorber", "m2", "float", "kg",
-              "Mass M2 of the flywheel, on a rim of radius R2 = beta R1 (kg), > 0; give with m1, else mass / 2.",
+              "Mass M2 of the flywheel, on a rim of radius R2 = beta R1; give with m1, else mass / 2.",
               symbol="M2", **_POS),
         Field("absorber", "m_case", "float", "kg",
-              "Mass M_case of the box and gearbox casing, translation only (kg), >= 0; default 0.",
+              "Mass M_case of the box and gearbox casing, translation only.",
               lo=0.0, default=0.0, symbol="M_case"),
         Field("absorber", "radial_inertia", "bool", "-",
-              "Add the rim masses' radial kinetic energy ½ M2 Ṙ2² to T (-); default false (the paper's T). "
+              "Add the rim masses' radial kinetic energy ½ M2 Ṙ2² to T (false: the paper's T). "
               "R2(t) is prescribed, so it changes the actuator's force (by M2 R̈2), not the equations of motion.",
               default=False, symbol="iota_rad"),
         Field("absorber", "ring_mass", "float", "kg",
               "Mass m_ring of the umbrella's sliding ring, which moves with the stroke s, R2 = R2(0) + "
-              "link_ratio s; T gains ½ m_ring ṡ² = ½ (m_ring / link_ratio²) Ṙ2² (kg), >= 0; default 0.",
+              "link_ratio s; T gains ½ m_ring ṡ² = ½ (m_ring / link_ratio²) Ṙ2².",
               lo=0.0, default=0.0, symbol="m_ring"),
         Field("absorber", "link_ratio", "float", "-",
-              "Linkage ratio lambda = dR2/ds of the umbrella (-), > 0; default 1. A linear link: arms of "
+              "Linkage ratio lambda = dR2/ds of the umbrella. A linear link: arms of "
               "length l hinged on the ring give R2 = R0 + sqrt(l² − (h − s)²), i.e. lambda = (h − s)/(R2 − R0), "
               "taken constant at its value in the working range.",
               default=1.0, symbol="lambda_link", **_POS),

@@ -21,17 +21,17 @@ DEVICE = DeviceSpec(
     kind="vs_tmd",
     title="variable-stiffness tuned mass damper",
     fields=(
-        Field("absorber", "mass", "float", "kg", "Absorber mass m of the variable-stiffness TMD (kg), > 0.",
+        Field("absorber", "mass", "float", "kg", "Absorber mass m of the variable-stiffness TMD.",
               default=REQUIRED, symbol="m", **_POS),
-        Field("absorber", "stiffness_min", "float", "N/m", "Smallest spring stiffness k_v (N/m), > 0.",
+        Field("absorber", "stiffness_min", "float", "N/m", "Smallest spring stiffness k_v.",
               default=REQUIRED, **_POS),
         Field("absorber", "stiffness_max", "float", "N/m",
-              "Largest spring stiffness k_v (N/m), > stiffness_min.", default=REQUIRED, **_POS),
+              "Largest spring stiffness k_v; > stiffness_min.", default=REQUIRED, **_POS),
         Field("absorber", "damping_ratio", "float", "-",
-              "Damping ratio zeta, 0 <= zeta < 1 (-); c = 2 zeta sqrt(k_mid m) with k_mid the middle "
+              "Damping ratio zeta: c = 2 zeta sqrt(k_mid m) with k_mid the middle "
               "of [stiffness_min, stiffness_max].", lo=0.0, hi=1.0, hi_open=True),
         Field("absorber", "damping", "float", "N*s/m",
-              "Damping coefficient c (N s/m), >= 0; overrides damping_ratio.", lo=0.0),
+              "Damping coefficient c; overrides damping_ratio.", lo=0.0),
     ),
     couplings=(Coupling("on_host", "vs_tmd_2dof", "the mass rides on the host through k_v(t) and c"),),
     alone_model="vs_tmd",
