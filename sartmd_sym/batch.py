@@ -41,7 +41,7 @@ import numba
 import numpy as np
 import pandas as pd
 
-from sartmd_sym import columns
+from sartmd_sym import columns, rules
 from sartmd_sym.columns import RESOURCE_COLUMNS
 from sartmd_sym import config as _config
 from sartmd_sym.config import Config, ConfigError, with_overrides
@@ -52,9 +52,7 @@ from sartmd_sym.schema import ExcitationKind
 from sartmd_sym.runtime.simulate import (
     PI_KEYS,
     PI_STATS,
-    SUMMARY_BLOCKS,
     SUMMARY_UNITS,
-    coordinate_unit,
     model_info as _model_info,
     model_name,
     Plan,
@@ -62,6 +60,7 @@ from sartmd_sym.runtime.simulate import (
     blowup_message,
     prepare,
     reference_host,
+    summary_columns,
     summary_keys,
     uncontrolled,
 )
@@ -605,18 +604,18 @@ def _result_values(layout: tuple, stroke: int, hosts: np.ndarray, stats: np.ndar
     def host_stat(kind, stat):  # each row's host coordinate's statistic
         return stats[rows, np.array([where[f"{run_coords[c]}{kind}_{stat}"] for c in uniq])[inverse]]
 
+    # the summary: `Result.summary`'s own list (`summary_columns`) for each host among the rows
+    run_stroke = stroke if floors and info["STROKE"] >= 0 else info["STROKE"]
+    per_host = [summary_columns(model, {"COORDS": run_coords, "HOST": int(h), "STROKE": run_stroke}) for h in uniq]
     cols = []
-    for block, role in SUMMARY_BLOCKS:
-        index = info[role]
-        keys, factor = SUMMARY_UNITS[coordinate_unit(model, index)]
-        for _short, kind, _unit in keys:
-            for stat in ("max", "rms"):
-                if block == "primary":
-                    cols.append(factor * host_stat(kind, stat))
-                    continue
-                run_index = stroke if floors and index >= 0 else index
-                key = f"{run_coords[run_index]}{kind}_{stat}" if index >= 0 else None
-                cols.append(factor * stats[:, where[key]] if key in where else np.zeros(stats.shape[0]))
+    for j in range(len(per_host[0])):
+        col = np.zeros(stats.shape[0])
+        for u, spec in enumerate(per_host):
+            _block, _key, stat, factor = spec[j]
+            if stat is not None and stat in where:
+                sel = inverse == u
+                col[sel] = factor * stats[sel, where[stat]]
+        cols.append(col)
     # the PIs: each row's host over the same coordinate of its reference (`reference_host`)
     pairs, pair_of_row = np.unique(np.stack([ref_of_row, hosts], axis=1), axis=0, return_inverse=True)
     pair_of_row = pair_of_row.reshape(-1)
@@ -630,9 +629,7 @@ def _result_values(layout: tuple, stroke: int, hosts: np.ndarray, stats: np.ndar
         num = host_stat(kind, stat)
         per_pair = np.array([ref_stats[ref_names.index(f"{q}{kind}_{stat}")]
                              for ref_stats, ref_names, q in ref_cols])
-        den = per_pair[pair_of_row]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            cols.append(np.where(den != 0.0, num / np.where(den != 0.0, den, 1.0), math.nan))
+        cols.append(rules.performance_index(num, per_pair[pair_of_row]))
     for _name, key in floor_columns(floors):
         cols.append(FLOOR_FACTOR * stats[:, where[key]])
     return np.column_stack(cols)

@@ -38,9 +38,8 @@ import numba
 import numpy as np
 
 from sartmd_sym import config as _config
-from sartmd_sym import generated
+from sartmd_sym import generated, rules
 from sartmd_sym.config import Config, FixedTuner, StftTuner
-from sartmd_sym.constants import NO_LIMIT
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime.simulate import Plan, frozen_inputs, model_info, n_tuner_updates, off_tune_draws
@@ -115,10 +114,7 @@ def _field_ok(f, raw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             ok = np.isfinite(x) & (x == np.floor(x)) & (np.abs(x) <= 2.0**62)
         else:
             ok = np.isfinite(x) | (f.allow_inf & (x == np.inf))
-        if f.lo is not None:
-            ok &= (x > f.lo) if f.lo_open else (x >= f.lo)
-        if f.hi is not None:
-            ok &= (x < f.hi) if f.hi_open else (x <= f.hi)
+    ok &= rules.within_bounds(f, x)
     return ok, x
 
 
@@ -213,15 +209,14 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
     K = x_of("primary", "stiffness", np.full(rows, pr.stiffness))
     zeta_p = x_of("primary", "damping_ratio", None)
     c_given = x_of("primary", "damping", None)
-    with np.errstate(all="ignore"):
-        if c_given is not None:
-            Cp = c_given
-        elif pr.damping is not None:
-            Cp = np.full(rows, pr.damping)
-        else:
-            z = zeta_p if zeta_p is not None else np.full(rows, pr.damping_ratio or 0.0)
-            Cp = 2.0 * z * np.sqrt(K * M)
-        ok &= np.isfinite(K / M) & np.isfinite(Cp)
+    if c_given is not None:
+        Cp = c_given
+    elif pr.damping is not None:
+        Cp = np.full(rows, pr.damping)
+    else:
+        z = zeta_p if zeta_p is not None else np.full(rows, pr.damping_ratio or 0.0)
+        Cp = rules.damping_coefficient(z, K, M)
+    ok &= rules.ratio_finite(K, M) & np.isfinite(Cp)
     host = {"M_p": M, "K_p": K, "C_p": Cp}
 
     # the device's parameters (config._parse_absorber, _check_device_laws)
@@ -244,32 +239,28 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
                 params[f.symbol] = np.asarray(v, float) if isinstance(v, np.ndarray) else float(v)
         laws = generated.registry.LAWS[spec.kind]
         ends = (0.0, 0.0) if t is None else ab.tunable_range
+        scale = t.scale if t is not None and t.scale is not None and t.scale in params else None
+        d = rules.device_laws(laws, params, ends, scale)
+        for good in rules.laws_finite(d):
+            ok &= good
+        if t is not None:
+            ok &= rules.tunable_tunes(d)
+        m_ends = [np.broadcast_to(np.asarray(m, float), (rows,)) for m in d.masses]
         with np.errstate(all="ignore"):
-            m_ends = [np.broadcast_to(np.asarray(laws["mass"](s, params), float), (rows,)) for s in ends]
-            k_ends = [np.broadcast_to(np.asarray(laws["stiffness"](s, params), float), (rows,)) for s in ends]
-            for m in m_ends:
-                ok &= np.isfinite(m)
-            if t is not None and t.scale is not None and t.scale in params:
-                m0 = np.asarray(laws["mass"](0.0, params), float)
-                ok &= np.isfinite((m_ends[1] - m0) / (params[t.scale] * ends[1]) ** 2)
-            w = [k / m for k, m in zip(k_ends, m_ends)]
-            ok &= np.isfinite(w[0]) & np.isfinite(w[1])
-            if t is not None:
-                ok &= w[0] != w[1]
             if rule is not None:
                 if values[rule.coefficient] is not None:
                     c = np.broadcast_to(np.asarray(values[rule.coefficient], float), (rows,))
                 else:
                     mid = _config._tunable_mid(spec, ab.values)
                     mid = 0.0 if mid is None else mid
-                    c = 2.0 * np.asarray(values[rule.ratio], float) * np.sqrt(
-                        np.asarray(laws["stiffness"](mid, params), float)
-                        * np.asarray(laws["mass"](mid, params), float))
+                    c = rules.damping_coefficient(np.asarray(values[rule.ratio], float),
+                                                  np.asarray(laws["stiffness"](mid, params), float),
+                                                  np.asarray(laws["mass"](mid, params), float))
                     c = np.broadcast_to(c, (rows,))
                 ok &= np.isfinite(c)
                 params[rule.symbol] = c
             m_hi = np.maximum(m_ends[0], m_ends[1])
-            ok &= m_hi <= _config._MAX_MASS_RATIO * M  # config._check_derived
+            ok &= rules.mass_ratio_ok(m_hi, M)  # config._check_derived
             # the resources (`resources.resources`: the tunable frozen at `linear.default_beta`)
             m_phys = sum((np.asarray(values[k], float) if isinstance(values[k], np.ndarray)
                           else float(values[k] or 0.0)) for k in ("mass", "m_case") if k in values)
@@ -307,19 +298,19 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
         act = tmpl.actuator
         if ("actuator", "time_constant") in vals:
             CP["tau"] = vals[("actuator", "time_constant")]
-            ok &= vals[("actuator", "time_constant")] >= sim.dt
+            ok &= rules.lag_resolved(vals[("actuator", "time_constant")], sim.dt)
         if ("actuator", "bandwidth") in vals:
             CP["bandwidth"] = vals[("actuator", "bandwidth")]
-            ok &= vals[("actuator", "bandwidth")] * sim.dt <= 2.0
+            ok &= rules.follower_resolved(vals[("actuator", "bandwidth")], sim.dt)
         for key, field in (("rate_max", "rate"), ("force_max", "force_max"), ("power_max", "power_max")):
             if ("actuator", key) in vals:
                 x = vals[("actuator", key)]
-                CP[field] = np.where(np.isfinite(x), x, NO_LIMIT)
+                CP[field] = rules.actuator_limit(x)
         tuner = tmpl.tuner
         if isinstance(tuner, FixedTuner):
             if ("tuner", "value") in vals:
                 x = vals[("tuner", "value")]
-                ok &= (lo <= x) & (x <= hi)
+                ok &= rules.in_range(x, lo, hi)
                 CP["s_fixed"] = x
                 if act.initial is None:
                     CP["s0"] = x
@@ -329,7 +320,7 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
                     pl = dataclasses.replace(plan, p=P[i], cp=CP[i])
                     CP["s0"][i] = _ideal_s0(tmpl, pl)
         elif act.initial is None:
-            CP["s0"] = np.where(CP["w_at_lo"] <= CP["w_at_hi"], lo, hi)
+            CP["s0"] = rules.first_command(CP["w_at_lo"], CP["w_at_hi"], lo, hi)
     # RK4's time-step limit (config.check_time_step with prepare's stiffest mode)
     tunables = [ab.tunable_range[0], ab.tunable_range[1]] if t is not None else [None]
     worst = np.zeros(rows)
@@ -338,8 +329,8 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
         A = _matrices(module, P, u, info, s)
         with np.errstate(all="ignore"):
             worst = np.maximum(worst, np.max(np.abs(np.linalg.eigvals(A)), axis=1))
-    limit = _config.RK4_REAL_AXIS_LIMIT * _config.RK4_SAFETY
-    ok &= np.isfinite(worst) & (worst * sim.dt <= limit * (1.0 - 1e-12))
+    # a margin of 1e-12: the eigenvalues here are the columns' own computation, not prepare's
+    ok &= rules.rk4_step_ok(worst, sim.dt, rules.RK4_LIMIT * (1.0 - 1e-12))
 
     # off-tuning draws (runtime.simulate.prepare)
     noise = np.zeros((rows, plan.noise.shape[0]))
@@ -348,7 +339,7 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
     if ("tuner", "off_tune") in vals or ("tuner", "seed") in vals:
         tuner = tmpl.tuner
         n_updates = n_tuner_updates(tuner, plan.n_steps, int(plan.cp["sample_every"]))
-        period = float(plan.cp["sample_every"]) * sim.dt * (int(plan.cp["hop"]) if tuner.kind == "stft" else 1)
+        period = rules.tuner_period(tuner.kind, float(plan.cp["sample_every"]), sim.dt, int(plan.cp["hop"]))
         off = x_of("tuner", "off_tune", np.full(rows, tuner.off_tune))
         seed = x_of("tuner", "seed", np.full(rows, tuner.seed))
         draws = [None] * rows

@@ -29,16 +29,12 @@ Rules that depend on the kinds:
   keys that do not apply to ``tuner.kind`` are errors (``with_overrides`` deletes a key when given
   the value ``None``).
 
-Cross-field checks are code (`_check_*` below): the tunable range is increasing, ``nfft >=
-window``, ``simulation.dt`` divides the tuner's sample period ``1 / tuner.sample_rate`` (to within
-1e-9 relative) and ``simulation.t_end``, a run has at most ``10**9`` steps, every forcing frequency
-reached (harmonic ``frequency``; start-up ``ramp_rate * min(t_acc, t_end)`` and ``f_max``) is at
-most the step grid's Nyquist frequency ``1 / (2 dt)``, the tuner band is below the controller's
-Nyquist frequency and holds a DFT bin, and the derived quantities the runtime divides by or
-squares (``K/M``, ``c``, the device's effective mass over its tunable range, its mass per unit
-input squared) are finite, the effective mass at most ``1e9`` times the primary mass (beyond that
-the 2-DOF mass matrix, written in the stroke coordinate, loses its determinant to rounding). A
-force record shorter than the run is allowed: the force is 0 after its last sample.
+Each key's meaning, unit, bounds, choices and default are its declaration's (`FIELD_DOCS`,
+`schema.render_doc`); the section dataclasses are built from the same declarations
+(`section_fields`). Checks across fields and sections are code (`_check_*`, `_cross_checks`),
+their numerical rules (a damping coefficient, a device's laws finite over its tunable range, the
+mass ratio, the actuator's resolution by the step, RK4's step limit, a value in the tunable range)
+are the broadcasting functions of `sartmd_sym.rules`, which the batch applies to whole columns.
 The integrator-stability check of ``dt`` against the stiffest mode needs the equations of motion
 and is provided as the hook `check_time_step`.
 
@@ -65,7 +61,9 @@ from typing import Any
 
 import numpy as np
 
+from sartmd_sym import rules
 from sartmd_sym.constants import G
+from sartmd_sym.rules import RK4_REAL_AXIS_LIMIT, RK4_SAFETY
 from sartmd_sym.generated import registry
 from sartmd_sym.schema import (
     REQUIRED,
@@ -119,13 +117,6 @@ __all__ = [
     "actuator_for",
 ]
 
-#: Real-axis stability limit of the classical 4th-order Runge-Kutta method:
-#: ``|lambda| * dt <= 2.785`` for real negative eigenvalues ``lambda`` (-).
-RK4_REAL_AXIS_LIMIT = 2.785
-#: The one safety factor on `RK4_REAL_AXIS_LIMIT` (-): `check_time_step` refuses
-#: ``omega_max * dt > RK4_REAL_AXIS_LIMIT * RK4_SAFETY`` (= 2.089), leaving a margin for the
-#: damping's and the moving input's shift of the eigenvalues off the real axis.
-RK4_SAFETY = 0.75
 #: Relative widening of the device's achievable band for the default ``tuner.band`` (-): the
 #: default is ``[f_lo / (1 + BAND_MARGIN), f_hi * (1 + BAND_MARGIN)]``, ``f_hi`` clipped to the
 #: controller's Nyquist frequency ``tuner.sample_rate / 2``.
@@ -144,7 +135,6 @@ _FLOOR_REFERENCED_TEXT = ("absorber.kind " + " or ".join(repr(k) for k in _FLOOR
 _INT_MAX = 2**63 - 1
 _REL_TOL = 1e-9
 _MAX_STEPS = 10**9  # integrator steps per run
-_MAX_MASS_RATIO = 1e9  # absorber effective mass / primary mass
 _SECTIONS = ("primary", "structure", "absorber", "tuner", "actuator", "excitation", "simulation")
 _DERIVED = ("excitation.samples",)  # dataclass attributes a document cannot set
 
@@ -718,7 +708,7 @@ class PrimaryConfig:
         if self.damping is not None:
             return self.damping
         zeta = self.damping_ratio if self.damping_ratio is not None else 0.0
-        return 2.0 * zeta * math.sqrt(self.stiffness * self.mass)
+        return rules.damping_coefficient(zeta, self.stiffness, self.mass)
 
     @property
     def omega_n(self) -> float:
@@ -1137,9 +1127,7 @@ class _Section:
         return x
 
     def _bounds(self, key: str, fld: Field, x: float) -> None:
-        lo_ok = fld.lo is None or (x > fld.lo if fld.lo_open else x >= fld.lo)
-        hi_ok = fld.hi is None or (x < fld.hi if fld.hi_open else x <= fld.hi)
-        if lo_ok and hi_ok:
+        if rules.within_bounds(fld, x):
             return
         text = fld.bounds_text().replace(f" {fld.name} ", f" {key} ")
         what = "an integer " if fld.type == "int" else ""
@@ -1220,8 +1208,7 @@ class _Section:
             x = float(item)
             if not math.isfinite(x):
                 raise self.error(key, f"element {i + 1} must be a finite number (got {x})")
-            lo_ok = fld.lo is None or (x > fld.lo if fld.lo_open else x >= fld.lo)
-            if not lo_ok:
+            if not rules.within_bounds(fld, x):
                 raise self.error(key, f"element {i + 1} must be {fld.bounds_text()} (got {_num(x)})")
             out.append(x)
         return tuple(out)
@@ -1433,7 +1420,8 @@ def _parse_absorber(s: _Section) -> NoAbsorber | DeviceConfig:
             mid = _tunable_mid(spec, values)
             mid = 0.0 if mid is None else mid  # a passive device: any input
             law = registry.LAWS[kind]
-            c = _finite(lambda: 2.0 * values[rule.ratio] * math.sqrt(law["stiffness"](mid, params) * law["mass"](mid, params)))
+            c = _finite(lambda: rules.damping_coefficient(values[rule.ratio], law["stiffness"](mid, params),
+                                                          law["mass"](mid, params)))
             _require(math.isfinite(c), s.f(rule.ratio),
                      f"the damping coefficient 2 zeta sqrt(k Mbar_ref) is not finite; give absorber.{rule.coefficient}")
         params[rule.symbol] = c
@@ -1521,34 +1509,32 @@ def _check_device_laws(spec: DeviceSpec, values: Mapping[str, Any], params: dict
     t = spec.tunable
     ends = (0.0, 0.0) if t is None else (float(values[t.range_keys[0]]), float(values[t.range_keys[1]]))
     symbols = [f for f in spec.fields if f.symbol and f.symbol in params]
+    scale = t.scale if t is not None and t.scale is not None and t.scale in params else None
 
-    def masses(p: Mapping[str, float]) -> list[float]:
-        return [_finite(lambda s=s: laws["mass"](s, p)) for s in ends]
+    def check(p: Mapping[str, float]) -> tuple:
+        d = rules.device_laws(laws, p, ends, scale)
+        return d, rules.laws_finite(d)
 
-    m = masses(params)
-    if not all(math.isfinite(x) for x in m):
-        culprit = next((f for f in symbols if all(map(math.isfinite, masses({**params, f.symbol: 1.0})))),
-                       None)
+    d, (masses_ok, per_input_ok, w_ok) = check(params)
+    m = d.masses
+    if not masses_ok:
+        culprit = next((f for f in symbols if check({**params, f.symbol: 1.0})[1][0]), None)
         name = culprit.name if culprit is not None else _mass_key(spec)
         raise ConfigError(f"absorber.{name}", f"the effective mass Mbar over the tunable range overflows "
                                               f"(absorber.{name} = {_num(values[name])})")
-    if t is not None and t.scale is not None and t.scale in params:
-        scale_key = _symbol_field(spec, t.scale)
-        per_input = _finite(lambda: (m[1] - laws["mass"](0.0, params)) / (params[t.scale] * ends[1]) ** 2)
-        _require(math.isfinite(per_input), f"absorber.{scale_key}",
+    if scale is not None:
+        scale_key = _symbol_field(spec, scale)
+        _require(per_input_ok, f"absorber.{scale_key}",
                  f"the effective mass per unit {t.input} squared is not a finite number "
                  f"(absorber.{scale_key} = {_num(values[scale_key])} {_unit_of(spec, scale_key)})")
     stiff_key = (spec.damping.stiffness if spec.damping is not None else None) or "stiffness"
     if stiff_key not in values and t is not None:
         stiff_key = t.range_keys[0]
-    w = [_finite(lambda s=s: laws["stiffness"](s, params) / laws["mass"](s, params)) for s in ends]
-    _require(all(math.isfinite(x) for x in w), f"absorber.{stiff_key}",
+    _require(w_ok, f"absorber.{stiff_key}",
              f"absorber.{stiff_key} / effective mass = {_num(values.get(stiff_key, math.nan))} / {_num(min(m))} overflows")
-    if t is not None and w[0] == w[1]:
+    if t is not None and not rules.tunable_tunes(d):
         for f in symbols:
-            p = {**params, f.symbol: 1.0}
-            if _finite(lambda: laws["stiffness"](ends[0], p) / laws["mass"](ends[0], p)) != \
-                    _finite(lambda: laws["stiffness"](ends[1], p) / laws["mass"](ends[1], p)):
+            if rules.tunable_tunes(rules.device_laws(laws, {**params, f.symbol: 1.0}, ends)):
                 v = values[f.name]
                 what = "must be nonzero" if v == 0 else "is too small"
                 raise ConfigError(f"absorber.{f.name}", f"{what} (got {_num(v)}): with it, {t.name} does not "
@@ -1649,7 +1635,7 @@ def _in_range(fld: str, value: float | None, absorber: NoAbsorber | DeviceConfig
     if value is None or r is None:
         return
     lo_key, hi_key = absorber.spec.tunable.range_keys
-    _require(r[0] <= value <= r[1], fld,
+    _require(rules.in_range(value, r[0], r[1]), fld,
              f"must lie in [absorber.{lo_key}, absorber.{hi_key}] = [{_num(r[0])}, {_num(r[1])}] (got {_num(value)})")
 
 
@@ -1949,13 +1935,13 @@ def _cross_checks(cfg: Config) -> None:
         )
     if ac is not None and ac.order == 1:
         _require(
-            ac.time_constant >= dt,
+            rules.lag_resolved(ac.time_constant, dt),
             "actuator.time_constant",
             f"must be >= simulation.dt = {_num(dt)} s so the integrator resolves the lag (got {_num(ac.time_constant)})",
         )
     if ac is not None and ac.order == 2:
         _require(
-            ac.bandwidth * dt <= 2.0,
+            rules.follower_resolved(ac.bandwidth, dt),
             "actuator.bandwidth",
             f"must be <= 2 / simulation.dt = {_num(2.0 / dt)} rad/s so the integrator resolves the follower "
             f"(its equivalent lag 2 / bandwidth at least dt; got {_num(ac.bandwidth)})",
@@ -1999,7 +1985,7 @@ def _check_derived(cfg: Config) -> None:
     the device's own laws were checked when it was read (`_check_device_laws`)."""
     pr, ab = cfg.primary, cfg.absorber
     _require(
-        math.isfinite(_finite(lambda: pr.stiffness / pr.mass)),
+        rules.ratio_finite(pr.stiffness, pr.mass),
         "primary.stiffness",
         f"primary.stiffness / primary.mass = {_num(pr.stiffness)} / {_num(pr.mass)} overflows",
     )
@@ -2014,9 +2000,9 @@ def _check_derived(cfg: Config) -> None:
     m_hi = max(ab.effective_mass(r[0]), ab.effective_mass(r[1]))
     key = _mass_key(ab.spec)
     _require(
-        m_hi <= _MAX_MASS_RATIO * pr.mass,
+        rules.mass_ratio_ok(m_hi, pr.mass),
         f"absorber.{key}",
-        f"the effective mass Mbar = {_num(m_hi)} kg is more than {_MAX_MASS_RATIO:.0e} times primary.mass = "
+        f"the effective mass Mbar = {_num(m_hi)} kg is more than {rules.MAX_MASS_RATIO:.0e} times primary.mass = "
         f"{_num(pr.mass)} kg (the mass matrix's determinant would be lost to rounding)",
     )
 
@@ -2323,7 +2309,7 @@ def check_time_step(cfg: Config, omega_max: float, limit: float | None = None) -
     if not (math.isfinite(lim) and lim > 0.0):
         raise ValueError(f"limit must be a finite number > 0 (got {limit!r})")
     dt = cfg.simulation.dt
-    if omega * dt > lim:
+    if not rules.rk4_step_ok(omega, dt, lim):
         raise ConfigError(
             "simulation.dt",
             f"dt = {_num(dt)} s is too large for the stiffest mode omega_max = {_num(omega)} rad/s: "

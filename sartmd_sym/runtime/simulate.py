@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sartmd_sym import generated
-from sartmd_sym.constants import limit_or_none
+from sartmd_sym import rules
 from sartmd_sym.config import Config, ConfigError, NoAbsorber, check_time_step
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import frame as fr
@@ -321,9 +321,9 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
             cp["bandwidth"] = act.bandwidth
         else:
             cp["tau"] = act.time_constant
-        cp["rate"] = limit_or_none(act.rate_max)
-        cp["force_max"] = limit_or_none(act.force_max)
-        cp["power_max"] = limit_or_none(act.power_max)
+        cp["rate"] = rules.actuator_limit(act.rate_max)
+        cp["force_max"] = rules.actuator_limit(act.force_max)
+        cp["power_max"] = rules.actuator_limit(act.power_max)
         cp["tuner"] = TUNER_KINDS[tuner.kind]
         cp["sample_every"] = cfg.steps_per_sample or 1
         if tuner.kind == "fixed":
@@ -333,7 +333,7 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
             f0 = exc.frequency_hz(0.0, kind, e)
             s0 = float(core.tune_at(int(cp["model"][()]), f0 if f0 == f0 and f0 > 0 else 0.0, p, cp[()]))
         else:
-            s0 = lo if cp["w_at_lo"] <= cp["w_at_hi"] else hi  # no estimate yet: lowest frequency
+            s0 = rules.first_command(float(cp["w_at_lo"]), float(cp["w_at_hi"]), lo, hi)  # no estimate yet
         if act.initial is not None:
             s0 = act.initial
         cp["s0"] = s0
@@ -353,7 +353,7 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
             cp["interpolate"] = 1 if tuner.interpolate else 0
         if tuner.kind != "fixed" and tuner.off_tune:
             n_updates = n_tuner_updates(tuner, n_steps, int(cp["sample_every"]))
-            period = float(cp["sample_every"]) * sim.dt * (int(cp["hop"]) if tuner.kind == "stft" else 1)
+            period = rules.tuner_period(tuner.kind, float(cp["sample_every"]), sim.dt, int(cp["hop"]))
             noise = off_tune_draws(tuner, n_updates, period)
         tunables = [lo, hi]
     if where is None:
@@ -488,15 +488,30 @@ class Result:
     def summary(self) -> dict:
         """``{"primary": S, "absorber": S}`` in the paper's units (cm, cm/s, cm/s²): the host's
         coordinate and the device's stroke (zeros for a model without one); a stroke that is an
-        angle (the pendulum's θ) in rad, rad/s, rad/s² (keys ``x_max_rad``, ...: `summary_keys`)."""
-        info = self.roles
-        own = model_info(self.model) if self.model else {"HOST": 0, "STROKE": 1}
-        out = {}
-        for block, role in SUMMARY_BLOCKS:
-            index = info[role]
-            out[block] = _block(self.stats, info["COORDS"][index] if index >= 0 else None,
-                                coordinate_unit(self.model, own[role]))
+        angle (the pendulum's θ) in rad, rad/s, rad/s² (keys ``x_max_rad``, ...: `summary_keys`).
+        Its values are `summary_columns` of the run's roles."""
+        out: dict = {block: {} for block, _ in SUMMARY_BLOCKS}
+        for block, key, stat, factor in summary_columns(self.model, self.roles):
+            out[block][key] = factor * self.stats[stat] if stat is not None and stat in self.stats else 0.0
         return out
+
+
+def summary_columns(model: str, roles: dict) -> tuple:
+    """What every value of ``Result.summary`` is, in its order: ``(block, key, statistic, factor)``,
+    the value ``factor * stats[statistic]`` (0 when the statistic is None or absent) — the host's
+    (``roles["HOST"]``) and the stroke's (``roles["STROKE"]``, -1: none) coordinate among
+    ``roles["COORDS"]``, in the units of the generated ``model``'s host and stroke. The batch
+    (`batch._result_values`) reads the same list, column-wise."""
+    own = model_info(model) if model else {"HOST": 0, "STROKE": 1}
+    out = []
+    for block, role in SUMMARY_BLOCKS:
+        index = roles[role]
+        q = roles["COORDS"][index] if index >= 0 else None
+        keys, factor = SUMMARY_UNITS[coordinate_unit(model, own[role])]
+        for short, kind, unit_name in keys:
+            for stat in ("max", "rms"):
+                out.append((block, f"{short}_{stat}_{unit_name}", f"{q}{kind}_{stat}" if q else None, factor))
+    return tuple(out)
 
 
 def _call_core(plan: Plan, hist, stats, info):
@@ -610,5 +625,5 @@ def performance_indices(controlled: Result, reference: Result) -> dict:
     out = {}
     for key, (kind, stat) in zip(PI_KEYS, PI_STATS):
         num, den = controlled.stats[f"{host}{kind}_{stat}"], reference.stats[f"{ref_host}{kind}_{stat}"]
-        out[key] = num / den if den != 0.0 else math.nan
+        out[key] = rules.performance_index(num, den)
     return out
