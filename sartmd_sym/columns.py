@@ -22,9 +22,9 @@ tunable changing its frequency, the damping coefficient, the mass ratio, the fix
 tunable range, the actuator's lag at least dt (its bandwidth at most 2/dt), and RK4's time-step limit on every design's state
 matrices. A row that fails (or that a check cannot clear) goes through the scalar path, which
 raises its one-line ``row N: field: message`` error or, if it is valid after all, gives its plan.
-The arrays are computed with the same floating-point operations in the same order as
-``config`` and ``prepare``, so a row's numbers are bit-identical to its scalar run; so are the
-rows' resources (`RESOURCE_COLUMNS`: mass, inertance and their ratios, as `resources.resources`
+Every rule is the function the scalar path calls (`sartmd_sym.rules`, broadcasting over the
+columns; `runtime.simulate.ideal_first_command`), so a row's numbers are bit-identical to its
+scalar run; so are the rows' resources (`RESOURCE_COLUMNS`: mass, inertance and their ratios, as `resources.resources`
 gives them for the row's own configuration).
 """
 
@@ -42,7 +42,8 @@ from sartmd_sym import generated, rules
 from sartmd_sym.config import Config, FixedTuner, StftTuner
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import integrator as core
-from sartmd_sym.runtime.simulate import Plan, frozen_inputs, model_info, n_tuner_updates, off_tune_draws
+from sartmd_sym.runtime.simulate import (Plan, frozen_inputs, ideal_first_command, model_info, n_tuner_updates,
+                                        off_tune_draws)
 
 __all__ = ["numeric_role", "ColumnPlan", "column_plan", "RESOURCE_COLUMNS", "resource_values"]
 
@@ -317,8 +318,7 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
         elif tuner.kind == "ideal":
             if vals and act.initial is None:
                 for i in range(rows):  # the tuning law at the first frequency, per design
-                    pl = dataclasses.replace(plan, p=P[i], cp=CP[i])
-                    CP["s0"][i] = _ideal_s0(tmpl, pl)
+                    CP["s0"][i] = ideal_first_command(CP[i], plan.e, P[i])
         elif act.initial is None:
             CP["s0"] = rules.first_command(CP["w_at_lo"], CP["w_at_hi"], lo, hi)
     # RK4's time-step limit (config.check_time_step with prepare's stiffest mode)
@@ -358,14 +358,6 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
                 n_noise[i] = d.shape[0]
     primaries = _primaries(pr, vals, rows)
     return ColumnPlan(name, ok, P, CP, noise, n_noise, primaries, res)
-
-
-def _ideal_s0(tmpl: Config, plan: Plan) -> float:
-    from sartmd_sym.runtime import excitation as exc
-
-    f0 = exc.frequency_hz(0.0, int(plan.cp["exc"]), plan.e)
-    return float(core.tune_at(int(plan.cp["model"]), f0 if f0 == f0 and f0 > 0 else 0.0, plan.p,
-                              plan.cp[()]))
 
 
 def _matrices(module, P, u, info, s):

@@ -252,6 +252,14 @@ def off_tune_draws(tuner, n_updates: int, period: float) -> np.ndarray:
     raise ValueError(f"tuner.off_tune_model: unknown model {model!r}")
 
 
+def ideal_first_command(cp, e: np.ndarray, p: np.ndarray) -> float:
+    """The ideal tuner's first command: the tuning law (``integrator.tune_at``) at the forcing
+    frequency at t = 0 (0 where none or not positive), for the control record ``cp``, the
+    packed excitation ``e`` and the parameters ``p`` (`prepare` and the batch's columns)."""
+    f0 = exc.frequency_hz(0.0, int(cp["exc"]), e)
+    return float(core.tune_at(int(cp["model"]), f0 if f0 == f0 and f0 > 0 else 0.0, p, cp[()]))
+
+
 def prepare(cfg: Config, stride: int = 1) -> Plan:
     """Validate what needs the equations (the time step) and build the run's arrays.
 
@@ -330,8 +338,7 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
             cp["s_fixed"] = tuner.value
             s0 = tuner.value
         elif tuner.kind == "ideal":
-            f0 = exc.frequency_hz(0.0, kind, e)
-            s0 = float(core.tune_at(int(cp["model"][()]), f0 if f0 == f0 and f0 > 0 else 0.0, p, cp[()]))
+            s0 = ideal_first_command(cp, e, p)
         else:
             s0 = rules.first_command(float(cp["w_at_lo"]), float(cp["w_at_hi"]), lo, hi)  # no estimate yet
         if act.initial is not None:
