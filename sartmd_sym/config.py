@@ -1,7 +1,7 @@
 """Configuration layer: the TOML schema, declared once, its validation and derived quantities.
 
-A run is described by a TOML file (SI units throughout) with the sections ``[primary]``,
-``[absorber]``, ``[tuner]``, ``[actuator]``, ``[excitation]`` and ``[simulation]``. Every key is
+A run is described by a TOML file (SI units throughout) with the sections ``[primary]`` (or
+``[structure]``), ``[absorber]``, ``[tuner]``, ``[actuator]``, ``[excitation]`` and ``[simulation]``. Every key is
 declared once, as a :class:`sartmd_sym.schema.Field`: the sections other than the absorber's
 device keys in `FIELDS` below, the device keys in each device's module
 (``derivations/devices/<kind>.py``, copied into ``generated/registry.py`` as
@@ -95,6 +95,7 @@ __all__ = [
     "Tuner",
     "FIELDS",
     "FIELD_DOCS",
+    "section_fields",
     "BAND_MARGIN",
     "RK4_REAL_AXIS_LIMIT",
     "RK4_SAFETY",
@@ -1267,15 +1268,20 @@ def _check_keys(name: str, table: Mapping[str, Any]) -> None:
 
 def _fields(section: str) -> Mapping[str, Field]:
     """The table's own fields of ``section`` by name (not the device fields)."""
-    return types.MappingProxyType({f.name: f for f in FIELDS if f.section == section})
+    return types.MappingProxyType({f.name: f for f in section_fields(section)})
 
 
 def _check_damping_given(s: _Section, rule: DampingRule, fields: Mapping[str, Field],
                          values: Mapping[str, Any]) -> None:
     """A damping rule needs its ratio or its coefficient."""
     if values.get(rule.ratio) is None and values.get(rule.coefficient) is None:
-        u_r, u_c = fields[rule.ratio].unit, fields[rule.coefficient].unit.replace("*", " ")
-        raise s.error(rule.ratio, f"missing: give {rule.ratio} ({u_r}) or {rule.coefficient} ({u_c}) in [{s.name}]")
+        raise s.error(rule.ratio, f"missing: give {_named(fields[rule.ratio])} or {_named(fields[rule.coefficient])} "
+                                  f"in [{s.name}]")
+
+
+def _named(f: Field) -> str:
+    """A field's key with its unit, as messages name it: ``storey_damping (N s/m)``."""
+    return f"{f.name} {f.doc_suffix().split(';')[0]}"
 
 
 def _tunable_mid(spec: DeviceSpec, values: Mapping[str, Any]) -> float | None:
@@ -1316,8 +1322,9 @@ def _parse_structure(s: _Section) -> tuple[PrimaryConfig, StructureConfig | None
              f"must have one entry per storey, as structure.masses ({n}) (got {len(stiffnesses)})")
     c, z = s.read(fs["storey_damping"]), s.read(fs["damping_ratios"])
     if (c is None) == (z is None):
-        raise s.error("storey_damping", "give exactly one of storey_damping (N s/m) and damping_ratios (-) "
-                                        f"in [structure] (got {'both' if c is not None else 'neither'})")
+        raise s.error("storey_damping", f"give exactly one of {_named(fs['storey_damping'])} and "
+                                        f"{_named(fs['damping_ratios'])} in [structure] "
+                                        f"(got {'both' if c is not None else 'neither'})")
     if c is not None:
         _require(len(c) == n, s.f("storey_damping"),
                  f"must have one entry per storey, as structure.masses ({n}) (got {len(c)})")
