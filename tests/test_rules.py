@@ -99,7 +99,8 @@ def test_the_rules_are_written_once():
     cfg = (ROOT / "config.py").read_text()
     sim = (ROOT / "runtime" / "simulate.py").read_text()
     batch = (ROOT / "batch.py").read_text()
-    for src in (cols, cfg, sim, batch):
+    sweep = (ROOT / "sweep.py").read_text()
+    for src in (cols, cfg, sim, batch, sweep):
         assert "2.0 * zeta * math.sqrt" not in src and "2.0 * z * np.sqrt" not in src
         assert "* dt <= 2.0" not in src and "_MAX_MASS_RATIO" not in src
         assert "get_close_matches" not in src
@@ -117,3 +118,23 @@ def test_the_rules_are_written_once():
     for name in ("first_command", "tuner_period", "actuator_limit", "performance_index"):
         assert f"rules.{name}(" in sim, name
     assert "rules.performance_index(" in batch and "summary_columns(" in batch
+
+
+def test_one_did_you_mean():
+    """schema.did_you_mean is the one hint: config's keys, sections and overrides, the batch's
+    axes and the sweep file's keys all give it."""
+    from sartmd_sym import batch, sweep
+    from sartmd_sym.schema import did_you_mean
+
+    assert did_you_mean("mas", ("mass", "stiffness")) == " (did you mean 'mass'?)"
+    assert did_you_mean("primry", ("primary",), quote="[") == " (did you mean [primary]?)"
+    assert did_you_mean("zzz", ("mass",)) == "" and did_you_mean("zzz", ("mass",), otherwise=" (x)") == " (x)"
+    assert C.did_you_mean is did_you_mean and sweep.did_you_mean is did_you_mean
+    with pytest.raises(C.ConfigError, match=r"did you mean 'mass'\?"):
+        C.config_from_dict({**C.paper_case_dict(), "primary": {"mas": 1.0}})
+    with pytest.raises(C.ConfigError, match=r"did you mean 'absorber.gear_ratio'\?"):
+        C.with_overrides(C.config_from_dict(C.paper_case_dict()), {"absorber.gear_rati": 3.0})
+    with pytest.raises(C.ConfigError, match=r"did you mean 'absorber.gear_ratio'\?"):
+        batch.designs_from_axes({"absorber.gear_rati": [2.0, 3.0]})
+    assert sweep._hint("chunk_row", ("chunk_rows", "axes")) == " (did you mean 'chunk_rows'?)"
+    assert sweep._hint("zzz", ("chunk_rows", "axes")) == " (expected one of chunk_rows, axes)"
