@@ -110,11 +110,11 @@ def _field_ok(f, raw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if raw.dtype.kind not in "iuf":
         return np.zeros(raw.shape, bool), np.zeros(raw.shape)
     x = raw.astype(np.float64)
-    with np.errstate(invalid="ignore"):
-        if f.type == "int":
-            ok = np.isfinite(x) & (x == np.floor(x)) & (np.abs(x) <= 2.0**62)
-        else:
-            ok = np.isfinite(x) | (f.allow_inf & (x == np.inf))
+    if f.type == "int":  # |x| <= 2**62: an int64 for sure (the scalar path allows 2**63 - 1)
+        with np.errstate(invalid="ignore"):
+            ok = rules.integral_ok(x) & (np.abs(x) <= 2.0**62)
+    else:
+        ok = rules.number_ok(x, f.allow_inf)
     ok &= rules.within_bounds(f, x)
     return ok, x
 

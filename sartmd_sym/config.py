@@ -1142,10 +1142,8 @@ class _Section:
             x = float(value)
         except (TypeError, ValueError, OverflowError, ArithmeticError):
             raise self.error(key, f"number out of range (got {_safe_repr(value)})") from None
-        what = "a finite number or inf" if allow_inf else "a finite number"
-        if math.isnan(x):
-            raise self.error(key, f"must be {what} (got nan)")
-        if math.isinf(x) and not (allow_inf and x > 0):
+        if not rules.number_ok(x, allow_inf):
+            what = "a finite number or inf" if allow_inf else "a finite number"
             raise self.error(key, f"must be {what} (got {x})")
         return x
 
@@ -1159,7 +1157,7 @@ class _Section:
                 x = float(value)
             except (TypeError, ValueError, OverflowError, ArithmeticError):
                 raise self.error(key, f"must be an integer (got {_safe_repr(value)})") from None
-            if not math.isfinite(x) or not x.is_integer():
+            if not rules.integral_ok(x):
                 raise self.error(key, f"must be an integer (got {_num(x) if math.isfinite(x) else x})")
             n = int(x)
         if abs(n) > _INT_MAX:

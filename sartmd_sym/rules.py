@@ -27,6 +27,8 @@ __all__ = [
     "RK4_REAL_AXIS_LIMIT",
     "RK4_SAFETY",
     "RK4_LIMIT",
+    "number_ok",
+    "integral_ok",
     "within_bounds",
     "damping_coefficient",
     "ratio_finite",
@@ -78,6 +80,19 @@ def _safe(compute: Callable[[], Any]) -> Any:
 
 def _sqrt(x: Any) -> Any:
     return math.sqrt(x) if isinstance(x, float) else np.sqrt(x)
+
+
+def number_ok(x: Any, allow_inf: bool = False) -> Any:
+    """Whether ``x`` is a value a float field takes: finite, or ``+inf`` where the field allows it
+    (``Field.allow_inf``: a limit that does not limit)."""
+    with np.errstate(invalid="ignore"):
+        return _scalar(np.isfinite(x) | (allow_inf & np.equal(x, math.inf)))
+
+
+def integral_ok(x: Any) -> Any:
+    """Whether the number ``x`` is an integer value (finite, no fractional part)."""
+    with np.errstate(invalid="ignore"):
+        return _scalar(np.isfinite(x) & np.equal(x, np.floor(x)))
 
 
 def within_bounds(f, x: Any) -> Any:

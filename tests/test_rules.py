@@ -46,6 +46,20 @@ def test_bounds_are_the_fields():
     assert rules.within_bounds(C._fields("tuner")["band"], -5.0) is True  # no declared bounds
 
 
+def test_number_and_integer_values():
+    x = np.array([1.0, np.inf, -np.inf, np.nan, 2.5])
+    assert rules.number_ok(x, True).tolist() == [True, True, False, False, True]
+    assert rules.number_ok(x).tolist() == [True, False, False, False, True]
+    assert [rules.number_ok(float(v), True) for v in x] == [True, True, False, False, True]
+    assert rules.integral_ok(x).tolist() == [True, False, False, False, False]
+    assert rules.integral_ok(8.0) is True and rules.integral_ok(8.5) is False
+    for value, text in ((math.nan, "must be a finite number (got nan)"), (-math.inf, "(got -inf)")):
+        with pytest.raises(C.ConfigError, match=re.escape(text)):
+            C.with_overrides(C.config_from_dict(C.paper_case_dict()), {"primary.mass": value})
+    with pytest.raises(C.ConfigError, match=re.escape("tuner.window: must be an integer (got 8.5)")):
+        C.with_overrides(C.config_from_dict(C.paper_case_dict()), {"tuner.window": 8.5})
+
+
 def test_comparisons_float_and_column():
     lo, hi = 0.3, 0.7
     x = np.array([0.2, 0.3, 0.5, 0.7, 0.8, np.nan])
@@ -107,7 +121,8 @@ def test_the_rules_are_written_once():
         assert not re.search(r"if tuner\.kind == .stft. else 1\)", src)
     assert "np.where(np.isfinite(x), x, NO_LIMIT)" not in cols
     assert "f0 if f0 == f0" not in cols and "_ideal_s0" not in cols
-    assert "(x > f.lo) if f.lo_open" not in cols
+    assert "(x > f.lo) if f.lo_open" not in cols and "x == np.floor(x)" not in cols
+    assert "math.isnan(x)" not in cfg and "x.is_integer()" not in cfg
     assert "np.where(den != 0.0" not in batch and "SUMMARY_BLOCKS" not in batch
     for name in ("damping_coefficient", "device_laws", "mass_ratio_ok", "in_range", "lag_resolved",
                  "follower_resolved", "rk4_step_ok", "first_command", "within_bounds"):
