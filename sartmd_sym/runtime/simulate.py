@@ -429,11 +429,10 @@ def coordinate_unit(model: str, index: int) -> str:
 def summary_keys(model: str = "") -> dict:
     """``{block: (keys, factor)}`` of ``Result.summary()`` for the generated ``model``: each
     block's keys (``x_max_cm``, ... or ``x_max_rad``, ... for an angle) and the factor from SI."""
-    info = model_info(model) if model else {"HOST": 0, "STROKE": 1}
-    out = {}
-    for block, role in SUMMARY_BLOCKS:
-        keys, factor = SUMMARY_UNITS[coordinate_unit(model, info[role])]
-        out[block] = (tuple(f"{short}_{stat}_{unit}" for short, _, unit in keys for stat in ("max", "rms")), factor)
+    info = model_info(model) if model else {"COORDS": ("x", "u"), "HOST": 0, "STROKE": 1}
+    out: dict = {}
+    for block, key, _stat, factor in summary_columns(model, info):
+        out[block] = (out.get(block, ((), factor))[0] + (key,), factor)
     return out
 
 
