@@ -49,7 +49,6 @@ from sartmd_sym.config import Config, ConfigError, with_overrides
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import lanes
-from sartmd_sym.schema import ExcitationKind
 from sartmd_sym.runtime.simulate import (
     PI_KEYS,
     PI_STATS,
@@ -264,7 +263,7 @@ def _reference_key(cfg: Config) -> tuple:
     if cfg.structure is None:
         return (cfg.primary, cfg.excitation, cfg.simulation)
     ex = cfg.excitation
-    if not ExcitationKind.from_toml(ex.kind).is_base and ex.floor is None:
+    if not ex.is_base and ex.floor is None:
         ex = dataclasses.replace(ex, floor=cfg.host_floor)
     return (cfg.structure, ex, cfg.simulation)
 

@@ -66,13 +66,13 @@ from typing import Any
 
 import numpy as np
 
+from sartmd_sym import excitations as excitation_kinds
 from sartmd_sym.constants import G
 from sartmd_sym.generated import registry
 from sartmd_sym.schema import (
     REQUIRED,
     DampingRule,
     DeviceSpec,
-    ExcitationKind,
     Field,
     MassSplit,
     SignalKind,
@@ -131,8 +131,8 @@ BAND_MARGIN = 0.25
 _RECORD_SUFFIXES = (".npy", ".csv", ".txt")
 _GROUND_SUFFIXES = (".csv", ".at2")
 MAX_STOREYS = 50
-_BASE_KINDS = tuple(k.toml for k in ExcitationKind if k.is_base)
-_FORCE_KINDS = tuple(k.toml for k in ExcitationKind if not k.is_base)
+_BASE_KINDS = tuple(k.name for k in excitation_kinds.KINDS if k.is_base)
+_FORCE_KINDS = tuple(k.name for k in excitation_kinds.KINDS if not k.is_base)
 _REFERENCED = tuple(k for k, spec in registry.DEVICES.items() if any(c.reference for c in spec.couplings))
 _FLOOR_REFERENCED = tuple(k for k, spec in registry.DEVICES.items()
                           if any(c.reference == "floor" for c in spec.couplings))
@@ -323,75 +323,16 @@ FIELDS: tuple[Field, ...] = (
           default=math.inf, allow_inf=True, **_POS),
     # [excitation]
     Field("excitation", "kind", "str", "-",
-          "Excitation type (-): forces on a floor, 'machine_startup' (rotating unbalance whose frequency "
-          "ramps as f = ramp_rate t up to f_max), 'harmonic' (amplitude sin(2 pi frequency t)) or 'record' "
-          "(a sampled force, linearly interpolated); ground motions (the ground's acceleration, entering "
-          "through the energies), 'base_harmonic' (amplitude sin(2 pi frequency t) in m/s^2), 'base_record' "
-          "(an acceleration record from file) or 'kanai_tajimi' (seeded filtered white noise).",
-          choices=ExcitationKind.names(), default=REQUIRED),
+          "Excitation type: forces on a floor, " + ", ".join(f"'{k.name}' ({k.title})" for k in excitation_kinds.KINDS
+                                                              if not k.is_base)
+          + "; ground motions (the ground's acceleration, entering through the energies), "
+          + ", ".join(f"'{k.name}' ({k.title})" for k in excitation_kinds.KINDS if k.is_base) + ".",
+          choices=excitation_kinds.KINDS.names(), default=REQUIRED),
     Field("excitation", "floor", "int", "-",
-          "Floor i the force acts on, 1 <= i <= N (-); default the absorber's host floor; force kinds only.",
+          "Floor i the force acts on, 1 <= i <= N; default the absorber's host floor; force kinds only.",
           kinds=_FORCE_KINDS, lo=1.0),
-    Field("excitation", "unbalance_mass", "float", "kg", "Unbalanced rotating mass m of the machine (kg), > 0.",
-          kinds=("machine_startup",), default=REQUIRED, **_POS),
-    Field("excitation", "eccentricity", "float", "m", "Eccentricity r of the unbalanced mass (m), > 0.",
-          kinds=("machine_startup",), default=REQUIRED, **_POS),
-    Field("excitation", "ramp_rate", "float", "Hz/s",
-          "Rate of the frequency run-up (Hz/s), > 0; ramp_rate * min(t_acc, t_end) <= 1 / (2 simulation.dt).",
-          kinds=("machine_startup",), default=REQUIRED, **_POS),
-    Field("excitation", "f_max", "float", "Hz",
-          "Rotation frequency after the run-up (Hz), > 0; <= 1 / (2 simulation.dt) if reached (t_acc < t_end).",
-          kinds=("machine_startup",), default=REQUIRED, **_POS),
-    Field("excitation", "t_acc", "float", "s", "Duration of the run-up (s), > 0.",
-          kinds=("machine_startup",), default=REQUIRED, **_POS),
-    Field("excitation", "tangential", "bool", "-",
-          "Include the tangential force term -m r domega/dt cos(phi) (-); default false.",
-          kinds=("machine_startup",), default=False),
-    Field("excitation", "amplitude", "float", "N or m/s^2",
-          "Amplitude (N or m/s^2) of the harmonic force (N), or of the ground's acceleration for base_harmonic (m/s^2), finite.",
-          kinds=("harmonic", "base_harmonic"), default=REQUIRED),
-    Field("excitation", "frequency", "float", "Hz",
-          "Frequency of the harmonic force or ground acceleration (Hz), 0 < frequency <= 1 / (2 simulation.dt).",
-          kinds=("harmonic", "base_harmonic"), default=REQUIRED, **_POS),
-    Field("excitation", "file", "path", "path",
-          "Path of the record (path), relative to the config file. record: the force, .npy or a one-column "
-          ".csv/.txt, in N. base_record: the ground's acceleration, a two-column .csv (t in s, uniform "
-          "steps; a in m/s^2; an optional header line such as t,a) or a PEER NGA .AT2 file (header NPTS, DT; values in g). Either may be shorter "
-          "than the run (0 after the last sample). Required for record; for base_record give it or files "
-          "(exactly one).",
-          kinds=("record", "base_record")),
-    Field("excitation", "files", "paths", "path",
-          "Paths of an ensemble of ground-acceleration records (path), a non-empty array, each as "
-          "excitation.file for base_record (relative to the config file, .csv or .AT2, scale applied to each), "
-          "no path twice; instead of file (exactly one). A single run refuses it: its members "
-          "(experiments.ensemble.members: one configuration per file, in order) are the runs.",
-          kinds=("base_record",)),
-    Field("excitation", "scale", "float", "-",
-          "Factor on the ground-acceleration record (-), finite, != 0; default 1.", kinds=("base_record",),
-          default=1.0),
-    Field("excitation", "omega_g", "float", "rad/s", "Kanai-Tajimi ground (soil) frequency omega_g (rad/s), > 0.",
-          kinds=("kanai_tajimi",), default=REQUIRED, **_POS),
-    Field("excitation", "zeta_g", "float", "-", "Kanai-Tajimi ground damping ratio zeta_g (-), > 0.",
-          kinds=("kanai_tajimi",), default=REQUIRED, **_POS),
-    Field("excitation", "s0", "float", "m^2/s^3",
-          "Two-sided PSD s0 of the bedrock white noise, per rad/s (m^2/s^3), > 0; the ground acceleration's "
-          "PSD is s0 (omega_g^4 + 4 zeta_g^2 omega_g^2 w^2) / ((omega_g^2 - w^2)^2 + 4 zeta_g^2 omega_g^2 w^2), "
-          "sampled at 1 / simulation.dt over t_end.",
-          kinds=("kanai_tajimi",), default=REQUIRED, **_POS),
-    Field("excitation", "seed", "int", "-", "Seed of the Kanai-Tajimi sample's random phases (-), >= 0; default 0.",
-          kinds=("kanai_tajimi",), default=0, lo=0.0),
-    Field("excitation", "envelope", "str", "-",
-          "Envelope of the Kanai-Tajimi sample (-): 'none' (stationary) or 'jennings' ((t/t1)^2 up to t1, 1 up "
-          "to t2, exp(-decay (t - t2)) after); default 'none'.",
-          kinds=("kanai_tajimi",), default="none", choices=("none", "jennings")),
-    Field("excitation", "t1", "float", "s", "End of the Jennings envelope's rise (s), > 0.",
-          kinds=("kanai_tajimi",), **_POS),
-    Field("excitation", "t2", "float", "s", "End of the Jennings envelope's plateau (s), >= t1.",
-          kinds=("kanai_tajimi",), **_POS),
-    Field("excitation", "decay", "float", "1/s", "Decay rate of the Jennings envelope after t2 (1/s), > 0.",
-          kinds=("kanai_tajimi",), **_POS),
-    Field("excitation", "sample_rate", "float", "Hz", "Sample rate of the force record (Hz), > 0.",
-          kinds=("record",), default=REQUIRED, **_POS),
+    # every excitation kind's own fields, declared in its module (sartmd_sym/excitations/)
+    *excitation_kinds.KINDS.fields,
     # [simulation]
     Field("simulation", "t_end", "float", "s",
           "Duration of the simulated run (s), > 0; an integer multiple of dt (to within 1e-9 relative).",
@@ -1028,73 +969,18 @@ class ActuatorConfig:
         return self.initial
 
 
-@dataclass(frozen=True, eq=False)
-class ExcitationConfig:
-    """External force on a floor or ground motion (section ``[excitation]``); keys not of ``kind`` are None.
+class _ExcitationBase:
+    """Methods of `ExcitationConfig` (its attributes come from the fields)."""
 
-    ``machine_startup``: rotating unbalance whose frequency ramps as ``f = ramp_rate t`` for
-    ``t < t_acc`` and ``f = f_max`` afterwards. ``harmonic``: ``amplitude sin(2 pi frequency t)``.
-    ``record``: a sampled force read from ``file`` when the configuration is loaded, linearly
-    interpolated between samples; a record shorter than the run is allowed and the force is 0
-    after its last sample (the rest of the run is free vibration).
-
-    Attributes:
-        kind: Excitation type (-).
-        unbalance_mass: Unbalanced rotating mass (kg).
-        eccentricity: Eccentricity of the unbalanced mass (m).
-        ramp_rate: Rate of the frequency run-up (Hz/s).
-        f_max: Rotation frequency after the run-up (Hz).
-        t_acc: Duration of the run-up (s).
-        tangential: Include the tangential force term (-).
-        amplitude: Amplitude of the harmonic force (N).
-        frequency: Frequency of the harmonic force (Hz).
-        file: Absolute path of the force record or the ground-acceleration record (path).
-        files: Absolute paths of an ensemble of ground-acceleration records (path); None if file
-            is given. Each is read and checked when loaded; samples stay None (a single run refuses
-            an ensemble: `experiments.ensemble.members` gives one configuration per file).
-        sample_rate: Sample rate of the force record (Hz); for base_record that of the file's time column.
-        samples: Force record samples (N), or ground accelerations (m/s^2) for base_record (scale applied)
-            and kanai_tajimi (drawn when loaded), read-only float64 array.
-        floor: Floor the force acts on, 1-based (-); None: the host floor.
-        scale: Factor on the ground-acceleration record (-).
-        omega_g: Kanai-Tajimi ground frequency (rad/s).
-        zeta_g: Kanai-Tajimi ground damping ratio (-).
-        s0: Kanai-Tajimi bedrock white-noise PSD, two-sided per rad/s (m^2/s^3).
-        seed: Seed of the Kanai-Tajimi sample (-).
-        envelope: Envelope of the Kanai-Tajimi sample, 'none' or 'jennings' (-).
-        t1: End of the Jennings envelope's rise (s).
-        t2: End of its plateau (s).
-        decay: Its decay rate after t2 (1/s).
-    """
-
-    kind: str
-    unbalance_mass: float | None = None
-    eccentricity: float | None = None
-    ramp_rate: float | None = None
-    f_max: float | None = None
-    t_acc: float | None = None
-    tangential: bool | None = None
-    amplitude: float | None = None
-    frequency: float | None = None
-    file: Path | None = None
-    files: tuple | None = None
-    sample_rate: float | None = None
-    samples: np.ndarray | None = field(default=None, repr=False)
-    floor: int | None = None
-    scale: float | None = None
-    omega_g: float | None = None
-    zeta_g: float | None = None
-    s0: float | None = None
-    seed: int | None = None
-    envelope: str | None = None
-    t1: float | None = None
-    t2: float | None = None
-    decay: float | None = None
+    @property
+    def spec(self):
+        """The kind's :class:`~sartmd_sym.schema.ExcitationSpec`."""
+        return excitation_kinds.KINDS[self.kind]
 
     @property
     def is_base(self) -> bool:
         """True for a ground motion: the excitation is the ground's acceleration (m/s²)."""
-        return ExcitationKind.from_toml(self.kind).is_base
+        return self.spec.is_base
 
     def _key(self) -> tuple:
         return tuple(getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "samples")
@@ -1110,6 +996,27 @@ class ExcitationConfig:
 
     def __hash__(self) -> int:
         return hash(self._key())
+
+
+def _excitation_class() -> type:
+    """`ExcitationConfig`, one attribute per field of ``[excitation]`` (the section's own and every
+    kind's, `excitation_kinds.KINDS`), None when not of ``kind``, then the derived ``samples``."""
+    fields = [f for f in FIELDS if f.section == "excitation"]
+    attrs = [("kind", str)] + [(f.name, Any, dataclasses.field(default=None)) for f in fields if f.name != "kind"]
+    attrs.append(("samples", Any, dataclasses.field(default=None, repr=False)))
+    doc = ("External force on a floor or ground motion (section ``[excitation]``); keys not of ``kind``\n"
+           "are None. Each kind is a module of ``sartmd_sym/excitations/`` (its docstring gives the\n"
+           "formulas).\n\nAttributes:\n"
+           + "".join(f"    {f.name}: {f.doc} ({f.unit})\n" for f in fields)
+           + "    samples: The record's samples (N, or m/s^2 for a ground motion, a scale applied), read "
+             "from file or drawn when loaded, a read-only float64 array; None without a record.\n")
+    cls = dataclasses.make_dataclass("ExcitationConfig", attrs, bases=(_ExcitationBase,), frozen=True, eq=False,
+                                     namespace={"__doc__": doc, "__module__": __name__})
+    cls.__hash__ = _ExcitationBase.__hash__
+    return cls
+
+
+ExcitationConfig = _excitation_class()
 
 
 @dataclass(frozen=True)
@@ -1837,37 +1744,35 @@ def _parse_actuator(s: _Section, absorber: NoAbsorber | DeviceConfig) -> Actuato
                           order=order, bandwidth=bandwidth)
 
 
+class _KindContext:
+    """What a kind's ``load`` hook reads the section with (`sartmd_sym.schema.ExcitationSpec.load`)."""
+
+    def __init__(self, s: _Section) -> None:
+        self._s = s
+
+    def error(self, key: str, message: str) -> ConfigError:
+        return self._s.error(key, message)
+
+    def f(self, key: str) -> str:
+        return self._s.f(key)
+
+    num = staticmethod(_num)
+
+    def load_force_record(self, key: str, path: Path) -> np.ndarray:
+        return _load_record(self._s.f(key), path)
+
+    def load_ground_record(self, key: str, path: Path) -> tuple[np.ndarray, float]:
+        return load_ground_record(self._s.f(key), path)
+
+
 def _parse_excitation(s: _Section) -> ExcitationConfig:
     fs = _fields("excitation")
     kind = s.read(fs["kind"])
     s.only_kind(kind, tuple(fs.values()))
     values = {name: s.read(f) for name, f in fs.items() if name != "kind" and f.applies_to(kind)}
-    if kind == "record":
-        _require(values["file"] is not None, s.f("file"), "missing required key 'file' in [excitation]")
-        values["samples"] = _load_record(s.f("file"), values["file"])
-    if kind == "base_record":
-        _require(values["scale"] != 0.0, s.f("scale"), "must be != 0 (got 0)")
-        one, many = values["file"], values["files"]
-        if (one is None) == (many is None):
-            raise s.error("file" if one is None else "files",
-                          "give exactly one of file (one record) and files (an ensemble of records) in "
-                          f"[excitation] (got {'both' if one is not None else 'neither'})")
-        if many is not None:  # each record read and checked now; the runs are the members
-            for i, path in enumerate(many):
-                try:
-                    load_ground_record(s.f("files"), path)
-                except ConfigError as err:
-                    raise s.error("files", f"element {i + 1}: {err.message}") from None
-        else:
-            samples, rate = load_ground_record(s.f("file"), one)
-            samples = np.array(samples * values["scale"])
-            samples.setflags(write=False)
-            values["samples"], values["sample_rate"] = samples, rate
-    if kind == "kanai_tajimi" and values["envelope"] == "jennings":
-        for key in ("t1", "t2", "decay"):
-            _require(values[key] is not None, s.f(key), f"missing: envelope = 'jennings' needs excitation.{key}")
-        _require(values["t2"] >= values["t1"], s.f("t2"),
-                 f"must be >= excitation.t1 = {_num(values['t1'])} s (got {_num(values['t2'])})")
+    spec = excitation_kinds.KINDS[kind]
+    if spec.load is not None:
+        values = spec.load(values, _KindContext(s))
     return ExcitationConfig(kind=kind, **values)
 
 
@@ -2025,7 +1930,7 @@ def _cross_checks(cfg: Config) -> None:
     dt = sim.dt
     if isinstance(tu, IdealTuner):
         _require(
-            ex.kind not in ("record", "base_record", "kanai_tajimi"),
+            ex.spec.frequency_known,
             "tuner.kind",
             f"'ideal' needs the true excitation frequency, which is unknown for excitation.kind = '{ex.kind}'",
         )
@@ -2085,14 +1990,7 @@ def _check_time_grid(cfg: Config) -> None:
         f"the run would end at t = {_num(n * dt)} s instead",
     )
     nyquist = 0.5 / dt
-    reached: list[tuple[str, float, str]] = []
-    if ex.kind in ("harmonic", "base_harmonic"):
-        reached.append(("excitation.frequency", ex.frequency, "the harmonic frequency"))
-    elif ex.kind == "machine_startup":
-        f_ramp = ex.ramp_rate * min(ex.t_acc, t_end)
-        reached.append(("excitation.ramp_rate", f_ramp, "the run-up reaches ramp_rate * min(t_acc, t_end) ="))
-        if ex.t_acc < t_end:
-            reached.append(("excitation.f_max", ex.f_max, "f_max"))
+    reached = ex.spec.frequencies(ex, t_end) if ex.spec.frequencies is not None else ()
     for fld, f, what in reached:
         _require(
             f <= nyquist,
@@ -2339,8 +2237,7 @@ def config_to_dict(cfg: Config) -> dict[str, Any]:
         out["actuator"] = _section_to_dict(ac, tuple(k for k in ("rate_max", "force_max", "power_max")
                                                       if math.isinf(getattr(ac, k)))
                                            + (("order",) if ac.order == 1 else ()))
-    out["excitation"] = _section_to_dict(cfg.excitation, ("samples", "sample_rate") if cfg.excitation.kind == "base_record"
-                                         else ("samples",))
+    out["excitation"] = _section_to_dict(cfg.excitation, ("samples",) + cfg.excitation.spec.derived)
     out["simulation"] = _section_to_dict(cfg.simulation,
                                          ("peaks",) if cfg.simulation.peaks == "samples" else ())
     return out

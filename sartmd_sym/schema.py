@@ -23,7 +23,7 @@ import enum
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["REQUIRED", "Field", "Kind", "TunerKind", "SignalKind", "ExcitationKind", "Tunable",
+__all__ = ["REQUIRED", "Field", "Kind", "TunerKind", "SignalKind", "ExcitationKind", "ExcitationSpec", "Tunable",
            "MassSplit", "DampingRule", "Coupling", "DeviceSpec"]
 
 
@@ -166,27 +166,110 @@ class SignalKind(Kind):
     ABSORBER_STROKE = 2
 
 
-class ExcitationKind(Kind):
-    """Excitation kinds (values are ``runtime.excitation``'s codes): forces on a floor, then
-    ground motions (the ground's acceleration; ``is_base``)."""
+@dataclass(frozen=True)
+class ExcitationSpec:
+    """What an excitation kind declares (one per kind, in a module of ``sartmd_sym/excitations/``).
 
-    MACHINE_STARTUP = 0
-    HARMONIC = 1
-    RECORD = 2
-    BASE_HARMONIC = 3
-    BASE_RECORD = 4
-    KANAI_TAJIMI = 5
+    The kind's integer code is not declared: ``sartmd derive`` assigns the codes (the kinds in
+    name order) and writes them, with the compiled dispatch over the kinds, into
+    ``generated/excitations.py``.
+
+    Attributes
+    ----------
+    name : str
+        The ``excitation.kind`` TOML string (``"harmonic"``).
+    title : str
+        What it is, one phrase (the ``excitation.kind`` doc lists the titles).
+    fields : tuple of Field
+        Its keys of ``[excitation]`` (section ``"excitation"``, ``kinds`` empty: the registry
+        fills in every kind declaring an equal field).
+    is_base : bool
+        A ground motion: the value is the ground's acceleration (m/s²), else a force (N).
+    frequency_known : bool
+        The true instantaneous frequency is known (``frequency`` given): the ideal tuner can
+        track it.
+    is_broadband : bool
+        A record or a random process (its energy spread over frequency: what an H2 design is
+        for), not a single, possibly swept, frequency (an H∞ design's case).
+    is_random : bool
+        A seeded random draw (its ``seed`` field sets the sample).
+    pack : callable
+        ``pack(ex, rate, t_end) -> float64[k]``: the parameter array ``e`` of the compiled
+        evaluators from the ``[excitation]`` section ``ex`` (attributes by field name), the
+        record's sample rate ``rate`` (Hz, 0 without a record) and the run's duration (s).
+    value : compiled function
+        ``value(t, e, rec) -> float``: the force (N) or ground acceleration (m/s²) at ``t`` (s).
+    frequency : compiled function or None
+        ``frequency(t, e) -> float``: the true frequency (Hz) at ``t``; None when unknown
+        (``frequency_known`` false; the dispatch returns NaN).
+    record : callable or None
+        ``record(ex, dt, t_end) -> (rec, rate)``: the sampled excitation of the run (float64[m],
+        its sample rate in Hz), e.g. a random draw at ``1 / dt``; None: ``ex.samples`` if loaded
+        (a record file), else no record.
+    load : callable or None
+        ``load(values, ctx) -> values``: checks across the kind's fields and file reading when the
+        configuration is read (``values`` by field name; ``ctx.error(key, message)`` returns the
+        ConfigError to raise, ``ctx.f(key)`` the dotted name, ``ctx.load_force_record(key, path)``
+        and ``ctx.load_ground_record(key, path)`` read record files).
+    frequencies : callable or None
+        ``frequencies(ex, t_end) -> ((key, f_hz, what), ...)``: the frequencies the run reaches,
+        each to be resolved by the step grid (at most 1 / (2 dt)); ``key`` names the field.
+    derived : tuple of str
+        Attributes ``load`` sets from a file (not written back by ``config_to_dict``).
+    """
+
+    name: str
+    title: str
+    fields: tuple
+    is_base: bool
+    frequency_known: bool
+    is_broadband: bool
+    pack: Any
+    value: Any
+    frequency: Any = None
+    is_random: bool = False
+    record: Any = None
+    load: Any = None
+    frequencies: Any = None
+    derived: tuple = ()
+
+    def __post_init__(self) -> None:
+        where = f"ExcitationSpec {self.name!r}"
+        if not (self.name.isidentifier() and self.name == self.name.lower()):
+            raise ValueError(f"{where}: the name must be a lower-case identifier")
+        for f in self.fields:
+            if not isinstance(f, Field) or f.section != "excitation" or f.kinds:
+                raise ValueError(f"{where}: fields must be Field(section='excitation') without kinds, got {f!r}")
+            if f.name in ("kind", "floor", "samples"):
+                raise ValueError(f"{where}: field name {f.name!r} is the section's own")
+        if len({f.name for f in self.fields}) != len(self.fields):
+            raise ValueError(f"{where}: a field declared twice")
+        if self.frequency_known != (self.frequency is not None):
+            raise ValueError(f"{where}: frequency_known needs a frequency evaluator, and only then")
+        if self.is_broadband and self.frequency_known:
+            raise ValueError(f"{where}: a broadband excitation has no single known frequency")
+        if self.is_random and not any(f.name == "seed" for f in self.fields):
+            raise ValueError(f"{where}: a random kind declares a 'seed' field")
+        for name in ("pack", "value"):
+            if not callable(getattr(self, name)):
+                raise ValueError(f"{where}: {name} must be callable")
+        for name in ("frequency", "record", "load", "frequencies"):
+            if getattr(self, name) is not None and not callable(getattr(self, name)):
+                raise ValueError(f"{where}: {name} must be callable or None")
 
     @property
-    def is_base(self) -> bool:
-        """True for a ground motion (the value is the ground's acceleration, m/s²)."""
-        return self >= ExcitationKind.BASE_HARMONIC
+    def toml(self) -> str:
+        """Its ``excitation.kind`` string (the name)."""
+        return self.name
 
-    @property
-    def is_broadband(self) -> bool:
-        """True for a record or a random process (its energy spread over frequency: what an H2
-        design is for), False for a single, possibly swept, frequency (an H∞ design's case)."""
-        return self in (ExcitationKind.RECORD, ExcitationKind.BASE_RECORD, ExcitationKind.KANAI_TAJIMI)
+
+def __getattr__(name: str):
+    # the kinds are discovered from sartmd_sym/excitations/, which imports this module
+    if name == "ExcitationKind":
+        from sartmd_sym.excitations import KINDS
+
+        return KINDS
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 @dataclass(frozen=True)

@@ -18,19 +18,32 @@ def startup(tangential=False, f_max=F_MAX):
 
 
 def test_layout():
-    e = ex.pack_excitation(ex.RECORD, unbalance_mass=1.0, eccentricity=2.0, ramp_rate=3.0,
-                           f_max=4.0, t_acc=5.0, tangential=True, amplitude=7.0,
-                           frequency=8.0, record_sample_rate=9.0)
-    assert e.dtype == np.float64 and e.shape == (ex.E_SIZE,)
-    np.testing.assert_array_equal(e, [1, 2, 3, 4, 5, 1, 7, 8, 9])
+    """Each kind packs its own parameters, in its module's documented order."""
+    e = ex.pack_excitation(ex.STARTUP, unbalance_mass=1.0, eccentricity=2.0, ramp_rate=3.0,
+                           f_max=4.0, t_acc=5.0, tangential=True, amplitude=7.0)
+    assert e.dtype == np.float64
+    np.testing.assert_array_equal(e, [1, 2, 3, 4, 5, 1])
+    np.testing.assert_array_equal(ex.pack_excitation(ex.HARMONIC, amplitude=7.0, frequency=8.0), [7, 8])
+    np.testing.assert_array_equal(ex.pack_excitation(ex.RECORD, record_sample_rate=9.0), [9])
+    np.testing.assert_array_equal(ex.pack_excitation(ex.CHIRP, amplitude=2.0, f_start=1.0, f_end=3.0,
+                                                     duration=4.0), [2, 1, 3, 4, 0, 0.5])
 
 
-@pytest.mark.parametrize("kwargs", [dict(kind=7), dict(kind=ex.STARTUP, t_acc=-1.0),
-                                    dict(kind=ex.RECORD, record_sample_rate=0.0)])
+@pytest.mark.parametrize("kwargs", [dict(kind=99), dict(kind=-1), dict(kind=ex.STARTUP, t_acc=-1.0),
+                                    dict(kind=ex.RECORD, record_sample_rate=0.0),
+                                    dict(kind=ex.KANAI_TAJIMI, record_sample_rate=0.0),
+                                    dict(kind=ex.CHIRP, amplitude=1.0, f_start=0.0, f_end=1.0, duration=1.0)])
 def test_pack_rejects_bad_input(kwargs):
     kind = kwargs.pop("kind")
     with pytest.raises(ValueError):
         ex.pack_excitation(kind, **kwargs)
+
+
+def test_unknown_code_is_an_error_in_compiled_code():
+    with pytest.raises(ValueError, match="unknown excitation kind"):
+        ex.force(0.1, len(ex.KINDS), np.zeros(6), NO_REC)
+    with pytest.raises(ValueError, match="unknown excitation kind"):
+        ex.frequency_hz(0.1, -1, np.zeros(6))
 
 
 @pytest.mark.parametrize("f_max", [F_MAX, 30.0])  # 30 Hz: frequency jumps at t_acc

@@ -105,9 +105,7 @@ def passive_objective(cfg: Config, objective: str | None = None) -> tuple[str, s
     """(objective, excitation) of the passive optima for ``cfg``'s excitation: ``"base"`` for a
     ground motion, else ``"force"``; ``objective`` if given, else ``"h2"`` for a broadband
     excitation (a record, Kanai–Tajimi) and ``"hinf"`` otherwise."""
-    from sartmd_sym.schema import ExcitationKind
-
-    kind = ExcitationKind.from_toml(cfg.excitation.kind)
+    kind = cfg.excitation.spec
     if objective is None:
         objective = "h2" if kind.is_broadband else "hinf"
     return objective, ("base" if kind.is_base else "force")

@@ -20,9 +20,9 @@ from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import frame as fr
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import stft
-from sartmd_sym.schema import ExcitationKind, SignalKind, TunerKind
+from sartmd_sym.schema import SignalKind, TunerKind
 
-EXCITATION_KINDS = {k.toml: int(k) for k in ExcitationKind}
+EXCITATION_KINDS = exc.CODES
 TUNER_KINDS = {k.toml: int(k) for k in TunerKind}
 
 
@@ -129,10 +129,10 @@ class Plan:
         Model parameters (SI, module PARAMS order).
     cp : ndarray, 0-d of ``integrator.CONTROL_DTYPE``
         Control record (named fields, ``integrator.CONTROL_FIELDS``).
-    e : ndarray, float64[9]
-        Excitation parameters.
+    e : ndarray, float64[k]
+        Excitation parameters, laid out by the kind (`runtime.excitation.pack`).
     rec : ndarray
-        Excitation record samples (N).
+        Excitation record samples (N or m/s²); empty without a record.
     win : ndarray
         STFT window (empty unless the tuner is stft).
     noise : ndarray
@@ -183,11 +183,9 @@ def ground_record(ex, dt: float, t_end: float) -> tuple[np.ndarray, float]:
         raise ConfigError("excitation.files", f"an ensemble of {len(ex.files)} records: a single run takes one "
                                               "record (excitation.file); run the ensemble's members "
                                               "(sartmd_sym.experiments.ensemble.members, one configuration per file)")
-    if ex.kind == "kanai_tajimi":
-        rec = exc.kanai_tajimi_record(ex.omega_g, ex.zeta_g, ex.s0, ex.seed, 1.0 / dt, t_end,
-                                      envelope=ex.envelope, t1=ex.t1 or 0.0, t2=ex.t2 or 0.0,
-                                      decay=ex.decay or 0.0)
-        return rec, 1.0 / dt
+    record = ex.spec.record
+    if record is not None:
+        return record(ex, dt, t_end)
     if ex.samples is not None:  # a writable copy: the compiled loop's one array type (no recompile)
         return np.array(ex.samples, dtype=float), float(ex.sample_rate)
     return np.zeros(0), 0.0
@@ -284,15 +282,11 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
     cp["stride"] = stride
     cp["peaks"] = 1 if sim.peaks == "interpolated" else 0
     ex = cfg.excitation
-    kind = EXCITATION_KINDS[ex.kind]
+    exc.check_generated()
     rec, rate = ground_record(ex, sim.dt, sim.t_end)
-    e = exc.pack_excitation(
-        kind, unbalance_mass=ex.unbalance_mass or 0.0, eccentricity=ex.eccentricity or 0.0,
-        ramp_rate=ex.ramp_rate or 0.0, f_max=ex.f_max or 0.0, t_acc=ex.t_acc or 0.0,
-        tangential=bool(ex.tangential), amplitude=ex.amplitude or 0.0,
-        frequency=ex.frequency or 0.0, record_sample_rate=rate)
+    kind, e = exc.pack(ex, rate, sim.t_end)
     cp["exc"] = kind
-    base = ExcitationKind(kind).is_base
+    base = ex.spec.is_base
     cp["base"] = 1 if base else 0
     cp["ground_input"] = info.get("GROUND_INPUT", -1)
     if base and cp["ground_input"] < 0:
