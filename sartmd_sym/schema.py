@@ -197,9 +197,11 @@ class ExcitationSpec:
         ``pack(ex, rate, t_end) -> float64[k]``: the parameter array ``e`` of the compiled
         evaluators from the ``[excitation]`` section ``ex`` (attributes by field name), the
         record's sample rate ``rate`` (Hz, 0 without a record) and the run's duration (s).
-    value : compiled function
-        ``value(t, e, rec) -> float``: the force (N) or ground acceleration (m/s²) at ``t`` (s).
-    frequency : compiled function or None
+    value : function
+        ``value(t, e, rec) -> float``: the force (N) or ground acceleration (m/s²) at ``t`` (s);
+        Numba-compilable Python marked ``@jit`` (``sartmd_sym.excitations._shared``), compiled by
+        the generated dispatch.
+    frequency : function or None
         ``frequency(t, e) -> float``: the true frequency (Hz) at ``t``; None when unknown
         (``frequency_known`` false; the dispatch returns NaN).
     record : callable or None

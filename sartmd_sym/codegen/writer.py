@@ -306,9 +306,10 @@ EXCITATIONS = """\
 \"\"\"The compiled dispatch over the excitation kinds of ``sartmd_sym/excitations/``.
 
 ``KINDS[code]`` is the ``excitation.kind`` of each code: the codes are assigned here, the kinds
-in name order, and nothing depends on their values. ``force`` and ``frequency_hz`` pick the
-kind's evaluator by its code (`sartmd_sym.runtime.excitation` re-exports them); an unknown code
-raises. ``DIGEST`` is the sha256 of the kinds' sources this file was written from.
+in name order, and nothing depends on their values. ``COMPILED`` holds the kinds' evaluators
+compiled (`sartmd_sym.excitations._shared.compiled`); ``force`` and ``frequency_hz`` pick the
+kind's by its code (`sartmd_sym.runtime.excitation` re-exports them); an unknown code raises.
+``DIGEST`` is the sha256 of the kinds' sources this file was written from.
 \"\"\"
 
 import math
@@ -316,11 +317,15 @@ import types
 
 from numba import njit
 
+from sartmd_sym.excitations._shared import compiled
 {imports}
 
 KINDS = {kinds!r}
 CODES = types.MappingProxyType({{name: code for code, name in enumerate(KINDS)}})
 DIGEST = {digest!r}
+COMPILED = compiled(({modules},))
+
+{bindings}
 
 
 @njit(cache=True)
@@ -341,22 +346,23 @@ def frequency_hz(t, kind, e):
 
 def excitation_source() -> str:
     """Text of generated/excitations.py: the kinds of ``sartmd_sym.excitations`` (codes in name
-    order) and the compiled ``force`` / ``frequency_hz`` dispatch over them."""
+    order) and the compiled ``force`` / ``frequency_hz`` dispatch over their evaluators."""
     from sartmd_sym import excitations
+    from sartmd_sym.excitations._shared import is_jit
 
     names: dict[object, str] = {}
-    imports: list[str] = []
+    modules: dict[str, str] = {}
 
     def ref(fn) -> str:
-        py = getattr(fn, "py_func", None)
-        if py is None:
-            raise ValueError(f"excitation evaluator {fn!r} must be compiled (numba.njit)")
-        module = importlib.import_module(py.__module__)
-        if getattr(module, py.__name__, None) is not fn:
-            raise ValueError(f"excitation evaluator {py.__module__}.{py.__name__} is not its module's attribute")
-        if fn not in names:
-            names[fn] = f"_{py.__module__.rsplit('.', 1)[-1]}_{py.__name__}"
-            imports.append(f"from {py.__module__} import {py.__name__} as {names[fn]}")
+        if not is_jit(fn):
+            raise ValueError(f"excitation evaluator {fn!r} must be a function marked @jit "
+                             "(sartmd_sym.excitations._shared.jit)")
+        module = importlib.import_module(fn.__module__)
+        if getattr(module, fn.__name__, None) is not fn:
+            raise ValueError(f"excitation evaluator {fn.__module__}.{fn.__name__} is not its module's attribute")
+        short = fn.__module__.rsplit(".", 1)[-1]
+        modules[fn.__module__] = f"_{short}"
+        names.setdefault(fn, f"_{short}_{fn.__name__}")
         return names[fn]
 
     force, frequency = [], []
@@ -365,7 +371,12 @@ def excitation_source() -> str:
         force += [f"    if kind == {code}:  # {spec.name}", f"        return {ref(spec.value)}(t, e, rec)"]
         value = f"{ref(spec.frequency)}(t, e)" if spec.frequency is not None else "math.nan"
         frequency += [f"    if kind == {code}:  # {spec.name}", f"        return {value}"]
-    return EXCITATIONS.format(digest=excitations.source_digest(), imports="\n".join(sorted(imports)),
+    imports = "\n".join(f"from {m.rsplit('.', 1)[0]} import {m.rsplit('.', 1)[1]} as {alias}"
+                        for m, alias in sorted(modules.items()))
+    bindings = "\n".join(f"{alias} = COMPILED[{fn.__module__!r}, {fn.__name__!r}]"
+                         for fn, alias in sorted(names.items(), key=lambda kv: kv[1]))
+    return EXCITATIONS.format(digest=excitations.source_digest(), imports=imports,
+                              modules=", ".join(sorted(modules.values())), bindings=bindings,
                               kinds=tuple(s.name for s in specs), force="\n".join(force),
                               frequency="\n".join(frequency))
 

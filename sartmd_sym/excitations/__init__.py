@@ -3,7 +3,8 @@
 A kind module defines ``KINDS``, a tuple of one or more specs (a force and its ground-motion twin
 may share a module: ``harmonic`` and ``base_harmonic``), each with its ``[excitation]`` fields,
 its flags, how it packs its parameters, how it prepares a record, and its compiled evaluators
-(the value at t, the true frequency at t). It imports NumPy and Numba, never SymPy.
+(the value at t, the true frequency at t: plain Python marked ``@jit``, compiled by the generated
+dispatch). It imports NumPy, never SymPy nor Numba: the configuration layer reads it.
 
 Every module here (in name order; a name starting with ``_`` holds shared helpers) is discovered
 when this package is imported. ``sartmd derive`` assigns the codes (the kinds in name order) and

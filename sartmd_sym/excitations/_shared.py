@@ -1,12 +1,64 @@
-"""Helpers the kind modules share: the record interpolation and the amplitude field."""
+"""Helpers the kind modules share: the `jit` mark and its compiler, the record interpolation, the
+amplitude field.
+
+A kind module imports neither SymPy nor Numba (the configuration layer reads its declarations):
+its evaluators are plain Python functions, written in the subset Numba compiles and marked with
+`jit`. `compiled` compiles every marked function of the kind modules, each in a copy of its own
+module's namespace where the marked names are the compiled functions (so an evaluator calls its
+helpers compiled); generated/excitations.py calls it once, at import, and dispatches to the
+result. The kind modules themselves are not changed: called from Python, their functions run as
+Python.
+"""
 
 from __future__ import annotations
 
 import math
-
-import numba
+import sys
+import types
 
 from sartmd_sym.schema import REQUIRED, Field
+
+_MARK = "__sartmd_jit__"
+
+
+def jit(fn):
+    """Mark ``fn`` as compiled code of an excitation kind (`compiled` compiles it)."""
+    setattr(fn, _MARK, True)
+    return fn
+
+
+def is_jit(fn) -> bool:
+    """Whether ``fn`` is marked with `jit`."""
+    return isinstance(fn, types.FunctionType) and getattr(fn, _MARK, False)
+
+
+def compiled(modules) -> types.MappingProxyType:
+    """``{(module name, function name): Numba dispatcher}`` of every `jit` function of
+    ``modules`` and of the modules they import marked functions from (``numba.njit(cache=True)``;
+    the cache sits beside each function's source file)."""
+    import numba
+
+    spaces: dict[str, dict] = {}
+    out: dict[tuple[str, str], object] = {}
+
+    def space(modname: str) -> dict:
+        if modname in spaces:
+            return spaces[modname]
+        ns = spaces[modname] = dict(vars(sys.modules[modname]))
+        for name, obj in list(ns.items()):
+            if not is_jit(obj):
+                continue
+            if obj.__module__ != modname:  # imported: the dispatcher of its own module
+                ns[name] = space(obj.__module__)[obj.__name__]
+                continue
+            fn = types.FunctionType(obj.__code__, ns, obj.__name__, obj.__defaults__, obj.__closure__)
+            fn.__qualname__, fn.__doc__ = obj.__qualname__, obj.__doc__
+            ns[name] = out[modname, name] = numba.njit(cache=True)(fn)
+        return ns
+
+    for mod in modules:
+        space(mod.__name__)
+    return types.MappingProxyType(out)
 
 TWO_PI = 2.0 * math.pi
 
@@ -19,7 +71,7 @@ AMPLITUDE = Field("excitation", "amplitude", "float", "N or m/s^2",
                   default=REQUIRED)
 
 
-@numba.njit(cache=True)
+@jit
 def record_value(t, fs, rec):
     """Linear interpolation of ``rec`` sampled at ``fs`` (Hz) at time ``t`` (s); 0 before the
     first sample and after the last (N or m/s²)."""

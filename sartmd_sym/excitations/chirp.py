@@ -20,10 +20,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
-from sartmd_sym.excitations._shared import AMPLITUDE, POSITIVE, TWO_PI
+from sartmd_sym.excitations._shared import AMPLITUDE, POSITIVE, TWO_PI, jit
 from sartmd_sym.schema import REQUIRED, ExcitationSpec, Field
 
 E_AMPLITUDE, E_F_START, E_F_END, E_DURATION, E_LOG, E_RATE = range(6)
@@ -52,7 +51,7 @@ def pack(ex, rate: float, t_end: float) -> np.ndarray:
     return np.array([ex.amplitude, f0, f1, duration, 1.0 if log else 0.0, slope], dtype=np.float64)
 
 
-@numba.njit(cache=True)
+@jit
 def _sweep_phase(t, e):
     """``2 pi int_0^t f`` (rad) for ``0 <= t <= T``."""
     f0, slope = e[E_F_START], e[E_RATE]
@@ -63,7 +62,7 @@ def _sweep_phase(t, e):
     return TWO_PI * (f0 * t + 0.5 * slope * t * t)
 
 
-@numba.njit(cache=True)
+@jit
 def phase(t, e):
     """The chirp's phase ``phi(t) = 2 pi int_0^t f dtau`` (rad); 0 for ``t <= 0``."""
     if t <= 0.0:
@@ -74,7 +73,7 @@ def phase(t, e):
     return _sweep_phase(duration, e) + TWO_PI * e[E_F_END] * (t - duration)
 
 
-@numba.njit(cache=True)
+@jit
 def value(t, e, rec):
     """``amplitude sin(phi(t))`` (N or m/s²); 0 for ``t < 0``."""
     if t < 0.0:
@@ -82,7 +81,7 @@ def value(t, e, rec):
     return e[E_AMPLITUDE] * math.sin(phase(t, e))
 
 
-@numba.njit(cache=True)
+@jit
 def frequency(t, e):
     """The instantaneous frequency ``f(t)`` (Hz): f_start for ``t <= 0``, f_end after the sweep."""
     if t <= 0.0:

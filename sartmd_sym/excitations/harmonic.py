@@ -7,10 +7,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
-from sartmd_sym.excitations._shared import AMPLITUDE, POSITIVE, TWO_PI
+from sartmd_sym.excitations._shared import AMPLITUDE, POSITIVE, TWO_PI, jit
 from sartmd_sym.schema import REQUIRED, ExcitationSpec, Field
 
 E_AMPLITUDE, E_FREQUENCY = range(2)
@@ -28,13 +27,13 @@ def pack(ex, rate: float, t_end: float) -> np.ndarray:
     return np.array([ex.amplitude or 0.0, ex.frequency or 0.0], dtype=np.float64)
 
 
-@numba.njit(cache=True)
+@jit
 def value(t, e, rec):
     """``amplitude sin(2 pi frequency t)`` (N or m/s²)."""
     return e[E_AMPLITUDE] * math.sin(TWO_PI * e[E_FREQUENCY] * t)
 
 
-@numba.njit(cache=True)
+@jit
 def frequency(t, e):
     """The constant frequency (Hz)."""
     return e[E_FREQUENCY]

@@ -13,10 +13,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
-from sartmd_sym.excitations._shared import POSITIVE, TWO_PI
+from sartmd_sym.excitations._shared import POSITIVE, TWO_PI, jit
 from sartmd_sym.schema import REQUIRED, ExcitationSpec, Field
 
 E_UNBALANCE_MASS, E_ECCENTRICITY, E_RAMP_RATE, E_F_MAX, E_T_ACC, E_TANGENTIAL = range(6)
@@ -46,7 +45,7 @@ def pack(ex, rate: float, t_end: float) -> np.ndarray:
                      ex.t_acc or 0.0, 1.0 if ex.tangential else 0.0], dtype=np.float64)
 
 
-@numba.njit(cache=True)
+@jit
 def startup_phase(t, e):
     """Rotor phase ``phi(t) = int_0^t 2 pi f dtau`` (rad): ``pi ramp_rate t**2`` for ``t < t_acc``,
     then ``pi ramp_rate t_acc**2 + 2 pi f_max (t - t_acc)``; 0 for ``t <= 0``."""
@@ -59,7 +58,7 @@ def startup_phase(t, e):
     return math.pi * ramp * t_acc * t_acc + TWO_PI * e[E_F_MAX] * (t - t_acc)
 
 
-@numba.njit(cache=True)
+@jit
 def value(t, e, rec):
     """The start-up force ``P(t)`` (N)."""
     if t < 0.0:
@@ -78,7 +77,7 @@ def value(t, e, rec):
     return p
 
 
-@numba.njit(cache=True)
+@jit
 def frequency(t, e):
     """``ramp_rate t`` during the ramp, ``f_max`` after it, 0 for ``t < 0`` (Hz)."""
     if t < 0.0:

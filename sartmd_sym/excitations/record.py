@@ -11,10 +11,9 @@ times ``scale``; ``files`` gives an ensemble instead (its members are the runs).
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
-from sartmd_sym.excitations._shared import POSITIVE, record_value
+from sartmd_sym.excitations._shared import POSITIVE, jit, record_value
 from sartmd_sym.schema import REQUIRED, ExcitationSpec, Field
 
 E_RECORD_SAMPLE_RATE = 0
@@ -42,7 +41,7 @@ def pack(ex, rate: float, t_end: float) -> np.ndarray:
     return np.array([rate], dtype=np.float64)
 
 
-@numba.njit(cache=True)
+@jit
 def value(t, e, rec):
     """The record linearly interpolated at ``t`` (N or m/s²)."""
     return record_value(t, e[E_RECORD_SAMPLE_RATE], rec)

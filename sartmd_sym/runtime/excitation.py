@@ -25,13 +25,14 @@ import types
 import numpy as np
 
 from sartmd_sym import excitations as _kinds
-from sartmd_sym.excitations._shared import TWO_PI, record_value as _record_value  # noqa: F401
+from sartmd_sym.excitations._shared import TWO_PI  # noqa: F401
 from sartmd_sym.excitations.kanai_tajimi import kanai_tajimi_record  # noqa: F401
-from sartmd_sym.excitations.machine_startup import startup_phase  # noqa: F401
 from sartmd_sym.generated import excitations as _generated
 
 force = _generated.force
 frequency_hz = _generated.frequency_hz
+#: The start-up's rotor phase (rad), compiled (`sartmd_sym.excitations.machine_startup.startup_phase`).
+startup_phase = _generated.COMPILED["sartmd_sym.excitations.machine_startup", "startup_phase"]
 
 #: The discovered kinds (`sartmd_sym.excitations.KINDS`).
 SPECS = _kinds.KINDS
