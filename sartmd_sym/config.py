@@ -323,13 +323,13 @@ FIELDS: tuple[Field, ...] = (
           default=math.inf, allow_inf=True, **_POS),
     # [excitation]
     Field("excitation", "kind", "str", "-",
-          "Excitation type: forces on a floor, " + ", ".join(f"'{k.name}' ({k.title})" for k in excitation_kinds.KINDS
+          "Excitation type (-): forces on a floor, " + ", ".join(f"'{k.name}' ({k.title})" for k in excitation_kinds.KINDS
                                                               if not k.is_base)
           + "; ground motions (the ground's acceleration, entering through the energies), "
           + ", ".join(f"'{k.name}' ({k.title})" for k in excitation_kinds.KINDS if k.is_base) + ".",
           choices=excitation_kinds.KINDS.names(), default=REQUIRED),
     Field("excitation", "floor", "int", "-",
-          "Floor i the force acts on, 1 <= i <= N; default the absorber's host floor; force kinds only.",
+          "Floor i the force acts on, 1 <= i <= N (-); default the absorber's host floor; force kinds only.",
           kinds=_FORCE_KINDS, lo=1.0),
     # every excitation kind's own fields, declared in its module (sartmd_sym/excitations/)
     *excitation_kinds.KINDS.fields,

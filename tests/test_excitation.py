@@ -134,3 +134,107 @@ def test_jennings_envelope_multiplies_the_stationary_sample():
     assert np.array_equal(env, flat * shape)
     assert env[0] == 0.0 and np.array_equal(env[(t >= 2.0) & (t <= 6.0)], flat[(t >= 2.0) & (t <= 6.0)])
     assert abs(env[-1]) <= math.exp(-0.8 * 4.0) * np.max(np.abs(flat)) + 1e-300
+
+
+# ----------------------------------------------------------------------------- the kinds' registry
+
+def test_codes_are_the_kinds_in_name_order_and_generated_is_current():
+    from sartmd_sym.excitations import KINDS
+    from sartmd_sym.generated import excitations as g
+
+    assert KINDS.names() == tuple(sorted(KINDS.names())) == g.KINDS
+    assert {name: ex.CODES[name] for name in KINDS.names()} == {n: i for i, n in enumerate(sorted(KINDS.names()))}
+    ex.check_generated()  # the committed generated/excitations.py is the kinds' own
+
+
+@pytest.mark.parametrize("name, base, known, broadband, random", [
+    ("machine_startup", False, True, False, False), ("harmonic", False, True, False, False),
+    ("record", False, False, True, False), ("chirp", False, True, False, False),
+    ("base_harmonic", True, True, False, False), ("base_record", True, False, True, False),
+    ("kanai_tajimi", True, False, True, True), ("base_chirp", True, True, False, False)])
+def test_flags(name, base, known, broadband, random):
+    s = ex.SPECS[name]
+    assert (s.is_base, s.frequency_known, s.is_broadband, s.is_random) == (base, known, broadband, random)
+    e = ex.pack_excitation(ex.CODES[name], amplitude=1.0, frequency=2.0, f_start=1.0, f_end=2.0, duration=1.0,
+                           unbalance_mass=1.0, eccentricity=1.0, ramp_rate=1.0, f_max=1.0, t_acc=1.0,
+                           record_sample_rate=10.0)
+    assert math.isnan(ex.frequency_hz(0.5, ex.CODES[name], e)) == (not known)
+
+
+def test_the_schema_alias_reads_the_registry():
+    from sartmd_sym.schema import ExcitationKind
+
+    assert ExcitationKind.from_toml("kanai_tajimi").is_base and ExcitationKind.from_toml("record").is_broadband
+    assert "chirp" in ExcitationKind.names() and ExcitationKind["chirp"].toml == "chirp"
+
+
+def test_config_fields_are_the_sections_own_and_every_kinds():
+    from sartmd_sym.config import FIELDS
+    from sartmd_sym.excitations import KINDS
+
+    own = [f for f in FIELDS if f.section == "excitation"]
+    assert [f.name for f in own[:2]] == ["kind", "floor"]
+    assert tuple(own[2:]) == KINDS.fields
+    amplitude = next(f for f in KINDS.fields if f.name == "amplitude")
+    assert amplitude.kinds == ("base_chirp", "base_harmonic", "chirp", "harmonic")
+    floor = own[1]
+    assert set(floor.kinds) == {s.name for s in KINDS if not s.is_base}
+
+
+def _spec(**change):
+    from sartmd_sym.excitations import harmonic
+    from sartmd_sym.schema import ExcitationSpec
+
+    base = dict(name="x", title="t", fields=harmonic.FIELDS, is_base=False, frequency_known=True,
+                is_broadband=False, pack=harmonic.pack, value=harmonic.value, frequency=harmonic.frequency)
+    return ExcitationSpec(**{**base, **change})
+
+
+@pytest.mark.parametrize("change, words", [
+    (dict(name="Bad-name"), "lower-case identifier"),
+    (dict(frequency=None), "frequency_known"),
+    (dict(is_broadband=True), "broadband"),
+    (dict(is_random=True), "seed"),
+    (dict(pack=3), "pack must be callable"),
+])
+def test_a_spec_checks_itself(change, words):
+    with pytest.raises(ValueError, match=words):
+        _spec(**change)
+
+
+def test_a_key_means_one_thing_in_every_kind():
+    import dataclasses
+
+    from sartmd_sym.excitations import ExcitationKinds
+    from sartmd_sym.excitations import harmonic
+
+    other = tuple(dataclasses.replace(f, unit="m") if f.name == "amplitude" else f for f in harmonic.FIELDS)
+    with pytest.raises(ValueError, match="excitation.amplitude: declared differently"):
+        ExcitationKinds((_spec(name="a"), _spec(name="b", fields=other)))
+    with pytest.raises(ValueError, match="declared twice"):
+        ExcitationKinds((_spec(name="a"), _spec(name="a")))
+
+
+def test_compiled_evaluators_equal_their_python():
+    """The dispatch runs the kind modules' own functions, compiled: the same numbers as in Python."""
+    from sartmd_sym.excitations import chirp, machine_startup
+
+    e = startup(tangential=True)
+    for t in (0.3, 1.7, 2.0, 5.1):
+        assert ex.force(t, ex.STARTUP, e, NO_REC) == machine_startup.value(t, e, NO_REC)
+        assert ex.startup_phase(t, e) == machine_startup.startup_phase(t, e)
+    c = ex.pack_excitation(ex.CHIRP, amplitude=2.0, f_start=1.0, f_end=9.0, duration=3.0, sweep="log")
+    for t in (0.3, 1.7, 2.9, 4.0):
+        assert ex.force(t, ex.CHIRP, c, NO_REC) == pytest.approx(chirp.value(t, c, NO_REC), rel=1e-14, abs=1e-14)
+
+
+def test_kind_modules_import_without_sympy_or_numba():
+    import subprocess
+    import sys
+
+    code = ("import sys; sys.modules['numba'] = None; sys.modules['sympy'] = None\n"
+            "from sartmd_sym import excitations\n"
+            "print(len(excitations.KINDS), excitations.KINDS['chirp'].value(0.25, [1.0, 1.0, 1.0, 1.0, 0.0, 0.0], None))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    n, value = out.stdout.split()
+    assert int(n) == 8 and float(value) == pytest.approx(1.0)  # sin(2 pi * 0.25), a 1 Hz chirp at t = 1/4 s

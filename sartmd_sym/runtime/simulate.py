@@ -263,8 +263,9 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
     Raises
     ------
     ConfigError
-        ``simulation.dt`` beyond RK4's stability limit for the design's stiffest mode, or a
-        tuner band without a DFT bin.
+        ``simulation.dt`` beyond RK4's stability limit for the design's stiffest mode, a
+        tuner band without a DFT bin, or an excitation kind added or edited since ``sartmd
+        derive`` wrote generated/excitations.py (``excitation.kind``).
     """
     name = model_name(cfg)
     module = getattr(generated, name)
@@ -282,7 +283,10 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
     cp["stride"] = stride
     cp["peaks"] = 1 if sim.peaks == "interpolated" else 0
     ex = cfg.excitation
-    exc.check_generated()
+    try:
+        exc.check_generated()
+    except exc.StaleExcitations as err:  # a kind added or edited since `sartmd derive`
+        raise ConfigError("excitation.kind", str(err)) from None
     rec, rate = ground_record(ex, sim.dt, sim.t_end)
     kind, e = exc.pack(ex, rate, sim.t_end)
     cp["exc"] = kind
