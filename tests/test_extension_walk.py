@@ -34,29 +34,35 @@ def _block(text: str, name: str, lang: str) -> str:
     return m.group(1)
 
 
-@pytest.fixture(scope="module")
-def walk(tmp_path_factory):
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    device = _block(readme, "walk device", "python")
-    toml = _block(readme, "walk config", "toml")
-    repo = tmp_path_factory.mktemp("walk")
+def repository_copy(repo: Path, files: dict[str, str], timeout: float = 900):
+    """Copy the repository's packages into ``repo``, write ``files`` (path relative to it ->
+    text) and return ``run(*args, check=True)``: ``python *args`` in the copy, importing it."""
     for name in ("derivations", "generated", "sartmd_sym"):
         shutil.copytree(ROOT / name, repo / name,
                         ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
     # the copy imports as the package: sartmd_sym.generated / .derivations are the top-level dirs
     (repo / "sartmd_sym" / "generated").symlink_to(repo / "generated", target_is_directory=True)
     (repo / "sartmd_sym" / "derivations").symlink_to(repo / "derivations", target_is_directory=True)
-    (repo / "derivations" / "devices" / "walk_vstmd.py").write_text(device, encoding="utf-8")
-    (repo / "walk.toml").write_text(toml, encoding="utf-8")
+    for path, text in files.items():
+        (repo / path).write_text(text, encoding="utf-8")
     env = dict(os.environ, PYTHONPATH=str(repo), NUMBA_CACHE_DIR=str(repo / ".numba"))
 
     def run(*args, check=True):
         out = subprocess.run([sys.executable, *args], cwd=repo, env=env, capture_output=True,
-                             text=True, timeout=900)
+                             text=True, timeout=timeout)
         if check and out.returncode != 0:
             raise AssertionError(f"{args} exited {out.returncode}:\n{out.stdout}\n{out.stderr}")
         return out
 
+    return run
+
+
+@pytest.fixture(scope="module")
+def walk(tmp_path_factory):
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    repo = tmp_path_factory.mktemp("walk")
+    run = repository_copy(repo, {"derivations/devices/walk_vstmd.py": _block(readme, "walk device", "python"),
+                                 "walk.toml": _block(readme, "walk config", "toml")})
     derive = run("-m", "sartmd_sym.cli", "derive", "--out", str(repo / "generated"))
     return repo, run, derive, readme
 

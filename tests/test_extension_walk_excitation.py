@@ -15,23 +15,10 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import re
-import shutil
-import subprocess
-import sys
 import textwrap
-from pathlib import Path
 
 import pytest
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def _block(text: str, name: str, lang: str) -> str:
-    m = re.search(rf"<!-- BEGIN {name} -->\s*```{lang}\n(.*?)```\s*<!-- END {name} -->", text, re.S)
-    assert m, f"README has no {name!r} block"
-    return m.group(1)
+from test_extension_walk import ROOT, _block, repository_copy
 
 
 @pytest.fixture(scope="module")
@@ -40,22 +27,8 @@ def walk(tmp_path_factory):
     module = _block(readme, "walk excitation", "python")
     toml = _block(readme, "walk excitation config", "toml")
     repo = tmp_path_factory.mktemp("walk_excitation")
-    for name in ("derivations", "generated", "sartmd_sym"):
-        shutil.copytree(ROOT / name, repo / name,
-                        ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
-    (repo / "sartmd_sym" / "generated").symlink_to(repo / "generated", target_is_directory=True)
-    (repo / "sartmd_sym" / "derivations").symlink_to(repo / "derivations", target_is_directory=True)
-    (repo / "sartmd_sym" / "excitations" / "walk_square.py").write_text(module, encoding="utf-8")
-    (repo / "walk_square.toml").write_text(toml, encoding="utf-8")
-    env = dict(os.environ, PYTHONPATH=str(repo), NUMBA_CACHE_DIR=str(repo / ".numba"))
-
-    def run(*args, check=True):
-        out = subprocess.run([sys.executable, *args], cwd=repo, env=env, capture_output=True,
-                             text=True, timeout=1800)
-        if check and out.returncode != 0:
-            raise AssertionError(f"{args} exited {out.returncode}:\n{out.stdout}\n{out.stderr}")
-        return out
-
+    run = repository_copy(repo, {"sartmd_sym/excitations/walk_square.py": module, "walk_square.toml": toml},
+                          timeout=1800)
     before = run("-m", "sartmd_sym.cli", "simulate", "walk_square.toml", check=False)
     run("-m", "sartmd_sym.cli", "derive", "--out", str(repo / "generated"))
     return repo, run, before
