@@ -62,6 +62,7 @@ from typing import Any
 import numpy as np
 
 from sartmd_sym import rules
+from sartmd_sym import excitations as excitation_kinds
 from sartmd_sym.constants import G
 from sartmd_sym.rules import RK4_REAL_AXIS_LIMIT, RK4_SAFETY
 from sartmd_sym.generated import registry
@@ -69,7 +70,6 @@ from sartmd_sym.schema import (
     REQUIRED,
     DampingRule,
     DeviceSpec,
-    ExcitationKind,
     Field,
     MassSplit,
     SignalKind,
@@ -126,8 +126,8 @@ BAND_MARGIN = 0.25
 _RECORD_SUFFIXES = (".npy", ".csv", ".txt")
 _GROUND_SUFFIXES = (".csv", ".at2")
 MAX_STOREYS = 50
-_BASE_KINDS = tuple(k.toml for k in ExcitationKind if k.is_base)
-_FORCE_KINDS = tuple(k.toml for k in ExcitationKind if not k.is_base)
+_BASE_KINDS = tuple(k.name for k in excitation_kinds.KINDS if k.is_base)
+_FORCE_KINDS = tuple(k.name for k in excitation_kinds.KINDS if not k.is_base)
 _REFERENCED = tuple(k for k, spec in registry.DEVICES.items() if any(c.reference for c in spec.couplings))
 _FLOOR_REFERENCED = tuple(k for k, spec in registry.DEVICES.items()
                           if any(c.reference == "floor" for c in spec.couplings))
@@ -314,75 +314,16 @@ FIELDS: tuple[Field, ...] = (
           default=math.inf, allow_inf=True, **_POS),
     # [excitation]
     Field("excitation", "kind", "str", "-",
-          "Excitation type: forces on a floor, 'machine_startup' (rotating unbalance whose frequency "
-          "ramps as f = ramp_rate t up to f_max), 'harmonic' (amplitude sin(2 pi frequency t)) or 'record' "
-          "(a sampled force, linearly interpolated); ground motions (the ground's acceleration, entering "
-          "through the energies), 'base_harmonic' (amplitude sin(2 pi frequency t) in m/s^2), 'base_record' "
-          "(an acceleration record from file) or 'kanai_tajimi' (seeded filtered white noise).",
-          choices=ExcitationKind.names(), default=REQUIRED),
+          "Excitation type: forces on a floor, " + ", ".join(f"'{k.name}' ({k.title})" for k in excitation_kinds.KINDS
+                                                              if not k.is_base)
+          + "; ground motions (the ground's acceleration, entering through the energies), "
+          + ", ".join(f"'{k.name}' ({k.title})" for k in excitation_kinds.KINDS if k.is_base) + ".",
+          choices=excitation_kinds.KINDS.names(), default=REQUIRED),
     Field("excitation", "floor", "int", "-",
           "Floor i the force acts on, i <= N; omitted: the absorber's host floor; force kinds only.",
           kinds=_FORCE_KINDS, lo=1.0),
-    Field("excitation", "unbalance_mass", "float", "kg", "Unbalanced rotating mass m of the machine.",
-          kinds=("machine_startup",), default=REQUIRED, **_POS),
-    Field("excitation", "eccentricity", "float", "m", "Eccentricity r of the unbalanced mass.",
-          kinds=("machine_startup",), default=REQUIRED, **_POS),
-    Field("excitation", "ramp_rate", "float", "Hz/s",
-          "Rate of the frequency run-up; ramp_rate * min(t_acc, t_end) <= 1 / (2 simulation.dt).",
-          kinds=("machine_startup",), default=REQUIRED, **_POS),
-    Field("excitation", "f_max", "float", "Hz",
-          "Rotation frequency after the run-up; <= 1 / (2 simulation.dt) if reached (t_acc < t_end).",
-          kinds=("machine_startup",), default=REQUIRED, **_POS),
-    Field("excitation", "t_acc", "float", "s", "Duration of the run-up.",
-          kinds=("machine_startup",), default=REQUIRED, **_POS),
-    Field("excitation", "tangential", "bool", "-",
-          "Include the tangential force term -m r domega/dt cos(phi).",
-          kinds=("machine_startup",), default=False),
-    Field("excitation", "amplitude", "float", "N or m/s^2",
-          "Amplitude of the harmonic force (N), or of the ground's acceleration for base_harmonic (m/s^2).",
-          kinds=("harmonic", "base_harmonic"), default=REQUIRED),
-    Field("excitation", "frequency", "float", "Hz",
-          "Frequency of the harmonic force or ground acceleration; <= 1 / (2 simulation.dt).",
-          kinds=("harmonic", "base_harmonic"), default=REQUIRED, **_POS),
-    Field("excitation", "file", "path", "path",
-          "Path of the record, relative to the config file. record: the force, .npy or a one-column "
-          ".csv/.txt, in N. base_record: the ground's acceleration, a two-column .csv (t in s, uniform "
-          "steps; a in m/s^2; an optional header line such as t,a) or a PEER NGA .AT2 file (header NPTS, DT; values in g). Either may be shorter "
-          "than the run (0 after the last sample). Required for record; for base_record give it or files "
-          "(exactly one).",
-          kinds=("record", "base_record")),
-    Field("excitation", "files", "paths", "path",
-          "Paths of an ensemble of ground-acceleration records, a non-empty array, each as "
-          "excitation.file for base_record (relative to the config file, .csv or .AT2, scale applied to each), "
-          "no path twice; instead of file (exactly one). A single run refuses it: its members "
-          "(experiments.ensemble.members: one configuration per file, in order) are the runs.",
-          kinds=("base_record",)),
-    Field("excitation", "scale", "float", "-",
-          "Factor on the ground-acceleration record, != 0.", kinds=("base_record",),
-          default=1.0),
-    Field("excitation", "omega_g", "float", "rad/s", "Kanai-Tajimi ground (soil) frequency omega_g.",
-          kinds=("kanai_tajimi",), default=REQUIRED, **_POS),
-    Field("excitation", "zeta_g", "float", "-", "Kanai-Tajimi ground damping ratio zeta_g.",
-          kinds=("kanai_tajimi",), default=REQUIRED, **_POS),
-    Field("excitation", "s0", "float", "m^2/s^3",
-          "Two-sided PSD s0 of the bedrock white noise, per rad/s; the ground acceleration's "
-          "PSD is s0 (omega_g^4 + 4 zeta_g^2 omega_g^2 w^2) / ((omega_g^2 - w^2)^2 + 4 zeta_g^2 omega_g^2 w^2), "
-          "sampled at 1 / simulation.dt over t_end.",
-          kinds=("kanai_tajimi",), default=REQUIRED, **_POS),
-    Field("excitation", "seed", "int", "-", "Seed of the Kanai-Tajimi sample's random phases.",
-          kinds=("kanai_tajimi",), default=0, lo=0.0),
-    Field("excitation", "envelope", "str", "-",
-          "Envelope of the Kanai-Tajimi sample: 'none' (stationary) or 'jennings' ((t/t1)^2 up to t1, 1 up "
-          "to t2, exp(-decay (t - t2)) after).",
-          kinds=("kanai_tajimi",), default="none", choices=("none", "jennings")),
-    Field("excitation", "t1", "float", "s", "End of the Jennings envelope's rise.",
-          kinds=("kanai_tajimi",), **_POS),
-    Field("excitation", "t2", "float", "s", "End of the Jennings envelope's plateau; >= t1.",
-          kinds=("kanai_tajimi",), **_POS),
-    Field("excitation", "decay", "float", "1/s", "Decay rate of the Jennings envelope after t2.",
-          kinds=("kanai_tajimi",), **_POS),
-    Field("excitation", "sample_rate", "float", "Hz", "Sample rate of the force record.",
-          kinds=("record",), default=REQUIRED, **_POS),
+    # every excitation kind's own fields, declared in its module (sartmd_sym/excitations/)
+    *excitation_kinds.KINDS.fields,
     # [simulation]
     Field("simulation", "t_end", "float", "s",
           "Duration of the simulated run; an integer multiple of dt (to within 1e-9 relative).",
@@ -966,30 +907,30 @@ class ActuatorConfig:
 
 
 @_from_fields("excitation", all_optional=True, eq=False, extra_docs={
-    "samples": "Force record samples (N), or ground accelerations (m/s^2) for base_record (scale "
-               "applied) and kanai_tajimi (drawn when loaded), read-only float64 array; None for the "
-               "other kinds and for an ensemble (files).",
+    "samples": "The record's samples (N, or m/s^2 for a ground motion, a scale applied), read from "
+               "file or drawn when loaded, a read-only float64 array; None without a record and for "
+               "an ensemble (files).",
 })
 class ExcitationConfig:
     """External force on a floor or ground motion (section ``[excitation]``); keys not of ``kind`` are None.
 
-    ``machine_startup``: rotating unbalance whose frequency ramps as ``f = ramp_rate t`` for
-    ``t < t_acc`` and ``f = f_max`` afterwards. ``harmonic``: ``amplitude sin(2 pi frequency t)``.
-    ``record``: a sampled force read from ``file`` when the configuration is loaded, linearly
-    interpolated between samples; a record shorter than the run is allowed and the force is 0
-    after its last sample (the rest of the run is free vibration).
-
-    A relative ``file`` or ``files`` is stored absolute; ``sample_rate`` of a base_record is that
-    of its file's time column; ``files`` (an ensemble) are each read and checked when loaded, and a
-    single run refuses them (`experiments.ensemble.members` gives one configuration per file).
+    Each kind is a module of ``sartmd_sym/excitations/`` (its docstring gives the formulas). A
+    relative ``file`` or ``files`` is stored absolute; ``files`` (an ensemble) are each read and
+    checked when loaded, and a single run refuses them (``ensemble.members`` gives one
+    configuration per file).
     """
 
     samples: np.ndarray | None = field(default=None, repr=False)
 
     @property
+    def spec(self):
+        """The kind's :class:`~sartmd_sym.schema.ExcitationSpec`."""
+        return excitation_kinds.KINDS[self.kind]
+
+    @property
     def is_base(self) -> bool:
         """True for a ground motion: the excitation is the ground's acceleration (m/s²)."""
-        return ExcitationKind.from_toml(self.kind).is_base
+        return self.spec.is_base
 
     def _key(self) -> tuple:
         return tuple(getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "samples")
@@ -1720,37 +1661,35 @@ def _parse_actuator(s: _Section, absorber: NoAbsorber | DeviceConfig) -> Actuato
                           order=order, bandwidth=bandwidth)
 
 
+class _KindContext:
+    """What a kind's ``load`` hook reads the section with (`sartmd_sym.schema.ExcitationSpec.load`)."""
+
+    def __init__(self, s: _Section) -> None:
+        self._s = s
+
+    def error(self, key: str, message: str) -> ConfigError:
+        return self._s.error(key, message)
+
+    def f(self, key: str) -> str:
+        return self._s.f(key)
+
+    num = staticmethod(_num)
+
+    def load_force_record(self, key: str, path: Path) -> np.ndarray:
+        return _load_record(self._s.f(key), path)
+
+    def load_ground_record(self, key: str, path: Path) -> tuple[np.ndarray, float]:
+        return load_ground_record(self._s.f(key), path)
+
+
 def _parse_excitation(s: _Section) -> ExcitationConfig:
     fs = _fields("excitation")
     kind = s.read(fs["kind"])
     s.only_kind(kind, tuple(fs.values()))
     values = {name: s.read(f) for name, f in fs.items() if name != "kind" and f.applies_to(kind)}
-    if kind == "record":
-        _require(values["file"] is not None, s.f("file"), "missing required key 'file' in [excitation]")
-        values["samples"] = _load_record(s.f("file"), values["file"])
-    if kind == "base_record":
-        _require(values["scale"] != 0.0, s.f("scale"), "must be != 0 (got 0)")
-        one, many = values["file"], values["files"]
-        if (one is None) == (many is None):
-            raise s.error("file" if one is None else "files",
-                          "give exactly one of file (one record) and files (an ensemble of records) in "
-                          f"[excitation] (got {'both' if one is not None else 'neither'})")
-        if many is not None:  # each record read and checked now; the runs are the members
-            for i, path in enumerate(many):
-                try:
-                    load_ground_record(s.f("files"), path)
-                except ConfigError as err:
-                    raise s.error("files", f"element {i + 1}: {err.message}") from None
-        else:
-            samples, rate = load_ground_record(s.f("file"), one)
-            samples = np.array(samples * values["scale"])
-            samples.setflags(write=False)
-            values["samples"], values["sample_rate"] = samples, rate
-    if kind == "kanai_tajimi" and values["envelope"] == "jennings":
-        for key in ("t1", "t2", "decay"):
-            _require(values[key] is not None, s.f(key), f"missing: envelope = 'jennings' needs excitation.{key}")
-        _require(values["t2"] >= values["t1"], s.f("t2"),
-                 f"must be >= excitation.t1 = {_num(values['t1'])} s (got {_num(values['t2'])})")
+    spec = excitation_kinds.KINDS[kind]
+    if spec.load is not None:
+        values = spec.load(values, _KindContext(s))
     return ExcitationConfig(kind=kind, **values)
 
 
@@ -1908,7 +1847,7 @@ def _cross_checks(cfg: Config) -> None:
     dt = sim.dt
     if isinstance(tu, IdealTuner):
         _require(
-            ex.kind not in ("record", "base_record", "kanai_tajimi"),
+            ex.spec.frequency_known,
             "tuner.kind",
             f"'ideal' needs the true excitation frequency, which is unknown for excitation.kind = '{ex.kind}'",
         )
@@ -1968,14 +1907,7 @@ def _check_time_grid(cfg: Config) -> None:
         f"the run would end at t = {_num(n * dt)} s instead",
     )
     nyquist = 0.5 / dt
-    reached: list[tuple[str, float, str]] = []
-    if ex.kind in ("harmonic", "base_harmonic"):
-        reached.append(("excitation.frequency", ex.frequency, "the harmonic frequency"))
-    elif ex.kind == "machine_startup":
-        f_ramp = ex.ramp_rate * min(ex.t_acc, t_end)
-        reached.append(("excitation.ramp_rate", f_ramp, "the run-up reaches ramp_rate * min(t_acc, t_end) ="))
-        if ex.t_acc < t_end:
-            reached.append(("excitation.f_max", ex.f_max, "f_max"))
+    reached = ex.spec.frequencies(ex, t_end) if ex.spec.frequencies is not None else ()
     for fld, f, what in reached:
         _require(
             f <= nyquist,
@@ -2220,8 +2152,7 @@ def config_to_dict(cfg: Config) -> dict[str, Any]:
         out["actuator"] = _section_to_dict(ac, tuple(k for k in ("rate_max", "force_max", "power_max")
                                                       if math.isinf(getattr(ac, k)))
                                            + (("order",) if ac.order == 1 else ()))
-    out["excitation"] = _section_to_dict(cfg.excitation, ("samples", "sample_rate") if cfg.excitation.kind == "base_record"
-                                         else ("samples",))
+    out["excitation"] = _section_to_dict(cfg.excitation, ("samples",) + cfg.excitation.spec.derived)
     out["simulation"] = _section_to_dict(cfg.simulation,
                                          ("peaks",) if cfg.simulation.peaks == "samples" else ())
     return out

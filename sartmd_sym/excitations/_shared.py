@@ -1,0 +1,88 @@
+"""Helpers the kind modules share: the `jit` mark and its compiler, the record interpolation, the
+amplitude field.
+
+A kind module imports neither SymPy nor Numba (the configuration layer reads its declarations):
+its evaluators are plain Python functions, written in the subset Numba compiles and marked with
+`jit`. `compiled` compiles every marked function of the kind modules, each in a copy of its own
+module's namespace where the marked names are the compiled functions (so an evaluator calls its
+helpers compiled); generated/excitations.py calls it once, at import, and dispatches to the
+result. The kind modules themselves are not changed: called from Python, their functions run as
+Python.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import types
+
+from sartmd_sym.schema import REQUIRED, Field
+
+_MARK = "__sartmd_jit__"
+
+
+def jit(fn):
+    """Mark ``fn`` as compiled code of an excitation kind (`compiled` compiles it)."""
+    setattr(fn, _MARK, True)
+    return fn
+
+
+def is_jit(fn) -> bool:
+    """Whether ``fn`` is marked with `jit`."""
+    return isinstance(fn, types.FunctionType) and getattr(fn, _MARK, False)
+
+
+def compiled(modules) -> types.MappingProxyType:
+    """``{(module name, function name): Numba dispatcher}`` of every `jit` function of
+    ``modules`` and of the modules they import marked functions from (``numba.njit(cache=True)``;
+    the cache sits beside each function's source file)."""
+    import numba
+
+    spaces: dict[str, dict] = {}
+    out: dict[tuple[str, str], object] = {}
+
+    def space(modname: str) -> dict:
+        if modname in spaces:
+            return spaces[modname]
+        ns = spaces[modname] = dict(vars(sys.modules[modname]))
+        for name, obj in list(ns.items()):
+            if not is_jit(obj):
+                continue
+            if obj.__module__ != modname:  # imported: the dispatcher of its own module
+                ns[name] = space(obj.__module__)[obj.__name__]
+                continue
+            fn = types.FunctionType(obj.__code__, ns, obj.__name__, obj.__defaults__, obj.__closure__)
+            fn.__qualname__, fn.__doc__ = obj.__qualname__, obj.__doc__
+            ns[name] = out[modname, name] = numba.njit(cache=True)(fn)
+        return ns
+
+    for mod in modules:
+        space(mod.__name__)
+    return types.MappingProxyType(out)
+
+TWO_PI = 2.0 * math.pi
+
+#: Positive, excluded zero (``lo = 0``, open).
+POSITIVE = {"lo": 0.0, "lo_open": True}
+
+#: The amplitude of a single-frequency force or ground acceleration (harmonic, chirp).
+AMPLITUDE = Field("excitation", "amplitude", "float", "N or m/s^2",
+                  "Amplitude of the force, or of the ground's acceleration for a ground motion.",
+                  default=REQUIRED)
+
+
+@jit
+def record_value(t, fs, rec):
+    """Linear interpolation of ``rec`` sampled at ``fs`` (Hz) at time ``t`` (s); 0 before the
+    first sample and after the last (N or m/s²)."""
+    n = rec.shape[0]
+    if n == 0 or t < 0.0:
+        return 0.0
+    x = t * fs
+    if x > n - 1:
+        return 0.0
+    k = int(math.floor(x))
+    if k >= n - 1:
+        return rec[n - 1]
+    w = x - k
+    return (1.0 - w) * rec[k] + w * rec[k + 1]
