@@ -299,7 +299,7 @@ def result_columns(base: Config | None = None) -> list[str]:
     performance index in ``PI_KEYS`` (-), for a frame ``base`` of N storeys `floor_columns`
     (``floor<i>.x_max_cm``, ``floor<i>.a_max_cm_s2``, ``drift<i>.max_cm`` for i = 1..N), then
     ``tuner_updates`` (-), then the row's device's resources (`sartmd_sym.resources`, its tunable
-    frozen at `linear.default_beta`): ``mass`` (kg, physical), ``inertance`` (kg), ``mass_ratio``
+    frozen at `linear.default_tunable`): ``mass`` (kg, physical), ``inertance`` (kg), ``mass_ratio``
     = mass/M_h, ``inertance_ratio`` = inertance/M_h, ``effective_mass_ratio`` = m_eq/M_h (-; all
     0 without a device).
     """

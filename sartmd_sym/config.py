@@ -364,7 +364,7 @@ FIELDS: tuple[Field, ...] = (
           "Paths of an ensemble of ground-acceleration records (path), a non-empty array, each as "
           "excitation.file for base_record (relative to the config file, .csv or .AT2, scale applied to each), "
           "no path twice; instead of file (exactly one). A single run refuses it: its members "
-          "(experiments.ensemble.members: one configuration per file, in order) are the runs.",
+          "(features.ensemble.members: one configuration per file, in order) are the runs.",
           kinds=("base_record",)),
     Field("excitation", "scale", "float", "-",
           "Factor on the ground-acceleration record (-), finite, != 0; default 1.", kinds=("base_record",),
@@ -1051,7 +1051,7 @@ class ExcitationConfig:
         file: Absolute path of the force record or the ground-acceleration record (path).
         files: Absolute paths of an ensemble of ground-acceleration records (path); None if file
             is given. Each is read and checked when loaded; samples stay None (a single run refuses
-            an ensemble: `experiments.ensemble.members` gives one configuration per file).
+            an ensemble: `features.ensemble.members` gives one configuration per file).
         sample_rate: Sample rate of the force record (Hz); for base_record that of the file's time column.
         samples: Force record samples (N), or ground accelerations (m/s^2) for base_record (scale applied)
             and kanai_tajimi (drawn when loaded), read-only float64 array.

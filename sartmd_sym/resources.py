@@ -104,12 +104,12 @@ def _physical_mass(ab: DeviceConfig) -> float:
 def resources(cfg: Config, tunable_value: float | None = None) -> Resources:
     """The resources of ``cfg``'s device (the module docstring), its tunable frozen at
     ``tunable_value`` (default: the fixed tuner's value, else the device's nominal value)."""
-    from sartmd_sym.runtime.linear import default_beta
+    from sartmd_sym.runtime.linear import default_tunable
 
     ab = cfg.absorber
     if not isinstance(ab, DeviceConfig):
         raise ValueError("resources: the configuration has no device (absorber.kind is 'none')")
-    s0 = tunable_value if tunable_value is not None else default_beta(cfg)
+    s0 = tunable_value if tunable_value is not None else default_tunable(cfg)
     m = _physical_mass(ab)
     host = float(cfg.primary.mass)
     ref = reference_of(ab)

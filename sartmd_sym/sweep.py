@@ -59,7 +59,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-__all__ = ["main_sweep", "load_sweep", "run_sweep", "compute_chunk", "Sweep", "SweepError",
+__all__ = ["load_sweep", "run_sweep", "compute_chunk", "Sweep", "SweepError",
            "SweepRunError", "MANIFEST", "RESULTS", "DEFAULT_CHUNK_ROWS", "FILE_FORMATS",
            "results_name", "parquet_available", "read_table", "choose_format"]
 
@@ -626,14 +626,3 @@ def run_sweep(sweep: Sweep, out: str | os.PathLike, *, workers: int | None = Non
     result = out / results_name(fmt)
     log(f"results: {result} ({sweep.n_rows} rows)")
     return result
-
-
-# --------------------------------------------------------------------------- command line
-
-
-def main_sweep(argv: list[str] | None = None) -> int:
-    """``sartmd sweep ARGV...``: `sartmd_sym.cli.main` with the word ``sweep`` put first,
-    e.g. ``main_sweep(["s.toml", "--out", "d"])``; returns the exit code."""
-    from sartmd_sym.cli import main
-
-    return main(["sweep", *(sys.argv[1:] if argv is None else argv)])

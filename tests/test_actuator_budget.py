@@ -45,7 +45,7 @@ def _hand_force(cfg, beta, vabs):
 
 def _beta_rate(cfg, h):
     ab = cfg.absorber
-    return (h["Cbar"] - ab.c) / (2 * ab.m2 * ab.gear_ratio**2 * h["beta"])
+    return (h["c_eff"] - ab.c) / (2 * ab.m2 * ab.gear_ratio**2 * h["beta"])
 
 
 def _beta_accel(cfg, h):

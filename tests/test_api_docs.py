@@ -10,9 +10,9 @@ PUBLIC_MODULES = (
     "sartmd_sym.config", "sartmd_sym.batch", "sartmd_sym.runtime.simulate",
     "sartmd_sym.runtime.linear", "sartmd_sym.runtime.excitation", "sartmd_sym.runtime.stft",
     "sartmd_sym.runtime.integrator", "sartmd_sym.runtime.structure",
-    "sartmd_sym.experiments.design", "sartmd_sym.experiments.parametric",
-    "sartmd_sym.experiments.paper_case", "sartmd_sym.resources", "sartmd_sym.experiments.compare",
-    "sartmd_sym.experiments.ensemble",
+    "sartmd_sym.features.design", "sartmd_sym.experiments.parametric",
+    "sartmd_sym.experiments.paper_case", "sartmd_sym.resources", "sartmd_sym.features.compare",
+    "sartmd_sym.features.ensemble",
 )
 
 

@@ -9,8 +9,8 @@ import pytest
 
 from sartmd_sym.config import ConfigError, config_from_dict, config_to_dict, with_overrides
 from sartmd_sym.experiments import buildings as B
-from sartmd_sym.experiments import ensemble
-from sartmd_sym.experiments.optimize import optimize, realize
+from sartmd_sym.features import ensemble
+from sartmd_sym.features.optimize import optimize, realize
 from sartmd_sym.runtime.simulate import performance_indices, simulate
 
 T_END = 2.0

@@ -105,7 +105,7 @@ def test_every_command_is_registered_once():
 def test_exit_codes_come_from_one_table():
     from sartmd_sym.cli import UsageError, exit_code
     from sartmd_sym.config import ConfigError
-    from sartmd_sym.experiments.design import DesignError
+    from sartmd_sym.features.design import DesignError
     from sartmd_sym.sweep import SweepError, SweepRunError
 
     assert exit_code(ConfigError("a.b", "bad")) == 2

@@ -13,8 +13,8 @@ from scipy.integrate import solve_ivp
 from sartmd_sym.cli import main
 from sartmd_sym.config import (ConfigError, config_from_dict, config_to_dict, load_config, paper_case_dict,
                                with_overrides)
-from sartmd_sym.experiments import compare as cmp
-from sartmd_sym.experiments import ensemble
+from sartmd_sym.features import compare as cmp
+from sartmd_sym.features import ensemble
 from sartmd_sym.resources import equivalent_tmd_mass, resources
 
 PAPER = "sartmd_sym/experiments/paper_case.toml"

@@ -12,13 +12,13 @@ import numpy as np
 import pytest
 
 from sartmd_sym.config import config_from_dict, load_config, paper_case_dict
+from sartmd_sym.cli import main
 from sartmd_sym.cli.design import add_parser, run_design_command
-from sartmd_sym.experiments.design import (
+from sartmd_sym.features.design import (
     GEAR_RATIO_CAP,
     Design,
     DesignError,
     design,
-    main_design,
     toml_text,
 )
 
@@ -200,7 +200,7 @@ def test_cli_writes_json_and_a_runnable_toml(tmp_path, capsys):
     from sartmd_sym.runtime.simulate import simulate, uncontrolled
 
     out_json, out_toml = tmp_path / "d.json", tmp_path / "sub" / "d.toml"
-    assert main_design(ARGS + ["--json", str(out_json), "--toml", str(out_toml)]) == 0
+    assert main(["design", *ARGS, "--json", str(out_json), "--toml", str(out_toml)]) == 0
     text = capsys.readouterr().out
     assert "r_g = 4" in text and "warning" not in text
     data = json.loads(out_json.read_text())
@@ -220,7 +220,7 @@ def test_cli_writes_json_and_a_runnable_toml(tmp_path, capsys):
 
 def test_cli_prints_each_warning(capsys):
     args = ARGS[:-1] + ["0.5"]
-    assert main_design(args) == 0
+    assert main(["design", *args]) == 0
     out = capsys.readouterr().out
     assert sum(line.startswith("warning: ") for line in out.splitlines()) == len(
         table2(budget=0.5).warnings) >= 1
@@ -248,7 +248,7 @@ FLAGS = {"--primary-mass": ["100"], "--primary-frequency": ["25"],
 def test_cli_bad_numbers_one_line_exit_2(capsys, edit, field):
     flags = {**FLAGS, **edit}
     argv = [item for flag, values in flags.items() for item in (flag, *values)]
-    assert main_design(argv) == 2
+    assert main(["design", *argv]) == 2
     captured = capsys.readouterr()
     err = captured.err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"error: {field}: ")
@@ -258,7 +258,7 @@ def test_cli_bad_numbers_one_line_exit_2(capsys, edit, field):
 def test_cli_unwritable_output_is_exit_2(tmp_path, capsys):
     blocker = tmp_path / "file"
     blocker.write_text("")
-    assert main_design(ARGS + ["--toml", str(blocker / "x.toml")]) == 2
+    assert main(["design", *ARGS, "--toml", str(blocker / "x.toml")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: --toml: ")
 
@@ -272,14 +272,14 @@ def test_add_parser_registers_design_with_its_handler():
 
 
 def test_module_import_is_light():
-    code = ("import sys, sartmd_sym.experiments.design; "
+    code = ("import sys, sartmd_sym.features.design; "
             "print(sorted(m for m in ('numba', 'scipy', 'sympy', 'matplotlib') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
 
 
 def test_den_hartog_tmd_table():
-    from sartmd_sym.experiments.design import den_hartog_tmd
+    from sartmd_sym.features.design import den_hartog_tmd
 
     t = den_hartog_tmd(100.0, 25.0, 5.0)
     mu = 0.05
@@ -293,7 +293,7 @@ def test_cli_defaults_and_help_come_from_design():
     import inspect
 
     from sartmd_sym.cli.design import OPTIONS, parameter_docs
-    from sartmd_sym.experiments.design import Design, design as func
+    from sartmd_sym.features.design import Design, design as func
 
     parser = argparse.ArgumentParser()
     p = add_parser(parser.add_subparsers(dest="command"))

@@ -18,8 +18,8 @@ import pytest
 
 from sartmd_sym.cli import main
 from sartmd_sym.config import ConfigError, config_from_dict, paper_case_dict, with_overrides
-from sartmd_sym.experiments import compare as cmp
-from sartmd_sym.experiments import design_space as ds
+from sartmd_sym.features import compare as cmp
+from sartmd_sym.features import design_space as ds
 from sartmd_sym.experiments.time_domain import optimize_time_domain
 from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
 
@@ -164,7 +164,7 @@ def _front_point_config(cfg, kind: str, m: float, zeta: float):
     """The configuration of one front point, built without `device_front`: the front's stated rule
     (the module docstring of `design_space`) applied to the device at mass ``m``."""
     from sartmd_sym.config import config_to_dict
-    from sartmd_sym.experiments import optimize as opt
+    from sartmd_sym.features import optimize as opt
 
     d = config_to_dict(cfg)
     tuner, actuator = d.pop("tuner"), d.pop("actuator")

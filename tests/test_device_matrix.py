@@ -28,7 +28,7 @@ import pytest
 from sartmd_sym.batch import simulate_batch
 from sartmd_sym.cli import main
 from sartmd_sym.config import actuator_for, config_from_dict
-from sartmd_sym.experiments.design import toml_text
+from sartmd_sym.features.design import toml_text
 from sartmd_sym.generated import registry
 from sartmd_sym.runtime import linear
 from sartmd_sym.runtime.simulate import simulate

@@ -803,7 +803,8 @@ def test_sweep_of_a_frame(tmp_path, frame_batch):
     import pandas as pd
 
     from sartmd_sym.batch import designs_from_axes, simulate_batch
-    from sartmd_sym.sweep import main_sweep, read_table
+    from sartmd_sym.cli import main
+    from sartmd_sym.sweep import read_table
 
     base, _, _ = frame_batch
     axes = {"absorber.mass": [60.0, 100.0], "absorber.floor": [2, 3]}
@@ -814,7 +815,7 @@ def test_sweep_of_a_frame(tmp_path, frame_batch):
         + "[base.absorber]\n" + "".join(f"{k} = {json.dumps(v)}\n" for k, v in TMD.items())
         + '[base.excitation]\nkind = "base_harmonic"\namplitude = 0.8\nfrequency = 2.5\n'
         + "[base.simulation]\nt_end = 0.5\ndt = 0.001\n")
-    assert main_sweep([str(tmp_path / "sweep.toml"), "--out", str(tmp_path / "out"), "--format", "csv"]) == 0
+    assert main(["sweep", str(tmp_path / "sweep.toml"), "--out", str(tmp_path / "out"), "--format", "csv"]) == 0
     got = read_table(tmp_path / "out" / "results.csv").drop(columns="design_id")
     want = simulate_batch(designs_from_axes(axes), base)
     # CSV writes 60.0 as 60 (%.17g): the axis reads back as integers, the same values

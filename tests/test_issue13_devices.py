@@ -29,7 +29,7 @@ import pytest
 from sartmd_sym import generated
 from sartmd_sym.cli import main
 from sartmd_sym.config import ConfigError, config_from_dict, paper_case_dict
-from sartmd_sym.experiments import optimize as opt
+from sartmd_sym.features import optimize as opt
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import linear
 from sartmd_sym.runtime.simulate import input_vector, prepare, run_plan, simulate
@@ -136,7 +136,7 @@ def test_power_balance_closes_with_k_moving():
     mod = getattr(generated, plan.model)
     p, cp = plan.p, plan.cp
     X = np.column_stack([h["x"], h["u"], h["x_dot"], h["u_dot"]])
-    t, kv, force, omega_p = h["t"], h["k_v"], h["P"], h["omega_p"]
+    t, kv, force, omega_p = h["t"], h["k_v"], h["P"], h["omega_target"]
     model_id = int(cp["model"])
     cmd = np.array([float(cp["s0"]) if w != w else core.tune_at(model_id, w / (2 * math.pi), p, cp[()])
                     for w in omega_p])
@@ -223,7 +223,7 @@ def test_grounded_tmdi_optimum_is_the_tmd_optimum_at_m_plus_b():
 def test_frozen_sartmd_and_vs_tmd_optimise():
     sart = config_from_dict(paper_case_dict())
     best = opt.optimize(sart, "h2")
-    mbar = sart.absorber.effective_mass(linear.default_beta(sart))
+    mbar = sart.absorber.effective_mass(linear.default_tunable(sart))
     assert best.inertia_ratio == pytest.approx(mbar / sart.primary.mass, rel=1e-14)
     assert best.mass_ratio == pytest.approx(sart.absorber.mass / sart.primary.mass, rel=1e-14)  # physical
     assert best.inertance == pytest.approx(mbar - sart.absorber.mass, rel=1e-14)
@@ -275,7 +275,7 @@ def test_base_optima_match_warburton():
     ("kanai_tajimi", "h2", "base"),
 ])
 def test_compare_optimises_as_the_excitation_suggests(kind, objective, excitation):
-    from sartmd_sym.experiments.compare import passive_objective
+    from sartmd_sym.features.compare import passive_objective
     from sartmd_sym.schema import ExcitationKind
 
     import dataclasses

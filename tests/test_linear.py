@@ -11,7 +11,7 @@ import pytest
 
 from sartmd_sym import generated
 from sartmd_sym.config import config_from_dict, paper_case_dict, with_overrides
-from sartmd_sym.runtime.linear import Mode, StateSpace, default_beta, frf, modes, state_space
+from sartmd_sym.runtime.linear import Mode, StateSpace, default_tunable, frf, modes, state_space
 
 MP, FP = 100.0, 25.0
 WP = 2 * math.pi * FP
@@ -77,25 +77,25 @@ def test_state_space_structure_and_input_matrix():
         ss.A[0, 0] = 1.0  # read-only
 
 
-def test_default_beta_is_fixed_tuner_else_mid_range():
+def test_default_tunable_is_fixed_tuner_else_mid_range():
     cfg = paper()
-    assert default_beta(cfg) == pytest.approx(0.5) and state_space(cfg).beta == pytest.approx(0.5)
+    assert default_tunable(cfg) == pytest.approx(0.5) and state_space(cfg).tunable == pytest.approx(0.5)
     fixed = with_overrides(cfg, {"tuner": {"kind": "fixed", "beta": 0.42}})
-    assert state_space(fixed).beta == pytest.approx(0.42)
-    assert state_space(fixed, beta=0.6).beta == pytest.approx(0.6)
+    assert state_space(fixed).tunable == pytest.approx(0.42)
+    assert state_space(fixed, tunable=0.6).tunable == pytest.approx(0.6)
     tmd = tmd_config(5.0, 123.37e3, zeta=0.005)
-    assert default_beta(tmd) is None and state_space(tmd).beta is None
+    assert default_tunable(tmd) is None and state_space(tmd).tunable is None
 
 
 @pytest.mark.parametrize("beta", [0.1, 0.9, float("nan")])
 def test_beta_outside_the_device_range_is_refused(beta):
     with pytest.raises(ValueError, match="beta"):
-        state_space(paper(), beta=beta)
+        state_space(paper(), tunable=beta)
 
 
 def test_beta_for_a_model_without_flywheel_is_refused():
     with pytest.raises(ValueError, match="tunable device only"):
-        state_space(tmd_config(5.0, 123.37e3, zeta=0.005), beta=0.5)
+        state_space(tmd_config(5.0, 123.37e3, zeta=0.005), tunable=0.5)
 
 
 def test_tmd_frf_matches_the_closed_form_receptance():
@@ -155,7 +155,7 @@ def test_inertial_sartmd_is_a_tmd_of_mass_mbar():
     for beta in (ab.beta_min, 0.45, ab.beta_max):
         mbar = float(mbar_of(ab, beta))
         tmd = tmd_config(mbar, ab.stiffness, damping=ab.c)
-        h_s = frf(state_space(cfg, beta=beta), f)
+        h_s = frf(state_space(cfg, tunable=beta), f)
         h_t = frf(state_space(tmd), f)
         for key in ("x", "u"):
             rel = np.abs(h_s[key] - h_t[key]) / np.max(np.abs(h_t[key]))
@@ -181,7 +181,7 @@ def test_rack_on_primary_differs_but_keeps_the_absorber_branch_at_sqrt_K_over_Mb
     kp, mp = base.primary.stiffness, base.primary.mass
     f_a = math.sqrt(k / mbar) / (2 * math.pi)
 
-    ss_i, ss_r = state_space(base, beta=beta), state_space(rack, beta=beta)
+    ss_i, ss_r = state_space(base, tunable=beta), state_space(rack, tunable=beta)
     assert ss_r.model == "sartmd_2dof_rack_on_primary"
     # the responses differ by a lot
     f = np.linspace(15.0, 35.0, 2001)
@@ -236,15 +236,15 @@ def test_damped_modes_are_sorted_with_ratios_from_the_eigenvalues():
         assert 0 < md.damping_ratio < 0.1
 
 
-def test_tuned_beta_inverts_the_derived_effective_mass():
+def test_tuned_value_inverts_the_derived_effective_mass():
     from sartmd_sym.config import config_from_dict, paper_case_dict
-    from sartmd_sym.runtime.linear import tuned_beta
+    from sartmd_sym.runtime.linear import tuned_value
 
     cfg = config_from_dict(paper_case_dict())
     ab = cfg.absorber
-    beta = tuned_beta(cfg, 25.0)
+    beta = tuned_value(cfg, 25.0)
     assert mbar_of(ab, beta) == pytest.approx(ab.stiffness / (2 * np.pi * 25.0) ** 2, rel=1e-12)
-    assert tuned_beta(cfg, 100.0) == ab.beta_min and tuned_beta(cfg, 5.0) == ab.beta_max
+    assert tuned_value(cfg, 100.0) == ab.beta_min and tuned_value(cfg, 5.0) == ab.beta_max
 
 
 @pytest.mark.parametrize("excitation", ["force", "base"])
@@ -253,7 +253,7 @@ def test_h2_of_the_bare_sdof_is_one_over_four_zeta(excitation, zeta):
     """The H2 objective's normalisation (`optimize`'s docstring): unit-intensity white noise,
     E[w(t) w(t + τ)] = δ(τ), gives s² σ_x² / ω_1 = 1/(4ζ) for the bare SDOF under a force
     (s = K_p) and under the ground's acceleration (s = ω_1²); π/(2ζ) would be a density of 1 per rad/s."""
-    from sartmd_sym.experiments.optimize import h2_norm
+    from sartmd_sym.features.optimize import h2_norm
 
     cfg = with_overrides(paper(), {"absorber.kind": "none", "primary.damping_ratio": zeta})
     w1 = math.sqrt(cfg.primary.stiffness / cfg.primary.mass)

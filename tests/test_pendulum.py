@@ -77,7 +77,7 @@ def test_tuning_law_is_the_small_angle_pendulum():
     assert law["tunable_for_frequency"](7.0, dict(ab.params)) == pytest.approx(G / 49.0, rel=1e-14)
     # damping_ratio at the nominal length: c_theta = 2 zeta m L0² sqrt(g/L0) (N m s/rad)
     assert ab.c == pytest.approx(2 * 0.05 * M * L0**2 * math.sqrt(G / L0), rel=1e-14)
-    assert ab.tunable_mid == L0 and linear.default_beta(cfg) == L0
+    assert ab.tunable_mid == L0 and linear.default_tunable(cfg) == L0
 
 
 def test_linear_analysis_against_the_hand_matrices():
@@ -101,7 +101,7 @@ def test_linearized_pendulum_is_a_tmd_of_its_bob_and_den_hartog_holds():
     """About θ = 0 with y = L θ the pendulum on a host is exactly a TMD of mass m, stiffness
     m g/L and damping c_θ/L² (FRFs equal to 1e-9); so its H∞ optimum on an undamped primary is
     the TMD's: μ = m/M_p, f = 1/(1 + μ) (Den Hartog) to 3 significant figures, peak ≥ √(1 + 2/μ)."""
-    from sartmd_sym.experiments import optimize as opt
+    from sartmd_sym.features import optimize as opt
 
     ell, c_th = 0.04, 0.03
     cfg = cfg_of({"damping": c_th, "damping_ratio": None})
@@ -492,10 +492,10 @@ def test_batch_and_sweep_run_the_pendulum(tmp_path):
     from sartmd_sym.runtime.integrator import channel_names, channel_units
 
     units = dict(zip(channel_names("pendulum_2dof"), channel_units("pendulum_2dof")))
-    assert (units["theta_p"], units["theta_p_dot"], units["length"], units["Mbar"], units["Cbar"]) == \
+    assert (units["theta_p"], units["theta_p_dot"], units["length"], units["m_eff"], units["c_eff"]) == \
         ("rad", "rad/s", "m", "kg*m^2", "N*m*s/rad")
     sart = dict(zip(channel_names("sartmd_2dof_inertial"), channel_units("sartmd_2dof_inertial")))
-    assert (sart["u"], sart["beta"], sart["Mbar"], sart["Cbar"]) == ("m", "-", "kg", "N*s/m")
+    assert (sart["u"], sart["beta"], sart["m_eff"], sart["c_eff"]) == ("m", "-", "kg", "N*s/m")
 
 
 # --------------------------------------------------------------------------- bad input

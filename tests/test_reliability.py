@@ -848,7 +848,7 @@ def _power_balance(coupling, sample_rate, tau, rate, dt, t_end=2.5):
     mod = getattr(generated, plan.model)
     p, cp, r1, h = plan.p, plan.cp, cfg.absorber.r1, res.history
     X = np.column_stack([h["x"], h["u"], h["x_dot"], h["u_dot"]])
-    t, beta, force, omega_p = h["t"], h["beta"], h["P"], h["omega_p"]
+    t, beta, force, omega_p = h["t"], h["beta"], h["P"], h["omega_target"]
     n = len(t)
     # the actuator law: the command held over [t_k, t_k+1) is the tuning law at the recorded
     # omega_p (beta0 before the first update); beta' = clip((cmd - beta)/tau, +-rate)
@@ -860,7 +860,7 @@ def _power_balance(coupling, sample_rate, tau, rate, dt, t_end=2.5):
     bdot_left = np.clip((cmd[:-1] - beta[1:]) / tau, -lim, lim)  # at t_k+1-, still the old one
     # cross-check with the integrator's own beta' (recorded inside Cbar = C + 2 M2 r_g² beta beta')
     ab = cfg.absorber
-    bdot_hist = (h["Cbar"] - ab.c) / (2 * ab.m2 * ab.gear_ratio**2 * beta)
+    bdot_hist = (h["c_eff"] - ab.c) / (2 * ab.m2 * ab.gear_ratio**2 * beta)
     assert np.max(np.abs(bdot_hist - bdot_right)) <= 1e-12 * max(1.0, np.max(np.abs(bdot_right)))
     E, Pc, Pa_right, Pa_left = np.empty(n), np.empty(n), np.empty(n), np.full(n, np.nan)
     for k in range(n):

@@ -271,13 +271,13 @@ def test_actuator_first_order_lag(coupling):
     np.testing.assert_allclose(beta, lag, rtol=0, atol=1e-6)
     # the ideal tuner sees the true frequency from the first step on
     np.testing.assert_array_equal(h["f_d"], f)
-    np.testing.assert_allclose(h["omega_p"], 2 * math.pi * f, rtol=1e-15)
+    np.testing.assert_allclose(h["omega_target"], 2 * math.pi * f, rtol=1e-15)
     # M̄ channel: the config's mean_mass_eff of the realised β; at the end, K / (2π f)²
-    np.testing.assert_allclose(h["Mbar"], mbar_of(ab, beta), rtol=1e-12)
-    assert h["Mbar"][-1] == pytest.approx(ab.stiffness / (2 * math.pi * f) ** 2, rel=1e-9)
+    np.testing.assert_allclose(h["m_eff"], mbar_of(ab, beta), rtol=1e-12)
+    assert h["m_eff"][-1] == pytest.approx(ab.stiffness / (2 * math.pi * f) ** 2, rel=1e-9)
     # Cbar = C + 2 b β β̇ with b = m2 r_g²
     bdot = (b_star - beta) / tau
-    np.testing.assert_allclose(h["Cbar"], ab.c + 2 * ab.m2 * ab.gear_ratio**2 * beta * bdot,
+    np.testing.assert_allclose(h["c_eff"], ab.c + 2 * ab.m2 * ab.gear_ratio**2 * beta * bdot,
                                rtol=1e-9)
 
 
@@ -322,7 +322,7 @@ def test_actuator_saturates_at_range_ends(f_hz, beta0, end):
     assert np.all((beta >= ab.beta_min) & (beta <= ab.beta_max))
     assert beta[0] == beta0
     assert abs(beta[-1] - bound) < 1e-9
-    assert h["Mbar"][-1] == pytest.approx(mbar_of(ab, bound), rel=1e-9)
+    assert h["m_eff"][-1] == pytest.approx(mbar_of(ab, bound), rel=1e-9)
 
 
 # --------------------------------------------------------------------------- 4. STFT tuner
@@ -347,10 +347,10 @@ def test_stft_tuner_tracks_a_harmonic_excitation():
     # the first window is full at sample window - 1, i.e. t = (window - 1) / sample_rate
     t_first = (tu.window - 1) / tu.sample_rate
     before = t < t_first - 1e-9
-    assert np.all(np.isnan(f_d[before])) and np.all(np.isnan(h["omega_p"][before]))
+    assert np.all(np.isnan(f_d[before])) and np.all(np.isnan(h["omega_target"][before]))
     assert np.all(np.isfinite(f_d[~before]))
     assert np.max(np.abs(f_d[~before] - 22.0)) < 0.05
-    np.testing.assert_allclose(h["omega_p"][~before], 2 * math.pi * f_d[~before], rtol=1e-15)
+    np.testing.assert_allclose(h["omega_target"][~before], 2 * math.pi * f_d[~before], rtol=1e-15)
     # one update per hop after the first window
     n_samples = int(round(cfg.simulation.t_end * tu.sample_rate)) + 1
     assert res.tuner_updates == (n_samples - tu.window) // tu.hop + 1
@@ -368,14 +368,14 @@ def test_stft_off_tuning_noise_and_seed():
     res = run_plan(plan)
     h = res.history
     ok = np.isfinite(h["f_d"])
-    ratio = h["omega_p"][ok] / (2 * math.pi * h["f_d"][ok]) - 1.0
+    ratio = h["omega_target"][ok] / (2 * math.pi * h["f_d"][ok]) - 1.0
     assert np.all(np.abs(ratio) <= 0.2 + 1e-12)
     assert np.ptp(ratio) > 0.1  # not constant
     # the k-th update uses the k-th draw of the plan's noise
     tu = cfg.tuner
     every = cfg.steps_per_sample
     steps = every * (tu.window - 1 + tu.hop * np.arange(res.tuner_updates))
-    draws = h["omega_p"][steps] / (2 * math.pi * h["f_d"][steps]) - 1.0
+    draws = h["omega_target"][steps] / (2 * math.pi * h["f_d"][steps]) - 1.0
     np.testing.assert_allclose(draws, plan.noise[: res.tuner_updates], rtol=0, atol=1e-12)
     # same seed: bit-identical; different seed: different
     again = simulate(stft_case(off_tune=0.2, seed=3), record=False)

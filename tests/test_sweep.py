@@ -21,10 +21,15 @@ import pytest
 from sartmd_sym.batch import designs_from_axes, simulate_batch
 from sartmd_sym.config import load_config, paper_case_dict
 from sartmd_sym.cli.sweep import run_sweep_command
-from sartmd_sym.sweep import MANIFEST, load_sweep, main_sweep, read_table, results_name
+from sartmd_sym.cli import main
+from sartmd_sym.sweep import MANIFEST, load_sweep, read_table, results_name
 
-CLI = [sys.executable, "-c",
-       "from sartmd_sym.sweep import main_sweep; import sys; sys.exit(main_sweep(sys.argv[1:]))"]
+CLI = [sys.executable, "-m", "sartmd_sym.cli", "sweep"]
+
+
+def main_sweep(argv: list[str]) -> int:
+    """``sartmd sweep ARGV...`` in this process (the exit code)."""
+    return main(["sweep", *argv])
 
 
 # --------------------------------------------------------------------------- helpers

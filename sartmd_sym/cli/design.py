@@ -1,4 +1,4 @@
-"""``sartmd design``: the design flowchart (`sartmd_sym.experiments.design.design`) as a command.
+"""``sartmd design``: the design flowchart (`sartmd_sym.features.design.design`) as a command.
 
 The options are declared here by name only: each one's default (and whether it is required) is
 read from `design`'s signature, its help from `design`'s docstring, so a default is written once.
@@ -11,7 +11,7 @@ import json
 import re
 
 from sartmd_sym.cli._common import write_output
-from sartmd_sym.experiments import design as lib
+from sartmd_sym.features import design as lib
 
 #: (flag, parameter of `design`, metavar): the options, in order. A parameter without a default
 #: is a required option; a tuple metavar takes that many values.

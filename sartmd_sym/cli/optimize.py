@@ -10,7 +10,7 @@ from sartmd_sym.cli._common import write_output
 def add_parser(subparsers) -> None:
     """Register ``optimize`` and ``compare`` on an ``argparse`` subparsers object."""
     from sartmd_sym.experiments import time_domain
-    from sartmd_sym.experiments.optimize import EXCITATIONS, OBJECTIVES
+    from sartmd_sym.features.optimize import EXCITATIONS, OBJECTIVES
 
     p = subparsers.add_parser("optimize", help="H-infinity or H2 optimal frequency and damping ratios "
                                                "of the configured (passive or frozen) device, or a "
@@ -80,7 +80,7 @@ def _parse_bounds(text: str | None) -> dict:
 def run_optimize_command(args) -> int:
     from sartmd_sym.config import ConfigError, load_config
     from sartmd_sym.experiments import time_domain
-    from sartmd_sym.experiments.optimize import optimize
+    from sartmd_sym.features.optimize import optimize
 
     td = args.objective in time_domain.OBJECTIVES
     if not td and (args.vary or args.bounds or args.mass_budget is not None):
@@ -110,7 +110,7 @@ def run_optimize_command(args) -> int:
 
 def run_compare_command(args) -> int:
     from sartmd_sym.config import load_config
-    from sartmd_sym.experiments.compare import compare, format_table
+    from sartmd_sym.features.compare import compare, format_table
 
     rows = compare(load_config(args.config), args.mass, args.objective, inertance=args.inertance,
                    realisations=args.realisations)

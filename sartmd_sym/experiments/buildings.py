@@ -39,8 +39,8 @@ import numpy as np
 
 from sartmd_sym.config import config_from_dict, config_to_dict
 from sartmd_sym.constants import G
-from sartmd_sym.experiments import ensemble
-from sartmd_sym.experiments.design import den_hartog_tmd
+from sartmd_sym.features import ensemble
+from sartmd_sym.features.design import den_hartog_tmd
 
 #: The frame: 5 floors of 2 t, storeys of 4 MN/m (f1 ≈ 2.0 Hz) and 3.5 m, Rayleigh 2 % in modes 1 and 2.
 FRAME = {"kind": "shear_frame", "masses": [2000.0] * 5, "stiffnesses": [4.0e6] * 5,
@@ -151,7 +151,7 @@ class Design:
 
 
 def _tuned(doc: dict, name: str, equivalent_of: str | None = None) -> Design:
-    from sartmd_sym.experiments.optimize import optimize, realize
+    from sartmd_sym.features.optimize import optimize, realize
     from sartmd_sym.resources import resources
 
     cfg = config_from_dict(doc)

@@ -238,7 +238,7 @@ def _fig11_tuning(sartmd, tmd_frequency_hz, path: Path, written: list[Path]):
     series = []
     for i, (name, h) in enumerate(sartmd):
         f_d = _channel(h, "f_d")
-        w_p = _channel(h, "omega_p", 1.0 / (2.0 * np.pi))
+        w_p = _channel(h, "omega_target", 1.0 / (2.0 * np.pi))
         if f_d is not None or w_p is not None:
             series.append((i, name, h, f_d, w_p))
     if not series:
@@ -350,8 +350,8 @@ def _fig15_squared(refs, sartmd_first, path: Path, written: list[Path]):
 def _fig16_beta(sartmd, path: Path, written: list[Path]):
     """β(t), M̄(t) and C̄(t) of each SARTMD case."""
     specs = (("beta", "Radius ratio", "$\\beta$ (-)", "-"),
-             ("Mbar", "Effective mass", "$\\bar{M}$ (kg)", "kg"),
-             ("Cbar", "Effective damping", "$\\bar{C}$ (N s/m)", "N s/m"))
+             ("m_eff", "Effective mass", "$\\bar{M}$ (kg)", "kg"),
+             ("c_eff", "Effective damping", "$\\bar{C}$ (N s/m)", "N s/m"))
     panels = []
     for channel, quantity, ylabel, unit in specs:
         curves = [(i, n, h, _channel(h, channel)) for i, (n, h) in enumerate(sartmd)]

@@ -97,7 +97,7 @@ def render_block() -> str:
 def _rivals_paragraph() -> str:
     """Every device at equal mass and equal inertance on the paper's start-up, each at its own
     optimum, semi-active ones beside their passive twins (`compare`, notebook 07)."""
-    from sartmd_sym.experiments.compare import compare
+    from sartmd_sym.features.compare import compare
     from sartmd_sym.experiments.paper_case import paper_config
 
     cfg = paper_config()

@@ -32,7 +32,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from sartmd_sym.config import Config, ConfigError, DeviceConfig, all_fields, config_to_dict, with_overrides
-from sartmd_sym.experiments.optimize import TunedDesign
+from sartmd_sym.features.optimize import TunedDesign
 from sartmd_sym.runtime.simulate import PI_KEYS
 
 __all__ = ["TimeDomainOptimum", "OBJECTIVES", "optimize_time_domain", "physical_mass", "default_bounds"]
@@ -131,7 +131,7 @@ def optimize_time_domain(cfg: Config, vary, *, objective: str = "pi_d_max", boun
     import scipy.optimize
 
     from sartmd_sym.batch import BatchError, simulate_batch
-    from sartmd_sym.experiments.optimize import _omega1
+    from sartmd_sym.features.optimize import _omega1
 
     if objective not in OBJECTIVES:
         raise ConfigError("--objective", f"must be one of {', '.join(map(repr, OBJECTIVES))} (got {objective!r})")
@@ -222,14 +222,14 @@ def optimize_time_domain(cfg: Config, vary, *, objective: str = "pi_d_max", boun
     ab = best.absorber
     mid = ab.tunable_mid if ab.tunable_mid is not None else 0.0
     w_d = ab.natural_frequency(mid)
-    from sartmd_sym.experiments.optimize import inertia_ratio, resource_fields
-    from sartmd_sym.runtime.linear import default_beta
+    from sartmd_sym.features.optimize import inertia_ratio, resource_fields
+    from sartmd_sym.runtime.linear import default_tunable
 
     return TimeDomainOptimum(
         device=ab.kind, objective=objective, excitation=cfg.excitation.kind,
         inertia_ratio=inertia_ratio(best), frequency_ratio=w_d / _omega1(best),
         damping_ratio=ab.c / (2.0 * ab.effective_mass(mid) * w_d), value=value,
-        **resource_fields(best, default_beta(best)), start_value=start,
+        **resource_fields(best, default_tunable(best)), start_value=start,
         varied=best_x, bounds={k: list(b) for k, b in zip(vary, box)}, bounds_source=source,
         mass_budget=mass_budget, evaluations=counts["evaluations"], rejected=counts["rejected"],
         generations=int(res.nit), evaluated_masses=tuple(evaluated))

@@ -174,14 +174,18 @@ def stat_names(model: str, coords: tuple | None = None, floors: int = 0) -> tupl
 
 
 def channel_names(model: str, coords: tuple | None = None) -> tuple[str, ...]:
-    """History channels of a run of ``model``: t, each coordinate's q, q̇, q̈, the tunable, f_d,
-    ω_p, M̄, C̄, P (the ground's acceleration under base motion), the actuator's force F_act and
-    power P_act; ``coords`` the run's coordinates when they are not the model's (a frame run)."""
+    """History channels of a run of ``model``, named for any device: t, each coordinate's q, q̇,
+    q̈, the device's tunable (by its own name, ``beta`` for the SARTMD; ``tunable`` for a passive
+    device), ``f_d`` the tracked dominant frequency, ``omega_target`` the frequency the tuner aims
+    at (the paper's ω_p), ``m_eff`` and ``c_eff`` the stroke's effective inertia and damping (the
+    SARTMD's M̄ and C̄), P (the ground's acceleration under base motion), the actuator's force
+    F_act and power P_act; ``coords`` the run's coordinates when they are not the model's (a frame
+    run)."""
     info = generated.registry.MODELS[model]
     coords = info["COORDS"] if coords is None else coords
     tunable = info["TUNABLE"] or "tunable"
     return (("t",) + tuple(f"{q}{k}" for q in coords for k in KINDS)
-            + (tunable, "f_d", "omega_p", "Mbar", "Cbar", "P", "F_act", "P_act"))
+            + (tunable, "f_d", "omega_target", "m_eff", "c_eff", "P", "F_act", "P_act"))
 
 
 def channel_units(model: str, coords: tuple | None = None, base: bool = False) -> tuple[str, ...]:
@@ -196,7 +200,7 @@ def channel_units(model: str, coords: tuple | None = None, base: bool = False) -
         units += [unit, f"{unit}/s", f"{unit}/s^2"]
     spec = generated.registry.DEVICES.get(info["DEVICE"]) if info["DEVICE"] else None
     tunable = spec.tunable.unit if spec is not None and spec.tunable is not None else "-"
-    # M̄ and C̄ are the stroke's own inertia and damping: kg·m² and N·m·s/rad for an angle (the pendulum)
+    # m_eff and c_eff are the stroke's own inertia and damping: kg·m² and N·m·s/rad for an angle (the pendulum)
     angle = info["STROKE"] >= 0 and _coord_units(model)[info["STROKE"]] == "rad"
     inertia = ("kg*m^2", "N*m*s/rad") if angle else ("kg", "N*s/m")
     return ("s",) + tuple(units) + (tunable, "Hz", "rad/s", *inertia, "m/s^2" if base else "N", "N", "W")

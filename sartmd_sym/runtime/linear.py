@@ -1,11 +1,11 @@
-"""Linear analysis at a fixed radius ratio β: state space (eq 26), receptances and modes.
+"""Linear analysis at a frozen tunable input: state space (eq 26), receptances and modes.
 
-At a constant flywheel radius (Ṙ2 = 0) every model is a linear time-invariant system
+At a constant tunable input (the SARTMD's radius ratio β = R2/R1 with Ṙ2 = 0) every model is a linear time-invariant system
 ``ż = A z + B P`` with ``z = [q; q̇]`` (the paper's eq 26); a model nonlinear in the state (the
 pendulum's full sin θ) is linearized about rest. The matrices are read off the *generated*
 right-hand sides, never typed in: column j of A is the central difference of ``rhs`` along the
 state e_j at the amplitude ``simulate.LINEARIZATION_STEP`` with P = 0 (exactly ``rhs(e_j)`` for a
-linear model), and B is ``rhs`` at z = 0 with P = 1 (inputs R2 = β R1, Ṙ2 = 0) — or, for the input
+linear model), and B is ``rhs`` at z = 0 with P = 1 (the tunable input frozen, its rate 0) — or, for the input
 ``"base"``, with the ground's acceleration ẍ_g = 1 m/s² (the model's ground input). The equations are
 linear in (z, P) near rest, which `state_space` checks at one more point of that amplitude before
 returning, so a model that is not is refused instead of being analysed wrongly.
@@ -31,7 +31,7 @@ from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime.simulate import (LINEARIZATION_STEP, frozen_inputs, model_name, model_params,
                                          state_matrix)
 
-__all__ = ["StateSpace", "Mode", "state_space", "frf", "modes", "default_beta", "INPUTS"]
+__all__ = ["StateSpace", "Mode", "state_space", "frf", "modes", "default_tunable", "tuned_value", "INPUTS"]
 
 #: What ``B`` is per unit of: ``"force"`` the force P on the host (N), ``"base"`` the ground's
 #: acceleration ẍ_g (m/s²).
@@ -49,7 +49,7 @@ def _frozen(a: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class StateSpace:
-    """A linear model ``ż = A z + B P`` at fixed β (the paper's eq 26).
+    """A linear model ``ż = A z + B P`` at a frozen tunable input (the paper's eq 26).
 
     Attributes
     ----------
@@ -63,15 +63,16 @@ class StateSpace:
         Input matrix for the force P on the primary (``[0; M⁻¹ e]``, in m/(N s) and m/(N s²)),
         or for the ground's acceleration ẍ_g (``input = "base"``: ``[0; M⁻¹ g]``, in s and 1);
         read-only.
-    beta : float or None
-        Radius ratio β = R2/R1 (-) the matrices hold for; None for models without a flywheel.
+    tunable : float or None
+        The device's tunable value the matrices hold for (its unit: β = R2/R1 (-) for the SARTMD,
+        the length L (m) for the pendulum); None for a device without a tunable input.
     """
 
     model: str
     states: tuple
     A: np.ndarray
     B: np.ndarray
-    beta: float | None
+    tunable: float | None
     #: What B is per unit of (`INPUTS`): "force" (N) or "base" (ẍ_g, m/s²).
     input: str = "force"
     #: The state of the host's displacement relative to the ground: "x" on the SDOF primary,
@@ -111,12 +112,12 @@ class Mode:
     shape: np.ndarray
 
 
-def default_beta(cfg: Config) -> float | None:
+def default_tunable(cfg: Config) -> float | None:
     """The tunable value a linear analysis of ``cfg`` freezes when none is given (its unit).
 
     The fixed tuner's value, else the device's nominal value (``absorber.tunable_mid``: the middle
     of its range unless it declares a nominal key, the pendulum's ``length``); None for a configuration
-    without a tunable device (the name keeps the SARTMD's β; any device's tunable works).
+    without a tunable device.
     """
     rng = cfg.absorber.tunable_range if cfg.absorber.kind != "none" else None
     if rng is None:
@@ -126,7 +127,7 @@ def default_beta(cfg: Config) -> float | None:
     return float(cfg.absorber.tunable_mid)
 
 
-def state_space(cfg: Config, beta: float | None = None, input: str = "force") -> StateSpace:
+def state_space(cfg: Config, tunable: float | None = None, input: str = "force") -> StateSpace:
     """The state-space matrices of ``cfg``'s model at a frozen tunable input.
 
     Parameters
@@ -134,9 +135,9 @@ def state_space(cfg: Config, beta: float | None = None, input: str = "force") ->
     cfg : Config
         A validated configuration; its absorber kind and coupling select the generated model
         (`sartmd_sym.runtime.simulate.model_name`) and its parameters fill ``p``.
-    beta : float, optional
+    tunable : float, optional
         Value of the device's tunable input (β = R2/R1 for the SARTMD; its unit) at which it is
-        frozen; must lie in the device's range. Default: `default_beta` (the fixed tuner's
+        frozen; must lie in the device's range. Default: `default_tunable` (the fixed tuner's
         value, else the mid-range). Must be None for models without a tunable input.
     input : str
         What B is per unit of (`INPUTS`): ``"force"`` the force P on the host (N, default) or
@@ -149,7 +150,7 @@ def state_space(cfg: Config, beta: float | None = None, input: str = "force") ->
     Raises
     ------
     ValueError
-        If ``beta`` is given for a model without a tunable input, is not finite or lies outside
+        If ``tunable`` is given for a model without a tunable input, is not finite or lies outside
         the device's range, if ``input`` is not one of `INPUTS` (or ``"base"`` for a model without
         a ground input), or if the generated equations are not linear in (z, P) there.
     """
@@ -161,23 +162,23 @@ def state_space(cfg: Config, beta: float | None = None, input: str = "force") ->
     inputs = tuple(module.INPUTS)
     rng = cfg.absorber.tunable_range if cfg.absorber.kind != "none" else None
     if rng is not None:
-        if beta is None:
-            beta = default_beta(cfg)
-        beta = float(beta)
+        if tunable is None:
+            tunable = default_tunable(cfg)
+        tunable = float(tunable)
         lo, hi = rng
-        if not math.isfinite(beta) or not (lo - 1e-12 <= beta <= hi + 1e-12):
+        if not math.isfinite(tunable) or not (lo - 1e-12 <= tunable <= hi + 1e-12):
             keys = cfg.absorber.spec.tunable.range_keys
             raise ValueError(f"{module.TUNABLE} must lie in [absorber.{keys[0]}, absorber.{keys[1]}] = "
-                             f"[{lo:g}, {hi:g}] (got {beta!r})")
-    elif beta is not None:
+                             f"[{lo:g}, {hi:g}] (got {tunable!r})")
+    elif tunable is not None:
         raise ValueError(f"a frozen tunable value applies to a tunable device only "
                          f"(absorber.kind is {cfg.absorber.kind!r})")
-    u0 = frozen_inputs(module, p, beta)
+    u0 = frozen_inputs(module, p, tunable)
     force = module.FORCE_INPUT if input == "force" else module.GROUND_INPUT
     if force < 0:
         raise ValueError(f"{name}: the model has no ground input, so no base excitation")
     if cfg.structure is not None:
-        return _frame_state_space(cfg, module, p, u0, beta, input)
+        return _frame_state_space(cfg, module, p, u0, tunable, input)
     n2 = len(module.STATES)
     zero = np.zeros(n2)
     A = state_matrix(module, p, u0)
@@ -196,10 +197,10 @@ def state_space(cfg: Config, beta: float | None = None, input: str = "force") ->
     if np.any(np.abs(free) > _LINEARITY_RTOL * scale) or np.any(np.abs(got - want) > _LINEARITY_RTOL * scale):
         raise ValueError(f"{name}: the generated equations are not linear in (z, P) at a frozen tunable input")
     return StateSpace(model=name, states=tuple(module.STATES), A=_frozen(A),
-                      B=_frozen(b.reshape(n2, 1)), beta=beta, input=input)
+                      B=_frozen(b.reshape(n2, 1)), tunable=tunable, input=input)
 
 
-def _frame_state_space(cfg: Config, module, p: np.ndarray, u0: np.ndarray, beta, input: str) -> StateSpace:
+def _frame_state_space(cfg: Config, module, p: np.ndarray, u0: np.ndarray, tunable, input: str) -> StateSpace:
     """The whole frame run's state space (module docstring): `runtime.frame.linear_system` at the
     frozen inputs ``u0``, the force on ``excitation.floor`` (default the host floor) as in a run."""
     from sartmd_sym.config import frame_of
@@ -218,7 +219,7 @@ def _frame_state_space(cfg: Config, module, p: np.ndarray, u0: np.ndarray, beta,
     B = np.concatenate([np.zeros(n), np.linalg.solve(M, b if input == "force" else g)])
     states = tuple(where.coords) + tuple(f"{c}_dot" for c in where.coords)
     return StateSpace(model=module.MODEL, states=states, A=_frozen(fr.state_matrix(M, C, K)),
-                      B=_frozen(B.reshape(2 * n, 1)), beta=beta, input=input, host=f"x{j}")
+                      B=_frozen(B.reshape(2 * n, 1)), tunable=tunable, input=input, host=f"x{j}")
 
 
 def frf(ss: StateSpace, freqs_hz) -> dict:
@@ -296,7 +297,7 @@ def modes(ss: StateSpace) -> list[Mode]:
     return out
 
 
-def tuned_beta(cfg: Config, frequency_hz: float) -> float:
+def tuned_value(cfg: Config, frequency_hz: float) -> float:
     """The tunable value (β for the SARTMD) that tunes the device of ``cfg`` — its frozen natural
     frequency from the derivation — to ``frequency_hz`` (Hz), clipped to its range: the same
     compiled tuning law the runtime uses (eqs 31-32 for the SARTMD)."""
@@ -304,6 +305,6 @@ def tuned_beta(cfg: Config, frequency_hz: float) -> float:
 
     rng = cfg.absorber.tunable_range if cfg.absorber.kind != "none" else None
     if rng is None:
-        raise ValueError(f"tuned_beta applies to a tunable device only (absorber.kind is {cfg.absorber.kind!r})")
+        raise ValueError(f"tuned_value applies to a tunable device only (absorber.kind is {cfg.absorber.kind!r})")
     plan = prepare(cfg)
     return float(core.tune_at(int(plan.cp["model"]), float(frequency_hz), plan.p, plan.cp[()]))

@@ -178,11 +178,11 @@ def ground_record(ex, dt: float, t_end: float) -> tuple[np.ndarray, float]:
 
     An ensemble of records (``excitation.files``) is refused (a `ConfigError` naming the field):
     one run of it would be one realisation passed off as the ensemble's verdict; its runs are
-    `experiments.ensemble.members`, one configuration per file."""
+    `features.ensemble.members`, one configuration per file."""
     if getattr(ex, "files", None) is not None:
         raise ConfigError("excitation.files", f"an ensemble of {len(ex.files)} records: a single run takes one "
                                               "record (excitation.file); run the ensemble's members "
-                                              "(sartmd_sym.experiments.ensemble.members, one configuration per file)")
+                                              "(sartmd_sym.features.ensemble.members, one configuration per file)")
     if ex.kind == "kanai_tajimi":
         rec = exc.kanai_tajimi_record(ex.omega_g, ex.zeta_g, ex.s0, ex.seed, 1.0 / dt, t_end,
                                       envelope=ex.envelope, t1=ex.t1 or 0.0, t2=ex.t2 or 0.0,

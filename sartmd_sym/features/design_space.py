@@ -11,7 +11,7 @@
 - `device_front(cfg, kind, masses, damping_ratios)`: one device over physical mass × absorber
   damping ratio in one batch; its points (PI_d,max, physical mass kg, peak stroke in the device's
   unit: m, or rad for the pendulum) and their Pareto front. Each point is the device of
-  `sartmd_sym.experiments.compare`'s template at its own mass m, every key of the template that
+  `sartmd_sym.features.compare`'s template at its own mass m, every key of the template that
   follows m set in that point's row: an inerter-like device (TMDI, SARTMD) keeps the configured
   device's inertance per unit mass, b = m B_cfg/M_cfg (b = m when the configured device has no
   inertance), with its inertia to ``reference`` (default the ground) — the SARTMD its configured
@@ -140,7 +140,7 @@ def _template(cfg: Config, kind: str, mass: float, reference: str) -> tuple[dict
     """Compare's template of ``kind`` at physical mass ``mass`` (kg), an inerter-like device with
     its inertia to ``reference`` and the configured device's inertance per unit mass (b = m when
     the configured device has no inertance): (absorber table, semi-active (tuner, actuator) or None)."""
-    from sartmd_sym.experiments import compare as cmp
+    from sartmd_sym.features import compare as cmp
     from sartmd_sym.resources import resources
 
     b = mass * cmp.default_inertance(cfg) / resources(cfg).mass
@@ -159,8 +159,8 @@ def device_front(cfg: Config, kind: str, masses, damping_ratios, objective: str 
     import pandas as pd
 
     from sartmd_sym.batch import simulate_batch
-    from sartmd_sym.experiments import compare as cmp
-    from sartmd_sym.experiments import optimize as opt
+    from sartmd_sym.features import compare as cmp
+    from sartmd_sym.features import optimize as opt
     from sartmd_sym.generated import registry
 
     masses = np.asarray(masses, dtype=float).ravel()

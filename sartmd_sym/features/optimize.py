@@ -110,7 +110,7 @@ def _check(cfg: Config, objective: str, excitation: str) -> DeviceConfig:
 
 
 def _frozen_value(cfg: Config) -> float | None:
-    return linear.default_beta(cfg)
+    return linear.default_tunable(cfg)
 
 
 def absorber_inertia(cfg: Config) -> float:
@@ -252,7 +252,7 @@ def optimize(cfg: Config, objective: str = "hinf", excitation: str = "force") ->
     ----------
     cfg : Config
         A configuration with a device; a tunable device is frozen at its fixed tuner's value,
-        else at mid-range (`linear.default_beta`), except a device whose stiffness is its tunable.
+        else at mid-range (`linear.default_tunable`), except a device whose stiffness is its tunable.
     objective : str
         ``"hinf"`` (peak of |s H_x|) or ``"h2"`` (s² σ_x² / ω_1 under unit-intensity white noise,
         E[w(t) w(t + τ)] = δ(τ): 1/(4ζ_1) for the bare SDOF), s = K_p for a force, ω_1² for the

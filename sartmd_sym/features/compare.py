@@ -13,7 +13,7 @@ A comparison is fair or it is not printed (issue 19). Every row spends the same 
   reference"`` and the reason (a rack or inerter from floor j ≥ 2 to the ground is not a device a
   building can carry);
 - **each rival at its own optimum**: passive devices at their H∞ or H2 optimum
-  (`sartmd_sym.experiments.optimize`, the norm and input the excitation suggests,
+  (`sartmd_sym.features.optimize`, the norm and input the excitation suggests,
   `passive_objective`), semi-active ones with the configured tuner and their damping from their
   own effective mass ratio at the tuning point (`tuning_point`): c = 2 ζ* m_d(s_t) ω_d(s_t), ζ* the
   passive optimum's damping ratio of the device frozen at s_t — not another device's optimum, not
@@ -61,8 +61,8 @@ from sartmd_sym.constants import G
 
 from sartmd_sym.config import (Config, ConfigError, DeviceConfig, actuator_for, config_from_dict, config_to_dict,
                                with_overrides)
-from sartmd_sym.experiments import ensemble
-from sartmd_sym.experiments import optimize as opt
+from sartmd_sym.features import ensemble
+from sartmd_sym.features import optimize as opt
 from sartmd_sym.resources import resources
 from sartmd_sym.runtime.simulate import (SimulationError, coordinate_unit, performance_indices, prepare,
                                          simulate, uncontrolled)

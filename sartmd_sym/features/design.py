@@ -62,7 +62,6 @@ from __future__ import annotations
 import json
 import math
 import numbers
-import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -80,7 +79,6 @@ __all__ = [
     "design",
     "format_design",
     "toml_text",
-    "main_design",
     "RECOMMENDED_GEAR_RATIO",
     "RECOMMENDED_BETA",
     "GEAR_RATIO_CAP",
@@ -687,24 +685,6 @@ def toml_text(doc: Mapping, comments=()) -> str:
 
 
 # --------------------------------------------------------------------------- command line
-
-
-def main_design(argv: list[str] | None = None) -> int:
-    """``sartmd design ARGV...``: `sartmd_sym.cli.main` with the word ``design`` put first.
-
-    Parameters
-    ----------
-    argv : list of str, optional
-        The arguments after ``design``; default ``sys.argv[1:]``.
-
-    Returns
-    -------
-    int
-        The exit code (2 for bad input, after one line on stderr).
-    """
-    from sartmd_sym.cli import main
-
-    return main(["design", *(sys.argv[1:] if argv is None else argv)])
 
 
 def den_hartog_tmd(primary_mass: float, primary_frequency_hz: float, mass: float) -> dict:
