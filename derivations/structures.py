@@ -9,7 +9,7 @@ the energies: the floor's absolute velocity is ẋ_g + ẋ_i.
     δW = −c (ẋ_i − ẋ_{i−1}) δ(x_i − x_{i−1})   a dashpot across the storey
 
 Lagrange gives the element's mass, damping and stiffness matrices and the ground load (the
-coefficient of ẍ_g), which `sartmd_sym.runtime.structure` assembles for any number of storeys.
+coefficient of ẍ_g), which `sartmd_sym.structures.shear_frame` assembles for any number of storeys.
 """
 
 from __future__ import annotations

@@ -67,6 +67,10 @@ from typing import Any
 import numpy as np
 
 from sartmd_sym.constants import G
+from sartmd_sym import structures as _structures
+from sartmd_sym.structures.sdof import DAMPING as _PRIMARY_DAMPING
+from sartmd_sym.structures.sdof import PrimaryConfig
+from sartmd_sym.structures.shear_frame import StructureConfig
 from sartmd_sym.generated import registry
 from sartmd_sym.schema import (
     REQUIRED,
@@ -130,7 +134,6 @@ BAND_MARGIN = 0.25
 
 _RECORD_SUFFIXES = (".npy", ".csv", ".txt")
 _GROUND_SUFFIXES = (".csv", ".at2")
-MAX_STOREYS = 50
 _BASE_KINDS = tuple(k.toml for k in ExcitationKind if k.is_base)
 _FORCE_KINDS = tuple(k.toml for k in ExcitationKind if not k.is_base)
 _REFERENCED = tuple(k for k, spec in registry.DEVICES.items() if any(c.reference for c in spec.couplings))
@@ -192,36 +195,15 @@ def _tunables_text() -> str:
 #: ``simulation`` and the keys common to all absorbers (``kind``, ``coupling``), declared once.
 #: A device's own ``[absorber]`` keys are ``registry.DEVICES[kind].fields``.
 FIELDS: tuple[Field, ...] = (
-    # [primary]
-    Field("primary", "mass", "float", "kg", "Mass M of the primary structure (kg), > 0.",
-          default=REQUIRED, symbol="M_p", **_POS),
-    Field("primary", "stiffness", "float", "N/m", "Stiffness K of the primary structure (N/m), > 0.",
-          default=REQUIRED, symbol="K_p", **_POS),
-    Field("primary", "damping_ratio", "float", "-",
-          "Viscous damping ratio zeta of the primary, 0 <= zeta < 1 (-); 0 is an undamped primary; "
-          "give it or damping.", lo=0.0, hi=1.0, hi_open=True),
-    Field("primary", "damping", "float", "N*s/m",
-          "Viscous damping coefficient C of the primary (N s/m), >= 0; overrides damping_ratio.", lo=0.0),
-    # [structure]: kind "sdof" reads the [primary] keys (below, copied with section "structure")
+    # [primary]: the keys of structure.kind = "sdof" (structures/sdof.py), in their section
+    *(dataclasses.replace(f, section="primary", kinds=()) for f in _structures.spec_of("sdof").fields),
+    # [structure]: each kind's keys are its module's (structures/<kind>.py); "sdof"'s come last, after
+    # the table (they are [primary]'s)
     Field("structure", "kind", "str", "-",
           "Structure the absorber is on (-): 'sdof' (the single-degree-of-freedom primary; its keys are "
           "those of [primary], which stays accepted) or 'shear_frame' (N storeys, floor 1 the lowest, floor 0 "
-          "the ground; 1 <= N <= 50).", choices=("sdof", "shear_frame"), default=REQUIRED),
-    Field("structure", "masses", "list", "kg", "Floor masses, floor 1 first (kg), each > 0; one per storey.",
-          kinds=("shear_frame",), default=REQUIRED, **_POS),
-    Field("structure", "stiffnesses", "list", "N/m",
-          "Storey stiffnesses (N/m), each > 0; storey i joins floor i-1 to floor i; one per storey.",
-          kinds=("shear_frame",), default=REQUIRED, **_POS),
-    Field("structure", "storey_damping", "list", "N*s/m",
-          "A dashpot per storey (N s/m), each >= 0; give it or damping_ratios.", kinds=("shear_frame",), lo=0.0),
-    Field("structure", "heights", "list", "m",
-          "Storey heights (m), each > 0, storey i first; one per storey; optional: with them a frame run's "
-          "floor_summary gives each storey's drift_ratio = peak drift / height (-). No effect on the dynamics.",
-          kinds=("shear_frame",), **_POS),
-    Field("structure", "damping_ratios", "pair", "-",
-          "Rayleigh damping C = a M + b K fitted to the damping ratios [zeta1, zeta2] of modes 1 and 2 (-), "
-          "each 0 <= zeta < 1, N >= 2; the absorber's own elements get none; give it or storey_damping.",
-          kinds=("shear_frame",)),
+          "the ground; 1 <= N <= 50).", choices=tuple(_structures.kinds()), default=REQUIRED),
+    *(f for spec in _structures.kinds().values() if spec.kind != "sdof" for f in spec.fields),
     # [absorber], common to every device
     Field("absorber", "kind", "str", "-",
           f"Absorber type (-), one of {', '.join(repr(k) for k in _ABSORBER_KINDS)}; a device's "
@@ -407,11 +389,8 @@ FIELDS: tuple[Field, ...] = (
           choices=("samples", "interpolated"), default="samples"),
 )
 
-#: ``structure.kind = "sdof"``: the [primary] keys, declared once above, read from [structure].
-FIELDS += tuple(dataclasses.replace(f, section="structure", kinds=("sdof",)) for f in FIELDS
-                if f.section == "primary")
-
-_PRIMARY_DAMPING = DampingRule(symbol="C_p")
+#: ``structure.kind = "sdof"``: the [primary] keys, read from [structure].
+FIELDS += _structures.spec_of("sdof").fields
 
 
 @functools.lru_cache(maxsize=None)
@@ -663,67 +642,6 @@ class FrozenMap(Mapping):
 
     def __reduce__(self):
         return (FrozenMap, (self._items,))
-
-
-@dataclass(frozen=True)
-class PrimaryConfig:
-    """Primary structure (section ``[primary]``): a single-degree-of-freedom oscillator.
-
-    Attributes:
-        mass: Mass M of the primary structure (kg), > 0.
-        stiffness: Stiffness K of the primary structure (N/m), > 0.
-        damping_ratio: Viscous damping ratio zeta (-); None if only damping is given.
-        damping: Viscous damping coefficient C (N s/m); None if not given.
-    """
-
-    mass: float
-    stiffness: float
-    damping_ratio: float | None = None
-    damping: float | None = None
-
-    @property
-    def c(self) -> float:
-        """Damping coefficient (N s/m): ``damping`` if given, else ``2 zeta sqrt(K M)``."""
-        if self.damping is not None:
-            return self.damping
-        zeta = self.damping_ratio if self.damping_ratio is not None else 0.0
-        return 2.0 * zeta * math.sqrt(self.stiffness * self.mass)
-
-    @property
-    def omega_n(self) -> float:
-        """Undamped natural circular frequency ``sqrt(K / M)`` (rad/s)."""
-        return math.sqrt(self.stiffness / self.mass)
-
-    @property
-    def f_n(self) -> float:
-        """Undamped natural frequency ``sqrt(K / M) / (2 pi)`` (Hz)."""
-        return self.omega_n / (2.0 * math.pi)
-
-
-@dataclass(frozen=True)
-class StructureConfig:
-    """A shear frame (``[structure] kind = "shear_frame"``); an SDOF structure is `PrimaryConfig`.
-
-    Attributes:
-        kind: Always 'shear_frame' (-).
-        masses: Floor masses, floor 1 (the lowest) first (kg).
-        stiffnesses: Storey stiffnesses, storey i joining floor i-1 to floor i (N/m).
-        storey_damping: A dashpot per storey (N s/m); None if damping_ratios is given.
-        damping_ratios: Rayleigh damping ratios (zeta1, zeta2) of modes 1 and 2 (-); None if storey_damping is given.
-        heights: Storey heights, storey 1 first (m); None if not given (no drift ratios).
-    """
-
-    kind: str
-    masses: tuple
-    stiffnesses: tuple
-    storey_damping: tuple | None = None
-    damping_ratios: tuple | None = None
-    heights: tuple | None = None
-
-    @property
-    def n(self) -> int:
-        """Number of storeys N (-)."""
-        return len(self.masses)
 
 
 @dataclass(frozen=True)
@@ -1422,54 +1340,29 @@ def _parse_primary(s: _Section, fs: Mapping[str, Field] | None = None) -> Primar
 
 
 def _parse_structure(s: _Section) -> tuple[PrimaryConfig, StructureConfig | None]:
-    """[structure]: 'sdof' is a [primary]; a 'shear_frame' is kept with its first mode as the
-    equivalent SDOF at the host floor (set later, when the host floor is known)."""
+    """[structure]: 'sdof' is a [primary]; another kind is kept with its first mode as the
+    equivalent SDOF at the host floor (set later, when the host floor is known). The kind's own
+    rules are its module's (`sartmd_sym.structures`)."""
     kind = s.read(_fields("structure")["kind"])
     own = tuple(f for f in FIELDS if f.section == "structure")
     s.only_kind(kind, own)
-    fs = {f.name: f for f in own}
+    spec = _structures.spec_of(kind)
+    fs = {f.name: f for f in own if f.applies_to(kind) and f.name != "kind"}
     if kind == "sdof":
         return _parse_primary(s, fs), None
-    masses, stiffnesses = s.read(fs["masses"]), s.read(fs["stiffnesses"])
-    n = len(masses)
-    _require(n <= MAX_STOREYS, s.f("masses"), f"at most {MAX_STOREYS} storeys (got {n})")
-    _require(len(stiffnesses) == n, s.f("stiffnesses"),
-             f"must have one entry per storey, as structure.masses ({n}) (got {len(stiffnesses)})")
-    c, z = s.read(fs["storey_damping"]), s.read(fs["damping_ratios"])
-    if (c is None) == (z is None):
-        raise s.error("storey_damping", "give exactly one of storey_damping (N s/m) and damping_ratios (-) "
-                                        f"in [structure] (got {'both' if c is not None else 'neither'})")
-    if c is not None:
-        _require(len(c) == n, s.f("storey_damping"),
-                 f"must have one entry per storey, as structure.masses ({n}) (got {len(c)})")
-    else:
-        _require(n >= 2, s.f("damping_ratios"), "Rayleigh damping needs two modes (N >= 2); give storey_damping")
-        for i, zi in enumerate(z):
-            _require(0.0 <= zi < 1.0, s.f("damping_ratios"), f"element {i + 1} must satisfy 0 <= zeta < 1 (got {_num(zi)})")
-        _rayleigh_check(s.f("damping_ratios"), masses, stiffnesses, z)
-    heights = s.read(fs["heights"])
-    if heights is not None:
-        _require(len(heights) == n, s.f("heights"),
-                 f"must have one entry per storey, as structure.masses ({n}) (got {len(heights)})")
-    return None, StructureConfig(kind=kind, masses=masses, stiffnesses=stiffnesses, storey_damping=c,
-                                 damping_ratios=z, heights=heights)
-
-
-def _rayleigh_check(fld: str, masses, stiffnesses, z) -> None:
-    """Refuse damping ratios whose Rayleigh fit has a negative coefficient (negative damping)."""
-    from sartmd_sym.runtime.structure import shear_frame
-
+    values = {name: s.read(f) for name, f in fs.items()}
     try:
-        shear_frame(masses, stiffnesses, damping_ratios=z)
-    except ValueError as err:
-        raise ConfigError(fld, str(err).split(": ", 1)[-1]) from None
+        spec.check(values)
+    except _structures.StructureError as err:
+        raise s.error(err.field, err.message) from None
+    return None, spec.section(kind=kind, **values)
 
 
 def equivalent_sdof(st: StructureConfig, floor: int) -> PrimaryConfig:
     """The frame ``st``'s first mode as an SDOF at ``floor`` (1-based): modal mass φᵀMφ/φ_j²,
     stiffness ω1² of it and damping 2 ζ1 ω1 of it, φ the first mode shape (what mass ratios and
     the classic tuning rules read; the runs use the whole frame)."""
-    from sartmd_sym.runtime.structure import frame_modes
+    from sartmd_sym.structures.shear_frame import frame_modes
 
     frame = frame_of(st)
     mode = frame_modes(frame)[0]
@@ -1480,11 +1373,9 @@ def equivalent_sdof(st: StructureConfig, floor: int) -> PrimaryConfig:
 
 
 def frame_of(st: StructureConfig):
-    """The assembled frame (``runtime.structure.ShearFrame``) of the [structure] section ``st``."""
-    from sartmd_sym.runtime.structure import shear_frame
-
-    return shear_frame(st.masses, st.stiffnesses, storey_damping=st.storey_damping,
-                       damping_ratios=st.damping_ratios)
+    """The assembled structure (``structures.shear_frame.ShearFrame``) of the [structure] section
+    ``st``, by its kind's ``assemble``."""
+    return _structures.spec_of(st.kind).assemble(st)
 
 
 def _parse_absorber(s: _Section) -> NoAbsorber | DeviceConfig:

@@ -89,7 +89,7 @@ def reference_motion(cfg: Config) -> float:
     if ref == "host":
         return 1.0
     from sartmd_sym.config import frame_of
-    from sartmd_sym.runtime.structure import frame_modes
+    from sartmd_sym.structures.shear_frame import frame_modes
 
     shape = frame_modes(frame_of(cfg.structure))[0].shape
     j = cfg.absorber.floor or len(shape)

@@ -717,11 +717,22 @@ def _unit_text(unit):
     return unit.replace("*", " ")
 
 
+def _kind_module_field(f) -> bool:
+    """Declared by a structure kind module (its doc the meaning only; the unit is the Field's)."""
+    from sartmd_sym.structures import kinds
+
+    return (f.section, f.name) in {(s, g.name) for spec in kinds().values() for g in spec.fields
+                                   for s in ("structure", "primary")}
+
+
 def test_every_field_has_a_doc_with_its_unit():
     fields = [f for f, _ in C.all_fields()]
     assert {f.section for f in fields} == set(SECTIONS)
     for f in fields:
         assert f.doc and "\n" not in f.doc, f.dotted
+        if _kind_module_field(f):
+            assert f.unit and f"({_unit_text(f.unit)})" not in f.doc, f.dotted
+            continue
         assert f"({_unit_text(f.unit)})" in f.doc, f"{f.dotted}: no unit ({f.unit}) in {f.doc!r}"
 
 
@@ -730,13 +741,12 @@ def test_field_docs_cover_every_settable_key():
     for f, _ in C.all_fields():
         for key in (f.name, *f.aliases):
             assert f"{f.section}.{key}" in FIELD_DOCS
+    kind_keys = {f.dotted for f, _ in C.all_fields() if _kind_module_field(f)}
+    assert {"primary.mass", "structure.masses"} <= kind_keys
     for name, doc in FIELD_DOCS.items():
         assert doc and "\n" not in doc, name
-        assert "(" in doc and ")" in doc, f"{name}: no unit in {doc!r}"
+        assert name in kind_keys or ("(" in doc and ")" in doc), f"{name}: no unit in {doc!r}"
     units = {
-        "primary.mass": "(kg)",
-        "primary.stiffness": "(N/m)",
-        "primary.damping": "(N s/m)",
         "absorber.r1": "(m)",
         "absorber.mass": "(kg)",
         "tuner.sample_rate": "(Hz)",

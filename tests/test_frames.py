@@ -286,7 +286,7 @@ BAD_FRAMES = [
 def test_rayleigh_bounds_are_where_a_coefficient_changes_sign():
     """The accepted zeta2 interval [zeta1 w1/w2, zeta1 w2/w1] ends where b = 0 (stiffness-
     proportional part vanishes: zeta_r = zeta1 w1/w_r) and a = 0 (zeta_r = zeta1 w_r/w1)."""
-    from sartmd_sym.runtime.structure import rayleigh_coefficients
+    from sartmd_sym.structures.shear_frame import rayleigh_coefficients
 
     M, K = _reference_matrices(3)[0][:3, :3], _reference_matrices(3)[2][:3, :3]
     K = K.copy()

@@ -417,7 +417,7 @@ def finding(t_end: float = 20.0, seeds: int = SEEDS, records: int = RECORDS) -> 
 def uniform_check(n: int = 5) -> float:
     """Largest relative gap between the frame's modal frequencies and the uniform closed form."""
     from sartmd_sym.config import frame_of
-    from sartmd_sym.runtime.structure import frame_modes, uniform_frame_frequencies
+    from sartmd_sym.structures.shear_frame import frame_modes, uniform_frame_frequencies
 
     cfg = config_from_dict(base_document(KANAI_TAJIMI, 1.0))
     f = np.array([m.frequency_hz for m in frame_modes(frame_of(cfg.structure))])

@@ -1,7 +1,7 @@
 """A device on a shear frame: the run's coordinates and the linear system at a frozen input.
 
 The compiled loop (``integrator._frame_rhs``) assembles, at every right-hand-side evaluation, the
-frame's M, C, K, G (``runtime.structure``, from the derived storey element) with the device
+frame's M, C, K, G (``structures.shear_frame``, from the derived storey element) with the device
 model's generated M_d, F_d (``mass_forcing``) placed on its coordinates: the host coordinate on
 floor j, a reference coordinate on floor k, the device's own coordinates (its stroke) after the
 N floors. The device model's host mass, spring and dashpot are zeroed: the frame is the host.
@@ -20,6 +20,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from sartmd_sym.structures import floor_names
 
 #: The SDOF host's parameters in the device models; zero in a frame run (the frame is the host).
 HOST_PARAMS = ("M_p", "K_p", "C_p")
@@ -65,7 +67,7 @@ def placement(info: dict, floors: int, host_floor: int, ref_floor: int | None) -
         else:
             index.append(floors + len(extra))
             extra.append(name)
-    names = tuple(f"x{i + 1}" for i in range(floors)) + tuple(extra)
+    names = floor_names(floors) + tuple(extra)
     return Placement(floors, tuple(index), names)
 
 

@@ -21,6 +21,7 @@ from sartmd_sym.runtime import frame as fr
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import stft
 from sartmd_sym.schema import ExcitationKind, SignalKind, TunerKind
+from sartmd_sym.structures import spec_of
 
 EXCITATION_KINDS = {k.toml: int(k) for k in ExcitationKind}
 TUNER_KINDS = {k.toml: int(k) for k in TunerKind}
@@ -557,8 +558,9 @@ def simulate(cfg: Config, record: bool = True, stride: int = 1) -> Result:
     (a non-finite state), as :func:`prepare` and :func:`run_plan`.
     """
     res = run_plan(prepare(cfg, stride), record)
-    if cfg.structure is not None and cfg.structure.heights is not None:
-        res = dataclasses.replace(res, heights=tuple(cfg.structure.heights))
+    heights = None if cfg.structure is None else spec_of(cfg.structure.kind).heights(cfg.structure)
+    if heights is not None:
+        res = dataclasses.replace(res, heights=tuple(heights))
     return res
 
 

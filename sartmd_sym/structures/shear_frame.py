@@ -1,4 +1,4 @@
-"""Shear frames assembled from the derived storey element (no hand-typed matrices).
+"""Structure kind ``shear_frame``: N storeys assembled from the derived storey element.
 
 Floor 1 is the lowest; storey i joins floor i−1 to floor i, floor 0 is the ground. The element's
 M, C, K and ground load come from Lagrange's equations of one storey's energies
@@ -8,23 +8,78 @@ column dropped) and fits Rayleigh damping C = a M + b K to two modal damping rat
 
 The equations of the frame are ``M q̈ + C q̇ + K q = G ẍ_g + f(t)`` with q the floor displacements
 relative to the ground (m), G the load per unit ground acceleration (kg) and f the floor forces.
-No SymPy.
+`STRUCTURE` declares the kind's ``[structure]`` keys and rules (`sartmd_sym.structures`).
+No SymPy; SciPy only where a frame's modes are solved for.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
-import scipy.linalg
 
 from sartmd_sym.generated import registry
+from sartmd_sym.schema import REQUIRED, Field
+from sartmd_sym.structures import StructureError, StructureSpec, floor_names
 
 __all__ = ["ShearFrame", "FrameMode", "shear_frame", "frame_modes", "rayleigh_coefficients",
-           "uniform_frame_frequencies"]
+           "uniform_frame_frequencies", "STRUCTURE", "StructureConfig", "MAX_STOREYS"]
 
+#: The most storeys a frame may have (-).
 MAX_STOREYS = 50
+
+_KIND = ("shear_frame",)
+_POSITIVE = {"lo": 0.0, "lo_open": True}
+
+#: The kind's ``[structure]`` keys (their docs the meaning only; units, bounds and defaults are
+#: the Fields').
+FIELDS = (
+    Field("structure", "masses", "list", "kg", "Floor masses, floor 1 (the lowest) first; one per storey.",
+          kinds=_KIND, default=REQUIRED, **_POSITIVE),
+    Field("structure", "stiffnesses", "list", "N/m",
+          "Storey stiffnesses; storey i joins floor i-1 to floor i; one per storey.",
+          kinds=_KIND, default=REQUIRED, **_POSITIVE),
+    Field("structure", "storey_damping", "list", "N*s/m", "A dashpot per storey; give it or damping_ratios.",
+          kinds=_KIND, lo=0.0),
+    Field("structure", "heights", "list", "m",
+          "Storey heights, storey 1 first; one per storey; with them a frame run's floor_summary gives "
+          "each storey's drift_ratio = peak drift / height. No effect on the dynamics.",
+          kinds=_KIND, **_POSITIVE),
+    Field("structure", "damping_ratios", "pair", "-",
+          "Rayleigh damping C = a M + b K fitted to the damping ratios [zeta1, zeta2] of modes 1 and 2, "
+          "each 0 <= zeta < 1, N >= 2; the absorber's own elements get none; give it or storey_damping.",
+          kinds=_KIND),
+)
+
+
+@dataclass(frozen=True)
+class StructureConfig:
+    """A shear frame's section (``[structure] kind = "shear_frame"``); an SDOF structure is
+    `sartmd_sym.structures.sdof.PrimaryConfig`.
+
+    Attributes:
+        kind: Always 'shear_frame' (-).
+        masses: Floor masses, floor 1 (the lowest) first (kg).
+        stiffnesses: Storey stiffnesses, storey i joining floor i-1 to floor i (N/m).
+        storey_damping: A dashpot per storey (N s/m); None if damping_ratios is given.
+        damping_ratios: Rayleigh damping ratios (zeta1, zeta2) of modes 1 and 2 (-); None if storey_damping is given.
+        heights: Storey heights, storey 1 first (m); None if not given (no drift ratios).
+    """
+
+    kind: str
+    masses: tuple
+    stiffnesses: tuple
+    storey_damping: tuple | None = None
+    damping_ratios: tuple | None = None
+    heights: tuple | None = None
+
+    @property
+    def n(self) -> int:
+        """Number of storeys N (-)."""
+        return len(self.masses)
 
 
 def _frozen(a) -> np.ndarray:
@@ -103,6 +158,8 @@ def _vector(name: str, values, n: int | None = None) -> np.ndarray:
 def rayleigh_coefficients(M: np.ndarray, K: np.ndarray, zeta1: float, zeta2: float) -> tuple:
     """(a, b) with C = a M + b K giving damping ratios ``zeta1``, ``zeta2`` (-) in the first two
     undamped modes of (``M``, ``K``): ζ_r = a/(2ω_r) + b ω_r/2 at r = 1, 2."""
+    import scipy.linalg  # here: the configuration imports this module without SciPy
+
     w = np.sqrt(scipy.linalg.eigh(K, M, eigvals_only=True))
     if w.size < 2:
         raise ValueError("damping_ratios: Rayleigh damping needs at least two modes (N >= 2)")
@@ -166,6 +223,8 @@ def shear_frame(masses, stiffnesses, *, storey_damping=None, damping_ratios=None
 def frame_modes(frame: ShearFrame) -> list[FrameMode]:
     """The frame's modes, ascending: undamped frequencies and shapes from (K, M), and modal
     damping ratios φᵀCφ / (2 ω φᵀMφ) (exact for classical damping such as Rayleigh's)."""
+    import scipy.linalg
+
     w2, phi = scipy.linalg.eigh(frame.K, frame.M)
     out = []
     for r in range(frame.n):
@@ -181,3 +240,61 @@ def uniform_frame_frequencies(n: int, m: float, k: float) -> np.ndarray:
     storey stiffness ``k`` (N/m), ``n`` storeys: ω_r = 2√(k/m)·sin((2r − 1)π / (2(2N + 1)))."""
     r = np.arange(1, n + 1)
     return 2.0 * np.sqrt(k / m) * np.sin((2 * r - 1) * np.pi / (2 * (2 * n + 1))) / (2 * np.pi)
+
+
+def _num(x) -> str:
+    return str(int(x)) if isinstance(x, int) else f"{float(x):.12g}"
+
+
+def check(values: Mapping[str, Any]) -> None:
+    """The rules between the keys ``values`` (name → value read, None when not given): one entry
+    per storey in every list, at most `MAX_STOREYS` storeys, exactly one of storey_damping and
+    damping_ratios, Rayleigh damping only on N >= 2 storeys and with non-negative coefficients.
+
+    Raises
+    ------
+    StructureError
+        Naming the offending key.
+    """
+    masses, stiffnesses = values["masses"], values["stiffnesses"]
+    n = len(masses)
+    if n > MAX_STOREYS:
+        raise StructureError("masses", f"at most {MAX_STOREYS} storeys (got {n})")
+
+    def per_storey(key: str) -> None:
+        if values[key] is not None and len(values[key]) != n:
+            raise StructureError(key, f"must have one entry per storey, as structure.masses ({n}) "
+                                      f"(got {len(values[key])})")
+
+    per_storey("stiffnesses")
+    c, z = values["storey_damping"], values["damping_ratios"]
+    if (c is None) == (z is None):
+        raise StructureError("storey_damping", "give exactly one of storey_damping (N s/m) and damping_ratios "
+                                               f"(-) in [structure] (got {'both' if c is not None else 'neither'})")
+    if c is not None:
+        per_storey("storey_damping")
+    else:
+        if n < 2:
+            raise StructureError("damping_ratios", "Rayleigh damping needs two modes (N >= 2); give storey_damping")
+        for i, zi in enumerate(z):
+            if not 0.0 <= zi < 1.0:
+                raise StructureError("damping_ratios", f"element {i + 1} must satisfy 0 <= zeta < 1 (got {_num(zi)})")
+        try:
+            shear_frame(masses, stiffnesses, damping_ratios=z)
+        except ValueError as err:
+            raise StructureError("damping_ratios", str(err).split(": ", 1)[-1]) from None
+    per_storey("heights")
+
+
+def assemble(section) -> ShearFrame:
+    """The frame of a ``[structure]`` section (attributes ``masses``, ``stiffnesses``,
+    ``storey_damping``, ``damping_ratios``)."""
+    return shear_frame(section.masses, section.stiffnesses, storey_damping=section.storey_damping,
+                       damping_ratios=section.damping_ratios)
+
+
+#: The kind: N storeys on the ground, coordinates ``x1`` … ``xN`` relative to the ground.
+STRUCTURE = StructureSpec(
+    kind="shear_frame", title="a shear frame of N storeys, floor 1 the lowest, floor 0 the ground",
+    fields=FIELDS, section=StructureConfig, check=check, assemble=assemble, floors=lambda section: len(section.masses),
+    heights=lambda section: section.heights, coords=lambda section: floor_names(len(section.masses)))
