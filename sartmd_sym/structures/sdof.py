@@ -75,8 +75,8 @@ class PrimaryConfig:
 
 
 def check(values: Mapping[str, Any]) -> None:
-    """No rule between the keys beyond `DAMPING` (which `sartmd_sym.config` applies as it does a
-    device's damping rule)."""
+    """No rule between the keys ``values`` (name → value read) beyond `DAMPING`, which
+    `sartmd_sym.config` applies as it does a device's damping rule."""
 
 
 def assemble(primary):
