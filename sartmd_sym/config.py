@@ -42,8 +42,11 @@ force record shorter than the run is allowed: the force is 0 after its last samp
 The integrator-stability check of ``dt`` against the stiffest mode needs the equations of motion
 and is provided as the hook `check_time_step`.
 
-This module depends on the standard library, NumPy, `sartmd_sym.schema` and the generated,
-pure-Python `sartmd_sym.generated.registry` only (no SymPy, Numba or SciPy).
+The ``[structure]`` keys and their rules are each structure kind's (`sartmd_sym.structures`,
+``structures/<kind>.py``), the ``[primary]`` keys those of the kind ``sdof``.
+
+This module depends on the standard library, NumPy, `sartmd_sym.schema`, `sartmd_sym.structures`
+and the generated, pure-Python `sartmd_sym.generated.registry` only (no SymPy, Numba or SciPy).
 """
 
 from __future__ import annotations
