@@ -172,3 +172,14 @@ def test_runtime_imports_without_sympy(module):
     code = f"import sys, {module}; print(sorted(m for m in ('sympy',) if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_structure_kinds_sit_below_config_and_runtime():
+    # what config calls to assemble a structure imports declarations and the derived element only
+    allowed = {"sartmd_sym.schema", "sartmd_sym.generated", "sartmd_sym.generated.registry"}
+    for name in MODULES:
+        if name.startswith("sartmd_sym.structures"):
+            deps = {d for d in imports_of(name) if not d.startswith("sartmd_sym.structures")}
+            assert deps <= allowed, (name, deps - allowed)
+    assert "sartmd_sym.structures.shear_frame" in imports_of("sartmd_sym.config")
+    assert not any(d.startswith("sartmd_sym.runtime") for d in imports_of("sartmd_sym.config"))
