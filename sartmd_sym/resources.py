@@ -89,7 +89,7 @@ def reference_motion(cfg: Config) -> float:
     if ref == "host":
         return 1.0
     from sartmd_sym.config import frame_of
-    from sartmd_sym.runtime.structure import frame_modes
+    from sartmd_sym.structures.shear_frame import frame_modes
 
     shape = frame_modes(frame_of(cfg.structure))[0].shape
     j = cfg.absorber.floor or len(shape)
@@ -104,12 +104,12 @@ def _physical_mass(ab: DeviceConfig) -> float:
 def resources(cfg: Config, tunable_value: float | None = None) -> Resources:
     """The resources of ``cfg``'s device (the module docstring), its tunable frozen at
     ``tunable_value`` (default: the fixed tuner's value, else the device's nominal value)."""
-    from sartmd_sym.runtime.linear import default_beta
+    from sartmd_sym.runtime.linear import default_tunable
 
     ab = cfg.absorber
     if not isinstance(ab, DeviceConfig):
         raise ValueError("resources: the configuration has no device (absorber.kind is 'none')")
-    s0 = tunable_value if tunable_value is not None else default_beta(cfg)
+    s0 = tunable_value if tunable_value is not None else default_tunable(cfg)
     m = _physical_mass(ab)
     host = float(cfg.primary.mass)
     ref = reference_of(ab)

@@ -21,12 +21,13 @@ parameters, N steps, H history rows, C history channels, B batch rows.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import enum
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["REQUIRED", "Field", "render_doc", "did_you_mean", "Kind", "TunerKind", "SignalKind", "ExcitationKind",
+__all__ = ["REQUIRED", "Field", "render_doc", "dataclass_from_fields", "did_you_mean", "Kind", "TunerKind", "SignalKind",
            "ExcitationSpec", "Tunable",
            "MassSplit", "DampingRule", "Coupling", "DeviceSpec"]
 
@@ -185,6 +186,49 @@ def render_doc(f: Field) -> str:
     return f"{doc} {f.doc_suffix()}" if doc else f.doc_suffix()
 
 
+#: The Python type of each ``Field.type`` (annotations of the dataclasses built from fields).
+_PY_TYPES = {"float": "float", "int": "int", "bool": "bool", "str": "str", "pair": "tuple", "path": "Path",
+             "list": "tuple", "paths": "tuple"}
+
+
+def dataclass_from_fields(fields, *, kind: str | None = None, required: tuple = (), all_optional: bool = False,
+                          extra_docs=None, **options: Any):
+    """Class decorator: a frozen, keyword-only dataclass whose attributes are ``fields`` (the
+    `Field` declarations, in order), one source with the parser. An attribute's default is its
+    field's (``kind`` a tagged union member's own ``kind``); ``required`` names fields the parser
+    always fills (a derived default: ``nfft``, ``band``); ``all_optional`` makes every field but
+    ``kind`` default to None (a section whose keys belong to one of its kinds). Attributes the
+    class body annotates itself are derived ones (``samples``), documented by ``extra_docs``. The
+    docstring gains an ``Attributes:`` list, `render_doc` of each field."""
+    fields = tuple(fields)
+
+    def build(cls):
+        own = dict(cls.__dict__.get("__annotations__", {}))
+        annotations: dict[str, str] = {}
+        lines = []
+        for f in fields:
+            if f.name in own:
+                raise TypeError(f"{cls.__name__}.{f.name} is declared by a Field ({f.dotted}); do not restate it")
+            if f.name == "kind" and kind is not None:
+                default: Any = kind
+            elif f.name in required or (f.required and not (all_optional and f.name != "kind")):
+                default = dataclasses.MISSING
+            elif all_optional and f.name != "kind":
+                default = None
+            else:
+                default = f.default
+            annotations[f.name] = _PY_TYPES[f.type] + (" | None" if default is None else "")
+            if default is not dataclasses.MISSING:
+                setattr(cls, f.name, default)
+            lines.append(f"        {f.name}: {render_doc(f)}")
+        for name in own:
+            lines.append(f"        {name}: {(extra_docs or {})[name]}")
+        cls.__annotations__ = {**annotations, **own}
+        cls.__doc__ = (cls.__doc__ or "").rstrip() + "\n\n    Attributes:\n" + "\n".join(lines) + "\n"
+        return dataclasses.dataclass(frozen=True, kw_only=True, **options)(cls)
+    return build
+
+
 def did_you_mean(word: Any, candidates, quote: str = "'", otherwise: str = "") -> str:
     """The hint ``" (did you mean 'x'?)"`` for ``word`` among ``candidates`` (the closest one by
     `difflib`, ratio >= 0.6), else ``otherwise`` (``" (expected one of ...)"`` or empty); ``quote``
@@ -329,15 +373,6 @@ class ExcitationSpec:
     def toml(self) -> str:
         """Its ``excitation.kind`` string (the name)."""
         return self.name
-
-
-def __getattr__(name: str):
-    # the kinds are discovered from sartmd_sym/excitations/, which imports this module
-    if name == "ExcitationKind":
-        from sartmd_sym.excitations import KINDS
-
-        return KINDS
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 @dataclass(frozen=True)

@@ -199,7 +199,7 @@ def test_batch_and_sweep_run_a_chirp(tracked, tmp_path):
     single = performance_indices(res, simulate(uncontrolled(cfg), record=False))
     assert table["pi.d_max"].tolist()[1] == single["d_max"]  # the row of the configured f_end, bit for bit
     assert table["pi.d_max"].tolist()[0] != single["d_max"]
-    from sartmd_sym.experiments.design import toml_text
+    from sartmd_sym.features.design import toml_text
 
     (tmp_path / "base.toml").write_text(toml_text(config_to_dict(cfg)), encoding="utf-8")
     (tmp_path / "sweep.toml").write_text(textwrap.dedent('''

@@ -717,6 +717,14 @@ def _unit_text(unit):
     return unit.replace("*", " ")
 
 
+def _kind_module_field(f) -> bool:
+    """Declared by a structure kind module (its doc the meaning only; the unit is the Field's)."""
+    from sartmd_sym.structures import kinds
+
+    return (f.section, f.name) in {(s, g.name) for spec in kinds().values() for g in spec.fields
+                                   for s in ("structure", "primary")}
+
+
 def test_every_field_has_a_doc_with_its_unit():
     """The rendered doc of every field (the table's and every device's) ends in its unit, bounds,
     choices and default, all read off the declaration."""
@@ -812,6 +820,8 @@ def test_section_dataclasses_are_the_field_table():
                 assert a.default is missing, f.dotted
             else:
                 assert a.default == f.default and type(a.default) is type(f.default), f.dotted
+            if cls is C.StructureConfig and f.name == "kind":
+                continue  # the kind module's dataclass documents its own kind (structures/shear_frame.py)
             assert f"    {f.name}: {C.render_doc(f)}" in cls.__doc__, f.dotted
     # the off-tune defaults are the fields' (declared once)
     for name in ("off_tune", "seed", "off_tune_model", "off_tune_hold", "off_tune_tau"):
@@ -830,13 +840,12 @@ def test_field_docs_cover_every_settable_key():
     for f, _ in C.all_fields():
         for key in (f.name, *f.aliases):
             assert f"{f.section}.{key}" in FIELD_DOCS
+    kind_keys = {f.dotted for f, _ in C.all_fields() if _kind_module_field(f)}
+    assert {"primary.mass", "structure.masses"} <= kind_keys
     for name, doc in FIELD_DOCS.items():
         assert doc and "\n" not in doc, name
-        assert "(" in doc and ")" in doc, f"{name}: no unit in {doc!r}"
+        assert name in kind_keys or ("(" in doc and ")" in doc), f"{name}: no unit in {doc!r}"
     units = {
-        "primary.mass": "(kg)",
-        "primary.stiffness": "(N/m)",
-        "primary.damping": "(N s/m)",
         "absorber.r1": "(m)",
         "absorber.mass": "(kg)",
         "tuner.sample_rate": "(Hz)",
@@ -845,7 +854,7 @@ def test_field_docs_cover_every_settable_key():
         "actuator.rate_max": "((tunable unit)/s)",
         "actuator.beta_rate_max": "((tunable unit)/s)",
         "excitation.ramp_rate": "(Hz/s)",
-        "excitation.amplitude": "(N)",
+        "excitation.amplitude": "(N or m/s^2)",
     }
     for name, unit in units.items():
         assert unit in FIELD_DOCS[name], name

@@ -161,11 +161,11 @@ def test_flags(name, base, known, broadband, random):
     assert math.isnan(ex.frequency_hz(0.5, ex.CODES[name], e)) == (not known)
 
 
-def test_the_schema_alias_reads_the_registry():
-    from sartmd_sym.schema import ExcitationKind
+def test_the_registry_reads_kinds_by_name():
+    from sartmd_sym.excitations import KINDS
 
-    assert ExcitationKind.from_toml("kanai_tajimi").is_base and ExcitationKind.from_toml("record").is_broadband
-    assert "chirp" in ExcitationKind.names() and ExcitationKind["chirp"].toml == "chirp"
+    assert KINDS.from_toml("kanai_tajimi").is_base and KINDS.from_toml("record").is_broadband
+    assert "chirp" in KINDS.names() and KINDS["chirp"].toml == "chirp"
 
 
 def test_config_fields_are_the_sections_own_and_every_kinds():

@@ -286,7 +286,7 @@ BAD_FRAMES = [
 def test_rayleigh_bounds_are_where_a_coefficient_changes_sign():
     """The accepted zeta2 interval [zeta1 w1/w2, zeta1 w2/w1] ends where b = 0 (stiffness-
     proportional part vanishes: zeta_r = zeta1 w1/w_r) and a = 0 (zeta_r = zeta1 w_r/w1)."""
-    from sartmd_sym.runtime.structure import rayleigh_coefficients
+    from sartmd_sym.structures.shear_frame import rayleigh_coefficients
 
     M, K = _reference_matrices(3)[0][:3, :3], _reference_matrices(3)[2][:3, :3]
     K = K.copy()
@@ -803,7 +803,8 @@ def test_sweep_of_a_frame(tmp_path, frame_batch):
     import pandas as pd
 
     from sartmd_sym.batch import designs_from_axes, simulate_batch
-    from sartmd_sym.sweep import main_sweep, read_table
+    from sartmd_sym.cli import main
+    from sartmd_sym.sweep import read_table
 
     base, _, _ = frame_batch
     axes = {"absorber.mass": [60.0, 100.0], "absorber.floor": [2, 3]}
@@ -814,7 +815,7 @@ def test_sweep_of_a_frame(tmp_path, frame_batch):
         + "[base.absorber]\n" + "".join(f"{k} = {json.dumps(v)}\n" for k, v in TMD.items())
         + '[base.excitation]\nkind = "base_harmonic"\namplitude = 0.8\nfrequency = 2.5\n'
         + "[base.simulation]\nt_end = 0.5\ndt = 0.001\n")
-    assert main_sweep([str(tmp_path / "sweep.toml"), "--out", str(tmp_path / "out"), "--format", "csv"]) == 0
+    assert main(["sweep", str(tmp_path / "sweep.toml"), "--out", str(tmp_path / "out"), "--format", "csv"]) == 0
     got = read_table(tmp_path / "out" / "results.csv").drop(columns="design_id")
     want = simulate_batch(designs_from_axes(axes), base)
     # CSV writes 60.0 as 60 (%.17g): the axis reads back as integers, the same values

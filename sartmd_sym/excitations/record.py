@@ -27,7 +27,7 @@ FILE = Field("excitation", "file", "path", "path",
 FILES = Field("excitation", "files", "paths", "path",
               "Paths of an ensemble of ground-acceleration records, each as excitation.file for base_record "
               "(relative to the config file, .csv or .AT2, scale applied to each), no path twice; instead "
-              "of file (exactly one). A single run refuses it: its members (experiments.ensemble.members: "
+              "of file (exactly one). A single run refuses it: its members (features.ensemble.members: "
               "one configuration per file, in order) are the runs.")
 SCALE = Field("excitation", "scale", "float", "-", "Factor on the ground-acceleration record, != 0.", default=1.0)
 SAMPLE_RATE = Field("excitation", "sample_rate", "float", "Hz", "Sample rate of the force record.",

@@ -21,6 +21,7 @@ from sartmd_sym.runtime import frame as fr
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import stft
 from sartmd_sym.schema import SignalKind, TunerKind
+from sartmd_sym.structures import spec_of
 
 EXCITATION_KINDS = exc.CODES
 TUNER_KINDS = {k.toml: int(k) for k in TunerKind}
@@ -178,11 +179,11 @@ def ground_record(ex, dt: float, t_end: float) -> tuple[np.ndarray, float]:
 
     An ensemble of records (``excitation.files``) is refused (a `ConfigError` naming the field):
     one run of it would be one realisation passed off as the ensemble's verdict; its runs are
-    `experiments.ensemble.members`, one configuration per file."""
+    `features.ensemble.members`, one configuration per file."""
     if getattr(ex, "files", None) is not None:
         raise ConfigError("excitation.files", f"an ensemble of {len(ex.files)} records: a single run takes one "
                                               "record (excitation.file); run the ensemble's members "
-                                              "(sartmd_sym.experiments.ensemble.members, one configuration per file)")
+                                              "(sartmd_sym.features.ensemble.members, one configuration per file)")
     record = ex.spec.record
     if record is not None:
         return record(ex, dt, t_end)
@@ -576,8 +577,9 @@ def simulate(cfg: Config, record: bool = True, stride: int = 1) -> Result:
     (a non-finite state), as :func:`prepare` and :func:`run_plan`.
     """
     res = run_plan(prepare(cfg, stride), record)
-    if cfg.structure is not None and cfg.structure.heights is not None:
-        res = dataclasses.replace(res, heights=tuple(cfg.structure.heights))
+    heights = None if cfg.structure is None else spec_of(cfg.structure.kind).heights(cfg.structure)
+    if heights is not None:
+        res = dataclasses.replace(res, heights=tuple(heights))
     return res
 
 
