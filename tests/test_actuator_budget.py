@@ -1,4 +1,4 @@
-"""The radius actuator's budget and limits (issue 12, item 5), against closed forms and the power balance.
+"""The radius actuator's budget and limits, against closed forms and the power balance.
 
 The load on the input r = R2 is F = ∂U/∂r − ∂T/∂r from the energies; for the inertial coupling
 T ⊃ ½ M2 r_g² R2² (ẋ + u̇)²/R1², so F = −M2 r_g² R2 (ẋ + u̇)²/R1² (the rim masses pull

@@ -14,12 +14,12 @@ from sartmd_sym.batch import (BatchError, designs_from_axes, result_columns, sim
 from sartmd_sym.config import ConfigError, config_from_dict, paper_case_dict, with_overrides
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
+from helpers import paper_config
 
 
 def short_base(t_end=0.5, **over):
     """The paper case, shortened (the 0.128 s STFT window fits in 0.5 s)."""
-    return with_overrides(config_from_dict(paper_case_dict()),
-                          {"simulation.t_end": t_end, **over})
+    return paper_config({"simulation.t_end": t_end, **over})
 
 
 @pytest.fixture(scope="module")
@@ -371,7 +371,7 @@ def test_column_wise_errors_are_the_rows_own(base):
 
 @pytest.mark.parametrize("kernel, path", [("auto", "columns"), ("scalar", "columns"), ("auto", "rows")])
 def test_resource_columns_are_each_rows_own_resources(kernel, path, monkeypatch):
-    """Issue 19: the batch's ``mass``, ``inertance`` and ratio columns equal `resources` of every
+    """The batch's ``mass``, ``inertance`` and ratio columns equal `resources` of every
     row's own configuration, bit for bit, column-wise and through the scalar path: a TMDI whose
     mass, inertance, reference and host differ by row, a SARTMD (inertance M̄(β) − m at the fixed
     tuner's β), a TMD, and a row without a device (zeros)."""

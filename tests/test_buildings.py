@@ -1,4 +1,4 @@
-"""Issue 19: buildings judged over ensembles, every device at its own optimum; records as ensembles
+"""Buildings judged over ensembles, every device at its own optimum; records as ensembles
 (``excitation.files``); storey heights and drift ratios."""
 
 import math

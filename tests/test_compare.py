@@ -1,4 +1,4 @@
-"""Issue 19: `sartmd compare` at equal mass and equal inertance, both references, passive twins,
+"""`sartmd compare` at equal mass and equal inertance, both references, passive twins,
 ensembles — checked against an independent DOP853 of typed matrices and closed forms."""
 
 from __future__ import annotations

@@ -41,44 +41,20 @@ from sartmd_sym.config import (
     paper_case_dict,
     with_overrides,
 )
+from helpers import DELETE, apply_changes, write
+from helpers import paper_dict as paper
 
 SECTIONS = ("primary", "structure", "absorber", "tuner", "actuator", "excitation", "simulation")
-DELETE = object()
 
 
 # --------------------------------------------------------------------------- helpers
-
-
-def paper(**changes):
-    """paper_case_dict() with dotted changes applied (value DELETE removes the key/section)."""
-    d = paper_case_dict()
-    return apply(d, changes)
-
-
-def apply(d, changes):
-    for name, value in changes.items():
-        section, _, key = name.partition(".")
-        if not key:
-            if value is DELETE:
-                d.pop(section, None)
-            else:
-                d[section] = value
-            continue
-        table = d.setdefault(section, {})
-        if (section, key) == ("absorber", "coupling"):  # one choice, two spellings: replace both
-            table.pop("reference", None)
-        if value is DELETE:
-            table.pop(key, None)
-        else:
-            table[key] = value
-    return d
 
 
 def tmd_dict(**changes):
     d = paper_case_dict()
     d["absorber"] = {"kind": "tmd", "mass": 1.54, "stiffness": 123370.0, "damping": 7.85}
     del d["tuner"], d["actuator"]
-    return apply(d, changes)
+    return apply_changes(d, changes)
 
 
 def record_dict(tmp_path, data, name="rec.npy", **changes):
@@ -89,13 +65,7 @@ def record_dict(tmp_path, data, name="rec.npy", **changes):
         np.save(path, np.asarray(data))
     d = paper_case_dict()
     d["excitation"] = {"kind": "record", "file": name, "sample_rate": 500.0}
-    return apply(d, changes)
-
-
-def write(tmp_path, text, name="case.toml"):
-    p = tmp_path / name
-    p.write_text(text)
-    return p
+    return apply_changes(d, changes)
 
 
 PAPER_TOML = """
@@ -344,7 +314,7 @@ BAD = [
     ("coupling-not-string", lambda t: paper(**{"absorber.coupling": 3}), "absorber.coupling", "must be a string"),
     ("gear-ratio-minus-zero", lambda t: paper(**{"absorber.gear_ratio": -0.0}), "absorber.gear_ratio", "nonzero"),
     ("tmd-no-damping", lambda t: tmd_dict(**{"absorber.damping": DELETE}), "absorber.damping_ratio", "give damping_ratio (-) or damping (N s/m)"),
-    # issue 12: the actuator's limits and the off-tuning models
+    # the actuator's limits and the off-tuning models
     ("force-max-negative", lambda t: paper(**{"actuator.force_max": -1.0}), "actuator.force_max", "must be > 0"),
     ("force-max-zero", lambda t: paper(**{"actuator.force_max": 0.0}), "actuator.force_max", "must be > 0"),
     ("power-max-string", lambda t: paper(**{"actuator.power_max": "lots"}), "actuator.power_max", "must be a number"),
@@ -499,7 +469,7 @@ def test_device_config_api():
     assert ab.coupling == "inertial" and ab.model == "sartmd_2dof_inertial"
     assert dict(ab.params) == pytest.approx(
         {"K": 123370.0, "r_g": 4.0, "R1": 0.1, "M1": 0.77, "M2": 0.77, "M_case": 0.0, "C": ab.c,
-         "iota_rad": 0.0, "m_ring": 0.0, "lambda_link": 1.0})  # issue 12's radial terms: off
+         "iota_rad": 0.0, "m_ring": 0.0, "lambda_link": 1.0})  # the radial terms: off
     assert ab.values["m1"] == ab.m1 == 0.77 and ab.gear_ratio == 4.0 and ab.stiffness == 123370.0
     assert ab.damping is None  # optional key not given: None, not AttributeError
     with pytest.raises(AttributeError):

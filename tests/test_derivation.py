@@ -15,7 +15,7 @@ t = dynamicsymbols._t
 
 def test_r2_rate_comes_from_the_derivation(derived):
     model = energies.sartmd()
-    # the model's energies never mention Ṙ2 (issue 12's radial terms off) ...
+    # the model's energies never mention Ṙ2 (the radial terms off) ...
     from sartmd_sym.derivations.devices.sartmd import iota_rad, m_ring
 
     assert not model.T.subs({iota_rad: 0, m_ring: 0}).has(R2.diff(t))
@@ -34,7 +34,7 @@ def test_actuator_power_is_minus_partial_t_of_T(derived):
     expected = -sp.Rational(1, 2) * sp.diff(J2, t) * theta2_dot**2
     from sartmd_sym.derivations.devices.sartmd import iota_rad, lambda_link, m_ring
 
-    # issue 12: the actuator also accelerates the radial inertia, ½ M_rad Ṙ2², M_rad = ι M2 + m_ring/λ²
+    # the actuator also accelerates the radial inertia, ½ M_rad Ṙ2², M_rad = ι M2 + m_ring/λ²
     radial = (iota_rad * M2 + m_ring / lambda_link**2) * R2.diff(t) * R2.diff(t, 2)
     assert sp.simplify(d.P_act - expected - radial) == 0
     assert actuator_power(d.T, ()) == 0

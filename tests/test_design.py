@@ -21,14 +21,9 @@ from sartmd_sym.experiments.design import (
     main_design,
     toml_text,
 )
+from helpers import mbar_of
 
 BAND = (19.82, 32.11)  # Table 2's f_n range of the SARTMD
-
-
-def mbar_of(ab, beta):
-    """M̄(β) = M_case + 3/2 M1 + M2 + M2 r_g² β² (kg), typed independently of the derived law."""
-    beta = np.asarray(beta, dtype=float)
-    return ab.m_case + 1.5 * ab.m1 + ab.m2 + ab.m2 * ab.gear_ratio**2 * beta**2
 
 
 def table2(**kw):

@@ -1,4 +1,4 @@
-"""Issue 13: buildability in `sartmd compare`, time-domain optimisation on the batch, design maps.
+"""Buildability in `sartmd compare`, time-domain optimisation on the batch, design maps.
 
 - the pendulum's buildability rule at its boundary (L = 10 r of a steel bob) and the paper's
   25 Hz case (L = g/ω² ≈ 0.4 mm: not built, with the reason); a 0.5 Hz structure builds it;
@@ -22,14 +22,13 @@ from sartmd_sym.experiments import compare as cmp
 from sartmd_sym.experiments import design_space as ds
 from sartmd_sym.experiments.time_domain import optimize_time_domain
 from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
+from helpers import paper_dict
 
 G = 9.80665
 
 
 def _short_paper_case(t_end=2.4, dt=5e-4):
-    d = paper_case_dict()
-    d["simulation"] = {"t_end": t_end, "dt": dt}
-    return d
+    return paper_dict(simulation={"t_end": t_end, "dt": dt})
 
 
 # --------------------------------------------------------------------------- buildability
@@ -192,7 +191,7 @@ def _front_point_config(cfg, kind: str, m: float, zeta: float):
 
 @pytest.mark.parametrize("kind", ["tmdi", "tmd", "sartmd", "vs_tmd"])
 def test_every_front_point_is_its_own_simulation(kind):
-    """Issue 19: each point of a device's front equals `simulate` of that point's own design (the
+    """Each point of a device's front equals `simulate` of that point's own design (the
     TMDI's inertance follows its mass, b = m B/M, at every point; before, every row ran with the last
     mass's b while k and c were tuned for its own)."""
     cfg = config_from_dict(_short_paper_case())

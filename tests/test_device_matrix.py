@@ -1,4 +1,4 @@
-"""Issue 13: every device, with every reference it declares and every tuner that applies (fixed,
+"""Every device, with every reference it declares and every tuner that applies (fixed,
 stft, ideal for a tunable device; none for a passive one), through simulate, the batch, the sweep
 and linear analysis. The cases are generated from the registry, so a new device or coupling is
 in the matrix without a line here (a test fails if it has no template below).

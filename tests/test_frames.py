@@ -1,4 +1,4 @@
-"""Issue 10: devices on shear frames, ground motion, records.
+"""Devices on shear frames, ground motion, records.
 
 References are independent of the runtime's assembly: the frames' matrices are typed here from
 the storey's definition (K tridiagonal, C Rayleigh fitted here), the TMD in its absolute stroke

@@ -181,4 +181,4 @@ def test_simulate_the_shipped_paper_case(installed):
     data = json.loads(out.read_text())
     numbers = [v for block in data.values() for v in block.values()]
     assert numbers and all(isinstance(v, float) and math.isfinite(v) for v in numbers), data
-    assert set(data) == {"primary", "absorber", "pi", "actuator"}  # issue 12: the actuator budget
+    assert set(data) == {"primary", "absorber", "pi", "actuator"}  # the actuator budget

@@ -1,4 +1,4 @@
-"""Issue 13: the TMDI and variable-stiffness TMD (energies only), optimal tuning, comparison.
+"""The TMDI and variable-stiffness TMD (energies only), optimal tuning, comparison.
 
 Closed forms checked (never hard-coded results):
 
@@ -33,6 +33,7 @@ from sartmd_sym.experiments import optimize as opt
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import linear
 from sartmd_sym.runtime.simulate import input_vector, prepare, run_plan, simulate
+from helpers import assert_config_error
 
 BASE = {"primary": {"mass": 100.0, "stiffness": 4.0e6, "damping_ratio": 0.02},
         "excitation": {"kind": "harmonic", "amplitude": 10.0, "frequency": 30.0},
@@ -212,7 +213,7 @@ def test_grounded_tmdi_optimum_is_the_tmd_optimum_at_m_plus_b():
     best = opt.optimize(cfg, "h2")
     mu = 2 * 0.03
     assert best.inertia_ratio == pytest.approx(mu, rel=1e-14)  # m_d = m + b: the ratio f and zeta use
-    # what it spends, kept apart (issue 19): 3 % of mass and 3 % of inertance, a TMD of m + b to the ground
+    # what it spends, kept apart: 3 % of mass and 3 % of inertance, a TMD of m + b to the ground
     assert (best.mass, best.inertance, best.reference) == (pytest.approx(m), pytest.approx(m), "ground")
     assert best.mass_ratio == pytest.approx(0.03, rel=1e-14)
     assert best.inertance_ratio == pytest.approx(0.03, rel=1e-14)
@@ -310,7 +311,7 @@ def test_cli_optimize_writes_the_json(tmp_path, capsys):
 
 @pytest.mark.parametrize("reference, rho", [("ground", 0.0), ("host", 1.0)])
 def test_cli_optimize_keeps_mass_and_inertance_apart(tmp_path, capsys, reference, rho):
-    """Issue 19: the optimum of a TMDI reports its mass and inertance apart (kg, and over M_p), its
+    """The optimum of a TMDI reports its mass and inertance apart (kg, and over M_p), its
     reference, the equivalent TMD's mass ratio, and the inertia ratio m_d/M_p = (m + b)/M_p its
     frequency and damping ratios are defined with; all equal `resources` at the optimum."""
     from sartmd_sym.config import load_config
@@ -417,11 +418,7 @@ def test_bad_input_names_the_field(absorber, extra, field, text):
             sections["tuner"] = {"kind": "fixed", "beta": 1.5e5}
         elif extra == "k_v0-out":
             sections["actuator"]["k_v0"] = 9e9
-    with pytest.raises(ConfigError) as info:
-        cfg_of(absorber, **sections)
-    assert info.value.field == field
-    line = str(info.value)
-    assert "\n" not in line and text in line and field in line
+    assert_config_error(lambda: cfg_of(absorber, **sections), field, text)
 
 
 def test_bad_input_from_the_cli_exits_2(tmp_path, capsys):
@@ -466,7 +463,7 @@ def test_sweep_runs_the_tmdi(tmp_path):
 
 def test_tuning_law_is_linearized_about_rest():
     """A pendulum-like alone model (U = −m g L cos θ, T = ½ m L² θ̇², L(t) specified; the radial
-    ½ m L̇² is left out: with it the x equation needs L̈, see the issue 13 report): the derived law
+    ½ m L̇² is left out: with it the x equation needs L̈): the derived law
     is the small-angle one, ω = √(g/L), inverse L = g/ω², though the equations keep sin θ."""
     import sympy as sp
     from sympy.physics.mechanics import Point, ReferenceFrame, dynamicsymbols

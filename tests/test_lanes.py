@@ -11,13 +11,13 @@ from sartmd_sym import batch
 from sartmd_sym.batch import simulate_batch
 from sartmd_sym.config import config_from_dict, paper_case_dict, with_overrides
 from sartmd_sym.runtime import lanes
+from helpers import paper_config
 
 
 @pytest.fixture(scope="module")
 def base():
-    return with_overrides(config_from_dict(paper_case_dict()),
-                          {"simulation.t_end": 0.4, "simulation.dt": 5e-4, "tuner.off_tune": 0.1,
-                           "excitation.ramp_rate": 60.0, "excitation.t_acc": 0.4})
+    return paper_config({"simulation.t_end": 0.4, "simulation.dt": 5e-4, "tuner.off_tune": 0.1,
+                         "excitation.ramp_rate": 60.0, "excitation.t_acc": 0.4})
 
 
 @pytest.fixture(scope="module")

@@ -12,23 +12,16 @@ import pytest
 from sartmd_sym import generated
 from sartmd_sym.config import config_from_dict, paper_case_dict, with_overrides
 from sartmd_sym.runtime.linear import Mode, StateSpace, default_beta, frf, modes, state_space
+from helpers import mbar_of, paper_dict
 
 MP, FP = 100.0, 25.0
 WP = 2 * math.pi * FP
 KP = MP * WP ** 2
 
 
-def mbar_of(ab, beta):
-    """M̄(β) = M_case + 3/2 M1 + M2 + M2 r_g² β² (kg), typed independently of the derived law."""
-    beta = np.asarray(beta, dtype=float)
-    return ab.m_case + 1.5 * ab.m1 + ab.m2 + ab.m2 * ab.gear_ratio**2 * beta**2
-
-
 def paper():
     """The paper's case with the primary's stiffness M_p ω_p² exactly (Table 2 prints 2467.42 kN/m)."""
-    d = paper_case_dict()
-    d["primary"]["stiffness"] = KP
-    return config_from_dict(d)
+    return config_from_dict(paper_dict({"primary.stiffness": KP}))
 
 
 def tmd_config(mass, stiffness, *, zeta=None, damping=None, primary_zeta=0.05):

@@ -10,8 +10,7 @@ PATHS = notebook_paths()
 
 
 def test_there_are_notebooks():
-    # numbered from 01, each number once; a number may be held for a notebook built in parallel
-    # (06: issue 10's structures), so gaps are allowed
+    # numbered from 01, each number once; gaps are allowed
     numbers = [int(p.name[:2]) for p in PATHS]
     assert numbers[0] == 1 and numbers == sorted(set(numbers))
     assert len(PATHS) >= 2

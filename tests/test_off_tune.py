@@ -1,4 +1,4 @@
-"""The off-tuning models (issue 12, item 6): the draws prepare() hands the loop, against their definitions."""
+"""The off-tuning models: the draws prepare() hands the loop, against their definitions."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Issue 13: the pendulum TMD of variable length L(t), from its energies only.
+"""The pendulum TMD of variable length L(t), from its energies only.
 
 Checked against independent forms (never hard-coded results):
 
@@ -29,6 +29,7 @@ from sartmd_sym.cli import main
 from sartmd_sym.config import ConfigError, config_from_dict
 from sartmd_sym.runtime import linear
 from sartmd_sym.runtime.simulate import input_vector, prepare, run_plan, simulate
+from helpers import assert_config_error
 
 G = 9.80665
 MP, KP = 100.0, 3.0e4  # host: f_1 = 2.76 Hz
@@ -254,9 +255,9 @@ def test_power_balance_closes_with_l_moving():
     assert np.max(np.abs(E - E[0] - cum(Pc))) > 100 * max(resid, bound)
 
 
-# --------------------------------------------------------------------------- issue 19: L'' consistent
+# --------------------------------------------------------------------------- L'' consistent
 
-#: Issue 19's case: a 1000 kg / 0.8 Hz host, a 50 kg bob whose L the ideal tuner moves at 5 Hz
+#: A 1000 kg / 0.8 Hz host, a 50 kg bob whose L the ideal tuner moves at 5 Hz
 #: through a machine start-up (40 command steps, L over most of its range); the second-order
 #: follower at the bandwidth 2/tau of the issue's tau = 0.05 s lag. The host is undamped so that
 #: the momentum's rate P − K x has a continuous derivative (the quadrature below is then
@@ -266,7 +267,7 @@ I19_KP = I19_MP * (2 * math.pi * 0.8) ** 2
 
 
 def _i19(dt, old=False):
-    """Plan and run of issue 19's case at step ``dt``; ``old``: the loop's first-order lag (τ =
+    """Plan and run of that case at step ``dt``; ``old``: the loop's first-order lag (τ =
     0.05 s, what the configuration now refuses for the pendulum) put into the plan by hand."""
     cfg = config_from_dict({
         "primary": {"mass": I19_MP, "stiffness": I19_KP, "damping_ratio": 0.0},
@@ -313,7 +314,7 @@ def _momentum_error(plan, res):
 
 
 def test_momentum_balance_closes_to_integrator_accuracy_with_l_moving():
-    """Issue 19: the total horizontal momentum of host and bob changes only by the impulse of the
+    """The total horizontal momentum of host and bob changes only by the impulse of the
     external force, spring and dashpot, p(t) − p(0) = ∫ (P − K_p x − C_p ẋ) dt, along a run whose
     tuner moves L 40 times. With the second-order follower the residual is RK4's: it falls as dt⁴
     (measured 2.5e-7, 1.5e-8, 9.0e-10 N·s at dt = 4, 2, 1 ms, |p| up to 15 N·s). The old
@@ -518,11 +519,7 @@ BAD = [
 
 @pytest.mark.parametrize("absorber, field, text", BAD)
 def test_bad_input_names_the_field(absorber, field, text):
-    with pytest.raises(ConfigError) as info:
-        cfg_of(absorber)
-    assert info.value.field == field
-    line = str(info.value)
-    assert "\n" not in line and text in line and field in line
+    assert_config_error(lambda: cfg_of(absorber), field, text)
 
 
 def test_bad_input_from_the_cli_exits_2(tmp_path, capsys):

@@ -54,6 +54,9 @@ from sartmd_sym.config import (
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import numba_cache
 from sartmd_sym.runtime.simulate import frozen_inputs, input_vector, prepare, run_plan, simulate
+from helpers import (
+    assert_one_line_error, paper_dict, simulate_in_process, toml_key, toml_value, write,
+)
 
 #: The step limit check_time_step applies by default: RK4's real-axis limit times the one safety factor.
 RK4_STABILITY_LIMIT = RK4_REAL_AXIS_LIMIT * RK4_SAFETY
@@ -127,12 +130,6 @@ def record_text(name: str, sample_rate: float = 500.0, base: str = PAPER_TEXT) -
     return set_section(base, "excitation", f'kind = "record"\nfile = "{name}"\nsample_rate = {sample_rate}')
 
 
-def write(tmp_path: Path, text: str, name: str = "case.toml") -> Path:
-    path = tmp_path / name
-    path.write_text(text)
-    return path
-
-
 def paper_with(*changes):
     return lambda t: write(t, edits(PAPER_TEXT, *changes))
 
@@ -164,24 +161,6 @@ def raw_file(content: bytes | str):
         return p
 
     return build
-
-
-def run_cli(path, capsys) -> tuple[int, str, str]:
-    capsys.readouterr()  # discard anything earlier
-    rc = main(["simulate", str(path)])
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
-def assert_one_line_error(rc: int, out: str, err: str, field: str, text: str = "") -> str:
-    assert rc == 2, (rc, out, err)
-    assert err.endswith("\n") and err.count("\n") == 1, f"not exactly one line: {err!r}"
-    line = err[:-1]
-    assert line.startswith(f"error: {field}: "), line
-    assert text in line, line
-    assert "Traceback" not in err and "\r" not in err
-    assert out == "", f"printed before refusing: {out!r}"  # nothing half-done
-    return line
 
 
 # =========================================================================== 1. CLI catalogue
@@ -359,7 +338,7 @@ CLI_BAD = [
 @pytest.mark.parametrize("case_id, build, field, text", CLI_BAD, ids=[c[0] for c in CLI_BAD])
 def test_cli_bad_input_is_one_line_exit_2(tmp_path, capsys, case_id, build, field, text):
     path = build(tmp_path)
-    rc, out, err = run_cli(path, capsys)
+    rc, out, err = simulate_in_process(path, capsys)
     assert_one_line_error(rc, out, err, str(path) if field is FILE else field, text)
 
 
@@ -386,7 +365,7 @@ def test_cli_dt_beyond_stability_limit_tmd(tmp_path, capsys):
     Mp, Kp, m, k = 100.0, 2467420.0, 1.54, 1e9
     text = edits(TMD_TEXT, ("primary", "damping_ratio", "0.0"), ("absorber", "stiffness", "1e9"),
                  ("absorber", "damping", "0.0"))
-    rc, out, err = run_cli(write(tmp_path, text), capsys)
+    rc, out, err = simulate_in_process(write(tmp_path, text), capsys)
     line = assert_one_line_error(rc, out, err, "simulation.dt", "too large for the stiffest mode")
     w = _omega_max_undamped(np.diag([Mp, m]), np.array([[Kp + k, -k], [-k, k]]))  # absolute coordinates
     assert _limit_in_message(line) == pytest.approx(RK4_STABILITY_LIMIT / w, rel=1e-9)
@@ -398,7 +377,7 @@ def test_cli_dt_beyond_stability_limit_sartmd(tmp_path, capsys):
     Mp, Kp, k, mass, r_g, beta_min = 100.0, 2467420.0, 1e9, 1.54, 4.0, 0.3
     text = edits(PAPER_TEXT, ("primary", "damping_ratio", "0.0"), ("absorber", "stiffness", "1e9"),
                  ("absorber", "damping_ratio", "0.0"))
-    rc, out, err = run_cli(write(tmp_path, text), capsys)
+    rc, out, err = simulate_in_process(write(tmp_path, text), capsys)
     line = assert_one_line_error(rc, out, err, "simulation.dt", "too large for the stiffest mode")
     m1 = m2 = mass / 2
     mbar = 1.5 * m1 + m2 + m2 * r_g**2 * beta_min**2
@@ -414,7 +393,7 @@ def test_cli_record_shorter_than_run_is_allowed(tmp_path, capsys):
     np.save(tmp_path / "short.npy", force)
     text = edits(record_text("short.npy", fs, base=TMD_TEXT), ("simulation", "t_end", "1.0"))
     path = write(tmp_path, text)
-    rc, out, err = run_cli(path, capsys)
+    rc, out, err = simulate_in_process(path, capsys)
     assert rc == 0 and err == "" and "model: tmd_2dof" in out
     from sartmd_sym.config import load_config
 
@@ -428,40 +407,18 @@ def test_cli_record_shorter_than_run_is_allowed(tmp_path, capsys):
 # --- the dict-level catalogue of tests/test_config.py, re-run through TOML and the CLI
 
 
-def _toml_key(k: str) -> str:
-    return k if re.fullmatch(r"[A-Za-z0-9_-]+", k) else json.dumps(k, ensure_ascii=False)
-
-
-def _toml_value(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        return "nan" if v != v else ("inf" if v == math.inf else "-inf" if v == -math.inf else repr(v))
-    if isinstance(v, str):
-        return json.dumps(v, ensure_ascii=False)
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    if isinstance(v, Mapping):
-        if not all(isinstance(k, str) for k in v):
-            raise TypeError("non-string key")
-        return "{" + ", ".join(f"{_toml_key(k)} = {_toml_value(x)}" for k, x in v.items()) + "}"
-    raise TypeError(type(v).__name__)
-
-
 def to_toml(doc) -> str | None:
     """TOML text for a plain document, or None if TOML cannot express it."""
     if not isinstance(doc, Mapping) or not all(isinstance(k, str) for k in doc):
         return None
     try:
-        head = [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in doc.items() if not isinstance(v, Mapping)]
+        head = [f"{toml_key(k)} = {toml_value(v)}" for k, v in doc.items() if not isinstance(v, Mapping)]
         body = []
         for k, v in doc.items():
             if isinstance(v, Mapping):
                 if not all(isinstance(x, str) for x in v):
                     return None
-                body += ["", f"[{_toml_key(k)}]", *(f"{_toml_key(x)} = {_toml_value(y)}" for x, y in v.items())]
+                body += ["", f"[{toml_key(k)}]", *(f"{toml_key(x)} = {toml_value(y)}" for x, y in v.items())]
     except TypeError:
         return None
     return "\n".join(head + body) + "\n"
@@ -499,7 +456,7 @@ def test_config_catalogue_through_the_cli(tmp_path, capsys, case_id, build, fld,
         if toml_text is None or not _same(tomllib.loads(toml_text), src):
             pytest.skip("not expressible in TOML (non-string key, non-table document, ...)")
         path = write(tmp_path, toml_text, "bridged.toml")
-    rc, out, err = run_cli(path, capsys)
+    rc, out, err = simulate_in_process(path, capsys)
     assert_one_line_error(rc, out, err, str(path) if fld is None else fld, text)
 
 
@@ -527,15 +484,7 @@ def fuzz_dir(tmp_path_factory):
 
 
 def _bases() -> dict[str, dict]:
-    def paper(**sections):
-        d = paper_case_dict()
-        for k, v in sections.items():
-            if v is None:
-                d.pop(k)
-            else:
-                d[k] = v
-        return d
-
+    paper = paper_dict
     tmd = {"kind": "tmd", "mass": 1.54, "stiffness": 123370.0, "damping": 7.85}
     return {
         "paper": paper(),

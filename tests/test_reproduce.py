@@ -86,7 +86,7 @@ def test_reproduce_json_equals_the_fixture_from_before_the_model_agnostic_runtim
     old = dict(_numbers(json.loads(FIXTURE.read_text())))
     new = dict(_numbers(json.loads(json.dumps(rep.as_json()))))
     assert set(old) <= set(new)
-    assert all("/actuator/" in key for key in set(new) - set(old))  # the budget is new (issue 12)
+    assert all("/actuator/" in key for key in set(new) - set(old))  # the budget is beyond the fixture
     for key, value in old.items():
         if key.startswith(("/cases/uncontrolled", "/cases/tmd", "/paper")):
             assert new[key] == value, key

@@ -37,6 +37,8 @@ from sartmd_sym.runtime.simulate import (
     simulate,
     uncontrolled,
 )
+from helpers import mbar_of
+from helpers import paper_config as paper
 
 ROOT = Path(__file__).resolve().parents[1]
 RESPONSES = ("x", "x_dot", "x_ddot", "u", "u_dot", "u_ddot")
@@ -45,18 +47,6 @@ EXC_KINDS = {"machine_startup": exc.STARTUP, "harmonic": exc.HARMONIC, "record":
 
 
 # --------------------------------------------------------------------------- helpers
-
-
-def paper(overrides=None, **sections):
-    """The paper's case with whole sections replaced (``sections``) and dotted ``overrides``."""
-    d = paper_case_dict()
-    for name, table in sections.items():
-        if table is None:
-            d.pop(name, None)
-        else:
-            d[name] = table
-    cfg = config_from_dict(d)
-    return with_overrides(cfg, overrides) if overrides else cfg
 
 
 def fixed_beta(beta=0.5, coupling="inertial", **sim):
@@ -96,13 +86,6 @@ def params_of(cfg, module):
                        K=ab.stiffness, C=ab.c, iota_rad=float(ab.radial_inertia), m_ring=ab.ring_mass,
                        lambda_link=ab.link_ratio)
     return np.array([float(by_name[name]) for name in module.PARAMS])
-
-
-def mbar_of(ab, beta):
-    """M̄(β) = M_case + 3/2 M1 + M2 + M2 r_g² β² (kg), typed here independently of the library's
-    derived law (eq 13 for general masses)."""
-    beta = np.asarray(beta, dtype=float)
-    return ab.m_case + 1.5 * ab.m1 + ab.m2 + ab.m2 * ab.gear_ratio**2 * beta**2
 
 
 def excitation_of(cfg):

@@ -22,26 +22,11 @@ from sartmd_sym.batch import designs_from_axes, simulate_batch
 from sartmd_sym.config import load_config, paper_case_dict
 from sartmd_sym.cli.sweep import run_sweep_command
 from sartmd_sym.sweep import MANIFEST, load_sweep, main_sweep, read_table, results_name
+from helpers import SWEEP_CLI, run_sweep_cli, toml_value
 
-CLI = [sys.executable, "-c",
-       "from sartmd_sym.sweep import main_sweep; import sys; sys.exit(main_sweep(sys.argv[1:]))"]
 
 
 # --------------------------------------------------------------------------- helpers
-
-
-def toml_value(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, str):
-        return json.dumps(v)
-    if isinstance(v, float) and math.isinf(v):
-        return "inf" if v > 0 else "-inf"
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(toml_value(x) for x in v) + "]"
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{k} = {toml_value(x)}" for k, x in v.items()) + "}"
-    return repr(v)
 
 
 def toml_tables(doc: dict, prefix: str = "") -> str:
@@ -121,10 +106,6 @@ def no_pyarrow(monkeypatch) -> None:
     """Make ``import pyarrow`` fail, as on a machine without it."""
     for name in ("pyarrow", "pyarrow.parquet"):
         monkeypatch.setitem(sys.modules, name, None)
-
-
-def run_cli(args, **kw):
-    return subprocess.run(CLI + [str(a) for a in args], capture_output=True, text=True, **kw)
 
 
 # --------------------------------------------------------------------------- in-process vs dask
@@ -224,7 +205,7 @@ def test_different_sweep_into_same_dir_is_refused(small, tmp_path):
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     other = write_sweep(tmp_path, {"absorber.gear_ratio": [2, 3]}, chunk_rows=5)
     for extra in ([], fmt_args(fmt)):
-        r = run_cli([other, "--out", out, *extra])
+        r = run_sweep_cli([other, "--out", out, *extra])
         assert r.returncode == 2, r.stderr
         assert r.stderr.startswith("error: ") and r.stderr.count("\n") == 1
         assert "different sweep" in r.stderr
@@ -244,7 +225,7 @@ def test_kill_9_then_rerun_completes_exactly_once(tmp_path, fmt):
                         base=base_dict(simulation__t_end=1.0))
     n_rows, n_chunks = 300, 100
     out = tmp_path / "killed"
-    proc = subprocess.Popen(CLI + [str(sweep), "--out", str(out), *fa], stdout=subprocess.DEVNULL,
+    proc = subprocess.Popen(SWEEP_CLI + [str(sweep), "--out", str(out), *fa], stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE)
     killed_with = None
     deadline = time.monotonic() + 120
@@ -263,7 +244,7 @@ def test_kill_9_then_rerun_completes_exactly_once(tmp_path, fmt):
     partial = len(chunk_files(out))
     assert 1 <= partial < n_chunks
 
-    r = run_cli([sweep, "--out", out, *fa])
+    r = run_sweep_cli([sweep, "--out", out, *fa])
     assert r.returncode == 0, r.stderr
     assert f"({partial} already done)" in r.stdout and f"format {fmt}" in r.stdout
     assert json.loads((out / MANIFEST).read_text())["status"] == "done"

@@ -81,7 +81,7 @@ def test_cli_verify_json(tmp_path):
     assert (tmp_path / "verification.md").read_text().startswith("<!-- Generated")
 
 
-# --- issue 12: the reading, the equivalences, Table 2's mass, physical scale ----------------------
+# --- the reading, the equivalences, Table 2's mass, physical scale ----------------------
 
 import math  # noqa: E402
 import re  # noqa: E402

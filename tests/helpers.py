@@ -1,0 +1,151 @@
+"""Builders shared by the test files: the paper's case with changes, the TOML a test writes, the
+CLI run in-process or as a subprocess, and the references typed here independently of the library.
+
+Import them as ``from helpers import …`` (pytest puts tests/ on ``sys.path``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import subprocess
+import sys
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sartmd_sym.config import Config, ConfigError, config_from_dict, paper_case_dict, with_overrides
+
+DELETE = object()  # a change's value that removes the key (or the whole section)
+
+# the sweep's CLI entry in a fresh interpreter (what `sartmd sweep` runs)
+SWEEP_CLI = [sys.executable, "-c",
+             "from sartmd_sym.sweep import main_sweep; import sys; sys.exit(main_sweep(sys.argv[1:]))"]
+
+
+# --------------------------------------------------------------------------- the paper's case
+
+
+def apply_changes(d: dict, changes: Mapping) -> dict:
+    """Apply ``changes`` to the config document ``d`` in place and return it.
+
+    A name ``"section.key"`` sets one key; a bare ``"section"`` replaces the whole table. The value
+    ``DELETE`` removes the key or section; ``None`` for a bare section removes it too. Setting
+    ``absorber.coupling`` drops its other spelling ``absorber.reference`` (one choice, two names).
+    """
+    for name, value in changes.items():
+        section, _, key = name.partition(".")
+        if not key:
+            if value is DELETE or value is None:
+                d.pop(section, None)
+            else:
+                d[section] = value
+            continue
+        table = d.setdefault(section, {})
+        if (section, key) == ("absorber", "coupling"):
+            table.pop("reference", None)
+        if value is DELETE:
+            table.pop(key, None)
+        else:
+            table[key] = value
+    return d
+
+
+def paper_dict(changes: Mapping | None = None, **sections) -> dict:
+    """``paper_case_dict()`` with whole sections replaced (``sections``; None removes one) and
+    then the dotted ``changes`` applied (see :func:`apply_changes`)."""
+    d = apply_changes(paper_case_dict(), sections)
+    return apply_changes(d, changes or {})
+
+
+def paper_config(overrides: Mapping | None = None, **sections) -> Config:
+    """The paper's case as a Config: whole sections replaced (``sections``; None removes one),
+    then the dotted ``overrides`` applied through ``with_overrides`` (validated as a user's)."""
+    cfg = config_from_dict(paper_dict(**sections))
+    return with_overrides(cfg, dict(overrides)) if overrides else cfg
+
+
+# --------------------------------------------------------------------------- references
+
+
+def mbar_of(ab, beta):
+    """M̄(β) = M_case + 3/2 M1 + M2 + M2 r_g² β² (kg) of a SARTMD section ``ab``, typed here
+    independently of the library's derived law (eq 13 for general masses)."""
+    beta = np.asarray(beta, dtype=float)
+    return ab.m_case + 1.5 * ab.m1 + ab.m2 + ab.m2 * ab.gear_ratio**2 * beta**2
+
+
+# --------------------------------------------------------------------------- files
+
+
+def write(tmp_path: Path, text: str, name: str = "case.toml") -> Path:
+    """Write ``text`` to ``tmp_path / name`` and return the path."""
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def toml_key(k: str) -> str:
+    return k if re.fullmatch(r"[A-Za-z0-9_-]+", k) else json.dumps(k, ensure_ascii=False)
+
+
+def toml_value(v) -> str:
+    """A TOML value for plain data (TypeError for what TOML cannot express)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return "nan" if v != v else ("inf" if v == math.inf else "-inf" if v == -math.inf else repr(v))
+    if isinstance(v, str):
+        return json.dumps(v, ensure_ascii=False)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    if isinstance(v, Mapping):
+        if not all(isinstance(k, str) for k in v):
+            raise TypeError("non-string key")
+        return "{" + ", ".join(f"{toml_key(k)} = {toml_value(x)}" for k, x in v.items()) + "}"
+    raise TypeError(type(v).__name__)
+
+
+# --------------------------------------------------------------------------- the CLI
+
+
+def simulate_in_process(path, capsys) -> tuple[int, str, str]:
+    """``sartmd simulate PATH`` in this process: (exit code, stdout, stderr) of that call alone."""
+    from sartmd_sym.cli import main
+
+    capsys.readouterr()  # discard anything earlier
+    rc = main(["simulate", str(path)])
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def run_sweep_cli(args, **kw) -> subprocess.CompletedProcess:
+    """The sweep CLI in a fresh interpreter, output captured as text."""
+    return subprocess.run(SWEEP_CLI + [str(a) for a in args], capture_output=True, text=True, **kw)
+
+
+def assert_one_line_error(rc: int, out: str, err: str, field: str, text: str = "") -> str:
+    """A refusal of bad input: exit 2, one line ``error: FIELD: …`` containing ``text``, no
+    traceback, nothing on stdout. Returns the line."""
+    assert rc == 2, (rc, out, err)
+    assert err.endswith("\n") and err.count("\n") == 1, f"not exactly one line: {err!r}"
+    line = err[:-1]
+    assert line.startswith(f"error: {field}: "), line
+    assert text in line, line
+    assert "Traceback" not in err and "\r" not in err
+    assert out == "", f"printed before refusing: {out!r}"  # nothing half-done
+    return line
+
+
+def assert_config_error(build, field: str, text: str) -> None:
+    """``build()`` raises a ConfigError naming ``field`` in one line containing ``text``."""
+    with pytest.raises(ConfigError) as info:
+        build()
+    assert info.value.field == field
+    line = str(info.value)
+    assert "\n" not in line and text in line and field in line
