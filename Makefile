@@ -4,7 +4,7 @@ VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 
-.PHONY: all setup derive check verify test reproduce readme bench notebooks clean
+.PHONY: all setup derive check verify test test-fast reproduce readme docs bench notebooks clean
 
 all: test
 
@@ -29,6 +29,10 @@ verify: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -n auto --dist loadfile
 
+# what to run between edits: everything but the tests marked slow or wheel (about 2 minutes warm)
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -n auto --dist loadfile -m "not slow and not wheel"
+
 # the main job: the paper's case from the generated equations, Tables 3-4 and figures in out/
 reproduce: $(STAMP)
 	$(BIN)/sartmd reproduce --json out/reproduce.json --figures out/
@@ -42,9 +46,15 @@ bench: $(STAMP)
 notebooks: $(STAMP)
 	SARTMD_NOTEBOOK_SIZE=full $(BIN)/python -m sartmd_sym.experiments.notebooks
 
-# refresh the README's computed block (numbers in the README come from here, never typed)
+# refresh the README's findings table, docs/findings.md and docs/fields.md (numbers come from here, never typed)
 readme: $(STAMP)
 	$(BIN)/python -m sartmd_sym.experiments.readme README.md
+
+# docs/fields.md, the README's command table, and every notebook executed (small) and rendered
+# as Markdown with its figures into docs/notebooks/
+docs: $(STAMP)
+	$(BIN)/python -m sartmd_sym.experiments.readme README.md --docs-only
+	SARTMD_NOTEBOOK_SIZE=small $(BIN)/python -m sartmd_sym.experiments.notebooks --markdown docs/notebooks
 
 clean:
 	rm -rf $(VENV) out .pytest_cache

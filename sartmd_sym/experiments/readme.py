@@ -1,46 +1,78 @@
-"""The README's computed blocks, produced by code: findings and reproduction numbers, and the
-configuration field reference.
+"""The README's generated parts and the generated pages of ``docs/``, produced by code.
 
 ``python -m sartmd_sym.experiments.readme README.md`` (``make readme``) rewrites the text between
-each pair of markers; a test fails when a README block differs from what the code produces now, so
-no number or field in the README can go stale or be typed in by hand. The field reference is
-`sartmd_sym.config.field_reference_markdown`, read from the one declaration of every field.
+each pair of markers in the README and the generated pages ``docs/findings.md`` (every finding in
+full) and ``docs/fields.md`` (the configuration field reference); ``--docs-only`` (``make docs``)
+writes only what needs no simulation: the field reference and the README's command table. A test
+fails when a block or page differs from what the code produces now, so no number, field or command
+in the README can go stale or be typed in by hand:
+
+- the findings table (one line per claim: claim, number, status, where the details are) and
+  ``docs/findings.md`` come from one computation (`compute`);
+- the command table is read from the argparse parser (`sartmd_sym.cli.build_parser`);
+- the field reference is `sartmd_sym.config.field_reference_markdown`, read from the one
+  declaration of every field.
 """
 
 from __future__ import annotations
 
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 BEGIN = "<!-- BEGIN computed block: `make readme` writes this, do not edit -->"
 END = "<!-- END computed block -->"
-FIELDS_BEGIN = "<!-- BEGIN field reference -->"
-FIELDS_END = "<!-- END field reference -->"
+COMMANDS_BEGIN = "<!-- BEGIN command table -->"
+COMMANDS_END = "<!-- END command table -->"
+#: the generated pages, relative to the repository
+FINDINGS_DOC = Path("docs") / "findings.md"
+FIELDS_DOC = Path("docs") / "fields.md"
+VERIFICATION = "generated/verification.md"
 
 
 def _g(v: float) -> str:
     return f"{v:.3g}"
 
 
-def render_block() -> str:
+@dataclass(frozen=True)
+class Computed:
+    """The findings of one computation: the README table's rows (claim, number, status, where)
+    and the full text of ``docs/findings.md``."""
+
+    rows: tuple[tuple[str, str, str, str], ...]
+    prose: str
+
+
+def compute() -> Computed:
+    """Derive, verify, reproduce the paper's case and run the studies the findings rest on (~7 min)."""
     from sartmd_sym.derivations.energies import all_models
     from sartmd_sym.experiments.paper_case import COLUMNS, TABLE3, TABLE4, reproduce
     from sartmd_sym.symbolic.lagrange import derive_all
     from sartmd_sym.symbolic.verification import run_checks
 
+    ver = f"[verification.md]({VERIFICATION})"
+    doc = "[findings](docs/findings.md)"
+    rows: list[tuple[str, str, str, str]] = []
     report = run_checks(derive_all(all_models()))
-    lines = ["**Verification** (`make verify`; details in "
-             "[generated/verification.md](generated/verification.md)):", "",
+    matched = [c for c in report.checks if c.status == "match"]
+    other = [c for c in report.checks if c.status != "match"]
+    rows.append(("The paper's hand equations (eqs 6–32, the 2-DOF readings) against Lagrange's equations of "
+                 "the energies", f"{len(matched)} of {len(report.checks)} match",
+                 "mismatch: " + ", ".join(c.id for c in other) if other else "match", ver))
+    lines = ["## Verification", "", "`make verify`; every check and its residuals in "
+             f"[generated/verification.md](../{VERIFICATION}).", "",
              "| id | status | what |", "|---|---|---|"]
     for c in report.checks:
         lines.append(f"| {c.id} | {c.status} | {c.title} |")
     lines += [""]
     for f in report.findings:
         lines.append(f"- **{f.title}.** {f.text}")
+        rows.append((f.title, "", "finding", ver))
     from sartmd_sym.experiments import tmd_variants
 
     tv = tmd_variants.finding()  # Table 3's TMD primary row against variants (~18 s)
     lines.append(f"- **{tv.title}.** {tv.text}")
+    rows.append((tv.title, "", "finding", doc))
 
     rep = reproduce(record=False)
     v = rep.verdict()
@@ -48,12 +80,16 @@ def render_block() -> str:
     unc_dev = max(abs(100 * (unc[c] / p - 1)) for c, p in zip(COLUMNS, TABLE3["uncontrolled"]["primary"]))
     tmd = rep.results["tmd"].summary()["absorber"]
     tmd_dev = max(abs(100 * (tmd[c] / p - 1)) for c, p in zip(COLUMNS[1:], TABLE3["tmd"]["absorber"][1:]))
-    lines += ["", "**Reproduction** (`make reproduce`: Tables 3-4 side by side, figures in `out/`):", "",
+    lines += ["", "## Reproduction", "", "`make reproduce`: Tables 3-4 side by side, figures in `out/`.", "",
               f"- Uncontrolled primary: within {_g(unc_dev)} % of Table 3 (ζ = 5 %, not the printed "
               "C = 500 N·s/m).",
               f"- TMD absorber, RMS and velocity/acceleration columns: within {_g(tmd_dev)} %.",
               f"- Criterion: {v['criterion']}. Reproducing: "
               + (", ".join(f"`{n}`" for n in v["reproducing"]) or "none") + ".", ""]
+    rows.append(("Uncontrolled primary against Table 3 (ζ = 5 %, not the printed C = 500 N·s/m)",
+                 f"within {_g(unc_dev)} %", "reproduced", doc))
+    rows.append(("TMD absorber, RMS and velocity/acceleration columns, against Table 3",
+                 f"within {_g(tmd_dev)} %", "reproduced", doc))
     rack = rep.pis["sartmd/rack_on_primary/excitation"]["d_max"]
     inertial = rep.pis["sartmd/inertial/excitation"]["d_max"]
     tmd_pi = rep.pis["tmd"]["d_max"]
@@ -61,11 +97,22 @@ def render_block() -> str:
               f"(the 5 kg TMD: {tmd_pi:.3f}); the paper's numbers need the inertial coupling "
               f"(PI_d,max = {inertial:.3f}, printed {TABLE4['sartmd'][0]:.3f}), i.e. a rotating "
               "inertia referenced to the ground, which a box riding on the primary does not have.", ""]
+    reproducing = "sartmd/inertial/excitation" in v["reproducing"]
+    rows.append(("Table 3's SARTMD rows need the inertial coupling (a rotating inertia referenced to the ground)",
+                 f"PI_d,max = {inertial:.3f} (printed {TABLE4['sartmd'][0]:.3f})",
+                 "reproduced" if reproducing else "not reproduced", doc))
+    rows.append(("The device as described (rack fixed to the primary) against the paper's 5 kg TMD",
+                 f"PI_d,max = {rack:.3f} (TMD {tmd_pi:.3f})",
+                 "not the paper's" if "sartmd/rack_on_primary/excitation" not in v["reproducing"] else "reproduced",
+                 doc))
     b = rep.results["sartmd/inertial/excitation"].actuator
     lines += ["**Radius actuator** of the paper case (F = ∂U/∂R2 − ∂T/∂R2 from the energies, "
               "P = F·Ṙ2 = −∂L/∂t; `simulate --json` → `actuator`, figure `fig_actuator.png`): "
               f"peak |F| = {b['peak_force_N']:.3g} N, peak |P| = {b['peak_power_W']:.3g} W, "
               f"∫|P| dt = {b['energy_J']:.3g} J (no regeneration), net ∫P dt = {b['net_energy_J']:.3g} J.", ""]
+    rows.append(("What the radius actuator of the paper's case must deliver",
+                 f"peak \\|F\\| = {b['peak_force_N']:.3g} N, peak \\|P\\| = {b['peak_power_W']:.3g} W",
+                 "computed", doc))
     from sartmd_sym.experiments.paper_case import radial_inertia_effect
 
     ri = radial_inertia_effect()
@@ -81,7 +128,12 @@ def render_block() -> str:
               f"({pct('energy_J'):+.1f} %), net {off['net_energy_J']:.3g} → {on['net_energy_J']:.3g} J "
               f"({pct('net_energy_J'):+.1f} %). R̈2 is the lag's smooth part (−ṡ/τ); the rate's jumps at the "
               "tuner's updates (impulses of R̈2) are not in these numbers.", ""]
-    lines += [_rivals_paragraph(), ""]
+    rows.append(("The radial inertia the paper's T leaves out changes no response, only the actuator's demand",
+                 f"response {ri['max_response_change']:.3g}; peak \\|P\\| {pct('peak_power_W'):+.1f} %",
+                 "computed", doc))
+    rivals, rivals_row = _rivals_paragraph()
+    lines += [rivals, ""]
+    rows.append(rivals_row + (doc,))
     lines += ["| case | primary: largest deviation | absorber: largest deviation | PI_d,max |",
               "|---|---|---|---|"]
     for name, d in v["distance_pct"].items():
@@ -90,13 +142,34 @@ def render_block() -> str:
     lines.append(f"| paper (Table 4, printed) | | | {TABLE4['sartmd'][0]:.3f} |")
     from sartmd_sym.experiments import buildings
 
-    lines += ["", buildings.finding()]
+    text = buildings.finding()
+    lines += ["", "## Buildings", "", text]
+    head = text.split("drift ratio): ", 1)[-1].split("; over", 1)[0]
+    rows.append(("A 100 kg SARTMD on a 5-storey frame, as built (rack on the roof), under 30 Kanai–Tajimi "
+                 "seeds and 10 AT2 records", head, "computed", doc))
+    return Computed(tuple(rows), "\n".join(lines))
+
+
+def render_block(computed: Computed | None = None) -> str:
+    """The README's findings table (from ``computed``, else a fresh `compute`)."""
+    computed = computed or compute()
+    lines = ["| claim | number | status | details |", "|---|---|---|---|"]
+    lines += [f"| {c} | {n or '—'} | {s} | {w} |" for c, n, s, w in computed.rows]
     return "\n".join(lines)
 
 
-def _rivals_paragraph() -> str:
+def render_findings_doc(computed: Computed | None = None) -> str:
+    """``docs/findings.md``: every finding in full (from ``computed``, else a fresh `compute`)."""
+    computed = computed or compute()
+    return ("<!-- Generated by `make readme` (sartmd_sym/experiments/readme.py). DO NOT EDIT. -->\n"
+            "# Findings\n\nWhere the paper and the energies disagree, the energies win. Everything below is "
+            "computed; the README's findings table is its one-line summary.\n\n" + computed.prose + "\n")
+
+
+def _rivals_paragraph() -> tuple[str, tuple[str, str, str]]:
     """Every device at equal mass and equal inertance on the paper's start-up, each at its own
-    optimum, semi-active ones beside their passive twins (`compare`, notebook 07)."""
+    optimum, semi-active ones beside their passive twins (`compare`, notebook 07): the paragraph
+    and the findings table's (claim, number, status)."""
     from sartmd_sym.experiments.compare import compare
     from sartmd_sym.experiments.paper_case import paper_config
 
@@ -126,6 +199,13 @@ def _rivals_paragraph() -> str:
                f"{max(gains):.3f}: what the rack or inerter is referenced to decides more than semi-activity does"
                if gains and ref_span > max(gains) else
                f"semi-activity moves PI_d,max by up to {max(gains) if gains else 0.0:.3f}")
+    row = (f"Rivals at equal mass M = {mass:g} kg and inertance B = {b:.4g} kg on the paper's start-up, each at "
+           "its own optimum: the reference decides more than semi-activity"
+           if gains and ref_span > max(gains) else
+           f"Rivals at equal mass M = {mass:g} kg and inertance B = {b:.4g} kg on the paper's start-up",
+           f"best {best['label']} {best['pi']['d_max']:.3f}, best passive {best_passive['label']} "
+           f"{best_passive['pi']['d_max']:.3f}; reference span {ref_span:.3f}, semi-active gain ≤ "
+           f"{max(gains) if gains else 0.0:.3f}", "computed")
     return ("**Rivals at equal resources** (`sartmd compare`, notebook `07_rivals`): on the paper's start-up "
             f"(one deterministic run, so no spread), every device at physical mass M = {mass:g} kg (μ_m = "
             f"{mass / cfg.primary.mass:.4f}) and every inerter-like one at the same inertance B = {b:.4g} kg (the "
@@ -138,15 +218,41 @@ def _rivals_paragraph() -> str:
               f"{best_passive['label']} ({best_passive['pi']['d_max']:.3f}); {verdict}. Notebook 07 adds a harmonic frequency sweep, off-tuning "
               "robustness, 50 × 50 contour maps of PI_d,max and stroke over r_g × M and β range × M, each device's "
               "Pareto front of PI against mass and stroke, and every device on the roof of notebook 06's frame under "
-              "its Kanai–Tajimi ground motion.")
+              "its Kanai–Tajimi ground motion."), row
 
 
-def render_field_reference() -> str:
-    """The README's field reference: every configuration key (`config.field_reference_markdown`)."""
+def render_fields_doc() -> str:
+    """``docs/fields.md``: every configuration key (`config.field_reference_markdown`)."""
     from sartmd_sym.config import field_reference_markdown
 
-    return ("Every key, from its one declaration (`make readme` writes this table, do not edit):\n\n"
-            + field_reference_markdown())
+    return ("<!-- Generated by `make docs` (sartmd_sym/experiments/readme.py). DO NOT EDIT. -->\n"
+            "# Configuration fields\n\n"
+            "A configuration is TOML in SI units; `sartmd_sym/experiments/paper_case.toml` is the paper's case "
+            "with every key documented. `absorber.kind` picks a device, whose own keys come from its module in "
+            "`derivations/devices/`. Every key, from its one declaration:\n\n"
+            + field_reference_markdown().rstrip("\n") + "\n")
+
+
+def _cell(text: str) -> str:
+    """``text`` on one line, safe inside a Markdown table cell."""
+    return " ".join(text.split()).replace("|", "\\|")
+
+
+def render_commands() -> str:
+    """The README's command table, read from the ``sartmd`` argparse parser: each subcommand's
+    usage and its help line."""
+    import argparse
+
+    from sartmd_sym.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    helps = {a.dest: a.help for a in sub._choices_actions}
+    lines = ["| command | what it does |", "|---|---|"]
+    for name, p in sub.choices.items():
+        usage = p.format_usage().removeprefix("usage: ").replace(" [-h]", "")
+        lines.append(f"| `{_cell(usage)}` | {_cell(helps.get(name) or p.description or '')} |")
+    return "\n".join(lines)
 
 
 def _replace(text: str, begin: str, end: str, body: str, path: Path) -> str:
@@ -157,14 +263,21 @@ def _replace(text: str, begin: str, end: str, body: str, path: Path) -> str:
     return f"{head}{begin}\n{body}\n{end}{tail}"
 
 
-def update_field_reference(path: Path) -> bool:
-    """Rewrite only the field reference block in ``path``; return True if the text changed."""
+def _write_if_changed(path: Path, text: str) -> bool:
+    if path.exists() and path.read_text(encoding="utf-8") == text:
+        return False
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text, encoding="utf-8")
+    return True
+
+
+def update_docs(path: Path) -> bool:
+    """What needs no simulation (``make docs``): ``docs/fields.md`` beside the README ``path`` and
+    the README's command table. Returns True if anything changed."""
+    repo = path.resolve().parent
+    changed = _write_if_changed(repo / FIELDS_DOC, render_fields_doc())
     text = path.read_text(encoding="utf-8")
-    new = _replace(text, FIELDS_BEGIN, FIELDS_END, render_field_reference(), path)
-    if new != text:
-        path.write_text(new, encoding="utf-8")
-        return True
-    return False
+    return _write_if_changed(path, _replace(text, COMMANDS_BEGIN, COMMANDS_END, render_commands(), path)) or changed
 
 
 FIGURE = Path("notebooks") / "figures" / "reproduction_displacement.png"
@@ -191,15 +304,16 @@ def write_figure(repo: Path) -> Path:
 
 
 def update(path: Path) -> bool:
-    """Rewrite both blocks in ``path`` (and the README figure); return True if the text changed."""
-    write_figure(path.resolve().parent)
+    """Rewrite every generated part (``make readme``): the README's findings table and command
+    table, ``docs/findings.md``, ``docs/fields.md`` and the README figure. Returns True if any
+    text changed."""
+    repo = path.resolve().parent
+    write_figure(repo)
+    computed = compute()
+    changed = _write_if_changed(repo / FINDINGS_DOC, render_findings_doc(computed))
     text = path.read_text(encoding="utf-8")
-    new = _replace(text, BEGIN, END, render_block(), path)
-    new = _replace(new, FIELDS_BEGIN, FIELDS_END, render_field_reference(), path)
-    if new != text:
-        path.write_text(new, encoding="utf-8")
-        return True
-    return False
+    changed = _write_if_changed(path, _replace(text, BEGIN, END, render_block(computed), path)) or changed
+    return update_docs(path) or changed
 
 
 def current_block(path: Path, begin: str = BEGIN, end: str = END) -> str:
@@ -208,6 +322,16 @@ def current_block(path: Path, begin: str = BEGIN, end: str = END) -> str:
     return text.split(begin, 1)[1].split(end, 1)[0].strip("\n")
 
 
+def main(argv: list[str] | None = None) -> int:
+    """``python -m sartmd_sym.experiments.readme [README.md] [--docs-only]``."""
+    args = sys.argv[1:] if argv is None else argv
+    docs_only = "--docs-only" in args
+    paths = [a for a in args if a != "--docs-only"]
+    target = Path(paths[0] if paths else "README.md")
+    changed = update_docs(target) if docs_only else update(target)
+    print(f"{target}: {'updated' if changed else 'up to date'}")
+    return 0
+
+
 if __name__ == "__main__":  # pragma: no cover
-    target = Path(sys.argv[1] if len(sys.argv) > 1 else "README.md")
-    print(f"{target}: {'updated' if update(target) else 'up to date'}")
+    sys.exit(main())
