@@ -360,13 +360,19 @@ def test_cli_compare_under_kanai_tajimi_uses_the_base_h2_optima(tmp_path, capsys
     path.write_text(text + '[excitation]\nkind = "kanai_tajimi"\nomega_g = 180.0\nzeta_g = 0.6\ns0 = 0.01\n'
                     'seed = 1\n[simulation]\nt_end = 0.5\ndt = 1e-4\n', encoding="utf-8")
     out = tmp_path / "kt.json"
-    assert main(["compare", str(path), "--json", str(out)]) == 0
+    # without --realisations a random excitation runs DEFAULT_REALISATIONS (30) seeds from its own
+    from sartmd_sym.config import load_config
+    from sartmd_sym.experiments import ensemble
+
+    assert ensemble.member_overrides(load_config(path)) == [{"excitation.seed": 1 + i} for i in range(30)]
+    # the claim (H2 optima for the ground's acceleration, spreads over the seeds) holds at 4 seeds
+    assert main(["compare", str(path), "--realisations", "4", "--json", str(out)]) == 0
     rows = {r["label"]: r for r in json.loads(out.read_text())}
     mu = MU
     for kind in ("tmd", "tmdi/ground"):
         r = rows[kind]
         assert r["status"] == "ok" and r["objective"] == "h2" and r["excitation"] == "base"
-        assert r["realisations"] == 30 and r["pi"]["d_rms"]["n"] == 30
+        assert r["realisations"] == 4 and r["pi"]["d_rms"]["n"] == 4
         assert 0 < r["pi"]["d_rms"]["mean"] < 1
     assert rows["tmd"]["frequency_ratio"] == pytest.approx(math.sqrt(1 - mu / 2) / (1 + mu), rel=1e-5)
 

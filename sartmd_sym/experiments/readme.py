@@ -111,7 +111,7 @@ def compute() -> Computed:
               f"peak |F| = {b['peak_force_N']:.3g} N, peak |P| = {b['peak_power_W']:.3g} W, "
               f"∫|P| dt = {b['energy_J']:.3g} J (no regeneration), net ∫P dt = {b['net_energy_J']:.3g} J.", ""]
     rows.append(("What the radius actuator of the paper's case must deliver",
-                 f"peak \\|F\\| = {b['peak_force_N']:.3g} N, peak \\|P\\| = {b['peak_power_W']:.3g} W",
+                 f"peak |F| = {b['peak_force_N']:.3g} N, peak |P| = {b['peak_power_W']:.3g} W",
                  "computed", doc))
     from sartmd_sym.experiments.paper_case import radial_inertia_effect
 
@@ -129,7 +129,7 @@ def compute() -> Computed:
               f"({pct('net_energy_J'):+.1f} %). R̈2 is the lag's smooth part (−ṡ/τ); the rate's jumps at the "
               "tuner's updates (impulses of R̈2) are not in these numbers.", ""]
     rows.append(("The radial inertia the paper's T leaves out changes no response, only the actuator's demand",
-                 f"response {ri['max_response_change']:.3g}; peak \\|P\\| {pct('peak_power_W'):+.1f} %",
+                 f"response {ri['max_response_change']:.3g}; peak |P| {pct('peak_power_W'):+.1f} %",
                  "computed", doc))
     rivals, rivals_row = _rivals_paragraph()
     lines += [rivals, ""]
@@ -154,7 +154,7 @@ def render_block(computed: Computed | None = None) -> str:
     """The README's findings table (from ``computed``, else a fresh `compute`)."""
     computed = computed or compute()
     lines = ["| claim | number | status | details |", "|---|---|---|---|"]
-    lines += [f"| {c} | {n or '—'} | {s} | {w} |" for c, n, s, w in computed.rows]
+    lines += [f"| {_cell(c)} | {_cell(n) if n else '—'} | {_cell(s)} | {w} |" for c, n, s, w in computed.rows]
     return "\n".join(lines)
 
 
