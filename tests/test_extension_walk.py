@@ -27,6 +27,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
+# a fresh copy of the repository: its own Numba cache, every kernel it runs compiled cold
+pytestmark = pytest.mark.slow
+
 
 def _block(text: str, name: str, lang: str) -> str:
     m = re.search(rf"<!-- BEGIN {name} -->\s*```{lang}\n(.*?)```\s*<!-- END {name} -->", text, re.S)

@@ -16,6 +16,7 @@ def test_there_are_notebooks():
     assert len(PATHS) >= 2
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", PATHS, ids=[p.stem for p in PATHS])
 def test_notebook_executes(path):
     nb = execute(path, size="small", timeout=600)
