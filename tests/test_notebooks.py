@@ -37,7 +37,8 @@ def test_notebook_is_stripped_and_uses_the_public_api(path):
 
 def test_markdown_export_writes_cells_outputs_and_images(tmp_path):
     """`to_markdown` of a hand-built executed notebook: Markdown as is, code fenced, a stream and
-    a text result as output blocks, a PNG as a file linked from the page, an error's last line."""
+    a text result as output blocks, a PNG as a file linked from the page, SymPy's LaTeX as display
+    math (not its PNG), an error's last line."""
     import base64
 
     import nbformat
@@ -56,6 +57,9 @@ def test_markdown_export_writes_cells_outputs_and_images(tmp_path):
             v4.new_output("display_data", data={"image/png": base64.b64encode(png).decode(),
                                                 "text/plain": "<Figure>"})]),
         v4.new_code_cell("", outputs=[]),
+        v4.new_code_cell("x**2", outputs=[
+            v4.new_output("execute_result", data={"text/latex": "$\\displaystyle x^{2}$", "image/png": "AA==",
+                                                  "text/plain": "x**2"}, execution_count=2)]),
         v4.new_code_cell("1 / 0", outputs=[
             v4.new_output("error", ename="ZeroDivisionError", evalue="division by zero", traceback=[])]),
     ])
@@ -66,5 +70,6 @@ def test_markdown_export_writes_cells_outputs_and_images(tmp_path):
     assert body == ("# Title\n\nSome *text*.\n\n"
                     "```python\nprint('hi')\n1 + 1\n```\n\n```\nhi\n```\n\n```\n2\n```\n\n"
                     "```python\nplot()\n```\n\n![output of cell 2](99_demo_files/cell02_1.png)\n\n"
+                    "```python\nx**2\n```\n\n$$\nx^{2}\n$$\n\n"
                     "```python\n1 / 0\n```\n\n```\nZeroDivisionError: division by zero\n```\n")
     assert (tmp_path / "99_demo_files" / "cell02_1.png").read_bytes() == png

@@ -49,6 +49,17 @@ def _text(value) -> str:
     return "".join(value) if isinstance(value, list) else str(value)
 
 
+def _latex(text: str) -> str:
+    """A LaTeX output (``$\\displaystyle …$`` from SymPy) as a Markdown display-math block."""
+    body = text.strip()
+    if body.startswith("$$") and body.endswith("$$"):
+        body = body[2:-2]
+    elif body.startswith("$") and body.endswith("$"):
+        body = body[1:-1]
+    body = body.strip().removeprefix("\\displaystyle").strip()
+    return "$$\n" + body + "\n$$"
+
+
 def _fence(text: str, lang: str = "") -> list[str]:
     text = text.rstrip("\n")
     ticks = "````" if "```" in text else "```"
@@ -57,8 +68,8 @@ def _fence(text: str, lang: str = "") -> list[str]:
 
 def to_markdown(nb, out_dir: Path, stem: str) -> Path:
     """Write the executed notebook ``nb`` as ``out_dir/<stem>.md``: Markdown cells as they are,
-    code cells fenced, their streams and text results as output blocks, their images as files in
-    ``out_dir/<stem>_files/`` linked from the page. Errors are shown as their traceback's last
+    code cells fenced, their streams and text results as output blocks, LaTeX results as display
+    math, their images as files in ``out_dir/<stem>_files/`` linked from the page. Errors are shown as their traceback's last
     line. Returns the page's path."""
     import base64
 
@@ -86,6 +97,9 @@ def to_markdown(nb, out_dir: Path, stem: str) -> Path:
                 lines += _fence(f"{out.get('ename', 'Error')}: {out.get('evalue', '')}")
             elif kind in ("execute_result", "display_data"):
                 data = out.get("data", {})
+                if "text/latex" in data:  # SymPy's printing: math GitHub renders, not a picture of it
+                    lines += [_latex(_text(data["text/latex"])), ""]
+                    continue
                 image = next((m for m in _IMAGE_TYPES if m in data), None)
                 if image is not None:
                     n_image += 1
