@@ -612,6 +612,7 @@ def _check_accepted(cfg: Config, base_dir: Path) -> None:
     assert config_from_dict(config_to_dict(cfg), base_dir=base_dir) == cfg
 
 
+@pytest.mark.slow
 def test_loader_property_10k_documents_raise_only_config_error(fuzz_dir):
     """>= 10**4 generated near-valid documents (valid bases with boundary values, type confusion,
     deleted keys, unknown keys and step-grid perturbations at the 1e-9 tolerance): config_from_dict
@@ -1174,6 +1175,7 @@ def _robust_run(ri, mode):
     return proc, data
 
 
+@pytest.mark.slow
 def test_readonly_tree_defeats_numba_without_the_hook(readonly_install):
     """Control: in this environment Numba itself has no cache location for the tree's kernels, so
     a plain import fails; what the next tests show is therefore the hook's doing."""
@@ -1182,6 +1184,7 @@ def test_readonly_tree_defeats_numba_without_the_hook(readonly_install):
     assert "cannot cache function" in proc.stderr and "no locator available" in proc.stderr, proc.stderr
 
 
+@pytest.mark.slow
 def test_readonly_install_runs_with_the_hook(readonly_install):
     """The package imported from the read-only copy, with ensure_writable_cache() called before
     Numba is imported (as sartmd_sym/__init__.py is to do): the simulation succeeds, the kernels
@@ -1209,6 +1212,7 @@ def test_readonly_install_runs_with_the_hook(readonly_install):
 HOOK_WIRED = "ensure_writable_cache(" in (ROOT / "sartmd_sym" / "__init__.py").read_text()
 
 
+@pytest.mark.slow
 @pytest.mark.xfail(not HOOK_WIRED, strict=True,
                    reason="sartmd_sym/__init__.py does not call numba_cache.ensure_writable_cache() yet")
 def test_readonly_install_runs_via_plain_import(readonly_install):

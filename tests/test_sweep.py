@@ -215,6 +215,7 @@ def test_different_sweep_into_same_dir_is_refused(small, tmp_path):
 # --------------------------------------------------------------------------- crash and resume
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fmt", FORMATS)
 def test_kill_9_then_rerun_completes_exactly_once(tmp_path, fmt):
     """SIGKILL mid-sweep (>= 1 chunk written, not done); the rerun fills in the rest."""
@@ -286,6 +287,7 @@ def test_stale_temp_files_are_cleared(small, tmp_path):
 # --------------------------------------------------------------------------- 2000 rows
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fmt", FORMATS)
 def test_2000_rows_dask_local_equals_in_process(tmp_path, fmt):
     fa = fmt_args(fmt)
