@@ -1,4 +1,4 @@
-"""Issue 13: the TMDI and variable-stiffness TMD (energies only), optimal tuning, comparison.
+"""The TMDI and variable-stiffness TMD (energies only), optimal tuning, comparison.
 
 Closed forms checked (never hard-coded results):
 
@@ -33,6 +33,7 @@ from sartmd_sym.features import optimize as opt
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import linear
 from sartmd_sym.runtime.simulate import input_vector, prepare, run_plan, simulate
+from helpers import assert_config_error
 
 BASE = {"primary": {"mass": 100.0, "stiffness": 4.0e6, "damping_ratio": 0.02},
         "excitation": {"kind": "harmonic", "amplitude": 10.0, "frequency": 30.0},
@@ -212,7 +213,7 @@ def test_grounded_tmdi_optimum_is_the_tmd_optimum_at_m_plus_b():
     best = opt.optimize(cfg, "h2")
     mu = 2 * 0.03
     assert best.inertia_ratio == pytest.approx(mu, rel=1e-14)  # m_d = m + b: the ratio f and zeta use
-    # what it spends, kept apart (issue 19): 3 % of mass and 3 % of inertance, a TMD of m + b to the ground
+    # what it spends, kept apart: 3 % of mass and 3 % of inertance, a TMD of m + b to the ground
     assert (best.mass, best.inertance, best.reference) == (pytest.approx(m), pytest.approx(m), "ground")
     assert best.mass_ratio == pytest.approx(0.03, rel=1e-14)
     assert best.inertance_ratio == pytest.approx(0.03, rel=1e-14)
@@ -310,7 +311,7 @@ def test_cli_optimize_writes_the_json(tmp_path, capsys):
 
 @pytest.mark.parametrize("reference, rho", [("ground", 0.0), ("host", 1.0)])
 def test_cli_optimize_keeps_mass_and_inertance_apart(tmp_path, capsys, reference, rho):
-    """Issue 19: the optimum of a TMDI reports its mass and inertance apart (kg, and over M_p), its
+    """The optimum of a TMDI reports its mass and inertance apart (kg, and over M_p), its
     reference, the equivalent TMD's mass ratio, and the inertia ratio m_d/M_p = (m + b)/M_p its
     frequency and damping ratios are defined with; all equal `resources` at the optimum."""
     from sartmd_sym.config import load_config
@@ -359,13 +360,19 @@ def test_cli_compare_under_kanai_tajimi_uses_the_base_h2_optima(tmp_path, capsys
     path.write_text(text + '[excitation]\nkind = "kanai_tajimi"\nomega_g = 180.0\nzeta_g = 0.6\ns0 = 0.01\n'
                     'seed = 1\n[simulation]\nt_end = 0.5\ndt = 1e-4\n', encoding="utf-8")
     out = tmp_path / "kt.json"
-    assert main(["compare", str(path), "--json", str(out)]) == 0
+    # without --realisations a random excitation runs DEFAULT_REALISATIONS (30) seeds from its own
+    from sartmd_sym.config import load_config
+    from sartmd_sym.experiments import ensemble
+
+    assert ensemble.member_overrides(load_config(path)) == [{"excitation.seed": 1 + i} for i in range(30)]
+    # the claim (H2 optima for the ground's acceleration, spreads over the seeds) holds at 4 seeds
+    assert main(["compare", str(path), "--realisations", "4", "--json", str(out)]) == 0
     rows = {r["label"]: r for r in json.loads(out.read_text())}
     mu = MU
     for kind in ("tmd", "tmdi/ground"):
         r = rows[kind]
         assert r["status"] == "ok" and r["objective"] == "h2" and r["excitation"] == "base"
-        assert r["realisations"] == 30 and r["pi"]["d_rms"]["n"] == 30
+        assert r["realisations"] == 4 and r["pi"]["d_rms"]["n"] == 4
         assert 0 < r["pi"]["d_rms"]["mean"] < 1
     assert rows["tmd"]["frequency_ratio"] == pytest.approx(math.sqrt(1 - mu / 2) / (1 + mu), rel=1e-5)
 
@@ -417,11 +424,7 @@ def test_bad_input_names_the_field(absorber, extra, field, text):
             sections["tuner"] = {"kind": "fixed", "beta": 1.5e5}
         elif extra == "k_v0-out":
             sections["actuator"]["k_v0"] = 9e9
-    with pytest.raises(ConfigError) as info:
-        cfg_of(absorber, **sections)
-    assert info.value.field == field
-    line = str(info.value)
-    assert "\n" not in line and text in line and field in line
+    assert_config_error(lambda: cfg_of(absorber, **sections), field, text)
 
 
 def test_bad_input_from_the_cli_exits_2(tmp_path, capsys):
@@ -466,7 +469,7 @@ def test_sweep_runs_the_tmdi(tmp_path):
 
 def test_tuning_law_is_linearized_about_rest():
     """A pendulum-like alone model (U = −m g L cos θ, T = ½ m L² θ̇², L(t) specified; the radial
-    ½ m L̇² is left out: with it the x equation needs L̈, see the issue 13 report): the derived law
+    ½ m L̇² is left out: with it the x equation needs L̈): the derived law
     is the small-angle one, ω = √(g/L), inverse L = g/ω², though the equations keep sin θ."""
     import sympy as sp
     from sympy.physics.mechanics import Point, ReferenceFrame, dynamicsymbols
