@@ -262,7 +262,7 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
                 params[rule.symbol] = c
             m_hi = np.maximum(m_ends[0], m_ends[1])
             ok &= rules.mass_ratio_ok(m_hi, M)  # config._check_derived
-            # the resources (`resources.resources`: the tunable frozen at `linear.default_beta`)
+            # the resources (`resources.resources`: the tunable frozen at `linear.default_tunable`)
             m_phys = sum((np.asarray(values[k], float) if isinstance(values[k], np.ndarray)
                           else float(values[k] or 0.0)) for k in ("mass", "m_case") if k in values)
             if t is None:

@@ -18,7 +18,7 @@ LONGEST_FIRST = (
     "test_buildings.py",
     "test_compare.py",
     "test_pendulum.py",
-    "test_issue13_devices.py",
+    "test_inerter_and_stiffness_devices.py",
     "test_reliability.py",
 )
 

@@ -62,10 +62,10 @@ def test_json_layout_and_corrections(rep, tmp_path):
     assert "1570.8" in text and "R1 = 0.1 m" in text and "dropped digit" in text
 
 
-FIXTURE = Path(__file__).parent / "fixtures" / "reproduce_before_issue9.json"
-#: Cases whose SARTMD is retuned in the loop: the tuning law is now the generated closed-form
-#: inverse of the derived ω_d(β) (sqrt((4K − 6M1ω² − 4M2ω² − 4M_caseω²))/(2ω√M2|r_g|)), where it
-#: was sqrt((K/ω² − a)/b) with a, b read off M̄(β) = a + bβ²: the same function, other roundings.
+FIXTURE = Path(__file__).parent / "fixtures" / "reproduce.json"
+#: Cases whose SARTMD is retuned in the loop: the tuning law is the generated closed-form inverse
+#: of the derived ω_d(β) (sqrt((4K − 6M1ω² − 4M2ω² − 4M_caseω²))/(2ω√M2|r_g|)); the fixture's was
+#: sqrt((K/ω² − a)/b) with a, b read off M̄(β) = a + bβ²: the same function, other roundings.
 RETUNED_RTOL = 1e-12
 
 

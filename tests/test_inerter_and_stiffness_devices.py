@@ -362,7 +362,7 @@ def test_cli_compare_under_kanai_tajimi_uses_the_base_h2_optima(tmp_path, capsys
     out = tmp_path / "kt.json"
     # without --realisations a random excitation runs DEFAULT_REALISATIONS (30) seeds from its own
     from sartmd_sym.config import load_config
-    from sartmd_sym.experiments import ensemble
+    from sartmd_sym.features import ensemble
 
     assert ensemble.member_overrides(load_config(path)) == [{"excitation.seed": 1 + i} for i in range(30)]
     # the claim (H2 optima for the ground's acceleration, spreads over the seeds) holds at 4 seeds
