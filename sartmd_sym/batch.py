@@ -48,7 +48,7 @@ from sartmd_sym import config as _config
 from sartmd_sym.config import Config, ConfigError, with_overrides
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import integrator as core
-from sartmd_sym.runtime import lanes
+from sartmd_sym.runtime import lanes, tuners
 from sartmd_sym.schema import ExcitationKind
 from sartmd_sym.runtime.simulate import (
     PI_KEYS,
@@ -207,6 +207,7 @@ def _run_packed(pk: _Packed) -> tuple[np.ndarray, np.ndarray]:
     rows = pk.X0.shape[0]
     n_stats = len(core.stat_names(*pk.layout))
     model_id = int(pk.CP[0]["model"])
+    tuners.check_code(pk.CP["tuner"])  # a kind no kernel knows is refused, not run as another
     if _use_lanes(pk):
         return lanes.run(model_id, pk.X0, pk.P, pk.CP, pk.E, pk.REC, pk.n_rec, pk.n_win, pk.NOISE,
                          pk.n_noise, n_stats)

@@ -3,6 +3,8 @@ kernel on a batch mixing tuners, peak modes, actuator limits and varied paramete
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -10,7 +12,7 @@ import pytest
 from sartmd_sym import batch
 from sartmd_sym.batch import simulate_batch
 from sartmd_sym.config import config_from_dict, paper_case_dict, with_overrides
-from sartmd_sym.runtime import lanes
+from sartmd_sym.runtime import lanes, statistics
 
 
 @pytest.fixture(scope="module")
@@ -101,17 +103,51 @@ def test_uniform_peaks_take_the_vectorized_statistics(mixed, base):
                                   simulate_batch(d, cfg, kernel="scalar"), check_exact=True)
 
 
-def test_branch_free_peaks_equal_the_loop_s():
-    from sartmd_sym.runtime import integrator as core
+def _hermite_peak_reference(p0, m0, p1, m1):
+    """The cubic Hermite's max |p(s)| on [0, 1] written plainly with branches (the oracle of the
+    one compiled, branch-free `statistics.hermite_peak`)."""
+    a = 2.0 * (p0 - p1) + m0 + m1
+    b = 3.0 * (p1 - p0) - 2.0 * m0 - m1
+    best = max(abs(p0), abs(p1))
+    if a != 0.0:
+        disc = b * b - 3.0 * a * m0
+        if disc >= 0.0:
+            root = math.sqrt(disc)
+            for s in ((-b + root) / (3.0 * a), (-b - root) / (3.0 * a)):
+                if 0.0 < s < 1.0:
+                    best = max(best, abs(((a * s + b) * s + m0) * s + p0))
+    elif b != 0.0:
+        s = -m0 / (2.0 * b)
+        if 0.0 < s < 1.0:
+            best = max(best, abs((b * s + m0) * s + p0))
+    return best
 
+
+def _parabola_peak_reference(y0, y1, y2):
+    if abs(y1) >= abs(y0) and abs(y1) >= abs(y2):
+        curv = y0 - 2.0 * y1 + y2
+        if curv != 0.0:
+            return abs(y1 - (y2 - y0) * (y2 - y0) / (8.0 * curv))
+    return abs(y1)
+
+
+def test_branch_free_peaks_equal_the_plain_formulas():
     rng = np.random.default_rng(1)
     cases = [tuple(rng.standard_normal(4)) for _ in range(300)]
     cases += [(1.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 0.0), (1.0, 1.0, 2.0, 1.0),  # a = 0, b = 0
               (1.0, 2.0, 1.0, -2.0), (0.5, 3.0, 0.2, -3.0), (-1.0, 0.0, 1.0, 6.0)]
     for c in cases:
-        assert lanes._hermite_peak(*c) == core.hermite_peak(*c), c
-        assert lanes._parabola_peak(*c[:3]) == core.parabola_peak(*c[:3]), c
-    assert lanes._parabola_peak(1.0, 2.0, 3.0) == core.parabola_peak(1.0, 2.0, 3.0)  # curv = 0
+        assert statistics.hermite_peak(*c) == _hermite_peak_reference(*c), c
+        assert statistics.parabola_peak(*c[:3]) == _parabola_peak_reference(*c[:3]), c
+    assert statistics.parabola_peak(1.0, 2.0, 3.0) == 2.0  # curv = 0: the middle sample
+    # a dense sampling of the cubic never exceeds the peak and comes within its grid's error
+    for c in cases[:50]:
+        p0, m0, p1, m1 = c
+        s = np.linspace(0.0, 1.0, 20001)
+        a, b = 2 * (p0 - p1) + m0 + m1, 3 * (p1 - p0) - 2 * m0 - m1
+        dense = np.abs(((a * s + b) * s + m0) * s + p0).max()
+        assert dense <= statistics.hermite_peak(*c) * (1 + 1e-12) + 1e-300
+        assert statistics.hermite_peak(*c) - dense <= 1e-7 * (abs(a) + abs(b) + abs(m0) + 1)
 
 
 def test_shared_stft_of_the_excitation_is_each_lane_s_own(base):
@@ -154,7 +190,7 @@ def test_ground_motion_rows_take_the_scalar_kernel_and_equal_simulate(base):
 
 
 def test_hermite_bound_caps_every_interior_candidate():
-    """The lane kernel skips a group's Hermite peaks when no lane's `_hermite_bound` exceeds its
+    """The lane kernel skips a group's Hermite peaks when no lane's `statistics.hermite_bound` exceeds its
     running peak: exact only if the bound caps the computed peak (interior candidates included)."""
     rng = np.random.default_rng(3)
     scales = 10.0 ** rng.uniform(-12, 12, (4000, 1))
@@ -167,8 +203,8 @@ def test_hermite_bound_caps_every_interior_candidate():
     hits = 0
     for c in cases:
         c = tuple(float(v) for v in c)
-        peak = lanes._hermite_peak(*c)
+        peak = statistics.hermite_peak(*c)
         ends = max(abs(c[0]), abs(c[2]))
-        assert peak <= max(ends, lanes._hermite_bound(*c)), c
+        assert peak <= max(ends, statistics.hermite_bound(*c)), c
         hits += peak > ends
     assert hits > 100  # interior extrema do occur in the cases

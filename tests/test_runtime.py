@@ -27,6 +27,7 @@ from sartmd_sym.config import (
 )
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import integrator as core
+from sartmd_sym.runtime import statistics
 from sartmd_sym.runtime.simulate import (
     PI_KEYS,
     SimulationError,
@@ -540,14 +541,14 @@ def test_hermite_and_parabola_peaks_of_a_sine():
     O(h^4) on the peak; the parabola through three samples by O(h^2) of a smooth extremum."""
     for h in (0.3, 0.15, 0.075):
         s0 = 0.5 * math.pi - 0.4 * h  # the maximum lies inside [s0, s0 + h]
-        got = core.hermite_peak(math.sin(s0), math.cos(s0) * h, math.sin(s0 + h), math.cos(s0 + h) * h)
+        got = statistics.hermite_peak(math.sin(s0), math.cos(s0) * h, math.sin(s0 + h), math.cos(s0 + h) * h)
         assert abs(got - 1.0) < 0.02 * h**4
         sampled = max(math.sin(s0), math.sin(s0 + h))
         assert abs(got - 1.0) < abs(sampled - 1.0)
-        par = core.parabola_peak(math.sin(s0 - h + 0.4 * h), math.sin(s0 + 0.4 * h), math.sin(s0 + 1.4 * h))
+        par = statistics.parabola_peak(math.sin(s0 - h + 0.4 * h), math.sin(s0 + 0.4 * h), math.sin(s0 + 1.4 * h))
         assert abs(par - 1.0) < 0.05 * h**2
-    assert core.hermite_peak(1.0, 0.0, 1.0, 0.0) == 1.0  # a constant
-    assert core.parabola_peak(1.0, 0.5, 2.0) == 0.5  # the middle sample is no extremum
+    assert statistics.hermite_peak(1.0, 0.0, 1.0, 0.0) == 1.0  # a constant
+    assert statistics.parabola_peak(1.0, 0.5, 2.0) == 0.5  # the middle sample is no extremum
 
 
 def test_interpolated_peaks_keep_the_error_at_a_larger_step():

@@ -26,8 +26,8 @@ from sympy.printing.pycode import PythonCodePrinter
 from sartmd_sym.derivations.symbols import glossary, unit_of
 from sartmd_sym.symbolic.lagrange import DerivedModel, actuator_force
 
-#: the text of `gauss` (codegen emits it; the file is not imported here)
-_GAUSS_TEXT = (Path(__file__).parent / "gauss.py").read_text(encoding="utf-8")
+#: the text of `runtime.gauss` (codegen emits it; the file is read, not imported: no Numba here)
+_GAUSS_TEXT = (Path(__file__).parent.parent / "runtime" / "gauss.py").read_text(encoding="utf-8")
 
 t = dynamicsymbols._t
 

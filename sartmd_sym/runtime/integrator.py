@@ -61,16 +61,15 @@ from pathlib import Path
 import numpy as np
 import numba
 from numba import literally, njit, types
-from numba.extending import intrinsic
 
 from sartmd_sym import generated
-from sartmd_sym.codegen import gauss
-from sartmd_sym.codegen.gauss import _gauss_solve
 from sartmd_sym.constants import NO_LIMIT
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import excitation as exc
-from sartmd_sym.runtime import stft
-from sartmd_sym.schema import TunerKind
+from sartmd_sym.runtime import actuator, gauss, rk4, statistics, stft, tuners, unowned
+from sartmd_sym.runtime.gauss import _gauss_solve
+from sartmd_sym.runtime.tuners import tune
+from sartmd_sym.runtime.unowned import keep_alive, view_unowned
 
 # --- the control record ---------------------------------------------------------------------------
 #: Named control parameters of one run (one record; a batch is an array of them).
@@ -123,8 +122,8 @@ CONTROL_FIELDS = (
 )
 CONTROL_DTYPE = np.dtype([(name, dtype) for name, dtype, _ in CONTROL_FIELDS], align=True)
 
-#: Entries of the per-coordinate statistics: max |.| of q, q̇, q̈, then their RMS.
-KINDS = ("", "_dot", "_ddot")
+#: The responses of a coordinate (name suffixes): q, q̇, q̈ (``statistics.RESPONSES``).
+KINDS = statistics.RESPONSES
 #: info: [stamp, blow-up step (-1 if none), tuner updates, blow-up time, cause (1 state, 2 stats),
 #: then the actuator's budget (``BUDGET_NAMES``, from index ``INFO_BUDGET``)]
 INFO_BUDGET = 5
@@ -167,10 +166,7 @@ def stat_names(model: str, coords: tuple | None = None, floors: int = 0) -> tupl
     """Statistics of a run of ``model``: ``<q>_max`` then ``<q>_rms`` for every coordinate q, its
     rate and acceleration (SI); ``coords`` the run's coordinates when they are not the model's
     (a frame run), then for ``floors`` > 0 ``drift<i>_max``, ``drift<i>_rms`` of every storey i."""
-    coords = coordinate_names(model) if coords is None else coords
-    resp = [f"{q}{k}" for q in coords for k in KINDS]
-    drifts = tuple(f"drift{i + 1}_{s}" for i in range(floors) for s in ("max", "rms"))
-    return tuple(f"{r}_max" for r in resp) + tuple(f"{r}_rms" for r in resp) + drifts
+    return statistics.names(coordinate_names(model) if coords is None else coords, floors)
 
 
 def channel_names(model: str, coords: tuple | None = None) -> tuple[str, ...]:
@@ -215,7 +211,7 @@ def _source_stamp() -> int:
     that sees another value recompiles (:func:`recompile_stale`).
     """
     digest = hashlib.sha256(str(generated.STAMP).encode())
-    for module in (sys.modules[__name__], exc, stft, gauss):
+    for module in (sys.modules[__name__], exc, stft, gauss, unowned, actuator, rk4, statistics, tuners):
         digest.update(Path(module.__file__).read_bytes())
     return int(digest.hexdigest()[:12], 16)
 
@@ -251,23 +247,12 @@ def _deriv(model_id, t, z, force, cmd, p, cp, u, dz, ws):
         _deriv_follower(model_id, t, z, force, cmd, p, cp, u, dz, ws)
         return
     if cp.has_tunable > 0:
-        sdot = (cmd - z[n2]) / cp.tau
-        sddot = -sdot / cp.tau  # d/dt of the lag's rate (cmd held between updates)
-        rate = cp.rate
-        if sdot > rate:
-            sdot = rate
-            sddot = 0.0
-        elif sdot < -rate:
-            sdot = -rate
-            sddot = 0.0
+        sdot, sddot = actuator.lag_rate(cmd, z[n2], cp.tau, cp.rate)
         u[cp.tunable_input] = z[n2] * cp.scale
         if cp.tunable_accel_input >= 0:
             u[cp.tunable_accel_input] = sddot * cp.scale
         if cp.force_max < NO_LIMIT or cp.power_max < NO_LIMIT:
-            if cp.floors > 0:  # the load F needs the device's accelerations in the whole frame
-                _set_excitation(force, cp, u)
-                _frame_rhs(model_id, t, z, 0.0 if cp.base > 0 else force, p, cp, u, dz, ws)
-            limited = _limited_rate(model_id, t, z, u, p, cp, sdot, dz, ws)
+            limited = _limited_rate(model_id, t, z, force, p, cp, u, sdot, dz, ws)
             if limited != sdot and cp.tunable_accel_input >= 0:
                 u[cp.tunable_accel_input] = 0.0  # held at its cap (the cap's own change is neglected)
             sdot = limited
@@ -302,12 +287,7 @@ def _deriv_follower(model_id, t, z, force, cmd, p, cp, u, dz, ws):
     w = cp.bandwidth
     s = z[n2]
     v = z[n2 + 1]
-    demand = 0.5 * w * (cmd - s)
-    rate = cp.rate
-    if demand > rate:
-        demand = rate
-    elif demand < -rate:
-        demand = -rate
+    demand = actuator.follower_demand(s, cmd, w, cp.rate)
     sddot = 2.0 * w * (demand - v)
     u[cp.tunable_input] = s * cp.scale
     if cp.tunable_rate_input >= 0:
@@ -315,10 +295,7 @@ def _deriv_follower(model_id, t, z, force, cmd, p, cp, u, dz, ws):
     if cp.tunable_accel_input >= 0:
         u[cp.tunable_accel_input] = sddot * cp.scale
     if cp.force_max < NO_LIMIT or cp.power_max < NO_LIMIT:
-        if cp.floors > 0:  # the load F needs the device's accelerations in the whole frame
-            _set_excitation(force, cp, u)
-            _frame_rhs(model_id, t, z, 0.0 if cp.base > 0 else force, p, cp, u, dz, ws)
-        limited = _limited_rate(model_id, t, z, u, p, cp, demand, dz, ws)
+        limited = _limited_rate(model_id, t, z, force, p, cp, u, demand, dz, ws)
         if limited != demand:
             sddot = 2.0 * w * (limited - v)
             if cp.tunable_accel_input >= 0:
@@ -330,23 +307,6 @@ def _deriv_follower(model_id, t, z, force, cmd, p, cp, u, dz, ws):
         dispatch.rhs_out(model_id, t, z, u, p, dz)
     dz[n2] = v
     dz[n2 + 1] = sddot
-
-
-@njit(cache=True, inline="always")
-def follower_accel(z, cmd, cp):
-    """s̈ (tunable unit/s²) of the second-order follower at the extended state ``z`` = [x, s, ṡ]
-    and the command ``cmd`` with the rate limit of the control record ``cp`` alone (no force or
-    power limit): what :func:`_deriv_follower` computes before those limits (to time their
-    saturation in the actuator's budget)."""
-    n2 = 2 * cp.n
-    w = cp.bandwidth
-    demand = 0.5 * w * (cmd - z[n2])
-    rate = cp.rate
-    if demand > rate:
-        demand = rate
-    elif demand < -rate:
-        demand = -rate
-    return 2.0 * w * (demand - z[n2 + 1])
 
 
 @njit(cache=True, inline="always")
@@ -402,7 +362,7 @@ def _frame_rhs(model_id, t, z, force, p, cp, u, dz, ws):
     device model (its host's mass, spring and dashpot zeroed in ``p``) adds its generated M_d and
     F_d (``mass_forcing``) on its coordinates' rows and columns. M is diagonal but for the
     device's block, so the floors off the block take a_i = F_i/m_i and the block (2 or 3
-    coordinates) is solved by Gaussian elimination (``codegen.gauss``, the one the generated
+    coordinates) is solved by Gaussian elimination (``runtime.gauss``, the one the generated
     models embed): O(N²) for the products K x, C ẋ, O(1) the solve.
     Not inlined (compiled once per model with its id a literal): a copy in each of the loop's
     four RK4 stages would quadruple the compile time.
@@ -447,88 +407,25 @@ def _frame_rhs(model_id, t, z, force, p, cp, u, dz, ws):
 
 
 @njit(cache=True, inline="always")
-def _limited_rate(model_id, t, z, u, p, cp, sdot, dz, ws):
-    """ṡ saturated by the actuator's force and power limits at the load F on the input.
-
-    Power: |ṡ|·scale·|F| ≤ P_max. Force: for |F| > F_max the drive stalls (ṡ = 0) where moving
-    takes positive work, F·ṡ > 0; it may move with the load. F does not depend on ṡ here (a
-    model whose T has the input's rate would make this implicit). A frame run reads F at the
-    accelerations ``dz`` the caller solved (:func:`_actuator_force`).
-    """
-    force = _actuator_force(model_id, t, z, u, p, cp, dz, ws)
-    if abs(force) > cp.force_max and force * sdot > 0.0:
-        return 0.0
-    work = abs(force) * cp.scale
-    if work * abs(sdot) > cp.power_max:
-        cap = cp.power_max / work
-        return cap if sdot > 0.0 else -cap
-    return sdot
+def _limited_rate(model_id, t, z, force, p, cp, u, rate, dz, ws):
+    """The rate ``rate`` saturated by the force and power limits (``actuator.limited``) at the
+    load F on the tunable's input (:func:`_actuator_force`). A frame run first solves the frame's
+    accelerations ``dz`` the load needs (the device's accelerations in the whole frame)."""
+    if cp.floors > 0:
+        _set_excitation(force, cp, u)
+        _frame_rhs(model_id, t, z, 0.0 if cp.base > 0 else force, p, cp, u, dz, ws)
+    load = _actuator_force(model_id, t, z, u, p, cp, dz, ws)
+    return actuator.limited(load, rate, cp.scale, cp.force_max, cp.power_max)
 
 
 @njit(cache=True, inline="always")
-def _unlimited_rate(z, cmd, cp):
-    """The rate the lag and the rate limit alone ask for (to time the force/power saturation)."""
-    sdot = (cmd - z[2 * cp.n]) / cp.tau
-    return min(max(sdot, -cp.rate), cp.rate)
-
-
-@njit(cache=True, inline="always")
-def tune(model_id, f_hz, p, cp):
-    """The tuning law of model ``model_id`` (parameters ``p``, control record ``cp``): the
-    tunable value whose derived natural frequency is 2π ``f_hz``.
-
-    Outside the achievable band [ω(s_lo), ω(s_hi)] (either order) the nearer end of the range;
-    inside it the generated inverse (closed form, or bisection for a law SymPy cannot invert),
-    clipped to the range against rounding.
-    """
-    omega = 2.0 * math.pi * f_hz
-    lo, hi = cp.s_lo, cp.s_hi
-    w_lo, w_hi = cp.w_at_lo, cp.w_at_hi
-    if w_lo <= w_hi:
-        s_wmin, s_wmax, wmin, wmax = lo, hi, w_lo, w_hi
-    else:
-        s_wmin, s_wmax, wmin, wmax = hi, lo, w_hi, w_lo
-    if not omega > wmin:  # also NaN, and 0 Hz
-        return s_wmin
-    if omega >= wmax:
-        return s_wmax
-    s = dispatch.tunable_for_frequency(model_id, omega, p, lo, hi)
-    if s != s:
-        return s_wmin
-    return min(max(s, lo), hi)
-
-
-@njit(cache=True, inline="always")
-def hermite_peak(p0, m0, p1, m1):
-    """max |p(s)| over s in [0, 1] of the cubic Hermite with values p0, p1 and slopes m0, m1
-    (slopes per unit s, i.e. the rates times the step)."""
-    a = 2.0 * (p0 - p1) + m0 + m1
-    b = 3.0 * (p1 - p0) - 2.0 * m0 - m1
-    best = max(abs(p0), abs(p1))
-    # p'(s) = 3a s² + 2b s + m0 = 0
-    if a != 0.0:
-        disc = b * b - 3.0 * a * m0
-        if disc >= 0.0:
-            root = math.sqrt(disc)
-            for s in ((-b + root) / (3.0 * a), (-b - root) / (3.0 * a)):
-                if 0.0 < s < 1.0:
-                    best = max(best, abs(((a * s + b) * s + m0) * s + p0))
-    elif b != 0.0:
-        s = -m0 / (2.0 * b)
-        if 0.0 < s < 1.0:
-            best = max(best, abs((b * s + m0) * s + p0))
-    return best
-
-
-@njit(cache=True, inline="always")
-def parabola_peak(y0, y1, y2):
-    """|vertex| of the parabola through equally spaced samples y0, y1, y2 when the middle one is
-    the largest in magnitude (a local extremum), else |y1|."""
-    if abs(y1) >= abs(y0) and abs(y1) >= abs(y2):
-        curv = y0 - 2.0 * y1 + y2
-        if curv != 0.0:
-            return abs(y1 - (y2 - y0) * (y2 - y0) / (8.0 * curv))
-    return abs(y1)
+def _rate_was_limited(z, dz, cmd, cp, second):
+    """True when the force or power limit held the actuator's rate (``dz`` at ``z``) below what
+    the lag or the follower and the rate limit alone ask for (the budget's limited time)."""
+    n2 = 2 * cp.n
+    if second:
+        return dz[n2 + 1] != actuator.follower_accel(z[n2], z[n2 + 1], cmd, cp.bandwidth, cp.rate)
+    return abs(dz[n2]) < abs(actuator.lag_unlimited_rate(cmd, z[n2], cp.tau, cp.rate))
 
 
 def simulate_core(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
@@ -555,6 +452,7 @@ def simulate_core(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     info : float64[N_INFO]  out: SOURCE_STAMP, blow-up step, tuner updates, blow-up time, cause,
                             then the actuator's budget (``BUDGET_NAMES``)
     """
+    tuners.check_code(cp["tuner"])  # a kind no kernel knows is refused, not run as another
     args = (x0, p, cp, e, rec, win, noise, hist, stats, info)
     return for_model(_loop_args, model_id, args)(model_id, args)
 
@@ -591,31 +489,6 @@ def for_model(kernel, model_id, args):
     sig = (types.literal(model_id), numba.typeof(args))
     compiled = kernel.overloads.get(sig)
     return compiled.entry_point if compiled is not None else kernel.compile(sig)
-
-
-@intrinsic
-def _unowned(typingctx, arr):
-    """A view of ``arr`` that owns nothing (a null meminfo): copying it between the loop's
-    inlined helpers costs a null test instead of an atomic reference count. The caller keeps
-    ``arr`` alive (:func:`_alive`) for as long as the view is used."""
-    if not isinstance(arr, types.Array):
-        return None
-
-    def codegen(context, builder, sig, args):
-        src = context.make_array(sig.args[0])(context, builder, value=args[0])
-        dst = context.make_array(sig.return_type)(context, builder)
-        context.populate_array(dst, data=src.data, shape=src.shape, strides=src.strides,
-                               itemsize=src.itemsize, meminfo=None, parent=None)
-        return dst._getvalue()
-
-    return arr(arr), codegen
-
-
-@njit(cache=True)
-def _alive(*arrays):
-    """A use of ``arrays`` (the owners of :func:`_unowned` views): none is freed before this call."""
-    return len(arrays)
-
 
 
 @njit(cache=True)
@@ -668,13 +541,13 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
              np.zeros(nd))  # M_d, F_d, the block's scratch, its matrix; the device's state, accelerations
     # the hot loop works on views that own nothing: the RK4 stages pass these arrays through
     # inlined helpers, and each owning copy would be a pair of atomic reference counts
-    z = _unowned(z_own)
-    k1, k2, k3, k4, zt = (_unowned(k_own[0]), _unowned(k_own[1]), _unowned(k_own[2]),
-                          _unowned(k_own[3]), _unowned(k_own[4]))
-    u = _unowned(u_own)
-    ws = (_unowned(w_own[0]), _unowned(w_own[1]), _unowned(w_own[2]), _unowned(w_own[3]),
-          _unowned(w_own[4]), _unowned(w_own[5]))
-    p = _unowned(p)
+    z = view_unowned(z_own)
+    k1, k2, k3, k4, zt = (view_unowned(k_own[0]), view_unowned(k_own[1]), view_unowned(k_own[2]),
+                          view_unowned(k_own[3]), view_unowned(k_own[4]))
+    u = view_unowned(u_own)
+    ws = (view_unowned(w_own[0]), view_unowned(w_own[1]), view_unowned(w_own[2]), view_unowned(w_own[3]),
+          view_unowned(w_own[4]), view_unowned(w_own[5]))
+    p = view_unowned(p)
     floors = cp.floors
     base = cp.base > 0
     n_struct = cp.n_struct
@@ -689,7 +562,7 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     total = 0.0
     count = 0
     n_upd = 0
-    cmd = cp.s_fixed if tuner == TunerKind.FIXED else cp.s0
+    cmd = tuners.initial_command(tuner, cp.s_fixed, cp.s0)
     f_d = math.nan
     omega_p = math.nan
     for i in range(stats.shape[0]):
@@ -713,35 +586,23 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     for step in range(n_steps + 1):
         t = step * dt
         # sampled-data tuner (zero-order hold between updates)
-        if has_tunable and tuner != TunerKind.FIXED and step % sample_every == 0:
-            if tuner == TunerKind.STFT:
+        if has_tunable and tuner != tuners.FIXED and step % sample_every == 0:
+            f = math.nan
+            if tuner == tuners.STFT:
                 s = z[sig] if sig >= 0 else f0
-                count, total = stft.sliding_push(Y, rot, tail, ph, buf, count, total, s)
-                if count >= window and (count - window) % hop == 0:
-                    f = stft.sliding_dominant_frequency(Y, E, idx, count, total, window, fs, nfft,
-                                                        k_lo, interpolate)
-                    if f == f:  # not NaN
-                        f_d = f
-                        f_p = f * (1.0 + noise[n_upd % noise.shape[0]]) if noise.shape[0] else f
-                        omega_p = 2.0 * math.pi * f_p
-                        cmd = tune(model_id, f_p, p, cp)
-                        n_upd += 1
-            else:  # ideal: the true forcing frequency at every sample instant
-                f = exc.frequency_hz(t, exc_kind, e)
-                if f == f and f > 0.0:
-                    f_d = f
-                    f_p = f * (1.0 + noise[n_upd % noise.shape[0]]) if noise.shape[0] else f
-                    omega_p = 2.0 * math.pi * f_p
-                    cmd = tune(model_id, f_p, p, cp)
-                    n_upd += 1
+                count, total, f = tuners.stft_update(Y, rot, tail, ph, buf, E, idx, count, total, s,
+                                                     window, hop, fs, nfft, k_lo, interpolate)
+            elif tuner == tuners.IDEAL:  # the true forcing frequency at every sample instant
+                f = tuners.ideal_update(t, exc_kind, e)
+            if f == f:  # not NaN: an estimate
+                f_d = f
+                f_p, cmd = tuners.retune(model_id, f, noise, n_upd, p, cp)
+                omega_p = 2.0 * math.pi * f_p
+                n_upd += 1
 
         _deriv(model_id, t, z, f0, cmd, p, cp, u, k1, ws)
         # statistics at t (accelerations from k1: no extra evaluation)
-        finite = True
-        for j in range(m):
-            if not math.isfinite(z[j]) or not math.isfinite(k1[j]):
-                finite = False
-        if not finite:
+        if not statistics.finite_state(z, k1, m):
             info[1] = step
             info[3] = t
             info[4] = INFO_STATE
@@ -753,30 +614,24 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
         for c in range(floors):  # inter-storey drifts x_i − x_(i−1), floor 0 the ground
             d = abs(z[c] - (z[c - 1] if c > 0 else 0.0))
             j = 2 * n3 + 2 * c
-            if d > stats[j]:
-                stats[j] = d
-            stats[j + 1] += d * d
+            stats[j] = statistics.peak(stats[j], d)
+            stats[j + 1] = statistics.squares(stats[j + 1], d)
         for c in range(n):
             for k in range(3):
                 r = z[c] if k == 0 else (z[n + c] if k == 1 else acc[c])
-                a = abs(r)
                 j = 3 * c + k
-                if a > stats[j]:
-                    stats[j] = a
-                stats[n3 + j] += r * r
+                stats[j] = statistics.peak(stats[j], abs(r))
+                stats[n3 + j] = statistics.squares(stats[n3 + j], r)
             if interpolate_peaks and step >= 1:
                 j = 3 * c
                 # q and q̇ on [t - dt, t]: the cubic Hermite through the values and their rates
-                a = hermite_peak(prev[j], prev[j + 1] * dt, z[c], z[n + c] * dt)
-                if a > stats[j]:
-                    stats[j] = a
-                a = hermite_peak(prev[j + 1], prev_rel[c] * dt, z[n + c], k1[n + c] * dt)
-                if a > stats[j + 1]:
-                    stats[j + 1] = a
+                a = statistics.hermite_peak(prev[j], prev[j + 1] * dt, z[c], z[n + c] * dt)
+                stats[j] = statistics.peak(stats[j], a)
+                a = statistics.hermite_peak(prev[j + 1], prev_rel[c] * dt, z[n + c], k1[n + c] * dt)
+                stats[j + 1] = statistics.peak(stats[j + 1], a)
                 if step >= 2:  # q̈ at t - dt: the vertex of the parabola through three samples
-                    a = parabola_peak(prev2[j + 2], prev[j + 2], acc[c])
-                    if a > stats[j + 2]:
-                        stats[j + 2] = a
+                    a = statistics.parabola_peak(prev2[j + 2], prev[j + 2], acc[c])
+                    stats[j + 2] = statistics.peak(stats[j + 2], a)
         if interpolate_peaks:
             for c in range(n):
                 j = 3 * c
@@ -789,15 +644,11 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
             f_act = _actuator_force(model_id, t, z, u, p, cp, k1, ws)
             p_act = f_act * (u[rate_in] if rate_in >= 0 else k1[n2] * cp.scale)
             if step < n_steps:
-                info[INFO_BUDGET] = max(info[INFO_BUDGET], abs(f_act))
-                info[INFO_BUDGET + 1] = max(info[INFO_BUDGET + 1], abs(p_act))
-                info[INFO_BUDGET + 2] += abs(p_act) * dt
-                info[INFO_BUDGET + 3] += p_act * dt
-                if second:
-                    if limits and k1[n2 + 1] != follower_accel(z, cmd, cp):
-                        info[INFO_BUDGET + 4] += dt
-                elif limits and abs(k1[n2]) < abs(_unlimited_rate(z, cmd, cp)):
-                    info[INFO_BUDGET + 4] += dt
+                b = INFO_BUDGET
+                info[b], info[b + 1], info[b + 2], info[b + 3] = actuator.budget_step(
+                    info[b], info[b + 1], info[b + 2], info[b + 3], f_act, p_act, dt)
+                if limits and _rate_was_limited(z, k1, cmd, cp, second):
+                    info[b + 4] += dt
         if step % stride == 0 and step // stride < h_rows:
             row = step // stride
             s_now = z[n2]
@@ -821,33 +672,25 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
         fh = exc.force(t + h2, exc_kind, e, rec)
         f1 = exc.force(t + dt, exc_kind, e, rec)
         for j in range(m):
-            zt[j] = z[j] + h2 * k1[j]
+            zt[j] = rk4.stage_state(z[j], h2, k1[j])
         _deriv(model_id, t + h2, zt, fh, cmd, p, cp, u, k2, ws)
         for j in range(m):
-            zt[j] = z[j] + h2 * k2[j]
+            zt[j] = rk4.stage_state(z[j], h2, k2[j])
         _deriv(model_id, t + h2, zt, fh, cmd, p, cp, u, k3, ws)
         for j in range(m):
-            zt[j] = z[j] + dt * k3[j]
+            zt[j] = rk4.stage_state(z[j], dt, k3[j])
         _deriv(model_id, t + dt, zt, f1, cmd, p, cp, u, k4, ws)
         f0 = f1
         for j in range(m):
-            z[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+            z[j] = rk4.combine(z[j], dt, k1[j], k2[j], k3[j], k4[j])
 
-    n_samples = n_steps + 1
-    for j in range(n3):
-        stats[n3 + j] = math.sqrt(stats[n3 + j] / n_samples)
-    for c in range(floors):
-        j = 2 * n3 + 2 * c + 1
-        stats[j] = math.sqrt(stats[j] / n_samples)
-    if info[1] < 0:
-        for j in range(stats.shape[0]):
-            if not math.isfinite(stats[j]):  # squares overflowed though the state did not
-                info[1] = n_steps
-                info[3] = n_steps * dt
-                info[4] = INFO_STATISTICS
-                break
+    statistics.finish(stats, n, floors, n_steps + 1)
+    if info[1] < 0 and statistics.overflowed(stats):  # squares overflowed though the state did not
+        info[1] = n_steps
+        info[3] = n_steps * dt
+        info[4] = INFO_STATISTICS
     info[2] = n_upd
-    _alive(z_own, k_own, u_own, w_own[0], w_own[1], w_own[2], w_own[3], w_own[4], w_own[5])
+    keep_alive(z_own, k_own, u_own, w_own[0], w_own[1], w_own[2], w_own[3], w_own[4], w_own[5])
     return z_own
 
 

@@ -17,7 +17,7 @@ and power limits) and statistics (peaks, interpolated peaks, RMS, the actuator's
 information). The actuator's force (the generated ``actuator_force_lanes``), its limits and
 budget, and the statistics of a group whose lanes are all alive are loops over the lanes written
 as selects, so they vectorize too; the interpolated (Hermite) peaks of a coordinate run only in
-the steps where some lane's bound (`_hermite_bound`) says its peak might raise the running
+the steps where some lane's bound (`statistics.hermite_bound`) says its peak might raise the running
 maximum — skipping the others changes no result. The tuner updates and a group with a blown-up
 lane run lane by lane and call the very functions the scalar loop calls.
 
@@ -48,8 +48,8 @@ from sartmd_sym.constants import NO_LIMIT
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import integrator as core
-from sartmd_sym.runtime import stft
-from sartmd_sym.schema import TunerKind
+from sartmd_sym.runtime import actuator, rk4, statistics, stft, tuners
+from sartmd_sym.runtime.unowned import keep_alive, view_unowned
 
 
 def _float64_lanes() -> int:
@@ -174,7 +174,7 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
         tau[l], rate[l], scale[l] = cp.tau, cp.rate, cp.scale
         bw[l] = cp.bandwidth
         fmax[l], pmax[l] = cp.force_max, cp.power_max
-        cmd[l] = cp.s_fixed if cp.tuner == TunerKind.FIXED else cp.s0
+        cmd[l] = tuners.initial_command(cp.tuner, cp.s_fixed, cp.s0)
         limits[l] = cp.force_max < NO_LIMIT or cp.power_max < NO_LIMIT
         any_limits = any_limits or limits[l]
 
@@ -205,15 +205,15 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     n_upd = np.zeros(L, np.int64)
     f_d = np.full(L, math.nan)
     # the RK4 stages pass these through ``_stage`` (inlined): views that own nothing, so each
-    # copy costs a null test, not a pair of atomic reference counts (``integrator._unowned``);
+    # copy costs a null test, not a pair of atomic reference counts (``unowned.view_unowned``);
     # ``own`` holds the arrays until the end
     own = (tau, rate, scale, fmax, pmax, cmd, limits, Z, K1, K2, K3, K4, ZT, U, FA, SD, SA, bw)
-    tau, rate, scale, fmax, pmax, cmd = (core._unowned(tau), core._unowned(rate), core._unowned(scale),
-                                         core._unowned(fmax), core._unowned(pmax), core._unowned(cmd))
-    limits, Z, ZT, U = core._unowned(limits), core._unowned(Z), core._unowned(ZT), core._unowned(U)
-    K1, K2, K3, K4 = core._unowned(K1), core._unowned(K2), core._unowned(K3), core._unowned(K4)
-    FA, SD, p = core._unowned(FA), core._unowned(SD), core._unowned(p)
-    SA, bw = core._unowned(SA), core._unowned(bw)
+    tau, rate, scale, fmax, pmax, cmd = (view_unowned(tau), view_unowned(rate), view_unowned(scale),
+                                         view_unowned(fmax), view_unowned(pmax), view_unowned(cmd))
+    limits, Z, ZT, U = view_unowned(limits), view_unowned(Z), view_unowned(ZT), view_unowned(U)
+    K1, K2, K3, K4 = view_unowned(K1), view_unowned(K2), view_unowned(K3), view_unowned(K4)
+    FA, SD, p = view_unowned(FA), view_unowned(SD), view_unowned(p)
+    SA, bw = view_unowned(SA), view_unowned(bw)
 
     # the STFT tuners' sliding DFTs (lane by lane: their own window, band and length). The tables
     # cost O(angles x window) sines and cosines: built once per distinct (window, nfft, band) in
@@ -262,7 +262,7 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     shared = has_tunable
     for l in range(L):
         cp = cps[l]
-        shared = shared and (cp.tuner == TunerKind.STFT and cp.signal_coord < 0
+        shared = shared and (cp.tuner == tuners.STFT and cp.signal_coord < 0
                              and n_win[l] == n_win[0] and cp.nfft == c0.nfft
                              and cp.k_lo == c0.k_lo and cp.k_hi == c0.k_hi and cp.hop == c0.hop
                              and cp.sample_every == c0.sample_every
@@ -294,52 +294,41 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
             # every lane analyses the same excitation force with the same STFT: one sliding DFT
             # for the group (lane 0's), each lane its own off-tuning draw and tuning law
             window = max(n_win[0], 1)
-            count[0], total[0] = stft.sliding_push(
+            fs = 1.0 / (c0.sample_every * dt)
+            count[0], total[0], f = tuners.stft_update(
                 Y[0, :, :n_ang[0]], ROT[0, :, :n_ang[0]], TAIL[0, :, :n_ang[0]],
-                PH[0, :, :n_ang[0]], BUF[0, :window], count[0], total[0], f0)
-            if count[0] >= window and (count[0] - window) % c0.hop == 0:
-                fs = 1.0 / (c0.sample_every * dt)
-                f = stft.sliding_dominant_frequency(
-                    Y[0, :, :n_ang[0]], EE[0, :, :n_ang[0]], IDX[0, :n_bin[0]], count[0],
-                    total[0], window, fs, max(c0.nfft, 1), c0.k_lo, c0.interpolate > 0)
-                if f == f:
-                    for l in range(L):
-                        if not alive[l]:
-                            continue
-                        noise = noises[l, :n_noise[l]]
-                        f_d[l] = f
-                        f_p = f * (1.0 + noise[n_upd[l] % noise.shape[0]]) if noise.shape[0] else f
-                        cmd[l] = core.tune(model_id, f_p, PT[l], cps[l])
-                        n_upd[l] += 1
+                PH[0, :, :n_ang[0]], BUF[0, :window], EE[0, :, :n_ang[0]], IDX[0, :n_bin[0]],
+                count[0], total[0], f0, window, c0.hop, fs, max(c0.nfft, 1), c0.k_lo,
+                c0.interpolate > 0)
+            if f == f:
+                for l in range(L):
+                    if not alive[l]:
+                        continue
+                    f_d[l] = f
+                    f_p, cmd[l] = tuners.retune(model_id, f, noises[l, :n_noise[l]], n_upd[l], PT[l],
+                                                cps[l])
+                    n_upd[l] += 1
         elif has_tunable and not shared:
             for l in range(L):
                 cp = cps[l]
-                if cp.tuner == TunerKind.FIXED or step % cp.sample_every != 0 or not alive[l]:
+                if cp.tuner == tuners.FIXED or step % cp.sample_every != 0 or not alive[l]:
                     continue
-                noise = noises[l, :n_noise[l]]
-                if cp.tuner == TunerKind.STFT:
+                f = math.nan
+                if cp.tuner == tuners.STFT:
                     window = max(n_win[l], 1)
                     s = Z[cp.signal_coord, l] if cp.signal_coord >= 0 else f0
-                    count[l], total[l] = stft.sliding_push(
+                    fs = 1.0 / (cp.sample_every * dt)
+                    count[l], total[l], f = tuners.stft_update(
                         Y[l, :, :n_ang[l]], ROT[l, :, :n_ang[l]], TAIL[l, :, :n_ang[l]],
-                        PH[l, :, :n_ang[l]], BUF[l, :window], count[l], total[l], s)
-                    if count[l] >= window and (count[l] - window) % cp.hop == 0:
-                        fs = 1.0 / (cp.sample_every * dt)
-                        f = stft.sliding_dominant_frequency(
-                            Y[l, :, :n_ang[l]], EE[l, :, :n_ang[l]], IDX[l, :n_bin[l]], count[l],
-                            total[l], window, fs, max(cp.nfft, 1), cp.k_lo, cp.interpolate > 0)
-                        if f == f:
-                            f_d[l] = f
-                            f_p = f * (1.0 + noise[n_upd[l] % noise.shape[0]]) if noise.shape[0] else f
-                            cmd[l] = core.tune(model_id, f_p, PT[l], cp)
-                            n_upd[l] += 1
-                else:
-                    f = exc.frequency_hz(t, exc_kind, e)
-                    if f == f and f > 0.0:
-                        f_d[l] = f
-                        f_p = f * (1.0 + noise[n_upd[l] % noise.shape[0]]) if noise.shape[0] else f
-                        cmd[l] = core.tune(model_id, f_p, PT[l], cp)
-                        n_upd[l] += 1
+                        PH[l, :, :n_ang[l]], BUF[l, :window], EE[l, :, :n_ang[l]], IDX[l, :n_bin[l]],
+                        count[l], total[l], s, window, cp.hop, fs, max(cp.nfft, 1), cp.k_lo,
+                        cp.interpolate > 0)
+                elif cp.tuner == tuners.IDEAL:
+                    f = tuners.ideal_update(t, exc_kind, e)
+                if f == f:
+                    f_d[l] = f
+                    f_p, cmd[l] = tuners.retune(model_id, f, noises[l, :n_noise[l]], n_upd[l], PT[l], cp)
+                    n_upd[l] += 1
 
         _stage(model_id, t, Z, f0, cmd, p, U, K1, tau, rate, scale, limits, any_limits, fmax, pmax,
                FA, SD, SA, bw, second, n2, ti, ri, ai, fi, has_tunable)
@@ -366,37 +355,33 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                 for l in range(L):
                     r0, r1, r2 = Z[c, l], Z[n + c, l], K1[n + c, l]
                     s0, s1, s2 = stats[j, l], stats[j + 1, l], stats[j + 2, l]
-                    a = abs(r0)
-                    s0 = a if a > s0 else s0
-                    a = abs(r1)
-                    s1 = a if a > s1 else s1
-                    a = abs(r2)
-                    s2 = a if a > s2 else s2
-                    stats[n3 + j, l] += r0 * r0
-                    stats[n3 + j + 1, l] += r1 * r1
-                    stats[n3 + j + 2, l] += r2 * r2
+                    s0 = statistics.peak(s0, abs(r0))
+                    s1 = statistics.peak(s1, abs(r1))
+                    s2 = statistics.peak(s2, abs(r2))
+                    stats[n3 + j, l] = statistics.squares(stats[n3 + j, l], r0)
+                    stats[n3 + j + 1, l] = statistics.squares(stats[n3 + j + 1, l], r1)
+                    stats[n3 + j + 2, l] = statistics.squares(stats[n3 + j + 2, l], r2)
                     if hermite:
-                        bound = _hermite_bound(prev[j, l], prev[j + 1, l] * dt, r0, r1 * dt)
+                        bound = statistics.hermite_bound(prev[j, l], prev[j + 1, l] * dt, r0, r1 * dt)
                         need_q += 1 if bound > s0 else 0
-                        bound = _hermite_bound(prev[j + 1, l], prev[j + 2, l] * dt, r1, r2 * dt)
+                        bound = statistics.hermite_bound(prev[j + 1, l], prev[j + 2, l] * dt, r1,
+                                                         r2 * dt)
                         need_v += 1 if bound > s1 else 0
                     if parabola:
-                        a = _parabola_peak(prev2[j + 2, l], prev[j + 2, l], r2)
-                        s2 = a if a > s2 else s2
+                        s2 = statistics.peak(s2, statistics.parabola_peak(prev2[j + 2, l], prev[j + 2, l], r2))
                     stats[j, l], stats[j + 1, l], stats[j + 2, l] = s0, s1, s2
-                # the Hermite peaks, only when some lane's might count (`_hermite_bound`): the
+                # the Hermite peaks, only when some lane's might count (`statistics.hermite_bound`): the
                 # maxima are those of integrator._loop (max is order-free on finite values)
                 if need_q > 0:
                     for l in range(L):
-                        a = _hermite_peak(prev[j, l], prev[j + 1, l] * dt, Z[c, l], Z[n + c, l] * dt)
-                        s0 = stats[j, l]
-                        stats[j, l] = a if a > s0 else s0
+                        a = statistics.hermite_peak(prev[j, l], prev[j + 1, l] * dt, Z[c, l],
+                                                    Z[n + c, l] * dt)
+                        stats[j, l] = statistics.peak(stats[j, l], a)
                 if need_v > 0:
                     for l in range(L):
-                        a = _hermite_peak(prev[j + 1, l], prev[j + 2, l] * dt, Z[n + c, l],
-                                          K1[n + c, l] * dt)
-                        s1 = stats[j + 1, l]
-                        stats[j + 1, l] = a if a > s1 else s1
+                        a = statistics.hermite_peak(prev[j + 1, l], prev[j + 2, l] * dt, Z[n + c, l],
+                                                    K1[n + c, l] * dt)
+                        stats[j + 1, l] = statistics.peak(stats[j + 1, l], a)
                 if peaks0:
                     for l in range(L):
                         prev2[j + 2, l] = prev[j + 2, l]
@@ -405,11 +390,7 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
             for l in range(L):
                 if not alive[l]:
                     continue
-                finite = True
-                for j in range(m):
-                    if not math.isfinite(Z[j, l]) or not math.isfinite(K1[j, l]):
-                        finite = False
-                if not finite:
+                if not statistics.finite_state(Z[:, l], K1[:, l], m):
                     alive[l] = False
                     n_alive -= 1
                     info[1, l] = step
@@ -420,24 +401,20 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                 for c in range(n):
                     for k in range(3):
                         r = Z[c, l] if k == 0 else (Z[n + c, l] if k == 1 else K1[n + c, l])
-                        a = abs(r)
                         j = 3 * c + k
-                        if a > stats[j, l]:
-                            stats[j, l] = a
-                        stats[n3 + j, l] += r * r
+                        stats[j, l] = statistics.peak(stats[j, l], abs(r))
+                        stats[n3 + j, l] = statistics.squares(stats[n3 + j, l], r)
                     if peaks and step >= 1:
                         j = 3 * c
-                        a = core.hermite_peak(prev[j, l], prev[j + 1, l] * dt, Z[c, l], Z[n + c, l] * dt)
-                        if a > stats[j, l]:
-                            stats[j, l] = a
-                        a = core.hermite_peak(prev[j + 1, l], prev[j + 2, l] * dt, Z[n + c, l],
-                                              K1[n + c, l] * dt)
-                        if a > stats[j + 1, l]:
-                            stats[j + 1, l] = a
+                        a = statistics.hermite_peak(prev[j, l], prev[j + 1, l] * dt, Z[c, l],
+                                                    Z[n + c, l] * dt)
+                        stats[j, l] = statistics.peak(stats[j, l], a)
+                        a = statistics.hermite_peak(prev[j + 1, l], prev[j + 2, l] * dt, Z[n + c, l],
+                                                    K1[n + c, l] * dt)
+                        stats[j + 1, l] = statistics.peak(stats[j + 1, l], a)
                         if step >= 2:
-                            a = core.parabola_peak(prev2[j + 2, l], prev[j + 2, l], K1[n + c, l])
-                            if a > stats[j + 2, l]:
-                                stats[j + 2, l] = a
+                            a = statistics.parabola_peak(prev2[j + 2, l], prev[j + 2, l], K1[n + c, l])
+                            stats[j + 2, l] = statistics.peak(stats[j + 2, l], a)
                 if peaks:
                     for c in range(n):
                         j = 3 * c
@@ -451,23 +428,22 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                 live = alive[l]
                 f_act = FA[l]
                 p_act = f_act * (U[ri, l] if ri >= 0 else K1[n2, l] * scale[l])
-                v = max(info[b, l], abs(f_act))
-                info[b, l] = v if live else info[b, l]
-                v = max(info[b + 1, l], abs(p_act))
-                info[b + 1, l] = v if live else info[b + 1, l]
-                v = info[b + 2, l] + abs(p_act) * dt
-                info[b + 2, l] = v if live else info[b + 2, l]
-                v = info[b + 3, l] + p_act * dt
-                info[b + 3, l] = v if live else info[b + 3, l]
+                v0, v1, v2, v3 = actuator.budget_step(info[b, l], info[b + 1, l], info[b + 2, l],
+                                                      info[b + 3, l], f_act, p_act, dt)
+                info[b, l] = v0 if live else info[b, l]
+                info[b + 1, l] = v1 if live else info[b + 1, l]
+                info[b + 2, l] = v2 if live else info[b + 2, l]
+                info[b + 3, l] = v3 if live else info[b + 3, l]
             if any_limits and second:
                 for l in range(L):
-                    slow = K1[n2 + 1, l] != _follower_accel(Z[n2, l], Z[n2 + 1, l], cmd[l], bw[l], rate[l])
+                    slow = K1[n2 + 1, l] != actuator.follower_accel(Z[n2, l], Z[n2 + 1, l], cmd[l],
+                                                                    bw[l], rate[l])
                     v = info[b + 4, l] + dt
                     info[b + 4, l] = v if alive[l] & limits[l] & slow else info[b + 4, l]
             elif any_limits:
                 for l in range(L):
-                    sd = (cmd[l] - Z[n2, l]) / tau[l]
-                    slow = abs(K1[n2, l]) < abs(min(max(sd, -rate[l]), rate[l]))
+                    slow = abs(K1[n2, l]) < abs(actuator.lag_unlimited_rate(cmd[l], Z[n2, l], tau[l],
+                                                                            rate[l]))
                     v = info[b + 4, l] + dt
                     info[b + 4, l] = v if alive[l] & limits[l] & slow else info[b + 4, l]
         if step == n_steps:
@@ -476,81 +452,33 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
         f1 = exc.force(t + dt, exc_kind, e, rec)
         for j in range(m):
             for l in range(L):
-                ZT[j, l] = Z[j, l] + h2 * K1[j, l]
+                ZT[j, l] = rk4.stage_state(Z[j, l], h2, K1[j, l])
         _stage(model_id, t + h2, ZT, fh, cmd, p, U, K2, tau, rate, scale, limits, any_limits, fmax,
                pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, fi, has_tunable)
         for j in range(m):
             for l in range(L):
-                ZT[j, l] = Z[j, l] + h2 * K2[j, l]
+                ZT[j, l] = rk4.stage_state(Z[j, l], h2, K2[j, l])
         _stage(model_id, t + h2, ZT, fh, cmd, p, U, K3, tau, rate, scale, limits, any_limits, fmax,
                pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, fi, has_tunable)
         for j in range(m):
             for l in range(L):
-                ZT[j, l] = Z[j, l] + dt * K3[j, l]
+                ZT[j, l] = rk4.stage_state(Z[j, l], dt, K3[j, l])
         _stage(model_id, t + dt, ZT, f1, cmd, p, U, K4, tau, rate, scale, limits, any_limits, fmax,
                pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, fi, has_tunable)
         f0 = f1
         for j in range(m):
             for l in range(L):
-                Z[j, l] += dt / 6.0 * (K1[j, l] + 2.0 * K2[j, l] + 2.0 * K3[j, l] + K4[j, l])
+                Z[j, l] = rk4.combine(Z[j, l], dt, K1[j, l], K2[j, l], K3[j, l], K4[j, l])
 
     n_samples = n_steps + 1
     for l in range(L):
-        for j in range(n3):
-            stats[n3 + j, l] = math.sqrt(stats[n3 + j, l] / n_samples)
-        if info[1, l] < 0:
-            for j in range(2 * n3):
-                if not math.isfinite(stats[j, l]):
-                    info[1, l] = n_steps
-                    info[3, l] = n_steps * dt
-                    info[4, l] = core.INFO_STATISTICS
-                    break
+        statistics.finish(stats[:, l], n, c0.floors, n_samples)
+        if info[1, l] < 0 and statistics.overflowed(stats[:, l]):
+            info[1, l] = n_steps
+            info[3, l] = n_steps * dt
+            info[4, l] = core.INFO_STATISTICS
         info[2, l] = n_upd[l]
-    core._alive(own)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _hermite_peak(p0, m0, p1, m1):  # pragma: no cover - compiled
-    """``integrator.hermite_peak`` without branches (selects), so a loop over lanes vectorizes:
-    the same candidates, the same arithmetic, the same comparisons, hence the same value."""
-    a = 2.0 * (p0 - p1) + m0 + m1
-    b = 3.0 * (p1 - p0) - 2.0 * m0 - m1
-    x0, x1 = abs(p0), abs(p1)
-    best = x1 if x1 > x0 else x0
-    disc = b * b - 3.0 * a * m0
-    root = math.sqrt(disc) if disc >= 0.0 else 0.0
-    cubic = (a != 0.0) & (disc >= 0.0)
-    den = 3.0 * a if a != 0.0 else 1.0
-    s = (-b + root) / den
-    v = abs(((a * s + b) * s + m0) * s + p0)
-    best = v if cubic & (0.0 < s) & (s < 1.0) & (v > best) else best
-    s = (-b - root) / den
-    v = abs(((a * s + b) * s + m0) * s + p0)
-    best = v if cubic & (0.0 < s) & (s < 1.0) & (v > best) else best
-    s = -m0 / (2.0 * b if b != 0.0 else 1.0)
-    v = abs((b * s + m0) * s + p0)
-    best = v if (a == 0.0) & (b != 0.0) & (0.0 < s) & (s < 1.0) & (v > best) else best
-    return best
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _hermite_bound(p0, m0, p1, m1):  # pragma: no cover - compiled
-    """An upper bound of every interior candidate ``_hermite_peak`` computes (the same a and b):
-    for 0 < s < 1 each rounded step of abs(((a s + b) s + m0) s + p0) stays below the rounded
-    partial sums of |a| + |b| + |m0| + |p0| (rounding is monotone, |x s| <= |x|). Its peak can
-    therefore raise a running maximum only where this bound exceeds it; inf on overflow."""
-    a = 2.0 * (p0 - p1) + m0 + m1
-    b = 3.0 * (p1 - p0) - 2.0 * m0 - m1
-    return ((abs(a) + abs(b)) + abs(m0)) + abs(p0)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _parabola_peak(y0, y1, y2):  # pragma: no cover - compiled
-    """``integrator.parabola_peak`` without branches (selects)."""
-    a1 = abs(y1)
-    curv = y0 - 2.0 * y1 + y2
-    v = abs(y1 - (y2 - y0) * (y2 - y0) / (8.0 * (curv if curv != 0.0 else 1.0)))
-    return v if (a1 >= abs(y0)) & (a1 >= abs(y2)) & (curv != 0.0) else a1
+    keep_alive(own)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -564,7 +492,7 @@ def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_li
     if second:
         for l in range(L):
             v = Z[n2 + 1, l]
-            sddot = _follower_accel(Z[n2, l], v, cmd[l], bw[l], rate[l])
+            sddot = actuator.follower_accel(Z[n2, l], v, cmd[l], bw[l], rate[l])
             U[ti, l] = Z[n2, l] * scale[l]
             if ri >= 0:
                 U[ri, l] = v * scale[l]
@@ -574,13 +502,8 @@ def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_li
         if any_limits:  # the limits cap the velocity demand (integrator._limited_rate), as selects
             dispatch.actuator_force_lanes(model_id, t, Z, U, p, FA)
             for l in range(L):
-                f = FA[l]
-                demand = _follower_demand(Z[n2, l], cmd[l], bw[l], rate[l])
-                work = abs(f) * scale[l]
-                cap = pmax[l] / work
-                powered = cap if demand > 0.0 else -cap
-                limited = powered if work * abs(demand) > pmax[l] else demand
-                limited = 0.0 if (abs(f) > fmax[l]) & (f * demand > 0.0) else limited
+                demand = actuator.follower_demand(Z[n2, l], cmd[l], bw[l], rate[l])
+                limited = actuator.limited(FA[l], demand, scale[l], fmax[l], pmax[l])
                 changed = limits[l] & (limited != demand)
                 sddot = 2.0 * bw[l] * (limited - Z[n2 + 1, l])
                 SA[l] = sddot if changed else SA[l]
@@ -590,14 +513,7 @@ def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_li
             SD[l] = Z[n2 + 1, l]
     elif has_tunable:
         for l in range(L):
-            sdot = (cmd[l] - Z[n2, l]) / tau[l]
-            sddot = -sdot / tau[l]
-            if sdot > rate[l]:
-                sdot = rate[l]
-                sddot = 0.0
-            elif sdot < -rate[l]:
-                sdot = -rate[l]
-                sddot = 0.0
+            sdot, sddot = actuator.lag_rate(cmd[l], Z[n2, l], tau[l], rate[l])
             U[ti, l] = Z[n2, l] * scale[l]
             if ai >= 0:
                 U[ai, l] = sddot * scale[l]
@@ -605,13 +521,8 @@ def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_li
         if any_limits:  # force/power limits (integrator._limited_rate) as selects, every lane
             dispatch.actuator_force_lanes(model_id, t, Z, U, p, FA)
             for l in range(L):
-                f = FA[l]
                 sdot = SD[l]
-                work = abs(f) * scale[l]
-                cap = pmax[l] / work  # used only where the power limit holds (then work > 0)
-                powered = cap if sdot > 0.0 else -cap
-                limited = powered if work * abs(sdot) > pmax[l] else sdot
-                limited = 0.0 if (abs(f) > fmax[l]) & (f * sdot > 0.0) else limited
+                limited = actuator.limited(FA[l], sdot, scale[l], fmax[l], pmax[l])
                 limited = limited if limits[l] else sdot
                 if ai >= 0:
                     U[ai, l] = 0.0 if limits[l] & (limited != sdot) else U[ai, l]
@@ -631,21 +542,6 @@ def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_li
     if second:
         for l in range(L):
             K[n2 + 1, l] = SA[l]
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _follower_demand(s, cmd, w, rate):  # pragma: no cover - compiled
-    """The second-order follower's velocity demand clip(ω (cmd − s)/2, ±rate)
-    (``integrator._deriv_follower``'s arithmetic, as selects)."""
-    demand = 0.5 * w * (cmd - s)
-    demand = rate if demand > rate else demand
-    return -rate if demand < -rate else demand
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _follower_accel(s, v, cmd, w, rate):  # pragma: no cover - compiled
-    """s̈ = 2ω (demand − ṡ) of the second-order follower (``integrator.follower_accel``)."""
-    return 2.0 * w * (_follower_demand(s, cmd, w, rate) - v)
 
 
 # --------------------------------------------------------------------------- vectorization report

@@ -1,8 +1,9 @@
-"""The one Gaussian elimination of the project (no SymPy): the generated models of more than two
-coordinates embed its text (``numba_module.GAUSS_SOLVE``, so a generated module stays
-self-contained), and the frame loop (``runtime.integrator._frame_rhs``) calls it on the device's
-block. The text from the decorator to the end of this file is what codegen emits: edit it here only,
-then ``make derive``.
+"""The one Gaussian elimination of the project (no SymPy): the frame loop
+(``runtime.integrator._frame_rhs``) calls it on the device's block, and the generated models of
+more than two coordinates embed its text (``codegen.numba_module.GAUSS_SOLVE``, so a generated
+module stays self-contained). It lives in the runtime, which never imports codegen; codegen reads
+this file's text. The text from the decorator to the end of this file is what codegen emits: edit
+it here only, then ``make derive``.
 """
 
 from numba import njit

@@ -1,0 +1,152 @@
+"""The kernels' shared parts (``runtime.actuator``, ``runtime.statistics``, ``runtime.tuners``):
+closed-form values, the declared layouts, the load-time refusal of an unknown tuner, and a source
+check that each law is defined once and both kernels call it."""
+
+from __future__ import annotations
+
+import ast
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sartmd_sym
+from sartmd_sym.config import config_from_dict, paper_case_dict, with_overrides
+from sartmd_sym.runtime import actuator, statistics, tuners
+from sartmd_sym.runtime import integrator as core
+from sartmd_sym.schema import TunerKind
+
+RUNTIME = Path(sartmd_sym.__file__).parent / "runtime"
+
+
+def test_lag_rate_closed_form():
+    assert actuator.lag_rate(1.0, 0.5, 0.25, 10.0) == (2.0, -8.0)  # inside the rate limit
+    assert actuator.lag_rate(1.0, 0.5, 0.25, 1.5) == (1.5, 0.0)  # at the limit: s̈ = 0
+    assert actuator.lag_rate(0.0, 0.5, 0.25, 1.5) == (-1.5, 0.0)
+    assert actuator.lag_unlimited_rate(1.0, 0.5, 0.25, 1.5) == 1.5
+    assert actuator.lag_unlimited_rate(1.0, 0.5, 0.25, 10.0) == 2.0
+
+
+def test_follower_closed_form():
+    # demand ω (cmd − s)/2 = 10 (1 − 0)/2 = 5, clipped at the rate 3; s̈ = 2ω (demand − ṡ)
+    assert actuator.follower_demand(0.0, 1.0, 10.0, 100.0) == 5.0
+    assert actuator.follower_demand(0.0, 1.0, 10.0, 3.0) == 3.0
+    assert actuator.follower_demand(1.0, 0.0, 10.0, 3.0) == -3.0
+    assert actuator.follower_accel(0.0, 1.0, 1.0, 10.0, 3.0) == 2.0 * 10.0 * (3.0 - 1.0)
+
+
+def test_force_and_power_limits_closed_form():
+    inf = math.inf
+    assert actuator.limited(10.0, 2.0, 1.0, inf, inf) == 2.0  # no limit
+    assert actuator.limited(10.0, 2.0, 0.5, inf, 5.0) == 1.0  # P_max/(scale |F|) = 5/5
+    assert actuator.limited(-10.0, -2.0, 0.5, inf, 5.0) == -1.0
+    assert actuator.limited(10.0, 2.0, 1.0, 5.0, inf) == 0.0  # stalls: F > F_max, F ṡ > 0
+    assert actuator.limited(10.0, -2.0, 1.0, 5.0, inf) == -2.0  # moving with the load is free
+    assert actuator.limited(0.0, 2.0, 1.0, 5.0, 1.0) == 2.0  # no load: no power drawn, no 1/0
+    assert actuator.budget_step(1.0, 2.0, 3.0, 4.0, -5.0, -6.0, 0.5) == (5.0, 6.0, 6.0, 1.0)
+
+
+def test_declared_statistics_layout():
+    coords = ("x", "u")
+    names = statistics.names(coords, floors=2)
+    assert len(names) == statistics.count(2, 2) == 6 * 2 + 4
+    assert names[:3] == ("x_max", "x_dot_max", "x_ddot_max")
+    assert names[6:9] == ("x_rms", "x_dot_rms", "x_ddot_rms")
+    assert names[12:] == ("drift1_max", "drift1_rms", "drift2_max", "drift2_rms")
+    assert core.stat_names("sartmd_2dof_inertial") == statistics.names(
+        core.coordinate_names("sartmd_2dof_inertial"))
+    assert statistics.RESPONSE_SUFFIXES == ("max", "rms")
+
+
+def test_rk4_arithmetic_and_the_finite_check():
+    from sartmd_sym.runtime import rk4
+
+    assert rk4.stage_state(1.0, 0.5, 4.0) == 3.0
+    assert rk4.combine(1.0, 6.0, 1.0, 2.0, 3.0, 4.0) == 1.0 + (1.0 + 4.0 + 6.0 + 4.0)
+    z, dz = np.array([1.0, 2.0, math.nan]), np.array([0.0, math.inf, 0.0])
+    assert statistics.finite_state(z, np.zeros(3), 2) and not statistics.finite_state(z, dz, 2)
+    assert not statistics.finite_state(z, np.zeros(3), 3)
+
+
+def test_finish_and_overflow_over_every_statistic():
+    n, floors, samples = 1, 2, 4
+    stats = np.arange(1.0, statistics.count(n, floors) + 1)  # 6 + 4 entries
+    statistics.finish(stats, n, floors, samples)
+    want = np.arange(1.0, 11.0)
+    want[3:6] = np.sqrt(want[3:6] / samples)  # the responses' sums of squares
+    want[[7, 9]] = np.sqrt(want[[7, 9]] / samples)  # the storeys' (max, rms) pairs
+    np.testing.assert_array_equal(stats, want)
+    assert not statistics.overflowed(stats)
+    stats[-1] = math.inf  # the last storey's RMS: checked too (the lanes once checked 2·3n only)
+    assert statistics.overflowed(stats)
+    assert statistics.peak(1.0, math.nan) == 1.0 and statistics.peak(1.0, 2.0) == 2.0
+    assert statistics.squares(1.0, -3.0) == 10.0
+
+
+def test_every_tuner_kind_is_declared_and_unknown_codes_are_refused():
+    assert {s.name for s in tuners.TUNERS.values()} == set(TunerKind.names())
+    tuners.check_code(np.array([0, 1, 2]))
+    with pytest.raises(ValueError, match="tuner: unknown tuner kind code 7"):
+        tuners.check_code(np.array([0, 7]))
+    assert tuners.initial_command(tuners.FIXED, 0.4, 0.5) == 0.4
+    assert tuners.initial_command(tuners.STFT, 0.4, 0.5) == 0.5
+
+
+def test_an_unknown_tuner_code_is_refused_before_the_kernel_runs():
+    from sartmd_sym.runtime.simulate import prepare
+
+    plan = prepare(with_overrides(config_from_dict(paper_case_dict()), {"simulation.t_end": 0.2}))
+    cp = plan.cp.copy()
+    cp["tuner"] = 9
+    stats = np.zeros(len(core.stat_names(plan.model)))
+    info = np.zeros(core.N_INFO)
+    with pytest.raises(ValueError, match="unknown tuner kind code 9"):
+        core.simulate_core(int(cp["model"]), plan.x0, plan.p, cp[()], plan.e, plan.rec, plan.win,
+                           plan.noise, np.zeros((0, 1)), stats, info)
+    assert info[0] == 0.0  # nothing ran
+
+
+LAWS = {"actuator.py": ("lag_rate", "lag_unlimited_rate", "follower_demand", "follower_accel",
+                        "limited", "budget_step"),
+        "statistics.py": ("peak", "squares", "hermite_peak", "hermite_bound", "parabola_peak",
+                          "finish", "overflowed", "finite_state"),
+        "rk4.py": ("stage_state", "combine"),
+        "tuners.py": ("stft_update", "ideal_update", "retune", "tune", "initial_command")}
+
+
+def test_each_law_is_defined_once_and_both_kernels_call_it():
+    defined: dict[str, list[str]] = {}
+    for path in RUNTIME.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.FunctionDef):
+                defined.setdefault(node.name.lstrip("_"), []).append(path.name)
+    for module, names in LAWS.items():
+        for name in names:
+            assert defined[name] == [module], (name, defined[name])
+    assert "unlimited_rate" not in defined  # the old per-kernel copies are gone
+    text = {k: (RUNTIME / k).read_text(encoding="utf-8") for k in ("integrator.py", "lanes.py")}
+    for name in ("actuator.lag_rate", "actuator.follower_demand", "actuator.limited",
+                 "actuator.budget_step", "actuator.lag_unlimited_rate", "actuator.follower_accel",
+                 "statistics.hermite_peak", "statistics.parabola_peak", "statistics.finish",
+                 "statistics.overflowed", "tuners.stft_update", "tuners.ideal_update",
+                 "tuners.retune", "tuners.initial_command", "statistics.finite_state", "rk4.stage_state",
+                 "rk4.combine"):
+        for kernel, src in text.items():
+            assert name + "(" in src, (kernel, name)
+
+
+def test_the_runtime_imports_neither_codegen_nor_sympy():
+    """The compiled solve lives in the runtime (``runtime.gauss``); codegen reads its text."""
+    import subprocess
+    import sys
+
+    code = ("import sys\nimport sartmd_sym.runtime.integrator, sartmd_sym.runtime.lanes\n"
+            "bad = sorted(m for m in sys.modules if m.startswith(('sartmd_sym.codegen', 'sympy')))\n"
+            "print(bad)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0 and out.stdout.strip() == "[]", (out.stdout, out.stderr)
+    from sartmd_sym.codegen import numba_module
+
+    text = (RUNTIME / "gauss.py").read_text(encoding="utf-8")
+    assert numba_module.GAUSS_SOLVE.strip() == text[text.index("\n@njit(") + 1:].strip()
