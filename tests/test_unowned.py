@@ -79,7 +79,7 @@ def _owner(a: np.ndarray):
 @pytest.fixture(scope="module")
 def plan():
     cfg = with_overrides(config_from_dict(paper_case_dict()),
-                         {"simulation.t_end": 0.1, "simulation.dt": 5e-4})
+                         {"simulation.t_end": 0.2, "simulation.dt": 5e-4})
     return prepare(cfg)
 
 
@@ -119,7 +119,7 @@ def test_the_lane_kernel_s_outputs_own_their_memory():
     from sartmd_sym.runtime import lanes
 
     cfg = with_overrides(config_from_dict(paper_case_dict()),
-                         {"simulation.t_end": 0.05, "simulation.dt": 5e-4})
+                         {"simulation.t_end": 0.2, "simulation.dt": 5e-4})
     got = {}
     real = lanes.run
 
@@ -140,7 +140,7 @@ def test_the_lane_kernel_s_outputs_own_their_memory():
     want = stats.copy(), info.copy()
     gc.collect()
     junk = [np.full(stats.size, 3.0) for _ in range(100)]
-    assert np.array_equal(stats, want[0]) and np.array_equal(info, want[1]) and junk
+    assert np.array_equal(stats, want[0]) and np.array_equal(info, want[1], equal_nan=True) and junk
     assert (info[:, 0] == core.SOURCE_STAMP).all()
     again = simulate_batch(d, cfg, kernel="lanes")
     import pandas.testing as pdt
