@@ -277,13 +277,13 @@ def test_base_optima_match_warburton():
 ])
 def test_compare_optimises_as_the_excitation_suggests(kind, objective, excitation):
     from sartmd_sym.features.compare import passive_objective
-    from sartmd_sym.schema import ExcitationKind
+    from sartmd_sym.excitations import KINDS
 
     import dataclasses
 
     cfg = tmd(M, K, C)
     cfg = dataclasses.replace(cfg, excitation=dataclasses.replace(cfg.excitation, kind=kind))
-    assert ExcitationKind.from_toml(kind).is_base == (excitation == "base")
+    assert KINDS.from_toml(kind).is_base == (excitation == "base")
     assert passive_objective(cfg) == (objective, excitation)
     assert passive_objective(cfg, "h2") == ("h2", excitation)
 
