@@ -48,12 +48,12 @@ notebooks: $(STAMP)
 
 # refresh the README's findings table, docs/findings.md and docs/fields.md (numbers come from here, never typed)
 readme: $(STAMP)
-	$(BIN)/python -m sartmd_sym.experiments.readme README.md
+	$(BIN)/python -m sartmd_sym.cli.reference README.md
 
 # docs/fields.md, the README's command table, and every notebook executed (small) and rendered
 # as Markdown with its figures into docs/notebooks/
 docs: $(STAMP)
-	$(BIN)/python -m sartmd_sym.experiments.readme README.md --docs-only
+	$(BIN)/python -m sartmd_sym.cli.reference README.md --docs-only
 	SARTMD_NOTEBOOK_SIZE=small $(BIN)/python -m sartmd_sym.experiments.notebooks --markdown docs/notebooks
 
 clean:

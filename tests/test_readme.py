@@ -5,6 +5,7 @@ from pathlib import Path
 
 import pytest
 
+from sartmd_sym.cli.reference import command_table
 from sartmd_sym.experiments import readme as R
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -13,7 +14,7 @@ README = ROOT / "README.md"
 
 def test_command_table_is_the_parser():
     table = R.current_block(README, R.COMMANDS_BEGIN, R.COMMANDS_END)
-    assert table == R.render_commands(), "README's command table is stale: run `make docs`"
+    assert table == command_table(), "README's command table is stale: run `make docs`"
     # every subcommand and every option the parser knows is in the table
     for name in ("derive", "verify", "simulate", "reproduce", "design", "sweep", "optimize", "compare"):
         assert f"`sartmd {name} " in table

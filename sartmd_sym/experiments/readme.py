@@ -1,6 +1,6 @@
 """The README's generated parts and the generated pages of ``docs/``, produced by code.
 
-``python -m sartmd_sym.experiments.readme README.md`` (``make readme``) rewrites the text between
+``python -m sartmd_sym.cli.reference README.md`` (``make readme``) rewrites the text between
 each pair of markers in the README and the generated pages ``docs/findings.md`` (every finding in
 full) and ``docs/fields.md`` (the configuration field reference); ``--docs-only`` (``make docs``)
 writes only what needs no simulation: the field reference and the README's command table. A test
@@ -9,14 +9,14 @@ in the README can go stale or be typed in by hand:
 
 - the findings table (one line per claim: claim, number, status, where the details are) and
   ``docs/findings.md`` come from one computation (`compute`);
-- the command table is read from the argparse parser (`sartmd_sym.cli.build_parser`);
+- the command table is read from the argparse parser by the command line itself
+  (`sartmd_sym.cli.reference.command_table`) and passed in;
 - the field reference is `sartmd_sym.config.field_reference_markdown`, read from the one
   declaration of every field.
 """
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -154,7 +154,7 @@ def render_block(computed: Computed | None = None) -> str:
     """The README's findings table (from ``computed``, else a fresh `compute`)."""
     computed = computed or compute()
     lines = ["| claim | number | status | details |", "|---|---|---|---|"]
-    lines += [f"| {_cell(c)} | {_cell(n) if n else '—'} | {_cell(s)} | {w} |" for c, n, s, w in computed.rows]
+    lines += [f"| {table_cell(c)} | {table_cell(n) if n else '—'} | {table_cell(s)} | {w} |" for c, n, s, w in computed.rows]
     return "\n".join(lines)
 
 
@@ -233,26 +233,9 @@ def render_fields_doc() -> str:
             + field_reference_markdown().rstrip("\n") + "\n")
 
 
-def _cell(text: str) -> str:
+def table_cell(text: str) -> str:
     """``text`` on one line, safe inside a Markdown table cell."""
     return " ".join(text.split()).replace("|", "\\|")
-
-
-def render_commands() -> str:
-    """The README's command table, read from the ``sartmd`` argparse parser: each subcommand's
-    usage and its help line."""
-    import argparse
-
-    from sartmd_sym.cli import build_parser
-
-    parser = build_parser()
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    helps = {a.dest: a.help for a in sub._choices_actions}
-    lines = ["| command | what it does |", "|---|---|"]
-    for name, p in sub.choices.items():
-        usage = p.format_usage().removeprefix("usage: ").replace(" [-h]", "")
-        lines.append(f"| `{_cell(usage)}` | {_cell(helps.get(name) or p.description or '')} |")
-    return "\n".join(lines)
 
 
 def _replace(text: str, begin: str, end: str, body: str, path: Path) -> str:
@@ -271,13 +254,14 @@ def _write_if_changed(path: Path, text: str) -> bool:
     return True
 
 
-def update_docs(path: Path) -> bool:
+def update_docs(path: Path, commands: str) -> bool:
     """What needs no simulation (``make docs``): ``docs/fields.md`` beside the README ``path`` and
-    the README's command table. Returns True if anything changed."""
+    the README's command table ``commands`` (`sartmd_sym.cli.reference.command_table`: the parser
+    lives in the layer above). Returns True if anything changed."""
     repo = path.resolve().parent
     changed = _write_if_changed(repo / FIELDS_DOC, render_fields_doc())
     text = path.read_text(encoding="utf-8")
-    return _write_if_changed(path, _replace(text, COMMANDS_BEGIN, COMMANDS_END, render_commands(), path)) or changed
+    return _write_if_changed(path, _replace(text, COMMANDS_BEGIN, COMMANDS_END, commands, path)) or changed
 
 
 FIGURE = Path("notebooks") / "figures" / "reproduction_displacement.png"
@@ -303,35 +287,20 @@ def write_figure(repo: Path) -> Path:
     return target
 
 
-def update(path: Path) -> bool:
+def update(path: Path, commands: str) -> bool:
     """Rewrite every generated part (``make readme``): the README's findings table and command
-    table, ``docs/findings.md``, ``docs/fields.md`` and the README figure. Returns True if any
-    text changed."""
+    table (``commands``), ``docs/findings.md``, ``docs/fields.md`` and the README figure. Returns
+    True if any text changed."""
     repo = path.resolve().parent
     write_figure(repo)
     computed = compute()
     changed = _write_if_changed(repo / FINDINGS_DOC, render_findings_doc(computed))
     text = path.read_text(encoding="utf-8")
     changed = _write_if_changed(path, _replace(text, BEGIN, END, render_block(computed), path)) or changed
-    return update_docs(path) or changed
+    return update_docs(path, commands) or changed
 
 
 def current_block(path: Path, begin: str = BEGIN, end: str = END) -> str:
     """The text of ``path`` between the markers ``begin`` and ``end`` (default: the computed block)."""
     text = path.read_text(encoding="utf-8")
     return text.split(begin, 1)[1].split(end, 1)[0].strip("\n")
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m sartmd_sym.experiments.readme [README.md] [--docs-only]``."""
-    args = sys.argv[1:] if argv is None else argv
-    docs_only = "--docs-only" in args
-    paths = [a for a in args if a != "--docs-only"]
-    target = Path(paths[0] if paths else "README.md")
-    changed = update_docs(target) if docs_only else update(target)
-    print(f"{target}: {'updated' if changed else 'up to date'}")
-    return 0
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
