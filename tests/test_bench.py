@@ -79,7 +79,7 @@ def test_table_without_heyoka_says_how_to_install(capsys):
     bench._table(**_fake_inputs(None))
     out = capsys.readouterr().out
     assert "heyoka not installed: pip install '.[bench]'" in out
-    assert "Targets (issue 11):" in out and out.count("NOT met") == 3
+    assert "Targets:" in out and out.count("NOT met") == 3
     assert "vfmadd on zmm registers: yes" in out
     assert "lane kernel (32 designs per group, 8 float64 SIMD lanes) / scalar kernel (one design per thread) | " \
            "500 / 333 sims/s = 1.50x |" in out

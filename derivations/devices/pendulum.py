@@ -111,7 +111,7 @@ def alone() -> EnergyModel:
     frame, pivot, bob, T, U = _energies(sp.S.Zero)
     e_theta = sp.cos(theta_p) * frame.x + sp.sin(theta_p) * frame.y
     return EnergyModel(
-        name="pendulum", title="variable-length pendulum on a fixed pivot", source="issue 13",
+        name="pendulum", title="variable-length pendulum on a fixed pivot", source="energies (not in the paper)",
         q=(theta_p,), T_raw=sp.expand(sp.simplify(T)), constraints=(), U=U,
         loads=(Load("P", "external", bob, P * e_theta),) + _damper(frame, pivot, bob),
         frame=frame, inputs=(P, L), params=PARAMS, stroke=theta_p,
@@ -122,7 +122,7 @@ def models() -> tuple:
     """The pendulum alone, then hung from the SDOF primary (q = (x, θ)); the pivot moves with the
     host's absolute velocity ẋ_g + ẋ (x relative to the ground)."""
     frame, pivot, bob, T, U = _energies(host_velocity())
-    coupled = on_sdof_host("pendulum_2dof", "primary + variable-length pendulum TMD", "issue 13",
+    coupled = on_sdof_host("pendulum_2dof", "primary + variable-length pendulum TMD", "energies (not in the paper)",
                            T_dev=sp.expand(sp.simplify(T)), constraints=(), U_dev=U, damper=None,
                            inputs=(P, L), params=PARAMS, stroke=theta_p,
                            device_loads=_damper_on)

@@ -26,7 +26,7 @@ from sartmd_sym.schema import (
 )
 from sartmd_sym.symbolic.model import EnergyModel, Load
 
-#: What T leaves out unless asked (issue 12): the rim masses' radial motion and the linkage.
+#: What T leaves out unless asked: the rim masses' radial motion and the linkage.
 iota_rad, m_ring, lambda_link = sp.symbols("iota_rad m_ring lambda_link", nonnegative=True)
 SYMBOLS: dict = {
     "iota_rad": ("-", "switch (0 or 1) of the rim masses' radial kinetic energy ½ M2 Ṙ2²"),
@@ -151,7 +151,7 @@ def models() -> tuple:
                  "θ1 = (x + u)/R1: the gear's rotation follows the box's absolute displacement."),
         on_sdof_host_referenced(
             "sartmd_3dof_rack_on_floor", "host + SARTMD, gear rolling on a rack fixed to another floor",
-            "issue 10", T_dev=_kinetic(box_velocity(), (x + u - x_r) / R1)[0],
+            "energies (not in the paper)", T_dev=_kinetic(box_velocity(), (x + u - x_r) / R1)[0],
             constraints=_kinetic(box_velocity(), (x + u - x_r) / R1)[1], U_dev=half * K * u**2, damper=C,
             inputs=(P, R2), params=PARAMS,
             notes=("θ1 = (x + u − x_r)/R1: the rack is on the floor x_r, so the gear turns with the box "

@@ -66,7 +66,7 @@ PARAMS = (m, b, k, c)
 
 def alone() -> EnergyModel:
     """The TMDI on a rigid host (= the ground): mass m and inerter b on k and c."""
-    return alone_on_rigid_host("tmdi", "TMDI on a rigid host", "issue 13",
+    return alone_on_rigid_host("tmdi", "TMDI on a rigid host", "energies (not in the paper)",
                                T=half * (m + b) * u.diff() ** 2, U=half * k * u**2, damper=c,
                                inputs=(P,), params=PARAMS)
 
@@ -77,14 +77,14 @@ def models() -> tuple:
     v_rel = x.diff() + u.diff()  # the box relative to the ground, what a grounded inerter sees
     return (
         alone(),
-        on_sdof_host("tmdi_2dof_ground", "primary + TMDI, inerter to the ground", "issue 13",
+        on_sdof_host("tmdi_2dof_ground", "primary + TMDI, inerter to the ground", "energies (not in the paper)",
                      T_dev=half * m * v_box**2 + half * b * v_rel**2, constraints=(),
                      U_dev=half * k * u**2, damper=c, inputs=(P,), params=PARAMS),
-        on_sdof_host("tmdi_2dof_host", "primary + TMDI, inerter to the host", "issue 13",
+        on_sdof_host("tmdi_2dof_host", "primary + TMDI, inerter to the host", "energies (not in the paper)",
                      T_dev=half * m * v_box**2 + half * b * u.diff() ** 2, constraints=(),
                      U_dev=half * k * u**2, damper=c, inputs=(P,), params=PARAMS),
         on_sdof_host_referenced(
-            "tmdi_3dof_floor", "host + TMDI, inerter to another floor", "issue 13",
+            "tmdi_3dof_floor", "host + TMDI, inerter to another floor", "energies (not in the paper)",
             T_dev=half * m * v_box**2 + half * b * (v_rel - x_r.diff()) ** 2, constraints=(),
             U_dev=half * k * u**2, damper=c, inputs=(P,), params=PARAMS,
             notes=("The inerter's far terminal is on the floor x_r: it sees the box relative to that "

@@ -44,10 +44,10 @@ DEVICE = DeviceSpec(
 
 def models() -> tuple:
     """The device alone on a rigid host, then on the SDOF primary."""
-    alone = alone_on_rigid_host("vs_tmd", "variable-stiffness TMD on a rigid host", "issue 13",
+    alone = alone_on_rigid_host("vs_tmd", "variable-stiffness TMD on a rigid host", "energies (not in the paper)",
                                 T=half * m * u.diff() ** 2, U=half * k_v * u**2, damper=c,
                                 inputs=(P, k_v), params=(m, c))
-    coupled = on_sdof_host("vs_tmd_2dof", "primary + variable-stiffness TMD", "issue 13",
+    coupled = on_sdof_host("vs_tmd_2dof", "primary + variable-stiffness TMD", "energies (not in the paper)",
                            T_dev=half * m * box_velocity() ** 2, constraints=(),
                            U_dev=half * k_v * u**2, damper=c, inputs=(P, k_v), params=(m, c))
     return alone, coupled

@@ -786,7 +786,7 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, t_batch_scalar, vec, 
                 f"(ODE {100 * fl['ode'] / fl['total']:.0f} % of the flops, STFT "
                 f"{100 * fl['stft'] / fl['total']:.0f} %), and {100 * (1 - share):.0f} % of the batch's "
                 "time is Python outside the kernel")
-    print("\nTargets (issue 11):")
+    print("\nTargets:")
     print(f"- >= 5000 paper-case sims/s in a batch of >= 2000 designs: {sims_batch:.0f} sims/s — "
           f"{_met(sims_batch >= 5000)}" + ("" if sims_batch >= 5000 else
                                           f", {5000 / sims_batch:.1f}x short: {why_rate}"))

@@ -6,7 +6,7 @@ a rack on the ground under a roof device needs a fixed reference reaching the ro
 building does not offer, `reference_flag`). The SARTMD is held at a frozen radius ratio β (fixed
 tuner), so the comparison is of what the rack is referenced to, not of a tuning law.
 
-Every device is at its own optimum on this frame (issue 19): the H2 optimum of the roof's
+Every device is at its own optimum on this frame: the H2 optimum of the roof's
 displacement for the ground's acceleration as input (`optimize.optimize(cfg, "h2", "base")`, the
 whole frame with the device on the roof), realised by `optimize.realize` — so each device is
 tuned for its own effective mass ratio, not for the μ of its M̄, and the SARTMD's damping is the

@@ -208,7 +208,7 @@ def tmd_frequency_hz() -> float:
     return math.sqrt(TMD["stiffness"] / TMD["mass"]) / (2 * math.pi)
 
 
-#: Issue 12's radial terms for the comparison: the rim masses' ½ M2 Ṙ2² and a 0.5 kg ring at λ = 1.
+#: The radial terms for the comparison: the rim masses' ½ M2 Ṙ2² and a 0.5 kg ring at λ = 1.
 RADIAL_OPTIONS = {"absorber.radial_inertia": True, "absorber.ring_mass": 0.5, "absorber.link_ratio": 1.0}
 
 

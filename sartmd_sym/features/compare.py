@@ -1,6 +1,6 @@
 """Every device at equal resources on the configured structure and excitation: a fair verdict.
 
-A comparison is fair or it is not printed (issue 19). Every row spends the same resources:
+A comparison is fair or it is not printed. Every row spends the same resources:
 
 - **physical mass** M (kg, ``--mass``; default the configured device's, `resources.resources`);
 - **inertance** B (kg, ``--inertance``) for every device that has one — the TMDI's inerter and the

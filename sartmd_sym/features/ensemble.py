@@ -1,8 +1,8 @@
 """Ensembles: a random load is judged over many realisations, never one.
 
 A performance index of one Kanai–Tajimi sample is one draw of a random variable; its spread over
-seeds is as large as the differences between devices (issue 19: a device "worse than no device"
-on one seed had a mean PI_d,max of 0.944 over 30, with 5 of 30 above 1). Every verdict on a random
+seeds is as large as the differences between devices (a device "worse than no device" on one
+seed can be better than none on average, with a few seeds above 1). Every verdict on a random
 excitation is therefore taken over an ensemble (`members`) and reported with its spread
 (`spread`): ``mean``, ``std`` (the sample standard deviation, ddof = 1), ``p16`` and ``p84`` (the
 16th and 84th percentiles, ± one standard deviation of a normal variable, by NumPy's default

@@ -31,7 +31,7 @@ With ``cp.order`` = 2 (``actuator.order``) the actuator is a critically damped s
 follower instead and the extended state is ``z = [x (2n), s, ṡ]`` (:func:`_deriv_follower`):
 s̈ = 2ω (clip(ω (cmd − s)/2, ±ṡ_max) − ṡ), so ṡ is continuous and the s̈ fed to the equations
 is the derivative of the ṡ integrated — required where s̈ enters the equations of motion (the
-pendulum's host feels −m L̈ sin θ; ``config`` refuses order 1 for such a model, issue 19).
+pendulum's host feels −m L̈ sin θ; ``config`` refuses order 1 for such a model).
 
 (for the SARTMD the input is R2 = β R1), so the rate entering the equations of motion is always
 consistent with s. s_cmd is held (zero-order hold) between tuner updates and lies in
@@ -446,7 +446,7 @@ def simulate_core(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     x0 : float64[2n]        initial state (coordinates' units, and per second)
     p : float64[n_p]        model parameters, in the generated module's PARAMS order
     cp : CONTROL_DTYPE      control record (``CONTROL_FIELDS``)
-    e : float64[9]          excitation parameters (``excitation.pack_excitation``)
+    e : float64[E]          the excitation kind's parameters (its module's ``pack``, ``runtime.excitation.pack``)
     rec : float64[R]        sampled excitation record (N), empty when unused
     win : float64[W]        STFT window (periodic Hamming, applied in the frequency domain by
                             the sliding DFT); W is the tuner's window length (empty when unused)

@@ -173,7 +173,7 @@ PHYSICAL_RANGES = {
     "x_dot_dot": ("normal", 50.0, None), "u_dot_dot": ("normal", 150.0, None),
 }
 #: Ranges drawn after ``PHYSICAL_RANGES`` (so the earlier points are unchanged): the radius
-#: actuator's own inertia (issue 12), β̈ of the lag up to β̇_max/τ = 5/0.02. The rim masses'
+#: actuator's own inertia (``absorber.radial_inertia``, ``ring_mass``), β̈ of the lag up to β̇_max/τ = 5/0.02. The rim masses'
 #: radial energy and the ring are off (0) at these points: the paper's T has neither, and they
 #: enter no equation of motion (R2 is prescribed); ``lagrange.derive`` checks their power balance.
 LATER_RANGES = {
@@ -593,7 +593,7 @@ def check_equivalent_tmd(cid: str, coupling: DerivedModel, tmd: DerivedModel,
     grounded = sp.cancel(ceq.M[0, 1] - mbar) == 0
     inerter_T = (M_p * xd**2 / 2 + translating * (xd + ud)**2 / 2
                  + b * ((xd + ud) if grounded else ud)**2 / 2)
-    frozen_T = coupling.model.T.subs(R2.diff(t), 0)  # frozen β: no radial motion (issue 12's terms)
+    frozen_T = coupling.model.T.subs(R2.diff(t), 0)  # frozen β: no radial motion (no Ṙ2 terms)
     if coupling.model.ground is not None:  # a fixed ground (ẋ_g = 0), as the TMD it is compared with
         frozen_T = frozen_T.subs(coupling.model.ground.diff(t), 0)
     inerter_res = sp.cancel(sp.expand(frozen_T - inerter_T))
