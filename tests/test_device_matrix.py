@@ -6,7 +6,7 @@ in the matrix without a line here (a test fails if it has no template below).
 What each path must give (independent checks, cheap runs of 0.2 s or so):
 
 - simulate: a fixed tuner holds the tunable at its value exactly; the ideal tuner ends at the
-  compiled tuning law's value for the forcing frequency (`linear.tuned_beta`, clipped to the
+  compiled tuning law's value for the forcing frequency (`linear.tuned_value`, clipped to the
   range), through the actuator's lag; the stft tuner stays in the device's range;
 - batch: a batch row of the base design equals the single run bit for bit;
 - sweep: the ``sartmd sweep`` command's row equals the batch row bit for bit, on an SDOF host and
@@ -117,7 +117,7 @@ def test_every_device_reference_and_tuner_through_every_path(kind, coupling, tun
         if tuner == "fixed":
             assert np.all(s == cfg.tuner.value)
         elif tuner == "ideal":
-            assert s[-1] == pytest.approx(linear.tuned_beta(cfg, f), rel=1e-6)
+            assert s[-1] == pytest.approx(linear.tuned_value(cfg, f), rel=1e-6)
         else:
             assert np.all((s >= lo * (1 - 1e-12)) & (s <= hi * (1 + 1e-12)))
 
