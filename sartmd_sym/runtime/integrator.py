@@ -262,12 +262,20 @@ def _deriv(model_id, t, z, force, cmd, p, cp, u, dz, ws):
             sdot = limited
         if cp.tunable_rate_input >= 0:
             u[cp.tunable_rate_input] = sdot * cp.scale
+    _mechanics(model_id, t, z, force, p, cp, u, dz, ws)
+    dz[n2] = sdot
+
+
+@njit(cache=True, inline="always")
+def _mechanics(model_id, t, z, force, p, cp, u, dz, ws):
+    """The first 2n entries of dz/dt at the inputs ``u`` (the tunable's already set by the
+    actuator): the excitation's input, then the frame's assembly (:func:`_frame_rhs`) or the
+    generated right-hand side. One place for both actuator orders."""
     _set_excitation(force, cp, u)
     if cp.floors > 0:
         _frame_rhs(model_id, t, z, 0.0 if cp.base > 0 else force, p, cp, u, dz, ws)
     else:
         dispatch.rhs_out(model_id, t, z, u, p, dz)
-    dz[n2] = sdot
 
 
 @njit(cache=True, inline="always")
@@ -304,11 +312,7 @@ def _deriv_follower(model_id, t, z, force, cmd, p, cp, u, dz, ws):
             sddot = 2.0 * w * (limited - v)
             if cp.tunable_accel_input >= 0:
                 u[cp.tunable_accel_input] = sddot * cp.scale
-    _set_excitation(force, cp, u)
-    if cp.floors > 0:
-        _frame_rhs(model_id, t, z, 0.0 if cp.base > 0 else force, p, cp, u, dz, ws)
-    else:
-        dispatch.rhs_out(model_id, t, z, u, p, dz)
+    _mechanics(model_id, t, z, force, p, cp, u, dz, ws)
     dz[n2] = v
     dz[n2 + 1] = sddot
 
