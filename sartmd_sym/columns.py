@@ -171,20 +171,11 @@ RESOURCE_COLUMNS = ("mass", "inertance", "mass_ratio", "inertance_ratio", "effec
 
 def resource_values(m, b, rho, host) -> np.ndarray:
     """(rows, 5) `RESOURCE_COLUMNS` from the physical mass ``m``, the inertance before its clip
-    ``b`` = M̄(s0) − m (kg; NumPy arrays or floats) and ``rho`` (None: a device without inertance),
-    with the operations of `resources.resources` in its order (so bit-identical to it); NaN where
-    it would refuse the values."""
-    m, host = np.asarray(m, float), np.asarray(host, float)
-    with np.errstate(all="ignore"):
-        if rho is None:
-            b, m_eq = np.zeros_like(m), m
-        else:
-            b = np.asarray(b, float)
-            m_eq = (m + b * (1.0 - rho)) ** 2 / (m + b)
-        bad = ~(np.isfinite(m) & np.isfinite(b) & np.isfinite(m_eq)) | (b < -1e-12 * np.maximum(m, 1.0))
-        b = np.maximum(b, 0.0)
-        out = np.column_stack(np.broadcast_arrays(m, b, m / host, b / host, m_eq / host)).astype(float)
-    out[np.broadcast_to(bad, (out.shape[0],))] = np.nan
+    ``b`` = M̄(s0) − m (kg; NumPy arrays or floats) and ``rho`` (None: a device without inertance):
+    `rules.resource_ratios`, the rule `resources.resources` applies; NaN where it refuses them."""
+    ok, b, *ratios = rules.resource_ratios(m, b, rho, host)
+    out = np.column_stack(np.broadcast_arrays(np.asarray(m, float), b, *ratios)).astype(float)
+    out[np.broadcast_to(~np.asarray(ok), (out.shape[0],))] = np.nan
     return out
 
 

@@ -49,14 +49,12 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import io
 import math
 import numbers
 import os
 import re
 import tomllib
 import types
-import warnings
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -66,7 +64,7 @@ import numpy as np
 
 from sartmd_sym import rules
 from sartmd_sym import excitations as excitation_kinds
-from sartmd_sym.constants import G
+from sartmd_sym import records as _records
 from sartmd_sym.rules import RK4_REAL_AXIS_LIMIT, RK4_SAFETY
 from sartmd_sym import structures as _structures
 from sartmd_sym.structures.sdof import DAMPING as _PRIMARY_DAMPING
@@ -131,8 +129,6 @@ __all__ = [
 #: controller's Nyquist frequency ``tuner.sample_rate / 2``.
 BAND_MARGIN = 0.25
 
-_RECORD_SUFFIXES = (".npy", ".csv", ".txt")
-_GROUND_SUFFIXES = (".csv", ".at2")
 _BASE_KINDS = tuple(k.name for k in excitation_kinds.KINDS if k.is_base)
 _FORCE_KINDS = tuple(k.name for k in excitation_kinds.KINDS if not k.is_base)
 _REFERENCED = tuple(k for k, spec in registry.DEVICES.items() if any(c.reference for c in spec.couplings))
@@ -1561,10 +1557,16 @@ class _KindContext:
     num = staticmethod(_num)
 
     def load_force_record(self, key: str, path: Path) -> np.ndarray:
-        return _load_record(self._s.f(key), path)
+        try:
+            return _records.force_record(path)
+        except _records.RecordError as err:
+            raise self._s.error(key, str(err)) from None
 
     def load_ground_record(self, key: str, path: Path) -> tuple[np.ndarray, float]:
-        return load_ground_record(self._s.f(key), path)
+        try:
+            return _records.ground_record(path)
+        except _records.RecordError as err:
+            raise self._s.error(key, str(err)) from None
 
 
 def _parse_excitation(s: _Section) -> ExcitationConfig:
@@ -1576,139 +1578,6 @@ def _parse_excitation(s: _Section) -> ExcitationConfig:
     if spec.load is not None:
         values = spec.load(values, _KindContext(s))
     return ExcitationConfig(kind=kind, **values)
-
-
-def load_ground_record(fld: str, path: Path) -> tuple[np.ndarray, float]:
-    """The ground-acceleration record at ``path``: (samples in m/s², sample rate in Hz), or a
-    ConfigError naming the field ``fld``.
-
-    ``.csv``: two columns t (s), a (m/s²), t starting at 0 with uniform steps (to 1e-6 relative);
-    ``.AT2`` (PEER NGA): four header lines, the fourth giving NPTS and DT (``NPTS= 5000, DT= .005
-    SEC`` or ``5000 .005 NPTS, DT``), then NPTS values in g (converted with ``constants.G``).
-    """
-    try:
-        exists, is_file = path.exists(), path.is_file()
-    except (OSError, ValueError) as exc:
-        raise ConfigError(fld, f"cannot access record file {_safe_repr(str(path), 200)} ({exc})") from None
-    _require(exists, fld, f"record file not found: {str(path)!r}")
-    _require(is_file, fld, f"record path is not a regular file: {str(path)!r}")
-    suffix = path.suffix.lower()
-    _require(suffix in _GROUND_SUFFIXES, fld, f"unsupported ground-motion record format {suffix or '(no suffix)'!r} "
-                                              "(expected .csv with columns t, a or a PEER .AT2 file)")
-    try:
-        text = path.read_text(encoding="utf-8", errors="replace")
-    except OSError as exc:
-        raise ConfigError(fld, f"cannot read record {str(path)!r}: {exc}") from None
-    _require(text.strip() != "", fld, f"record {str(path)!r} is empty")
-    if suffix == ".at2":
-        return _parse_at2(fld, path, text)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            raw = np.loadtxt(io.StringIO(text), delimiter=",", comments="#", ndmin=2, dtype=float,
-                             skiprows=_csv_header_lines(text))
-    except Exception as exc:  # numpy raises several types; all mean "cannot parse"
-        raise ConfigError(fld, f"cannot parse record {str(path)!r}: {type(exc).__name__}: {exc}") from None
-    _require(raw.ndim == 2 and raw.shape[1] == 2, fld,
-             f"record {str(path)!r} must have two columns t (s), a (m/s^2) (got shape {raw.shape})")
-    _require(raw.shape[0] >= 2, fld, f"record must have at least 2 samples (got {raw.shape[0]})")
-    bad = np.flatnonzero(~np.isfinite(raw).all(axis=1))
-    _require(bad.size == 0, fld, f"record contains a non-finite value in row {int(bad[0]) + 1 if bad.size else 0}")
-    t, a = raw[:, 0], raw[:, 1]
-    steps = np.diff(t)
-    h = float(steps.mean())
-    _require(h > 0.0 and float(np.max(np.abs(steps - h))) <= 1e-6 * h, fld,
-             f"the time column of {str(path)!r} is not uniform (steps from {_num(float(steps.min()))} "
-             f"to {_num(float(steps.max()))} s)")
-    _require(abs(t[0]) <= 1e-6 * h, fld, f"the time column must start at 0 (got {_num(float(t[0]))} s)")
-    return np.ascontiguousarray(a), 1.0 / h
-
-
-def _csv_header_lines(text: str) -> int:
-    """Lines to skip before a record CSV's data: through its first non-comment line when that
-    line is a header (a field that is not a number, ``t,a``); else 0."""
-    for i, line in enumerate(text.splitlines()):
-        body = line.split("#", 1)[0].strip()
-        if not body:
-            continue
-        try:
-            [float(v) for v in body.split(",")]
-        except ValueError:
-            return i + 1
-        return 0
-    return 0
-
-
-_AT2_HEAD = re.compile(r"NPTS\s*=\s*([0-9]+)\s*,?\s*DT\s*=\s*([0-9.eE+-]+)", re.IGNORECASE)
-_AT2_OLD = re.compile(r"^\s*([0-9]+)\s+([0-9.eE+-]+)\s+NPTS", re.IGNORECASE)
-
-
-def _parse_at2(fld: str, path: Path, text: str) -> tuple[np.ndarray, float]:
-    lines = text.splitlines()
-    _require(len(lines) >= 4, fld, f"AT2 record {str(path)!r} needs 4 header lines (got {len(lines)} lines)")
-    units = re.search(r"UNITS\s+OF\s+([A-Z0-9/*^ .-]+)", lines[2].upper())
-    _require(units is None or units.group(1).split()[0].rstrip(".,;") == "G", fld,
-             f"AT2 header line 3 of {str(path)!r} gives the units as {units.group(1).strip() if units else ''!r}; "
-             "only acceleration in g is read")
-    head = _AT2_HEAD.search(lines[3]) or _AT2_OLD.search(lines[3])
-    _require(head is not None, fld, f"AT2 header line 4 of {str(path)!r} does not give NPTS and DT "
-                                    f"(got {_safe_repr(lines[3].strip(), 80)})")
-    npts, dt = int(head.group(1)), head.group(2)
-    try:
-        dt = float(dt)
-    except ValueError:
-        raise ConfigError(fld, f"AT2 header DT is not a number (got {dt!r})") from None
-    _require(math.isfinite(dt) and dt > 0.0, fld, f"AT2 header DT must be > 0 s (got {_num(dt)})")
-    try:
-        values = np.array([float(v) for line in lines[4:] for v in line.split()], dtype=float)
-    except ValueError as exc:
-        raise ConfigError(fld, f"cannot parse AT2 data of {str(path)!r}: {exc}") from None
-    _require(values.size == npts, fld, f"AT2 header says NPTS = {npts}, the data has {values.size} values")
-    _require(npts >= 2, fld, f"record must have at least 2 samples (got {npts})")
-    bad = np.flatnonzero(~np.isfinite(values))
-    _require(bad.size == 0, fld, f"record contains a non-finite value at index {int(bad[0]) if bad.size else 0}")
-    return values * G, 1.0 / dt
-
-
-def _load_record(fld: str, path: Path) -> np.ndarray:
-    """Load a force record as a read-only 1-D float64 array, or raise ConfigError on ``fld``."""
-    try:
-        exists, is_file = path.exists(), path.is_file()
-    except (OSError, ValueError) as exc:
-        raise ConfigError(fld, f"cannot access record file {_safe_repr(str(path), 200)} ({exc})") from None
-    _require(exists, fld, f"record file not found: {str(path)!r}")
-    _require(is_file, fld, f"record path is not a regular file: {str(path)!r}")
-    suffix = path.suffix.lower()
-    _require(
-        suffix in _RECORD_SUFFIXES,
-        fld,
-        f"unsupported record format {suffix or '(no suffix)'!r} (expected one of {', '.join(_RECORD_SUFFIXES)})",
-    )
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # e.g. numpy's "Empty input file" warning
-            if suffix == ".npy":
-                raw = np.load(path, allow_pickle=False)
-            else:
-                raw = np.loadtxt(path, delimiter="," if suffix == ".csv" else None, comments="#", ndmin=2, dtype=float)
-    except Exception as exc:  # third-party parsers raise many types; all mean "cannot load"
-        raise ConfigError(fld, f"cannot load record {str(path)!r}: {type(exc).__name__}: {exc}") from None
-    if not isinstance(raw, np.ndarray):
-        raise ConfigError(fld, f"record {str(path)!r} does not hold a single array")
-    _require(raw.dtype.kind in "iuf", fld, f"record must hold real numbers (got dtype {raw.dtype})")
-    if raw.ndim == 2 and raw.shape[1] == 1:
-        raw = raw[:, 0]
-    _require(raw.ndim == 1, fld, f"record must be 1-D or a single column (got shape {raw.shape})")
-    _require(raw.shape[0] >= 2, fld, f"record must have at least 2 samples (got {raw.shape[0]})")
-    samples = np.array(raw, dtype=np.float64, copy=True)
-    bad = np.flatnonzero(~np.isfinite(samples))
-    if bad.size:
-        i = int(bad[0])
-        raise ConfigError(
-            fld, f"record contains a non-finite value ({samples[i]}) at index {i} ({bad.size} bad sample(s))"
-        )
-    samples.setflags(write=False)
-    return samples
 
 
 def _parse_simulation(s: _Section) -> SimulationSettings:

@@ -37,9 +37,9 @@ is then the first mode's view.
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass
 
+from sartmd_sym import rules
 from sartmd_sym.config import Config, DeviceConfig, reference_of
 
 __all__ = ["Resources", "resources", "equivalent_tmd_mass", "reference_motion"]
@@ -77,7 +77,7 @@ def equivalent_tmd_mass(m: float, b: float, rho: float) -> float:
     """m_eq = (m + b (1 − ρ))² / (m + b) (kg): the classical TMD a mass ``m`` (kg) with an
     inertance ``b`` (kg) referenced to a terminal moving ``rho`` = ρ times the host (-) amounts
     to (the module docstring)."""
-    return (m + b * (1.0 - rho)) ** 2 / (m + b)
+    return rules.resource_ratios(m, b, rho, 1.0)[4]
 
 
 def reference_motion(cfg: Config) -> float:
@@ -114,13 +114,13 @@ def resources(cfg: Config, tunable_value: float | None = None) -> Resources:
     host = float(cfg.primary.mass)
     ref = reference_of(ab)
     if ref is None:  # no inertance: the device is its own mass (an angle stroke: m, not m L²)
-        b, m_eq = 0.0, m
+        b, rho = 0.0, None
     else:
-        b = float(ab.effective_mass(0.0 if s0 is None else s0)) - m
-        m_eq = equivalent_tmd_mass(m, b, reference_motion(cfg))
-    if not all(math.isfinite(v) for v in (m, b, m_eq)) or b < -1e-12 * max(m, 1.0):
+        b, rho = float(ab.effective_mass(0.0 if s0 is None else s0)) - m, reference_motion(cfg)
+    ok, b_clipped, mass_ratio, inertance_ratio, eq_ratio = rules.resource_ratios(m, b, rho, host)
+    if not ok:
         raise ValueError(f"resources: {ab.kind}: mass {m!r} kg and inertance {b!r} kg are not a device")
-    b = max(b, 0.0)
-    return Resources(mass=m, inertance=b, reference=ref, host_mass=host, mass_ratio=m / host,
-                     inertance_ratio=b / host, effective_mass_ratio=m_eq / host,
+    b = b_clipped
+    return Resources(mass=m, inertance=b, reference=ref, host_mass=host, mass_ratio=mass_ratio,
+                     inertance_ratio=inertance_ratio, effective_mass_ratio=eq_ratio,
                      tunable_value=None if s0 is None else float(s0))

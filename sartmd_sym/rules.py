@@ -45,6 +45,7 @@ __all__ = [
     "tuner_period",
     "actuator_limit",
     "performance_index",
+    "resource_ratios",
 ]
 
 #: Largest absorber effective mass over the primary mass (-): beyond it the 2-DOF mass matrix,
@@ -228,3 +229,23 @@ def performance_index(num: Any, den: Any) -> Any:
         return num / den if den != 0.0 else math.nan
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(den != 0.0, num / np.where(den != 0.0, den, 1.0), math.nan)
+
+
+def resource_ratios(m: Any, b: Any, rho: Any, host: Any) -> tuple:
+    """A device's resources on a host of mass ``host`` (kg): ``(ok, b, m/host, b/host, m_eq/host)``
+    from its physical mass ``m`` (kg), its inertance before the clip ``b`` = M̄(s0) − m (kg) and
+    ``rho``, the motion of the inertance's reference terminal per unit host motion (None: a device
+    without inertance, b = 0 and m_eq = m). m_eq = (m + b (1 − ρ))² / (m + b) is the classical TMD
+    it amounts to (`resources.equivalent_tmd_mass`). ``ok`` fails where a value is not finite or
+    b < −1e−12 max(m, 1) (a mass law below the device's own mass: not a device); ``b`` is then
+    clipped at 0."""
+    with np.errstate(all="ignore"):
+        m, host = np.asarray(m, float), np.asarray(host, float)
+        if rho is None:
+            b, m_eq = np.zeros_like(m), m
+        else:
+            b = np.asarray(b, float)
+            m_eq = (m + b * (1.0 - rho)) ** 2 / (m + b)
+        ok = np.isfinite(m) & np.isfinite(b) & np.isfinite(m_eq) & ~(b < -1e-12 * np.maximum(m, 1.0))
+        b = np.maximum(b, 0.0)
+        return tuple(_scalar(x) for x in (ok, b, m / host, b / host, m_eq / host))

@@ -21,7 +21,8 @@ TREES = {"sartmd_sym": ROOT / "sartmd_sym", "sartmd_sym.generated": ROOT / "gene
 #: Bottom first. A module belongs to the longest prefix listed; each layer may import itself and
 #: every layer before it.
 LAYERS = (
-    ("declarations", ("sartmd_sym.constants", "sartmd_sym.schema", "sartmd_sym.rules", "sartmd_sym.symbolic.model")),
+    ("declarations", ("sartmd_sym.constants", "sartmd_sym.schema", "sartmd_sym.rules", "sartmd_sym.records",
+                      "sartmd_sym.symbolic.model")),
     ("excitation kinds", ("sartmd_sym.excitations",)),
     ("derivations", ("sartmd_sym.derivations",)),
     ("symbolic", ("sartmd_sym.symbolic",)),

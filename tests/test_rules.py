@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from sartmd_sym import config as C
-from sartmd_sym import rules
+from sartmd_sym import columns, rules
 from sartmd_sym.constants import NO_LIMIT
 from sartmd_sym.generated import registry
 
@@ -107,6 +107,21 @@ def test_device_laws_float_and_column_are_the_same_numbers():
         C.with_overrides(cfg, {"absorber.gear_ratio": 0.0})
 
 
+def test_resource_ratios_closed_form_and_bit_identical_over_columns():
+    ok, b, mr, br, er = rules.resource_ratios(2.0, 3.0, 0.0, 10.0)
+    assert (ok, b, mr, br) == (True, 3.0, 0.2, 0.3) and er == pytest.approx(0.5, rel=1e-15)  # m_eq = m + b
+    assert rules.resource_ratios(2.0, 3.0, 1.0, 10.0)[4] == pytest.approx(0.08, rel=1e-14)  # (m)^2/(m+b)
+    assert rules.resource_ratios(2.0, None, None, 4.0) == (True, 0.0, 0.5, 0.0, 0.5)  # no inertance
+    assert rules.resource_ratios(2.0, -1.0, 0.0, 4.0)[0] is False  # a mass law below the device's mass
+    assert rules.resource_ratios(2.0, -1e-13, 0.0, 4.0)[:2] == (True, 0.0)  # rounding: clipped to 0
+    m, b, rho = np.array([2.0, 1.0, 5.0]), np.array([3.0, 0.5, -4.0]), 0.3
+    cols = columns.resource_values(m, b, rho, 10.0)
+    for i in range(2):
+        one = rules.resource_ratios(float(m[i]), float(b[i]), rho, 10.0)
+        assert cols[i].tolist() == [float(m[i]), *one[1:]]
+    assert np.isnan(cols[2]).all()
+
+
 def test_the_rules_are_written_once():
     """A source test: config, columns, simulate and batch call the rules; none re-writes them."""
     cols = (ROOT / "columns.py").read_text()
@@ -133,6 +148,9 @@ def test_the_rules_are_written_once():
     for name in ("first_command", "tuner_period", "actuator_limit", "performance_index"):
         assert f"rules.{name}(" in sim, name
     assert "rules.performance_index(" in batch and "summary_columns(" in batch
+    res = (ROOT / "resources.py").read_text()
+    assert "rules.resource_ratios(" in res and "rules.resource_ratios(" in cols
+    assert "(1.0 - rho)) ** 2" not in res + cols
 
 
 def test_one_did_you_mean():
