@@ -48,6 +48,7 @@ from sartmd_sym.config import Config, ConfigError, with_overrides
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import lanes, tuners
+from sartmd_sym.runtime.numba_cache import forget_compiled
 from sartmd_sym.runtime.simulate import (
     PI_KEYS,
     PI_STATS,
@@ -142,10 +143,10 @@ def _rows(model_id, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_nois
 
 
 def _recompile_kernels() -> None:
-    """Drop the Numba caches compiled from older sources and recompile."""
+    """Drop the kernels and Numba caches compiled from older sources (the next call compiles the
+    model it runs)."""
     core.recompile_stale()
-    _rows.recompile()
-    _rows_args.recompile()
+    forget_compiled(_rows, _rows_args)
     lanes.recompile()
 
 

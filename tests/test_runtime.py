@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import subprocess
 import sys
 import textwrap
@@ -442,25 +443,52 @@ def test_time_step_refused_for_a_stiff_design():
 
 
 def test_stale_numba_cache_is_recompiled_once(monkeypatch):
+    """A loop reporting another stamp than its sources' is recompiled once, and the run repeated
+    gives the same numbers (the recompile itself: the next test, in a process of its own)."""
     cfg = paper({"simulation.t_end": 0.2})
     plan = prepare(cfg)
-    original = core._loop_args.recompile
+    stamp = core.SOURCE_STAMP
     calls = []
 
-    def counting():
+    def recompiled():  # what a recompile achieves: code built from the current sources
         calls.append(1)
-        return original()
+        monkeypatch.setattr(core, "SOURCE_STAMP", stamp)
 
-    monkeypatch.setattr(core._loop_args, "recompile", counting)
+    monkeypatch.setattr(core, "recompile_stale", recompiled)
     before = run_plan(plan)
     assert calls == []  # the stamp matches: no recompilation
-    monkeypatch.setattr(core, "SOURCE_STAMP", core.SOURCE_STAMP + 1)  # as if a source changed
+    monkeypatch.setattr(core, "SOURCE_STAMP", stamp + 1)  # as if a source changed
     monkeypatch.setattr(core, "is_stale", lambda: False)  # caught by the loop's own report
     after = run_plan(plan)
-    assert len(calls) == 1
+    assert calls == [1]
     assert after.stats == before.stats
     for name in core.channel_names(plan.model):
         np.testing.assert_array_equal(after.history[name], before.history[name])
+
+
+def test_recompile_stale_forgets_the_compiled_code_and_the_next_call_sees_the_new_sources(tmp_path):
+    """`integrator.recompile_stale` drops every overload and cache entry of the loop's kernels
+    (`numba_cache.forget_compiled`), and the next call compiles from the current sources: shown
+    on ``compiled_stamp``, the stamp every compiled loop reports, in a fresh process with a cache
+    of its own (a real kernel's recompile costs a minute; the mechanism is the same)."""
+    code = textwrap.dedent("""
+        from sartmd_sym.runtime import integrator as core, lanes
+        real = core.SOURCE_STAMP
+        assert core.compiled_stamp() == real and not core.is_stale()
+        core.SOURCE_STAMP = real + 1  # a source changed: the cached code reports the old stamp
+        assert core.compiled_stamp() == real and core.is_stale()
+        core.recompile_stale()
+        for k in (core.tune, core._tune_args, core._loop, core._loop_args, core.compiled_stamp):
+            assert len(k.overloads) == 0, k
+        assert core.compiled_stamp() == real + 1 and not core.is_stale()  # compiled afresh
+        assert len(core._loop_args.overloads) == 0  # nothing else was compiled
+        lanes.recompile()
+        assert all(len(k.overloads) == 0 for k in (lanes._group, lanes._groups, lanes._groups_args))
+        print("ok")
+    """)
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
+    assert out.returncode == 0 and out.stdout.split()[-1] == "ok", out.stderr[-2000:]
 
 
 # --------------------------------------------------------------------------- 9. determinism

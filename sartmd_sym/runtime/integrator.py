@@ -68,6 +68,7 @@ from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import actuator, gauss, rk4, statistics, stft, tuners, unowned
 from sartmd_sym.runtime.gauss import _gauss_solve
+from sartmd_sym.runtime.numba_cache import forget_compiled
 from sartmd_sym.runtime.tuners import tune
 from sartmd_sym.runtime.unowned import keep_alive, view_unowned
 
@@ -703,15 +704,12 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
 
 
 def recompile_stale() -> None:
-    """Drop Numba caches compiled against older generated code, and recompile.
+    """Drop the compiled loop and its Numba caches built from older sources; the next run
+    compiles the one model it runs (`numba_cache.forget_compiled`).
 
     Numba invalidates a cached function only when its own source file changes, not when a callee
     does; every compiled loop therefore reports the ``SOURCE_STAMP`` it was built with, and a
     caller seeing a different stamp calls this.
     """
-    tune.recompile()
-    _tune_args.recompile()
-    _loop.recompile()
-    _loop_args.recompile()
-    compiled_stamp.recompile()
+    forget_compiled(tune, _tune_args, _loop, _loop_args, compiled_stamp)
 

@@ -49,6 +49,7 @@ from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import actuator, rk4, statistics, stft, tuners
+from sartmd_sym.runtime.numba_cache import forget_compiled
 from sartmd_sym.runtime.unowned import keep_alive, view_unowned
 
 
@@ -566,7 +567,6 @@ def vector_report(model_id: int, args: tuple) -> dict:
 
 
 def recompile() -> None:
-    """Drop the cached lane kernels (built from older sources, see integrator.recompile_stale)."""
-    _group.recompile()
-    _groups.recompile()
-    _groups_args.recompile()
+    """Drop the compiled lane kernels and their caches (built from older sources, see
+    integrator.recompile_stale); the next batch compiles the model it runs."""
+    forget_compiled(_group, _groups, _groups_args)

@@ -32,7 +32,7 @@ import tempfile
 from collections.abc import Callable, Iterable, MutableMapping
 from pathlib import Path
 
-__all__ = ["ensure_writable_cache", "package_cache_dirs", "is_writable_dir"]
+__all__ = ["ensure_writable_cache", "package_cache_dirs", "is_writable_dir", "forget_compiled"]
 
 ENV = "NUMBA_CACHE_DIR"
 
@@ -182,3 +182,19 @@ def _ensure(dirs, environ, probe, candidates) -> str | None:
     if env is os.environ and "numba.core.config" in sys.modules:  # Numba imported already
         sys.modules["numba.core.config"].reload_config()
     return chosen
+
+
+def forget_compiled(*dispatchers) -> None:
+    """Drop every compiled overload of each Numba dispatcher and its on-disk cache entries, so
+    that the next call compiles afresh, and compiles only the signature it needs.
+
+    ``Dispatcher.recompile`` without its compile step (it would rebuild every overload the process
+    holds, e.g. every model run so far, where the caller needs one): the overloads' finalizer,
+    ``_reset_overloads`` and ``_cache.flush``, as that method does (Numba's own names; the Numba
+    versions are pinned in pyproject.toml, ``tests/test_runtime.py`` checks the behaviour).
+    """
+    for d in dispatchers:
+        d._make_finalizer()()
+        d._reset_overloads()
+        d._cache.flush()
+
