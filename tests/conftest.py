@@ -9,7 +9,7 @@ import pytest
 #: them when the others are done; every other file keeps its place after them.
 LONGEST_FIRST = (
     "test_readme.py",
-    "test_extension_walk.py",
+    "test_extension_walks.py",
     "test_install.py",
     "test_notebooks.py",
     "test_device_matrix.py",

@@ -1,14 +1,28 @@
-"""The README's "Extending with a new device" walk, executed in a temporary copy of the repository.
+"""The README's extension walks, executed in ONE temporary copy of the repository: a new device
+("Extending with a new device") and a new excitation kind ("Extending with a new excitation").
 
-The device module and the configuration are read from the README's marked blocks, so the walk a
-user follows is the one tested. In the copy: write the module to ``derivations/devices/``, run
-``sartmd derive``, then simulate with every tuner, through the batch and the sweep, and analyse
-it linearly, each against a closed form:
+Each walk's module and configuration are read from the README's marked blocks, so the walk a user
+follows is the one tested, and each is written into the copy with no other edit. The copy is made
+once for every walk (one ``sartmd derive``, one cold Numba cache): each walk's refusal before the
+derive is run first, then the derive, then every walk's checks.
+
+The device walk: write the module to ``derivations/devices/``, run ``sartmd derive``, then
+simulate with every tuner, through the batch and the sweep, and analyse it linearly, each against
+a closed form:
 
 - a fixed stiffness k* gives exactly the classical TMD with k = k* (the same equations);
 - the ideal tuner under a harmonic force at f settles on the derived law's k_v = m (2π f)²;
 - the STFT tuner settles within its bin resolution of the same value;
 - the device's linear modes at frozen k_v equal the TMD's.
+
+The excitation walk: write the module to ``sartmd_sym/excitations/``, see a run refused until
+``sartmd derive``, derive, then simulate it (the library and ``sartmd simulate``), through the
+batch and the sweep, each against a closed form:
+
+- the force history is the square wave amplitude · sign(sin(2π t / period)) at every step;
+- the ideal tuner settles on the derived law k_v = m (2π / period)² of the vs_tmd (the kind's
+  known frequency is its fundamental);
+- the batch row of the configured period is the single run bit for bit, the sweep's rows the batch's.
 """
 
 from __future__ import annotations
@@ -61,12 +75,27 @@ def repository_copy(repo: Path, files: dict[str, str], timeout: float = 900):
 
 
 @pytest.fixture(scope="module")
-def walk(tmp_path_factory):
+def extended(tmp_path_factory):
+    """The repository copied once with every walk's files; each walk's run before the derive,
+    then one derive. Returns (repo, run, readme, derive result, {walk: result before derive})."""
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    repo = tmp_path_factory.mktemp("walk")
-    run = repository_copy(repo, {"derivations/devices/walk_vstmd.py": _block(readme, "walk device", "python"),
-                                 "walk.toml": _block(readme, "walk config", "toml")})
+    repo = tmp_path_factory.mktemp("walks")
+    files = {"derivations/devices/walk_vstmd.py": _block(readme, "walk device", "python"),
+             "walk.toml": _block(readme, "walk config", "toml"),
+             "sartmd_sym/excitations/walk_square.py": _block(readme, "walk excitation", "python"),
+             "walk_square.toml": _block(readme, "walk excitation config", "toml")}
+    run = repository_copy(repo, files, timeout=1800)
+    before = {"excitation": run("-m", "sartmd_sym.cli", "simulate", "walk_square.toml", check=False)}
     derive = run("-m", "sartmd_sym.cli", "derive", "--out", str(repo / "generated"))
+    return repo, run, readme, derive, before
+
+
+# --------------------------------------------------------------------------- a new device
+
+
+@pytest.fixture(scope="module")
+def walk(extended):
+    repo, run, readme, derive, _ = extended
     return repo, run, derive, readme
 
 
@@ -80,7 +109,7 @@ def test_derive_writes_the_new_device(walk):
     assert out.stdout.split()[-1] == "True" and str(repo) in out.stdout
 
 
-CHECKS = textwrap.dedent(r'''
+DEVICE_CHECKS = textwrap.dedent(r'''
     import json, math, sys
     import numpy as np
     import pandas as pd
@@ -120,7 +149,7 @@ CHECKS = textwrap.dedent(r'''
 @pytest.fixture(scope="module")
 def results(walk):
     repo, run, _, _ = walk
-    out = run("-c", CHECKS)
+    out = run("-c", DEVICE_CHECKS)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -164,3 +193,86 @@ def test_batch_and_sweep_run_the_device(results, walk):
     '''), encoding="utf-8")
     out = run("-m", "sartmd_sym.cli", "sweep", "sweep.toml", "--out", "sweep_out", check=False)
     assert out.returncode == 0, out.stderr
+
+
+# --------------------------------------------------------------------------- a new excitation kind
+
+
+@pytest.fixture(scope="module")
+def walk_excitation(extended):
+    repo, run, _, _, before = extended
+    return repo, run, before["excitation"]
+
+
+def test_a_kind_not_derived_yet_is_refused_in_one_line(walk_excitation):
+    _, _, before = walk_excitation
+    assert before.returncode == 2
+    assert before.stderr.startswith("error: excitation.kind:") and "sartmd derive" in before.stderr
+    assert "Traceback" not in before.stderr
+
+
+def test_derive_assigns_the_new_kind_a_code(walk_excitation):
+    repo, run, _ = walk_excitation
+    text = (repo / "generated" / "excitations.py").read_text()
+    assert "'walk_square'" in text and "_walk_square_value" in text
+    out = run("-c", "import sartmd_sym.generated.excitations as g, sartmd_sym.excitations as k; "
+                    "print(g.CODES['walk_square'] == k.KINDS.names().index('walk_square'))")
+    assert out.stdout.split()[-1] == "True"
+
+
+EXCITATION_CHECKS = textwrap.dedent(r'''
+    import json, math, sys
+    import numpy as np
+    import pandas as pd
+    from sartmd_sym.batch import simulate_batch
+    from sartmd_sym.config import load_config
+    from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
+
+    cfg = load_config("walk_square.toml")
+    ex = cfg.excitation
+    res = simulate(cfg)
+    t, P = res.history["t"], res.history["P"]
+    frac = t / ex.period - np.floor(t / ex.period)
+    away = (np.abs(frac - 0.5) > 1e-6) & (frac > 1e-6) & (frac < 1 - 1e-6)  # off the switching instants
+    out = {"force_err": float(np.max(np.abs(P[away] - np.where(frac[away] < 0.5, ex.amplitude, -ex.amplitude)))),
+           "n_away": int(away.sum()), "n": int(t.size),
+           "k_final": float(res.final_state[-1]),
+           "law": cfg.absorber.mass * (2 * math.pi / ex.period) ** 2}
+    table = simulate_batch(pd.DataFrame({"excitation.period": [0.03, 0.035]}), cfg)
+    out["batch_d_max"] = table["pi.d_max"].tolist()
+    out["single_d_max"] = performance_indices(res, simulate(uncontrolled(cfg), record=False))["d_max"]
+    json.dump(out, sys.stdout)
+''')
+
+
+@pytest.fixture(scope="module")
+def square_results(walk_excitation):
+    _, run, _ = walk_excitation
+    return json.loads(run("-c", EXCITATION_CHECKS).stdout.strip().splitlines()[-1])
+
+
+def test_the_force_is_the_square_wave(square_results):
+    assert square_results["n_away"] > 0.99 * square_results["n"]
+    assert square_results["force_err"] == 0.0
+
+
+def test_the_ideal_tuner_follows_the_fundamental(square_results):
+    assert square_results["k_final"] == pytest.approx(square_results["law"], rel=1e-3)
+
+
+def test_batch_sweep_and_cli_run_the_kind(walk_excitation, square_results):
+    assert square_results["batch_d_max"][1] == square_results["single_d_max"]  # the configured period, bit for bit
+    assert square_results["batch_d_max"][0] != square_results["batch_d_max"][1] and all(
+        math.isfinite(v) and v > 0 for v in square_results["batch_d_max"])
+    repo, run, _ = walk_excitation
+    (repo / "sweep_square.toml").write_text(textwrap.dedent('''
+        base = "walk_square.toml"
+        [axes]
+        "excitation.period" = [0.03, 0.035]
+    '''), encoding="utf-8")
+    run("-m", "sartmd_sym.cli", "sweep", "sweep_square.toml", "--out", "sweep_square_out")
+    out = run("-c", "import glob, json; from sartmd_sym.sweep import read_table; "
+                    "print(json.dumps(read_table(glob.glob('sweep_square_out/results.*')[0])['pi.d_max'].tolist()))")
+    assert json.loads(out.stdout.strip().splitlines()[-1]) == square_results["batch_d_max"]
+    cli = run("-m", "sartmd_sym.cli", "simulate", "walk_square.toml", "--json", "one.json")
+    assert cli.returncode == 0 and json.loads((repo / "one.json").read_text())
