@@ -1,5 +1,6 @@
 """The lane kernel (sartmd_sym.runtime.lanes): designs in SIMD lanes, bit-identical to the scalar
-kernel on a batch mixing tuners, peak modes, actuator limits and varied parameters."""
+kernel on a batch mixing tuners, peak modes, actuator limits and varied parameters, on SDOF hosts
+and shear frames, under a force or ground motion."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from sartmd_sym import batch
 from sartmd_sym.batch import simulate_batch
 from sartmd_sym.config import config_from_dict, paper_case_dict, with_overrides
 from sartmd_sym.runtime import lanes, statistics
+from sartmd_sym.runtime.simulate import prepare, run_plan
 from helpers import paper_config
 
 
@@ -163,15 +165,161 @@ def test_shared_stft_of_the_excitation_is_each_lane_s_own(base):
     assert got["tuner_updates"].min() > 0 and got["primary.x_max_cm"].nunique() == n
 
 
-def test_ground_motion_rows_take_the_scalar_kernel_and_equal_simulate(base):
-    """The lane step has no ground-motion input: base-excited rows are refused by `supports` and,
-    even with kernel="lanes", each row equals its own `simulate` run (ẍ_g on every mass,
-    absolute accelerations), bit for bit; the force-excited rows of the same designs differ."""
+def test_supports_one_kind_of_structure_and_excitation_input():
+    """Force and ground motion, SDOF hosts and frames all run in lanes, one of each per call."""
     cp = np.zeros(2, dtype=batch.core.CONTROL_DTYPE)
     e, rec, n_rec = np.zeros((2, 9)), np.zeros((2, 1)), np.zeros(2, np.int64)
-    cp["base"][1] = 1
-    assert not lanes.supports(cp, e, rec, n_rec, 0)
+    for name in ("base", "floors"):
+        both = cp.copy()
+        both[name] = 1
+        assert lanes.supports(both, e, rec, n_rec, 0)
+        both[name][1] = 0
+        assert not lanes.supports(both, e, rec, n_rec, 0)
+    floors = cp.copy()
+    floors["floors"] = 3
+    floors["host_floor"][1] = 1  # where the device, its reference and the force are: per lane
+    floors["force_floor"][0] = 2
+    assert lanes.supports(floors, e, rec, n_rec, 0)
 
+
+def _lanes_equal_simulate(cfgs):
+    """Run ``cfgs`` (one model, one excitation) as one lane-kernel call and check every lane
+    against its own single run (`run_plan`, what `simulate` runs) bit for bit: statistics (drifts
+    included), tuner updates and the actuator's budget. Returns the lanes' statistics."""
+    plans = [prepare(c) for c in cfgs]
+    pk = batch._pack(plans)
+    assert lanes.supports(pk.CP, pk.E, pk.REC, pk.n_rec, 0)
+    names = batch.core.stat_names(*pk.layout)
+    stats, info = lanes.run(int(pk.CP[0]["model"]), pk.X0, pk.P, pk.CP, pk.E, pk.REC, pk.n_rec, pk.n_win,
+                            pk.NOISE, pk.n_noise, len(names))
+    assert (info[:, 0] == batch.core.SOURCE_STAMP).all() and (info[:, 1] == -1).all()
+    for k, plan in enumerate(plans):
+        res = run_plan(plan, record=False)
+        assert list(res.stats) == list(names)
+        assert np.array_equal(stats[k], np.array(list(res.stats.values()))), k
+        assert info[k, 2] == res.tuner_updates
+        if res.actuator is not None:
+            budget = info[k, batch.core.INFO_BUDGET:]
+            assert np.array_equal(budget, np.array(list(res.actuator.values()))), k
+    return stats, names
+
+
+FRAME = {"kind": "shear_frame", "masses": [2000.0, 1500.0, 1000.0], "stiffnesses": [4.0e6, 3.0e6, 2.0e6],
+         "damping_ratios": [0.02, 0.03]}
+FRAME_SARTMD = {"kind": "sartmd", "mass": 10.0, "stiffness": 1e4, "damping_ratio": 0.1, "gear_ratio": 2.0,
+                "r1": 0.05, "beta_min": 0.5, "beta_max": 2.0, "reference": "host"}
+FRAME_STFT = {"kind": "stft", "signal": "primary_displacement", "sample_rate": 1000.0, "window": 128, "hop": 10,
+              "nfft": 256, "band": [0.5, 6.0], "interpolate": True, "off_tune": 0.1}
+FRAME_TUNERS = [FRAME_STFT, {"kind": "ideal", "sample_rate": 1000.0, "off_tune": 0.05}, {"kind": "fixed", "beta": 1.4},
+                dict(FRAME_STFT, signal="excitation")]
+
+
+def _frame_rows(excitation, absorber=FRAME_SARTMD, actuator=None, n=7, t_end=0.6, tuners=FRAME_TUNERS):
+    """``n`` configs of a 3-storey frame: the device on floor 3 or 2, tuners, peak modes, a force
+    limit on some rows and a power limit on one, the device's mass varied."""
+    actuator = actuator or {"time_constant": 0.02, "beta_rate_max": 5.0}
+    out = []
+    for k in range(n):
+        act = dict(actuator)
+        if k % 3 == 1:
+            act["force_max"] = 0.5
+        if k == 2:
+            act["power_max"] = 0.05
+        dev = dict(absorber, mass=absorber["mass"] * (1.0 + 0.05 * k))
+        if "floor" not in dev:
+            dev["floor"] = 3 - k % 2
+        out.append(config_from_dict({
+            "structure": FRAME, "absorber": dev, "tuner": tuners[k % len(tuners)], "actuator": act,
+            "excitation": excitation,
+            "simulation": {"t_end": t_end, "dt": 1e-3, "peaks": "interpolated" if k % 2 else "samples"}}))
+    return out
+
+
+FORCE_ON_FLOOR_1 = {"kind": "harmonic", "amplitude": 800.0, "frequency": 2.2, "floor": 1}
+
+
+@pytest.mark.parametrize("actuator", [{"time_constant": 0.02, "beta_rate_max": 5.0},
+                                      {"order": 2, "bandwidth": 100.0, "beta_rate_max": 5.0}],
+                         ids=["lag", "follower"])
+def test_frame_lanes_equal_simulate(actuator):
+    """A 3-storey frame, the force on floor 1, the device on floor 3 or 2, mixed tuners, limits and
+    peak modes, both actuator orders: every lane is its single run, bit for bit (drifts too)."""
+    stats, names = _lanes_equal_simulate(_frame_rows(FORCE_ON_FLOOR_1, actuator=actuator))
+    assert names[-6:] == ("drift1_max", "drift1_rms", "drift2_max", "drift2_rms", "drift3_max", "drift3_rms")
+    assert len({tuple(r) for r in stats}) == stats.shape[0]  # the rows differ
+    assert (stats[:, -6:] > 0).all()
+
+
+@pytest.mark.parametrize("reference", ["floor:1", "ground"])
+def test_frame_lanes_with_a_referenced_rack_equal_simulate(reference):
+    """The rack on floor 1 (a device model of three coordinates: the host and the reference
+    floors, the device's own gathered from the frame) and on the ground, under the force on
+    floor 1 and without actuator limits on most rows."""
+    dev = dict(FRAME_SARTMD, reference=reference, floor=3)
+    _lanes_equal_simulate(_frame_rows(FORCE_ON_FLOOR_1, absorber=dev, n=5))
+
+
+def test_ground_motion_frame_lanes_equal_simulate():
+    _lanes_equal_simulate(_frame_rows({"kind": "base_harmonic", "amplitude": 0.8, "frequency": 2.5}, n=6))
+    kt = {"kind": "kanai_tajimi", "omega_g": 15.6, "zeta_g": 0.6, "s0": 0.01, "seed": 3}
+    _lanes_equal_simulate(_frame_rows(kt, n=5, tuners=[FRAME_TUNERS[0], FRAME_TUNERS[2], FRAME_TUNERS[3]]))
+
+
+def _sdof_ground_rows(base, excitation, n=7):
+    tuners = [dict(paper_case_dict()["tuner"], off_tune=0.1), {"kind": "fixed", "beta": 0.45}]
+    if excitation["kind"] == "base_harmonic":
+        tuners.append({"kind": "ideal", "sample_rate": 1000.0, "off_tune": 0.05})
+    out = []
+    for k in range(n):
+        out.append(with_overrides(base, {
+            "excitation": excitation, "tuner": tuners[k % len(tuners)], "absorber.gear_ratio": 3.0 + 0.3 * k,
+            "simulation.peaks": "interpolated" if k % 2 else "samples",
+            "actuator.force_max": 2.0 if k % 3 == 1 else math.inf}))
+    return out
+
+
+@pytest.mark.parametrize("kind", ["base_harmonic", "kanai_tajimi", "base_record"])
+def test_ground_motion_lanes_equal_simulate(base, kind, tmp_path):
+    """Ground motion on the SDOF host: ẍ_g on the model's ground input, absolute accelerations of
+    the host in the statistics (the velocity's Hermite peak on the relative slope): every lane is
+    its single run, bit for bit."""
+    from sartmd_sym.experiments.buildings import write_synthetic_at2
+
+    excitation = {"base_harmonic": {"kind": "base_harmonic", "amplitude": 2.0, "frequency": 25.0},
+                  "kanai_tajimi": {"kind": "kanai_tajimi", "omega_g": 150.0, "zeta_g": 0.3, "s0": 0.01,
+                                   "seed": 4},
+                  "base_record": {"kind": "base_record",
+                                  "file": str(write_synthetic_at2(tmp_path / "r.AT2", 0.5, 7))}}[kind]
+    stats, names = _lanes_equal_simulate(_sdof_ground_rows(base, excitation))
+    assert len({tuple(r) for r in stats}) == stats.shape[0]
+
+
+def test_a_ground_motion_frame_batch_in_lanes_equals_the_scalar_kernel(monkeypatch):
+    """simulate_batch of frame rows under ground motion (host floor, tuner, limits varied per row):
+    one lane-kernel call for the design rows, the result table equal to the scalar kernel's."""
+    doc = {"structure": FRAME, "absorber": dict(FRAME_SARTMD, floor=3), "tuner": FRAME_TUNERS[0],
+           "actuator": {"time_constant": 0.02, "beta_rate_max": 5.0},
+           "excitation": {"kind": "base_harmonic", "amplitude": 0.8, "frequency": 2.5},
+           "simulation": {"t_end": 0.6, "dt": 1e-3}}
+    cfg = config_from_dict(doc)
+    n = 9
+    d = pd.DataFrame({"absorber.floor": [3 - k % 2 for k in range(n)],
+                      "absorber.mass": np.linspace(8.0, 12.0, n),
+                      "tuner": [FRAME_TUNERS[k % 3] for k in range(n)],
+                      "actuator.force_max": np.where(np.arange(n) % 4 == 1, 0.5, np.inf)})
+    calls = []
+    real = lanes.run
+    monkeypatch.setattr(lanes, "run", lambda *a: calls.append(a[1].shape[0]) or real(*a))
+    got = simulate_batch(d, cfg, kernel="lanes")
+    assert calls and max(calls) == n
+    monkeypatch.undo()
+    pd.testing.assert_frame_equal(got, simulate_batch(d, cfg, kernel="scalar"), check_exact=True)
+    assert got["pi.d_max"].nunique() == n and "drift1.max_cm" in got.columns
+
+
+def test_ground_motion_rows_in_lanes_equal_simulate(base):
+    """Base-excited rows run in lanes and each row equals its own `simulate` run (ẍ_g on every
+    mass, absolute accelerations), bit for bit; the force-excited rows of the same designs differ."""
     from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
 
     cfg = with_overrides(base, {"excitation": {"kind": "base_harmonic", "amplitude": 2.0, "frequency": 25.0}})

@@ -318,14 +318,21 @@ def _deriv_follower(model_id, t, z, force, cmd, p, cp, u, dz, ws):
 
 
 @njit(cache=True, inline="always")
-def _set_excitation(force, cp, u):
-    """The excitation's input: the ground's acceleration, or the force on the host (an SDOF
-    run; a frame applies its force on the floor, not through the device model)."""
+def excitation_input(cp):
+    """The model's input the excitation value drives, -1 if none: the ground's acceleration under
+    base motion, else the force on the host (an SDOF run; a frame applies its force on the floor,
+    not through the device model). The lane kernel sets the same input of every lane."""
     if cp.base > 0:
-        if cp.ground_input >= 0:
-            u[cp.ground_input] = force
-    elif cp.force_input >= 0 and cp.floors == 0:
-        u[cp.force_input] = force
+        return cp.ground_input
+    return cp.force_input if cp.floors == 0 else -1
+
+
+@njit(cache=True, inline="always")
+def _set_excitation(force, cp, u):
+    """The excitation's input (:func:`excitation_input`) set to the excitation value ``force``."""
+    i = excitation_input(cp)
+    if i >= 0:
+        u[i] = force
 
 
 @njit(cache=True, inline="always")
@@ -358,6 +365,16 @@ def _global_index(c, cp):
         return cp.ref_floor
     skip = (1 if cp.dev_host < c else 0) + (1 if 0 <= cp.dev_ref < c else 0)
     return cp.floors + c - skip
+
+
+@njit(cache=True, inline="always")
+def frame_workspace(dev_n):
+    """The work arrays of a frame run's right-hand side (:func:`_frame_rhs`,
+    :func:`_actuator_force`) for a device model of ``dev_n`` coordinates: M_d, F_d, the block's
+    scratch, its matrix; the device's state and accelerations."""
+    nd = max(dev_n, 1)
+    return (np.zeros((nd, nd)), np.zeros(nd), np.zeros(2 * nd), np.zeros((nd, nd)), np.zeros(2 * nd),
+            np.zeros(nd))
 
 
 @njit(cache=True)
@@ -544,9 +561,7 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
         z_own[n2 + 1] = 0.0  # the tunable starts at rest
     k_own = np.empty((5, m))
     u_own = np.zeros(max(cp.n_inputs, 1))
-    nd = max(cp.dev_n, 1)
-    w_own = (np.zeros((nd, nd)), np.zeros(nd), np.zeros(2 * nd), np.zeros((nd, nd)), np.zeros(2 * nd),
-             np.zeros(nd))  # M_d, F_d, the block's scratch, its matrix; the device's state, accelerations
+    w_own = frame_workspace(cp.dev_n)
     # the hot loop works on views that own nothing: the RK4 stages pass these arrays through
     # inlined helpers, and each owning copy would be a pair of atomic reference counts
     z = view_unowned(z_own)

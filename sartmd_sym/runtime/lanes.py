@@ -29,10 +29,19 @@ one difference: this kernel uses NumPy's error model, so a zero divisor gives in
 as a blow-up) where the scalar loop would raise ZeroDivisionError. A lane that blows up stops
 accumulating at the step its state became non-finite, as the scalar loop stops there.
 
+Ground motion and frames. Under base motion every lane's excitation value is the ground's
+acceleration ẍ_g, set on the model's ground input (``integrator.excitation_input``), and the
+statistics of the structure's coordinates take absolute accelerations (relative + ẍ_g) while the
+velocity's Hermite peak keeps the relative slope, as the single run's. A shear frame's stages are
+the single run's own right-hand side per lane (`_lanes_deriv`: lane l's column copied into
+contiguous scratch and ``integrator._deriv`` called on it, the frame's assembly and block solve
+``integrator._frame_rhs`` included), so a frame lane is bit-identical to the single run by
+construction; the RK4 arithmetic, the statistics (the storeys' drifts too) and the budget stay
+loops over the lanes.
+
 Scope: batch runs without histories, every row of a call with the same model, time step, number
-of steps and excitation, an external force on the SDOF host (`supports`); `batch` falls back to
-the scalar kernel otherwise: ground motion (the model's ``x_g_dot_dot`` input, absolute
-accelerations) and shear frames (``integrator._frame_rhs``) run one design per thread.
+of steps, excitation and number of storeys (`supports`); `batch` falls back to the scalar kernel
+otherwise.
 """
 
 from __future__ import annotations
@@ -76,16 +85,15 @@ GROUP = 4 * LANES
 def supports(CP: np.ndarray, E: np.ndarray, REC: np.ndarray, n_rec: np.ndarray, hist_rows: int) -> bool:
     """True when the lane kernel can run these packed rows (else use the scalar kernel): no
     histories, one model, one dt, one number of steps, one excitation (kind, parameters and
-    record), one actuator order (the second-order follower's rate is a state: one more row of
-    the extended state), a force on an SDOF host (the lanes have neither the ground's input nor
-    a frame)."""
+    record; so one of force or ground motion), one actuator order (the second-order follower's
+    rate is a state: one more row of the extended state), one number of storeys (a frame's
+    host, reference and force floors may differ per row)."""
     if hist_rows or CP.shape[0] == 0:
         return False
-    if (CP["floors"] != 0).any() or (CP["base"] != 0).any():
-        return False  # shear frames (integrator._frame_rhs) and ground motion: the scalar loop's
     first = CP[0]
     for name in ("model", "n", "n_inputs", "force_input", "has_tunable", "tunable_input",
-                 "tunable_rate_input", "tunable_accel_input", "n_steps", "exc", "order"):
+                 "tunable_rate_input", "tunable_accel_input", "n_steps", "exc", "order", "base",
+                 "ground_input", "n_struct", "floors", "dev_n"):
         if (CP[name] != first[name]).any():
             return False
     if (CP["dt"] != first["dt"]).any():
@@ -156,8 +164,13 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     has_tunable = c0.has_tunable > 0
     second = has_tunable and c0.order == 2  # the second-order follower: z = [x, s, ṡ]
     m = n2 + 2 if second else n2 + 1
-    ti, ri, ai, fi = c0.tunable_input, c0.tunable_rate_input, c0.tunable_accel_input, c0.force_input
+    ti, ri, ai = c0.tunable_input, c0.tunable_rate_input, c0.tunable_accel_input
+    ei = core.excitation_input(c0)
     n_in = max(c0.n_inputs, 1)
+    floors = c0.floors
+    frame = floors > 0  # each lane's stage the single run's right-hand side (`_lanes_deriv`)
+    base = c0.base > 0
+    n_struct = c0.n_struct
 
     # per-lane parameters of the actuator and the tuner
     tau = np.empty(L)
@@ -193,6 +206,10 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     SD = np.empty(L)  # the lanes' actuator rates in a stage
     SA = np.empty(L)  # and accelerations (the second-order follower)
     PT = np.ascontiguousarray(p.T)  # each lane's parameters as a row (the scalar calls take them)
+    ACC = np.empty((n, L))  # q̈ of the statistics: absolute for the structure's floors under base motion
+    REL = np.zeros((n, L))  # q̈ relative to the ground at the previous step (the velocity's slope)
+    # one lane's state, inputs, rate and the frame's work arrays (`_lanes_deriv`)
+    one_own = (np.empty(m), np.zeros(n_in), np.empty(m)) + core.frame_workspace(c0.dev_n)
     prev = np.zeros((n3, L))
     prev2 = np.zeros((n3, L))
     alive = np.ones(L, np.bool_)
@@ -207,13 +224,18 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     # the RK4 stages pass these through ``_stage`` (inlined): views that own nothing, so each
     # copy costs a null test, not a pair of atomic reference counts (``unowned.view_unowned``);
     # ``own`` holds the arrays until the end
-    own = (tau, rate, scale, fmax, pmax, cmd, limits, Z, K1, K2, K3, K4, ZT, U, FA, SD, SA, bw)
+    own = (tau, rate, scale, fmax, pmax, cmd, limits, Z, K1, K2, K3, K4, ZT, U, FA, SD, SA, bw, PT,
+           one_own)
     tau, rate, scale, fmax, pmax, cmd = (view_unowned(tau), view_unowned(rate), view_unowned(scale),
                                          view_unowned(fmax), view_unowned(pmax), view_unowned(cmd))
     limits, Z, ZT, U = view_unowned(limits), view_unowned(Z), view_unowned(ZT), view_unowned(U)
     K1, K2, K3, K4 = view_unowned(K1), view_unowned(K2), view_unowned(K3), view_unowned(K4)
     FA, SD, p = view_unowned(FA), view_unowned(SD), view_unowned(p)
-    SA, bw = view_unowned(SA), view_unowned(bw)
+    SA, bw, PT = view_unowned(SA), view_unowned(bw), view_unowned(PT)
+    one = (view_unowned(one_own[0]), view_unowned(one_own[1]), view_unowned(one_own[2]),
+           (view_unowned(one_own[3]), view_unowned(one_own[4]), view_unowned(one_own[5]),
+            view_unowned(one_own[6]), view_unowned(one_own[7]), view_unowned(one_own[8])))
+    lane_args = (cps, PT, alive, one)
 
     # the STFT tuners' sliding DFTs (lane by lane: their own window, band and length). The tables
     # cost O(angles x window) sines and cosines: built once per distinct (window, nfft, band) in
@@ -331,7 +353,11 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                     n_upd[l] += 1
 
         _stage(model_id, t, Z, f0, cmd, p, U, K1, tau, rate, scale, limits, any_limits, fmax, pmax,
-               FA, SD, SA, bw, second, n2, ti, ri, ai, fi, has_tunable)
+               FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable, frame, lane_args)
+        for c in range(n):
+            absolute = base and c < n_struct  # the ground's acceleration: the floor's absolute one
+            for l in range(L):
+                ACC[c, l] = K1[n + c, l] + f0 if absolute else K1[n + c, l]
         # statistics at t: every lane alive and one peak mode -> loops over the lanes that
         # vectorize (branch-free selects, the same comparisons as integrator._loop); else lane
         # by lane
@@ -353,7 +379,7 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                 need_q = 0  # lanes whose Hermite peak of q (of q̇) might exceed their running peak
                 need_v = 0
                 for l in range(L):
-                    r0, r1, r2 = Z[c, l], Z[n + c, l], K1[n + c, l]
+                    r0, r1, r2 = Z[c, l], Z[n + c, l], ACC[c, l]
                     s0, s1, s2 = stats[j, l], stats[j + 1, l], stats[j + 2, l]
                     s0 = statistics.peak(s0, abs(r0))
                     s1 = statistics.peak(s1, abs(r1))
@@ -364,8 +390,8 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                     if hermite:
                         bound = statistics.hermite_bound(prev[j, l], prev[j + 1, l] * dt, r0, r1 * dt)
                         need_q += 1 if bound > s0 else 0
-                        bound = statistics.hermite_bound(prev[j + 1, l], prev[j + 2, l] * dt, r1,
-                                                         r2 * dt)
+                        bound = statistics.hermite_bound(prev[j + 1, l], REL[c, l] * dt, r1,
+                                                         K1[n + c, l] * dt)
                         need_v += 1 if bound > s1 else 0
                     if parabola:
                         s2 = statistics.peak(s2, statistics.parabola_peak(prev2[j + 2, l], prev[j + 2, l], r2))
@@ -379,13 +405,20 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                         stats[j, l] = statistics.peak(stats[j, l], a)
                 if need_v > 0:
                     for l in range(L):
-                        a = statistics.hermite_peak(prev[j + 1, l], prev[j + 2, l] * dt, Z[n + c, l],
+                        a = statistics.hermite_peak(prev[j + 1, l], REL[c, l] * dt, Z[n + c, l],
                                                     K1[n + c, l] * dt)
                         stats[j + 1, l] = statistics.peak(stats[j + 1, l], a)
                 if peaks0:
                     for l in range(L):
                         prev2[j + 2, l] = prev[j + 2, l]
-                        prev[j, l], prev[j + 1, l], prev[j + 2, l] = Z[c, l], Z[n + c, l], K1[n + c, l]
+                        prev[j, l], prev[j + 1, l], prev[j + 2, l] = Z[c, l], Z[n + c, l], ACC[c, l]
+                        REL[c, l] = K1[n + c, l]
+            for c in range(floors):  # inter-storey drifts x_i − x_(i−1), floor 0 the ground
+                j = 2 * n3 + 2 * c
+                for l in range(L):
+                    d = abs(Z[c, l] - (Z[c - 1, l] if c > 0 else 0.0))
+                    stats[j, l] = statistics.peak(stats[j, l], d)
+                    stats[j + 1, l] = statistics.squares(stats[j + 1, l], d)
         if not fast:  # lane by lane: a lane whose state is no longer finite stops here
             for l in range(L):
                 if not alive[l]:
@@ -398,9 +431,14 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                     info[4, l] = core.INFO_STATE
                     continue
                 peaks = cps[l].peaks > 0
+                for c in range(floors):  # inter-storey drifts
+                    d = abs(Z[c, l] - (Z[c - 1, l] if c > 0 else 0.0))
+                    j = 2 * n3 + 2 * c
+                    stats[j, l] = statistics.peak(stats[j, l], d)
+                    stats[j + 1, l] = statistics.squares(stats[j + 1, l], d)
                 for c in range(n):
                     for k in range(3):
-                        r = Z[c, l] if k == 0 else (Z[n + c, l] if k == 1 else K1[n + c, l])
+                        r = Z[c, l] if k == 0 else (Z[n + c, l] if k == 1 else ACC[c, l])
                         j = 3 * c + k
                         stats[j, l] = statistics.peak(stats[j, l], abs(r))
                         stats[n3 + j, l] = statistics.squares(stats[n3 + j, l], r)
@@ -409,20 +447,24 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                         a = statistics.hermite_peak(prev[j, l], prev[j + 1, l] * dt, Z[c, l],
                                                     Z[n + c, l] * dt)
                         stats[j, l] = statistics.peak(stats[j, l], a)
-                        a = statistics.hermite_peak(prev[j + 1, l], prev[j + 2, l] * dt, Z[n + c, l],
+                        a = statistics.hermite_peak(prev[j + 1, l], REL[c, l] * dt, Z[n + c, l],
                                                     K1[n + c, l] * dt)
                         stats[j + 1, l] = statistics.peak(stats[j + 1, l], a)
                         if step >= 2:
-                            a = statistics.parabola_peak(prev2[j + 2, l], prev[j + 2, l], K1[n + c, l])
+                            a = statistics.parabola_peak(prev2[j + 2, l], prev[j + 2, l], ACC[c, l])
                             stats[j + 2, l] = statistics.peak(stats[j + 2, l], a)
                 if peaks:
                     for c in range(n):
                         j = 3 * c
                         prev2[j + 2, l] = prev[j + 2, l]
-                        prev[j, l], prev[j + 1, l], prev[j + 2, l] = Z[c, l], Z[n + c, l], K1[n + c, l]
+                        prev[j, l], prev[j + 1, l], prev[j + 2, l] = Z[c, l], Z[n + c, l], ACC[c, l]
+                        REL[c, l] = K1[n + c, l]
         if has_tunable and step < n_steps:  # U holds the inputs at (t, z) from the k1 stage
             # the actuator's budget of the live lanes, every lane at once (selects)
-            dispatch.actuator_force_lanes(model_id, t, Z, U, p, FA)
+            if frame:
+                _lanes_actuator_force(model_id, t, Z, U, PT, cps, K1, alive, one, FA)
+            else:
+                dispatch.actuator_force_lanes(model_id, t, Z, U, p, FA)
             b = core.INFO_BUDGET
             for l in range(L):
                 live = alive[l]
@@ -454,17 +496,17 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
             for l in range(L):
                 ZT[j, l] = rk4.stage_state(Z[j, l], h2, K1[j, l])
         _stage(model_id, t + h2, ZT, fh, cmd, p, U, K2, tau, rate, scale, limits, any_limits, fmax,
-               pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, fi, has_tunable)
+               pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable, frame, lane_args)
         for j in range(m):
             for l in range(L):
                 ZT[j, l] = rk4.stage_state(Z[j, l], h2, K2[j, l])
         _stage(model_id, t + h2, ZT, fh, cmd, p, U, K3, tau, rate, scale, limits, any_limits, fmax,
-               pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, fi, has_tunable)
+               pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable, frame, lane_args)
         for j in range(m):
             for l in range(L):
                 ZT[j, l] = rk4.stage_state(Z[j, l], dt, K3[j, l])
         _stage(model_id, t + dt, ZT, f1, cmd, p, U, K4, tau, rate, scale, limits, any_limits, fmax,
-               pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, fi, has_tunable)
+               pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable, frame, lane_args)
         f0 = f1
         for j in range(m):
             for l in range(L):
@@ -483,12 +525,20 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits, fmax, pmax,
-           FA, SD, SA, bw, second, n2, ti, ri, ai, fi, has_tunable):  # pragma: no cover - compiled
+           FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable, frame,
+           lane_args):  # pragma: no cover - compiled
     """dz/dt of every lane (``integrator._deriv``): the actuator's rate and the model's inputs,
     then the generated right-hand side on each lane's column — the loop LLVM vectorizes. With
     ``second`` the actuator is the second-order follower (``integrator._deriv_follower``, the
-    same operations in the same order): its rate ṡ is row n2 + 1 of Z, its acceleration ``SA``."""
+    same operations in the same order): its rate ṡ is row n2 + 1 of Z, its acceleration ``SA``.
+    ``ei`` is the excitation's input (``integrator.excitation_input``). A ``frame`` run takes the
+    single run's right-hand side lane by lane instead (`_lanes_deriv`; ``lane_args`` = the control
+    records, the parameters as rows, the live lanes, one lane's scratch)."""
     L = Z.shape[1]
+    if frame:
+        cps, PT, alive, one = lane_args
+        _lanes_deriv(model_id, t, Z, force, cmd, PT, cps, U, K, alive, one)
+        return
     if second:
         for l in range(L):
             v = Z[n2 + 1, l]
@@ -533,15 +583,61 @@ def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_li
     else:
         for l in range(L):
             SD[l] = 0.0
-    if fi >= 0:
+    if ei >= 0:
         for l in range(L):
-            U[fi, l] = force
+            U[ei, l] = force
     dispatch.rhs_lanes(model_id, t, Z, U, p, K)  # the generated lane loop (vectorized)
     for l in range(L):
         K[n2, l] = SD[l]
     if second:
         for l in range(L):
             K[n2 + 1, l] = SA[l]
+
+
+@njit(cache=True, inline="always")
+def _gather(A, l, out):  # pragma: no cover - compiled
+    """Column ``l`` of ``A`` into the contiguous ``out``."""
+    for j in range(A.shape[0]):
+        out[j] = A[j, l]
+
+
+@njit(cache=True, error_model="numpy")
+def _lanes_deriv(model_id, t, Z, force, cmd, PT, cps, U, K, alive, one):  # pragma: no cover
+    """dz/dt of every live lane by the single run's own right-hand side: lane l's state and
+    inputs gathered into the contiguous scratch ``one`` = (z, u, dz, frame work arrays),
+    ``integrator._deriv`` (actuator, limits, the frame's assembly and block solve) called on
+    them, its rate and inputs written back to column l of ``K`` and ``U``. A blown-up lane is
+    skipped (its statistics stopped at that step, as the single run stops). Not inlined: one
+    copy of the single run's right-hand side, not four."""
+    model_id = literally(model_id)
+    z, u, dz, ws = one
+    for l in range(Z.shape[1]):
+        if not alive[l]:
+            continue
+        _gather(Z, l, z)
+        _gather(U, l, u)
+        core._deriv(model_id, t, z, force, cmd[l], PT[l], cps[l], u, dz, ws)
+        for j in range(Z.shape[0]):
+            K[j, l] = dz[j]
+        for j in range(U.shape[0]):
+            U[j, l] = u[j]
+
+
+@njit(cache=True, error_model="numpy")
+def _lanes_actuator_force(model_id, t, Z, U, PT, cps, K, alive, one, FA):  # pragma: no cover
+    """The load on every live lane's tunable input (N) by the single run's
+    ``integrator._actuator_force`` at lane l's state, inputs and rate ``K`` (a frame's, at the
+    frame's accelerations); 0 for a blown-up lane."""
+    model_id = literally(model_id)
+    z, u, dz, ws = one
+    for l in range(Z.shape[1]):
+        FA[l] = 0.0
+        if not alive[l]:
+            continue
+        _gather(Z, l, z)
+        _gather(U, l, u)
+        _gather(K, l, dz)
+        FA[l] = core._actuator_force(model_id, t, z, u, PT[l], cps[l], dz, ws)
 
 
 # --------------------------------------------------------------------------- vectorization report
@@ -567,6 +663,8 @@ def vector_report(model_id: int, args: tuple) -> dict:
 
 def recompile() -> None:
     """Drop the cached lane kernels (built from older sources, see integrator.recompile_stale)."""
+    _lanes_deriv.recompile()
+    _lanes_actuator_force.recompile()
     _group.recompile()
     _groups.recompile()
     _groups_args.recompile()
