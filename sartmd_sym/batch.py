@@ -14,11 +14,12 @@ kernel, and gives the performance indices; the result table is built column-wise
 
 Shear frames (``[structure] kind = "shear_frame"``): every row is prepared through the scalar path
 (``with_overrides`` and ``prepare``, about 1.4 ms a row for a 5-storey frame: the column-wise
-preparation does not assemble frames) and runs in the scalar kernel (the lane kernel has no frame
-and no ground input, `lanes.supports`); rows may differ in the structure (``structure.masses``
-...) but not in its number of storeys, which sets the `floor_columns`. The uncontrolled reference
-is one per distinct (structure, excitation, simulation), whatever the host floor, and a row's PIs
-divide its host floor by the same floor of that reference.
+preparation does not assemble frames) and runs in the kernel ``kernel`` picks, the lane kernel
+included (its frame lanes take the single run's right-hand side, `lanes.supports`); rows may
+differ in the structure (``structure.masses`` ...) but not in its number of storeys, which sets
+the `floor_columns`. The uncontrolled reference is one per distinct (structure, excitation,
+simulation), whatever the host floor, and a row's PIs divide its host floor by the same floor of
+that reference.
 
 A row's numbers depend only on its own configuration (the tuner's random draws come from the
 row's ``tuner.seed``), so running a row alone, in another chunk, on another worker or through

@@ -741,9 +741,9 @@ def frame_batch():
 
 def test_batch_of_frames_equals_simulate_row_by_row(frame_batch):
     """Bit-identical: a frame row is prepared as ``simulate`` prepares it (``with_overrides``,
-    ``prepare``) and run by the same compiled ``integrator._loop`` (the lane kernel refuses frames
-    and ground motion, so ``kernel="lanes"`` runs them there too); the columns are the same
-    operations on the same statistics."""
+    ``prepare``) and run by the same compiled ``integrator._loop``, or with ``kernel="lanes"`` in
+    lanes whose stages call that loop's right-hand side (rows of different storey masses in one
+    call); the columns are the same operations on the same statistics."""
     from sartmd_sym.batch import result_columns, simulate_batch
     from sartmd_sym.config import with_overrides
 
@@ -778,8 +778,8 @@ def test_batch_rows_of_another_storey_count_are_refused(frame_batch):
 
 
 def test_ground_motion_on_an_sdof_host_batches_as_simulate():
-    """The lane kernel has no ground input: ground motion on the SDOF host runs in the scalar
-    loop whatever the kernel asked (it ran the ground acceleration as a force before)."""
+    """Ground motion on the SDOF host, in lanes (``kernel="lanes"``): ẍ_g on the model's ground
+    input, each row equal to its own `simulate` run."""
     import pandas as pd
 
     from sartmd_sym.batch import simulate_batch
