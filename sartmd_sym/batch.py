@@ -14,8 +14,8 @@ kernel, and gives the performance indices; the result table is built column-wise
 
 Shear frames (``[structure] kind = "shear_frame"``): every row is prepared through the scalar path
 (``with_overrides`` and ``prepare``, about 1.4 ms a row for a 5-storey frame: the column-wise
-preparation does not assemble frames) and runs in the kernel ``kernel`` picks, the lane kernel
-included (its frame lanes take the single run's right-hand side, `lanes.supports`); rows may
+preparation does not assemble frames) and runs in the scalar kernel, or with ``kernel="lanes"``
+in lanes whose stages are the single run's right-hand side lane by lane (`lanes.supports`); rows may
 differ in the structure (``structure.masses`` ...) but not in its number of storeys, which sets
 the `floor_columns`. The uncontrolled reference is one per distinct (structure, excitation,
 simulation), whatever the host floor, and a row's PIs divide its host floor by the same floor of
@@ -228,6 +228,8 @@ def _use_lanes(pk: _Packed) -> bool:
         return False
     if pk.kernel == "auto" and pk.X0.shape[0] < lane_min_rows():
         return False
+    if pk.kernel == "auto" and pk.floors:
+        return False  # a frame lane's stage is the single run's own: no faster in lanes (measured)
     return lanes.supports(pk.CP, pk.E, pk.REC, pk.n_rec, 0)
 
 
@@ -392,8 +394,9 @@ def simulate_batch(designs: pd.DataFrame, base: Config, *, progress: bool | None
         ``"lanes"``: the lane kernel (`runtime.lanes`, designs in SIMD lanes) wherever it can run
         a kernel call's rows (one model, dt, number of steps and excitation), the scalar kernel
         otherwise; ``"scalar"``: one design per thread (``integrator._loop``); ``"auto"``
-        (default): the lane kernel for calls of at least `lane_min_rows` rows. The results are
-        bit-identical either way.
+        (default): the lane kernel for calls of at least `lane_min_rows` rows but shear frames
+        (their lanes run the single run's right-hand side lane by lane: no faster). The results
+        are bit-identical either way.
 
     Returns
     -------
