@@ -497,22 +497,24 @@ def tune_at(model_id, f_hz, p, cp):
     return for_model(_tune_args, model_id, args)(model_id, args)
 
 
-def for_model(kernel, model_id, args):
-    """The entry point of ``kernel(model_id, args)`` compiled for the id as a literal and these
-    argument types: loaded from the cache, or compiled, the first time a model runs, so a process
-    compiles only the models it runs. (Calling a ``literally`` kernel from Python would re-type it
-    on every call.)
+def for_model(kernel, model_id, args, *flags):
+    """The entry point of ``kernel(model_id, *flags, args)`` compiled for the id (and each flag)
+    as a literal and these argument types: loaded from the cache, or compiled, the first time a
+    model runs, so a process compiles only the models it runs. (Calling a ``literally`` kernel
+    from Python would re-type it on every call.)
 
     Parameters
     ----------
-    kernel : numba dispatcher   a kernel ``kernel(model_id, args)`` that asks for
-                                ``literally(model_id)``
+    kernel : numba dispatcher   a kernel ``kernel(model_id, *flags, args)`` that asks for
+                                ``literally`` of the id and of each flag
     model_id : int              generated.MODEL_IDS of a runnable model
     args : tuple                the kernel's arguments (their types select the overload)
+    flags : int                 compile-time switches of the kernel (``lanes``: a frame run), each
+                                its own compiled variant
     """
     if not (0 <= model_id < len(dispatch.RUNNABLE) and dispatch.RUNNABLE[model_id]):
         raise ValueError(f"model id {model_id} is not a runnable model (no host coordinate)")
-    sig = (types.literal(model_id), numba.typeof(args))
+    sig = (types.literal(model_id), *(types.literal(int(f)) for f in flags), numba.typeof(args))
     compiled = kernel.overloads.get(sig)
     return compiled.entry_point if compiled is not None else kernel.compile(sig)
 

@@ -51,7 +51,9 @@ import re
 
 import numba
 import numpy as np
-from numba import literally, njit
+from numba import literally, njit, types
+from numba.core.errors import TypingError
+from numba.extending import overload
 
 from sartmd_sym.constants import NO_LIMIT
 from sartmd_sym.generated import dispatch
@@ -122,38 +124,42 @@ def run(model_id: int, X0, P, CP, E, REC, n_rec, n_win, NOISE, n_noise, n_stats:
     args = (lanes(X0), lanes(P), cps, np.ascontiguousarray(E[0]),
             np.ascontiguousarray(REC[0, :n_rec[0]]), np.ascontiguousarray(n_win[take]),
             noise, np.ascontiguousarray(n_noise[take]), stats, info)
-    core.for_model(_groups_args, model_id, args)(model_id, args)
+    frame = int(CP[0]["floors"] > 0)  # `supports`: one number of storeys in the call
+    core.for_model(_groups_args, model_id, args, frame)(model_id, frame, args)
     out_stats = stats.transpose(0, 2, 1).reshape(padded, n_stats)[:rows]
     out_info = info.transpose(0, 2, 1).reshape(padded, core.N_INFO)[:rows]
     return np.ascontiguousarray(out_stats), np.ascontiguousarray(out_info)
 
 
 @njit(cache=True, nogil=True)
-def _groups_args(model_id, args):  # pragma: no cover - compiled
+def _groups_args(model_id, frame, args):  # pragma: no cover - compiled
     model_id = literally(model_id)
+    frame = literally(frame)
     X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO = args
-    _groups(model_id, X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO)
+    _groups(model_id, frame, X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO)
 
 
 @njit(parallel=True, cache=True, nogil=True)
-def _groups(model_id, X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO):  # pragma: no cover
+def _groups(model_id, frame, X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO):  # pragma: no cover
     """The lane groups in parallel (arrays passed one by one: see batch._rows)."""
     model_id = literally(model_id)
+    frame = literally(frame)
     G = X0.shape[2]
     for g in numba.prange(X0.shape[0]):
-        _group(model_id, X0[g], P[g], CP[g * G:(g + 1) * G], e, rec,
+        _group(model_id, frame, X0[g], P[g], CP[g * G:(g + 1) * G], e, rec,
                n_win[g * G:(g + 1) * G],
                NOISE[g * G:(g + 1) * G], n_noise[g * G:(g + 1) * G], STATS[g],
                INFO[g])
 
 
 @njit(cache=True, error_model="numpy")
-def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  # pragma: no cover
+def _group(model_id, frame, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  # pragma: no cover
     """``integrator._loop`` for the ``GROUP`` designs of one group, lane ``l`` in column ``l`` of
     ``x0`` (2n, L), ``p`` (n_p, L), ``stats`` (6n, L), ``info`` (N_INFO, L); ``cps`` their control
     records, ``n_win`` their STFT window lengths (the window itself is applied in the frequency
     domain), ``noises`` their padded off-tuning draws (``n_noise`` each)."""
     model_id = literally(model_id)
+    frame = literally(frame)  # 1: a shear frame's lanes (`_derivs`); a compile-time switch
     L = x0.shape[1]  # GROUP, as a run-time trip count: LLVM's loop vectorizer takes the lane loops
     c0 = cps[0]
     n = c0.n
@@ -169,7 +175,6 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     ei = core.excitation_input(c0)
     n_in = max(c0.n_inputs, 1)
     floors = c0.floors
-    frame = floors > 0  # each lane's stage the single run's right-hand side (`_lanes_deriv`)
     base = c0.base > 0
     n_struct = c0.n_struct
 
@@ -353,8 +358,9 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                     f_p, cmd[l] = tuners.retune(model_id, f, noises[l, :n_noise[l]], n_upd[l], PT[l], cp)
                     n_upd[l] += 1
 
-        _stage(model_id, t, Z, f0, cmd, p, U, K1, tau, rate, scale, limits, any_limits, fmax, pmax,
-               FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable, frame, lane_args)
+        _derivs(frame, model_id, t, Z, f0, cmd, p, U, K1, tau, rate, scale, limits,
+                any_limits, fmax, pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable,
+                lane_args)
         for c in range(n):
             absolute = base and c < n_struct  # the ground's acceleration: the floor's absolute one
             for l in range(L):
@@ -462,10 +468,7 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                         REL[c, l] = K1[n + c, l]
         if has_tunable and step < n_steps:  # U holds the inputs at (t, z) from the k1 stage
             # the actuator's budget of the live lanes, every lane at once (selects)
-            if frame:
-                _lanes_actuator_force(model_id, t, Z, U, PT, cps, K1, alive, one, FA)
-            else:
-                dispatch.actuator_force_lanes(model_id, t, Z, U, p, FA)
+            _actuator_forces(frame, model_id, t, Z, U, p, K1, lane_args, FA)
             b = core.INFO_BUDGET
             for l in range(L):
                 live = alive[l]
@@ -496,18 +499,21 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
         for j in range(m):
             for l in range(L):
                 ZT[j, l] = rk4.stage_state(Z[j, l], h2, K1[j, l])
-        _stage(model_id, t + h2, ZT, fh, cmd, p, U, K2, tau, rate, scale, limits, any_limits, fmax,
-               pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable, frame, lane_args)
+        _derivs(frame, model_id, t + h2, ZT, fh, cmd, p, U, K2, tau, rate, scale, limits,
+                any_limits, fmax, pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable,
+                lane_args)
         for j in range(m):
             for l in range(L):
                 ZT[j, l] = rk4.stage_state(Z[j, l], h2, K2[j, l])
-        _stage(model_id, t + h2, ZT, fh, cmd, p, U, K3, tau, rate, scale, limits, any_limits, fmax,
-               pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable, frame, lane_args)
+        _derivs(frame, model_id, t + h2, ZT, fh, cmd, p, U, K3, tau, rate, scale, limits,
+                any_limits, fmax, pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable,
+                lane_args)
         for j in range(m):
             for l in range(L):
                 ZT[j, l] = rk4.stage_state(Z[j, l], dt, K3[j, l])
-        _stage(model_id, t + dt, ZT, f1, cmd, p, U, K4, tau, rate, scale, limits, any_limits, fmax,
-               pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable, frame, lane_args)
+        _derivs(frame, model_id, t + dt, ZT, f1, cmd, p, U, K4, tau, rate, scale, limits,
+                any_limits, fmax, pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable,
+                lane_args)
         f0 = f1
         for j in range(m):
             for l in range(L):
@@ -526,20 +532,13 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits, fmax, pmax,
-           FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable, frame,
-           lane_args):  # pragma: no cover - compiled
+           FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable):  # pragma: no cover - compiled
     """dz/dt of every lane (``integrator._deriv``): the actuator's rate and the model's inputs,
     then the generated right-hand side on each lane's column — the loop LLVM vectorizes. With
     ``second`` the actuator is the second-order follower (``integrator._deriv_follower``, the
     same operations in the same order): its rate ṡ is row n2 + 1 of Z, its acceleration ``SA``.
-    ``ei`` is the excitation's input (``integrator.excitation_input``). A ``frame`` run takes the
-    single run's right-hand side lane by lane instead (`_lanes_deriv`; ``lane_args`` = the control
-    records, the parameters as rows, the live lanes, one lane's scratch)."""
+    ``ei`` is the excitation's input (``integrator.excitation_input``)."""
     L = Z.shape[1]
-    if frame:
-        cps, PT, alive, one = lane_args
-        _lanes_deriv(model_id, t, Z, force, cmd, PT, cps, U, K, alive, one)
-        return
     if second:
         for l in range(L):
             v = Z[n2 + 1, l]
@@ -593,6 +592,61 @@ def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_li
     if second:
         for l in range(L):
             K[n2 + 1, l] = SA[l]
+
+
+def _derivs(frame, model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits, fmax,
+            pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable, lane_args):
+    """dz/dt of every lane: `_stage` (the generated right-hand side over the lanes), or with
+    ``frame`` = 1 the single run's right-hand side lane by lane (`_lanes_deriv`; ``lane_args`` =
+    the control records, the parameters as rows, the live lanes, one lane's scratch). ``frame``
+    is a literal: the kernel compiles one of the two (compiled code only: see `_derivs_pick`)."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(_derivs, inline="always", prefer_literal=True)
+def _derivs_pick(frame, model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits,
+                 fmax, pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable, lane_args):
+    """The typing-time choice of `_derivs` by the literal ``frame``, so a kernel without a frame
+    never compiles the frame path (nor a frame kernel the lane loop it does not run)."""
+    if not isinstance(frame, types.IntegerLiteral):
+        raise TypingError("lanes._derivs: frame must be a literal")
+    if frame.literal_value:
+        def frame_lanes(frame, model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits,
+                        any_limits, fmax, pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei,
+                        has_tunable, lane_args):  # pragma: no cover - compiled
+            cps, PT, alive, one = lane_args
+            _lanes_deriv(model_id, t, Z, force, cmd, PT, cps, U, K, alive, one)
+        return frame_lanes
+
+    def lanes(frame, model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits,
+              fmax, pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable,
+              lane_args):  # pragma: no cover - compiled
+        _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits, fmax, pmax,
+               FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable)
+    return lanes
+
+
+def _actuator_forces(frame, model_id, t, Z, U, p, K, lane_args, FA):
+    """The load on every lane's tunable input into ``FA`` (N): the generated lane loop, or with
+    ``frame`` = 1 the single run's ``integrator._actuator_force`` lane by lane
+    (`_lanes_actuator_force`, at the frame's accelerations ``K``); ``frame`` a literal, as in
+    `_derivs`."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(_actuator_forces, inline="always", prefer_literal=True)
+def _actuator_forces_pick(frame, model_id, t, Z, U, p, K, lane_args, FA):
+    if not isinstance(frame, types.IntegerLiteral):
+        raise TypingError("lanes._actuator_forces: frame must be a literal")
+    if frame.literal_value:
+        def frame_lanes(frame, model_id, t, Z, U, p, K, lane_args, FA):  # pragma: no cover
+            cps, PT, alive, one = lane_args
+            _lanes_actuator_force(model_id, t, Z, U, PT, cps, K, alive, one, FA)
+        return frame_lanes
+
+    def lanes(frame, model_id, t, Z, U, p, K, lane_args, FA):  # pragma: no cover - compiled
+        dispatch.actuator_force_lanes(model_id, t, Z, U, p, FA)
+    return lanes
 
 
 @njit(cache=True, inline="always")
@@ -652,7 +706,7 @@ def vector_report(model_id: int, args: tuple) -> dict:
     types: counts by kind and register width (zmm 512, ymm 256, xmm 128 bit), from Numba's
     ``inspect_asm`` of ``_group`` (compiled afresh: Numba cannot inspect cached code)."""
     fresh = njit(error_model="numpy")(_group.py_func)
-    sig = (numba.types.literal(model_id),) + tuple(numba.typeof(a) for a in args)
+    sig = (numba.types.literal(model_id), numba.types.literal(0)) + tuple(numba.typeof(a) for a in args)
     fresh.compile(sig)
     asm = fresh.inspect_asm(sig)
     counts: dict[str, int] = {}
