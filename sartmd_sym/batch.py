@@ -59,6 +59,7 @@ from sartmd_sym.runtime.simulate import (
     blowup_message,
     prepare,
     reference_host,
+    statistic_keys,
     summary_columns,
     summary_keys,
     uncontrolled,
@@ -274,18 +275,21 @@ def _reference_config(key: tuple, cfg: Config) -> Config:
     return uncontrolled(dataclasses.replace(cfg, primary=key[0]))
 
 
-def floor_columns(floors: int) -> list[tuple[str, str]]:
-    """The per-floor result columns of a batch of ``floors``-storey frame runs and the statistic
-    each reads (SI; the columns in cm, cm/s²): floor i's peak displacement relative to the
-    ground and peak absolute acceleration (``Result.floor_summary``'s ``x_max_cm``,
-    ``a_max_cm_s2``), and storey i's peak drift x_i − x_(i−1) (its drifts' ``max_cm``)."""
-    return [col for i in range(1, floors + 1)
-            for col in ((f"floor{i}.x_max_cm", f"x{i}_max"), (f"floor{i}.a_max_cm_s2", f"x{i}_ddot_max"),
-                        (f"drift{i}.max_cm", f"drift{i}_max"))]
-
-
-#: cm from m (and cm/s² from m/s²) of `floor_columns`: the factor of a length in ``SUMMARY_UNITS``
-FLOOR_FACTOR = SUMMARY_UNITS["m"][1]
+def floor_columns(floors: int) -> list[tuple[str, str, float]]:
+    """The per-floor result columns of a batch of ``floors``-storey frame runs, the statistic
+    each reads (SI) and its factor to the column's unit: every declared statistic
+    (``statistics.STATISTICS``, `statistic_keys`) of floor i's displacement relative to the
+    ground and of its absolute acceleration (``Result.floor_summary``'s ``x_max_cm``, ...,
+    ``a_max_cm_s2``, ...), and of storey i's drift x_i − x_(i−1) (its drifts' ``max_cm``, ...)."""
+    factor = SUMMARY_UNITS["m"][1]  # cm from m (and cm/s² from m/s²)
+    out = []
+    for i in range(1, floors + 1):
+        for short, kind, unit_name, prefix in (("x", "", "cm", f"floor{i}."), ("a", "_ddot", "cm_s2", f"floor{i}."),
+                                               ("", "", "cm", f"drift{i}.")):
+            quantity = f"x{i}{kind}" if short else f"drift{i}"
+            out += [(prefix + key, f"{quantity}_{stat}", fac)
+                    for stat, key, fac in statistic_keys(short, unit_name, factor)]
+    return out
 
 
 def result_columns(base: Config | None = None) -> list[str]:
@@ -295,7 +299,7 @@ def result_columns(base: Config | None = None) -> list[str]:
     cm, cm/s, cm/s²; an angle stroke, the pendulum's, in rad, rad/s, rad/s² when ``base`` runs
     such a device; on a shear frame ``primary`` is the host floor), ``pi.<k>`` for each
     performance index in ``PI_KEYS`` (-), for a frame ``base`` of N storeys `floor_columns`
-    (``floor<i>.x_max_cm``, ``floor<i>.a_max_cm_s2``, ``drift<i>.max_cm`` for i = 1..N), then
+    (``floor<i>.x_max_cm``, ``floor<i>.x_rms_cm``, ..., ``drift<i>.max_cm``, ... for i = 1..N), then
     ``tuner_updates`` (-), then the row's device's resources (`sartmd_sym.resources`, its tunable
     frozen at `linear.default_tunable`): ``mass`` (kg, physical), ``inertance`` (kg), ``mass_ratio``
     = mass/M_h, ``inertance_ratio`` = inertance/M_h, ``effective_mass_ratio`` = m_eq/M_h (-; all
@@ -303,7 +307,7 @@ def result_columns(base: Config | None = None) -> list[str]:
     """
     keys = summary_keys(model_name(base) if base is not None else "")
     cols = [f"{block}.{key}" for block, (names, _) in keys.items() for key in names]
-    floors = [name for name, _ in floor_columns(_floors_of(base))]
+    floors = [name for name, _, _ in floor_columns(_floors_of(base))]
     return cols + [f"pi.{k}" for k in PI_KEYS] + floors + ["tuner_updates"] + list(RESOURCE_COLUMNS)
 
 
@@ -398,12 +402,12 @@ def simulate_batch(designs: pd.DataFrame, base: Config, *, progress: bool | None
     -------
     pandas.DataFrame
         The input columns (same index) followed by `result_columns()`: the primary's and the
-        absorber stroke's max and RMS of displacement (cm), velocity (cm/s) and acceleration
-        (cm/s²) -- the keys of ``Result.summary()`` prefixed by ``primary.``/``absorber.`` --, the
+        absorber stroke's declared statistics (max, RMS, ...) of displacement (cm), velocity
+        (cm/s) and acceleration (cm/s²) -- the keys of ``Result.summary()`` prefixed by ``primary.``/``absorber.`` --, the
         performance indices ``pi.d_max`` ... ``pi.a_rms`` (-) against the uncontrolled run of the
         row's primary (or frame), excitation and simulation settings, for a frame the
-        `floor_columns` (every floor's peak displacement and absolute acceleration, every
-        storey's peak drift), and ``tuner_updates`` (-).
+        `floor_columns` (every floor's displacement and absolute acceleration, every storey's
+        drift: each declared statistic), and ``tuner_updates`` (-).
         ``attrs["uncontrolled_runs"]`` is the number of distinct uncontrolled reference runs made.
 
     Raises
@@ -630,8 +634,8 @@ def _result_values(layout: tuple, stroke: int, hosts: np.ndarray, stats: np.ndar
         per_pair = np.array([ref_stats[ref_names.index(f"{q}{kind}_{stat}")]
                              for ref_stats, ref_names, q in ref_cols])
         cols.append(rules.performance_index(num, per_pair[pair_of_row]))
-    for _name, key in floor_columns(floors):
-        cols.append(FLOOR_FACTOR * stats[:, where[key]])
+    for _name, key, factor in floor_columns(floors):
+        cols.append(factor * stats[:, where[key]])
     return np.column_stack(cols)
 
 

@@ -56,7 +56,7 @@ def test_declared_statistics_layout():
     assert names[12:] == ("drift1_max", "drift1_rms", "drift2_max", "drift2_rms")
     assert core.stat_names("sartmd_2dof_inertial") == statistics.names(
         core.coordinate_names("sartmd_2dof_inertial"))
-    assert statistics.RESPONSE_SUFFIXES == ("max", "rms")
+    assert statistics.SUFFIXES == ("max", "rms")
 
 
 def test_rk4_arithmetic_and_the_finite_check():
@@ -77,11 +77,11 @@ def test_finish_and_overflow_over_every_statistic():
     want[3:6] = np.sqrt(want[3:6] / samples)  # the responses' sums of squares
     want[[7, 9]] = np.sqrt(want[[7, 9]] / samples)  # the storeys' (max, rms) pairs
     np.testing.assert_array_equal(stats, want)
-    assert not statistics.overflowed(stats)
-    stats[-1] = math.inf  # the last storey's RMS: checked too (the lanes once checked 2·3n only)
-    assert statistics.overflowed(stats)
-    assert statistics.peak(1.0, math.nan) == 1.0 and statistics.peak(1.0, 2.0) == 2.0
-    assert statistics.squares(1.0, -3.0) == 10.0
+    assert not statistics.overflowed(stats, n, floors)
+    stats[-1] = math.inf  # the last storey's RMS: checked too
+    assert statistics.overflowed(stats, n, floors)
+    assert statistics.running_max(1.0, math.nan) == 1.0 and statistics.running_max(1.0, -2.0) == 2.0
+    assert statistics.sum_of_squares(1.0, -3.0) == 10.0
 
 
 def test_every_tuner_kind_is_declared_and_unknown_codes_are_refused():
@@ -109,8 +109,8 @@ def test_an_unknown_tuner_code_is_refused_before_the_kernel_runs():
 
 LAWS = {"actuator.py": ("lag_rate", "lag_unlimited_rate", "follower_demand", "follower_accel",
                         "limited", "budget_step"),
-        "statistics.py": ("peak", "squares", "hermite_peak", "hermite_bound", "parabola_peak",
-                          "finish", "overflowed", "finite_state"),
+        "statistics.py": ("running_max", "sum_of_squares", "root_mean", "hermite_peak", "hermite_bound",
+                          "parabola_peak", "finite_state", "finite_lanes", "compile_statistics"),
         "rk4.py": ("stage_state", "combine"),
         "tuners.py": ("stft_update", "ideal_update", "retune", "tune", "initial_command")}
 
@@ -128,7 +128,7 @@ def test_each_law_is_defined_once_and_both_kernels_call_it():
     text = {k: (RUNTIME / k).read_text(encoding="utf-8") for k in ("integrator.py", "lanes.py")}
     for name in ("actuator.lag_rate", "actuator.follower_demand", "actuator.limited",
                  "actuator.budget_step", "actuator.lag_unlimited_rate", "actuator.follower_accel",
-                 "statistics.hermite_peak", "statistics.parabola_peak", "statistics.finish",
+                 "statistics.start", "statistics.sample", "statistics.finish",
                  "statistics.overflowed", "tuners.stft_update", "tuners.ideal_update",
                  "tuners.retune", "tuners.initial_command", "statistics.finite_state", "rk4.stage_state",
                  "rk4.combine"):

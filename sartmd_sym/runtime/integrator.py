@@ -47,8 +47,8 @@ in ``p`` after the model's parameters (``frame_at``), and the run's coordinates 
 then the device's own (its stroke).
 
 Dimensions: n coordinates, 2n states, N = n_steps steps, H history rows, C = 1 + 3n + 8 history
-channels (``channel_names``), 6n statistics (``stat_names``), then 2 per storey in a frame run
-(drift max and RMS).
+channels (``channel_names``), K·3n statistics (``stat_names``: the K declared statistics of
+``statistics.STATISTICS`` of every q, q̇, q̈), then K per storey in a frame run (of the drift).
 """
 
 from __future__ import annotations
@@ -163,9 +163,10 @@ def coordinate_names(model: str) -> tuple[str, ...]:
 
 
 def stat_names(model: str, coords: tuple | None = None, floors: int = 0) -> tuple[str, ...]:
-    """Statistics of a run of ``model``: ``<q>_max`` then ``<q>_rms`` for every coordinate q, its
-    rate and acceleration (SI); ``coords`` the run's coordinates when they are not the model's
-    (a frame run), then for ``floors`` > 0 ``drift<i>_max``, ``drift<i>_rms`` of every storey i."""
+    """Statistics of a run of ``model``: every declared statistic s (``statistics.STATISTICS``:
+    max, rms, ...) of every coordinate q, its rate and acceleration, ``<q>_<s>`` (SI; the layout of
+    ``statistics.names``); ``coords`` the run's coordinates when they are not the model's (a frame
+    run), then for ``floors`` > 0 ``drift<i>_<s>`` of every storey i."""
     return statistics.names(coordinate_names(model) if coords is None else coords, floors)
 
 
@@ -456,7 +457,7 @@ def simulate_core(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
                             the sliding DFT); W is the tuner's window length (empty when unused)
     noise : float64[U]      off-tuning draws, one per tuner update (off_tune folded in)
     hist : float64[H, C]    history rows every ``stride`` steps (H may be 0: no histories)
-    stats : float64[6n]     out: max |.| of q, q̇, q̈ per coordinate, then their RMS
+    stats : float64[S]      out: the declared statistics (``stat_names``, S = ``statistics.count``)
     info : float64[N_INFO]  out: SOURCE_STAMP, blow-up step, tuner updates, blow-up time, cause,
                             then the actuator's budget (``BUDGET_NAMES``)
     """
@@ -559,7 +560,9 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     floors = cp.floors
     base = cp.base > 0
     n_struct = cp.n_struct
-    acc = np.zeros(n)  # q̈ of the statistics: absolute for the structure's floors under base motion
+    acc_own = np.zeros(n)  # q̈ of the statistics: absolute for the structure's floors under base motion
+    hold_own = np.zeros((statistics.HOLD_ROWS, n))  # the statistics' previous samples
+    acc, hold, stats = view_unowned(acc_own), view_unowned(hold_own), view_unowned(stats)
     window = max(win.shape[0], 1)
     buf = np.zeros(window)
     # the STFT as a sliding DFT: O(bins) per sample (``stft.sliding_setup``)
@@ -573,8 +576,7 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     cmd = tuners.initial_command(tuner, cp.s_fixed, cp.s0)
     f_d = math.nan
     omega_p = math.nan
-    for i in range(stats.shape[0]):
-        stats[i] = 0.0
+    statistics.start(stats, n, floors)
     info[0] = SOURCE_STAMP
     info[1] = -1.0
     info[3] = math.nan
@@ -585,9 +587,6 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     rate_in = cp.tunable_rate_input
     h_rows = hist.shape[0]
     interpolate_peaks = cp.peaks > 0
-    prev = np.zeros(n3)  # q, q̇, q̈ of each coordinate at the previous step
-    prev2 = np.zeros(n3)  # and the one before
-    prev_rel = np.zeros(n)  # q̈ relative to the ground at the previous step
 
     h2 = 0.5 * dt
     f0 = exc.force(0.0, exc_kind, e, rec)  # P at the start of the step; carried between steps
@@ -619,33 +618,9 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
             acc[c] = k1[n + c]
             if base and c < n_struct:
                 acc[c] += f0  # the ground's acceleration: the floor's absolute acceleration
-        for c in range(floors):  # inter-storey drifts x_i − x_(i−1), floor 0 the ground
-            d = abs(z[c] - (z[c - 1] if c > 0 else 0.0))
-            j = 2 * n3 + 2 * c
-            stats[j] = statistics.peak(stats[j], d)
-            stats[j + 1] = statistics.squares(stats[j + 1], d)
-        for c in range(n):
-            for k in range(3):
-                r = z[c] if k == 0 else (z[n + c] if k == 1 else acc[c])
-                j = 3 * c + k
-                stats[j] = statistics.peak(stats[j], abs(r))
-                stats[n3 + j] = statistics.squares(stats[n3 + j], r)
-            if interpolate_peaks and step >= 1:
-                j = 3 * c
-                # q and q̇ on [t - dt, t]: the cubic Hermite through the values and their rates
-                a = statistics.hermite_peak(prev[j], prev[j + 1] * dt, z[c], z[n + c] * dt)
-                stats[j] = statistics.peak(stats[j], a)
-                a = statistics.hermite_peak(prev[j + 1], prev_rel[c] * dt, z[n + c], k1[n + c] * dt)
-                stats[j + 1] = statistics.peak(stats[j + 1], a)
-                if step >= 2:  # q̈ at t - dt: the vertex of the parabola through three samples
-                    a = statistics.parabola_peak(prev2[j + 2], prev[j + 2], acc[c])
-                    stats[j + 2] = statistics.peak(stats[j + 2], a)
-        if interpolate_peaks:
-            for c in range(n):
-                j = 3 * c
-                prev2[j + 2] = prev[j + 2]
-                prev[j], prev[j + 1], prev[j + 2] = z[c], z[n + c], acc[c]
-                prev_rel[c] = k1[n + c]  # the velocity's slope: relative, as the velocity
+        # every declared statistic of q, q̇, q̈ (q̈ absolute: acc) and of the storey drifts; q̇'s
+        # slope for its interpolated peak is k1's, relative as q̇ is
+        statistics.sample(stats, z, acc, 0, k1, n, hold, n, floors, dt, step, interpolate_peaks)
         f_act = 0.0
         p_act = 0.0
         if has_tunable:  # u holds the inputs at (t, z) from the k1 evaluation
@@ -693,12 +668,13 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
             z[j] = rk4.combine(z[j], dt, k1[j], k2[j], k3[j], k4[j])
 
     statistics.finish(stats, n, floors, n_steps + 1)
-    if info[1] < 0 and statistics.overflowed(stats):  # squares overflowed though the state did not
+    if info[1] < 0 and statistics.overflowed(stats, n, floors):  # squares overflowed though the state did not
         info[1] = n_steps
         info[3] = n_steps * dt
         info[4] = INFO_STATISTICS
     info[2] = n_upd
-    keep_alive(z_own, k_own, u_own, w_own[0], w_own[1], w_own[2], w_own[3], w_own[4], w_own[5])
+    keep_alive(z_own, k_own, u_own, w_own[0], w_own[1], w_own[2], w_own[3], w_own[4], w_own[5], acc_own,
+               hold_own)
     return z_own
 
 

@@ -15,10 +15,11 @@ that one sliding DFT once and each lane applies its own draw and tuning law; the
 built once per distinct window, length and band in the group), actuator state (lag, rate, force
 and power limits) and statistics (peaks, interpolated peaks, RMS, the actuator's budget, blow-up
 information). The actuator's force (the generated ``actuator_force_lanes``), its limits and
-budget, and the statistics of a group whose lanes are all alive are loops over the lanes written
-as selects, so they vectorize too; the interpolated (Hermite) peaks of a coordinate run only in
-the steps where some lane's bound (`statistics.hermite_bound`) says its peak might raise the running
-maximum — skipping the others changes no result. The tuner updates and a group with a blown-up
+budget, and the statistics of a group whose lanes are all alive (`statistics.sample_lanes`,
+compiled from the declared statistics) are loops over the lanes written as selects, so they
+vectorize too; the interpolated (Hermite) peaks of a coordinate run only in the steps where some
+lane's bound (`statistics.hermite_bound`) says its peak might raise the running maximum —
+skipping the others changes no result. The tuner updates and a group with a blown-up
 lane run lane by lane and call the very functions the scalar loop calls.
 
 Equal to the scalar kernel: every lane performs the floating-point operations of
@@ -141,7 +142,7 @@ def _groups(model_id, X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO):  #
 @njit(cache=True, error_model="numpy")
 def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  # pragma: no cover
     """``integrator._loop`` for the ``GROUP`` designs of one group, lane ``l`` in column ``l`` of
-    ``x0`` (2n, L), ``p`` (n_p, L), ``stats`` (6n, L), ``info`` (N_INFO, L); ``cps`` their control
+    ``x0`` (2n, L), ``p`` (n_p, L), ``stats`` (``statistics.count``, L), ``info`` (N_INFO, L); ``cps`` their control
     records, ``n_win`` their STFT window lengths (the window itself is applied in the frequency
     domain), ``noises`` their padded off-tuning draws (``n_noise`` each)."""
     model_id = literally(model_id)
@@ -149,7 +150,6 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     c0 = cps[0]
     n = c0.n
     n2 = 2 * n
-    n3 = 3 * n
     dt = c0.dt
     n_steps = c0.n_steps
     exc_kind = c0.exc
@@ -193,8 +193,7 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     SD = np.empty(L)  # the lanes' actuator rates in a stage
     SA = np.empty(L)  # and accelerations (the second-order follower)
     PT = np.ascontiguousarray(p.T)  # each lane's parameters as a row (the scalar calls take them)
-    prev = np.zeros((n3, L))
-    prev2 = np.zeros((n3, L))
+    hold = np.zeros((statistics.HOLD_ROWS, n, L))  # the statistics' previous samples
     alive = np.ones(L, np.bool_)
     n_alive = L
     CHK = np.zeros(L)
@@ -207,13 +206,18 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     # the RK4 stages pass these through ``_stage`` (inlined): views that own nothing, so each
     # copy costs a null test, not a pair of atomic reference counts (``unowned.view_unowned``);
     # ``own`` holds the arrays until the end
-    own = (tau, rate, scale, fmax, pmax, cmd, limits, Z, K1, K2, K3, K4, ZT, U, FA, SD, SA, bw)
+    own = (tau, rate, scale, fmax, pmax, cmd, limits, Z, K1, K2, K3, K4, ZT, U, FA, SD, SA, bw, hold,
+           CHK)
     tau, rate, scale, fmax, pmax, cmd = (view_unowned(tau), view_unowned(rate), view_unowned(scale),
                                          view_unowned(fmax), view_unowned(pmax), view_unowned(cmd))
     limits, Z, ZT, U = view_unowned(limits), view_unowned(Z), view_unowned(ZT), view_unowned(U)
     K1, K2, K3, K4 = view_unowned(K1), view_unowned(K2), view_unowned(K3), view_unowned(K4)
     FA, SD, p = view_unowned(FA), view_unowned(SD), view_unowned(p)
     SA, bw = view_unowned(SA), view_unowned(bw)
+    hold, CHK, stats = view_unowned(hold), view_unowned(CHK), view_unowned(stats)
+    floors = c0.floors  # storeys whose drifts the statistics summarise
+    ACC, a0 = K1, n  # the accelerations summarised: q̈ = rows n.. of K1
+    SLOPE, s0 = K1, n  # q̇'s slope for its interpolated peak
 
     # the STFT tuners' sliding DFTs (lane by lane: their own window, band and length). The tables
     # cost O(angles x window) sines and cosines: built once per distinct (window, nfft, band) in
@@ -274,10 +278,8 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     count = np.zeros(L, np.int64)
     total = np.zeros(L)
 
-    for j in range(stats.shape[0]):
-        for l in range(L):
-            stats[j, l] = 0.0
     for l in range(L):
+        statistics.start(stats[:, l], n, floors)
         info[0, l] = core.SOURCE_STAMP
         info[1, l] = -1.0
         info[3, l] = math.nan
@@ -332,61 +334,14 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
 
         _stage(model_id, t, Z, f0, cmd, p, U, K1, tau, rate, scale, limits, any_limits, fmax, pmax,
                FA, SD, SA, bw, second, n2, ti, ri, ai, fi, has_tunable)
-        # statistics at t: every lane alive and one peak mode -> loops over the lanes that
-        # vectorize (branch-free selects, the same comparisons as integrator._loop); else lane
-        # by lane
-        fast = n_alive == L and uniform_peaks
+        # statistics at t, every declared one of q, q̇ and the acceleration ACC[a0 + c] (rows
+        # a0.. of the array ACC; q̇'s slope for its interpolated peak: rows s0.. of SLOPE): every
+        # lane alive and one peak mode -> one call over all lanes that vectorizes (the same
+        # operations as integrator._loop per lane); else lane by lane, the single run's call
+        fast = n_alive == L and uniform_peaks and statistics.finite_lanes(Z, K1, m, CHK)
         if fast:
-            for l in range(L):
-                CHK[l] = 0.0
-            for j in range(m):  # x * 0 is NaN exactly when x is not finite
-                for l in range(L):
-                    CHK[l] += Z[j, l] * 0.0 + K1[j, l] * 0.0
-            for l in range(L):
-                if CHK[l] != CHK[l]:
-                    fast = False
-        if fast:
-            hermite = peaks0 and step >= 1
-            parabola = peaks0 and step >= 2
-            for c in range(n):
-                j = 3 * c
-                need_q = 0  # lanes whose Hermite peak of q (of q̇) might exceed their running peak
-                need_v = 0
-                for l in range(L):
-                    r0, r1, r2 = Z[c, l], Z[n + c, l], K1[n + c, l]
-                    s0, s1, s2 = stats[j, l], stats[j + 1, l], stats[j + 2, l]
-                    s0 = statistics.peak(s0, abs(r0))
-                    s1 = statistics.peak(s1, abs(r1))
-                    s2 = statistics.peak(s2, abs(r2))
-                    stats[n3 + j, l] = statistics.squares(stats[n3 + j, l], r0)
-                    stats[n3 + j + 1, l] = statistics.squares(stats[n3 + j + 1, l], r1)
-                    stats[n3 + j + 2, l] = statistics.squares(stats[n3 + j + 2, l], r2)
-                    if hermite:
-                        bound = statistics.hermite_bound(prev[j, l], prev[j + 1, l] * dt, r0, r1 * dt)
-                        need_q += 1 if bound > s0 else 0
-                        bound = statistics.hermite_bound(prev[j + 1, l], prev[j + 2, l] * dt, r1,
-                                                         r2 * dt)
-                        need_v += 1 if bound > s1 else 0
-                    if parabola:
-                        s2 = statistics.peak(s2, statistics.parabola_peak(prev2[j + 2, l], prev[j + 2, l], r2))
-                    stats[j, l], stats[j + 1, l], stats[j + 2, l] = s0, s1, s2
-                # the Hermite peaks, only when some lane's might count (`statistics.hermite_bound`): the
-                # maxima are those of integrator._loop (max is order-free on finite values)
-                if need_q > 0:
-                    for l in range(L):
-                        a = statistics.hermite_peak(prev[j, l], prev[j + 1, l] * dt, Z[c, l],
-                                                    Z[n + c, l] * dt)
-                        stats[j, l] = statistics.peak(stats[j, l], a)
-                if need_v > 0:
-                    for l in range(L):
-                        a = statistics.hermite_peak(prev[j + 1, l], prev[j + 2, l] * dt, Z[n + c, l],
-                                                    K1[n + c, l] * dt)
-                        stats[j + 1, l] = statistics.peak(stats[j + 1, l], a)
-                if peaks0:
-                    for l in range(L):
-                        prev2[j + 2, l] = prev[j + 2, l]
-                        prev[j, l], prev[j + 1, l], prev[j + 2, l] = Z[c, l], Z[n + c, l], K1[n + c, l]
-        if not fast:  # lane by lane: a lane whose state is no longer finite stops here
+            statistics.sample_lanes(stats, Z, ACC, a0, SLOPE, s0, hold, n, floors, dt, step, peaks0)
+        else:  # a lane whose state is no longer finite stops here
             for l in range(L):
                 if not alive[l]:
                     continue
@@ -397,29 +352,8 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                     info[3, l] = t
                     info[4, l] = core.INFO_STATE
                     continue
-                peaks = cps[l].peaks > 0
-                for c in range(n):
-                    for k in range(3):
-                        r = Z[c, l] if k == 0 else (Z[n + c, l] if k == 1 else K1[n + c, l])
-                        j = 3 * c + k
-                        stats[j, l] = statistics.peak(stats[j, l], abs(r))
-                        stats[n3 + j, l] = statistics.squares(stats[n3 + j, l], r)
-                    if peaks and step >= 1:
-                        j = 3 * c
-                        a = statistics.hermite_peak(prev[j, l], prev[j + 1, l] * dt, Z[c, l],
-                                                    Z[n + c, l] * dt)
-                        stats[j, l] = statistics.peak(stats[j, l], a)
-                        a = statistics.hermite_peak(prev[j + 1, l], prev[j + 2, l] * dt, Z[n + c, l],
-                                                    K1[n + c, l] * dt)
-                        stats[j + 1, l] = statistics.peak(stats[j + 1, l], a)
-                        if step >= 2:
-                            a = statistics.parabola_peak(prev2[j + 2, l], prev[j + 2, l], K1[n + c, l])
-                            stats[j + 2, l] = statistics.peak(stats[j + 2, l], a)
-                if peaks:
-                    for c in range(n):
-                        j = 3 * c
-                        prev2[j + 2, l] = prev[j + 2, l]
-                        prev[j, l], prev[j + 1, l], prev[j + 2, l] = Z[c, l], Z[n + c, l], K1[n + c, l]
+                statistics.sample(stats[:, l], Z[:, l], ACC[:, l], a0, SLOPE[:, l], s0, hold[:, :, l],
+                                  n, floors, dt, step, cps[l].peaks > 0)
         if has_tunable and step < n_steps:  # U holds the inputs at (t, z) from the k1 stage
             # the actuator's budget of the live lanes, every lane at once (selects)
             dispatch.actuator_force_lanes(model_id, t, Z, U, p, FA)
@@ -472,8 +406,8 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
 
     n_samples = n_steps + 1
     for l in range(L):
-        statistics.finish(stats[:, l], n, c0.floors, n_samples)
-        if info[1, l] < 0 and statistics.overflowed(stats[:, l]):
+        statistics.finish(stats[:, l], n, floors, n_samples)
+        if info[1, l] < 0 and statistics.overflowed(stats[:, l], n, floors):
             info[1, l] = n_steps
             info[3, l] = n_steps * dt
             info[4, l] = core.INFO_STATISTICS

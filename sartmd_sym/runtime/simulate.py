@@ -19,7 +19,7 @@ from sartmd_sym.config import Config, ConfigError, NoAbsorber, check_time_step
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import frame as fr
 from sartmd_sym.runtime import integrator as core
-from sartmd_sym.runtime import stft
+from sartmd_sym.runtime import statistics, stft
 from sartmd_sym.schema import SignalKind, TunerKind
 from sartmd_sym.structures import spec_of
 
@@ -418,6 +418,19 @@ SUMMARY_UNITS = {"m": (SUMMARY_KEYS, 100.0),
                  "rad": ((("x", "", "rad"), ("v", "_dot", "rad_s"), ("a", "_ddot", "rad_s2")), 1.0)}
 
 
+def statistic_keys(short: str, unit_name: str, factor: float) -> tuple:
+    """``(suffix, key, factor)`` of every declared statistic (``statistics.STATISTICS``) of one
+    quantity in a summary: the key ``<short>_<suffix>_<unit_name>`` (``short`` or ``unit_name``
+    left out when empty) and the factor from SI, for a dimensionless statistic (unit rule ``-``)
+    ``<short>_<suffix>`` and 1."""
+    out = []
+    for s in statistics.STATISTICS:
+        same = s.unit == "same"
+        key = "_".join(part for part in (short, s.suffix, unit_name if same else "") if part)
+        out.append((s.suffix, key, factor if same else 1.0))
+    return tuple(out)
+
+
 def coordinate_unit(model: str, index: int) -> str:
     """SI unit of coordinate ``index`` of the generated ``model`` ("m" for none or no model)."""
     if not model or index < 0:
@@ -427,10 +440,14 @@ def coordinate_unit(model: str, index: int) -> str:
 
 def summary_keys(model: str = "") -> dict:
     """``{block: (keys, factor)}`` of ``Result.summary()`` for the generated ``model``: each
-    block's keys (``x_max_cm``, ... or ``x_max_rad``, ... for an angle) and the factor from SI."""
+    block's keys (``x_max_cm``, ... or ``x_max_rad``, ... for an angle) and the factor from SI
+    of its coordinate's unit (``SUMMARY_UNITS``)."""
     info = model_info(model) if model else {"COORDS": ("x", "u"), "HOST": 0, "STROKE": 1}
+    own = model_info(model) if model else {"HOST": 0, "STROKE": 1}
     out: dict = {}
-    for block, key, _stat, factor in summary_columns(model, info):
+    for block, key, _stat, _factor in summary_columns(model, info):
+        role = dict(SUMMARY_BLOCKS)[block]
+        factor = SUMMARY_UNITS[coordinate_unit(model, own[role])][1]
         out[block] = (out.get(block, ((), factor))[0] + (key,), factor)
     return out
 
@@ -444,8 +461,9 @@ class Result:
     model : str
         Generated model used.
     stats : dict[str, float]
-        ``<r>_max`` and ``<r>_rms`` for r each coordinate, its rate and its acceleration
-        (``x``, ``x_dot``, ``x_ddot``, ``u``, ...), SI units (m, m/s, m/s²).
+        ``<r>_<s>`` for r each coordinate, its rate and its acceleration (``x``, ``x_dot``,
+        ``x_ddot``, ``u``, ...) and s each declared statistic (``statistics.STATISTICS``: ``max``,
+        ``rms``, ...), SI units (m, m/s, m/s²); ``drift<i>_<s>`` per storey of a frame.
     history : dict[str, ndarray] or None
         Channels ``integrator.channel_names(model)`` (units ``channel_units``) when recorded.
     tuner_updates : int
@@ -478,13 +496,15 @@ class Result:
     def floor_summary(self) -> dict:
         """A frame run's ``floors`` (floors 1..N, the keys of ``summary``'s blocks: displacement
         and velocity relative to the ground, acceleration absolute) and ``drifts`` (storey i
-        joining floor i−1 to i: max and RMS of x_i − x_(i−1), cm, and with ``structure.heights``
-        ``drift_ratio``, the peak drift over the storey's height, -); empty for an SDOF run."""
+        joining floor i−1 to i: every declared statistic of x_i − x_(i−1), ``max_cm``,
+        ``rms_cm``, ..., and with ``structure.heights`` ``drift_ratio``, the peak drift over the
+        storey's height, -); empty for an SDOF run."""
         if not self.floors:
             return {}
         floors = [_block(self.stats, f"x{i + 1}") for i in range(self.floors)]
-        drifts = [{"storey": i + 1, "max_cm": 100.0 * self.stats[f"drift{i + 1}_max"],
-                   "rms_cm": 100.0 * self.stats[f"drift{i + 1}_rms"]} for i in range(self.floors)]
+        keys = statistic_keys("", "cm", SUMMARY_UNITS["m"][1])
+        drifts = [{"storey": i + 1, **{key: factor * self.stats[f"drift{i + 1}_{suffix}"]
+                                       for suffix, key, factor in keys}} for i in range(self.floors)]
         if self.heights is not None:
             for d, h in zip(drifts, self.heights):
                 d["drift_ratio"] = self.stats[f"drift{d['storey']}_max"] / h
@@ -514,8 +534,8 @@ def summary_columns(model: str, roles: dict) -> tuple:
         q = roles["COORDS"][index] if index >= 0 else None
         keys, factor = SUMMARY_UNITS[coordinate_unit(model, own[role])]
         for short, kind, unit_name in keys:
-            for stat in ("max", "rms"):
-                out.append((block, f"{short}_{stat}_{unit_name}", f"{q}{kind}_{stat}" if q else None, factor))
+            for stat, key, fac in statistic_keys(short, unit_name, factor):
+                out.append((block, key, f"{q}{kind}_{stat}" if q else None, fac))
     return tuple(out)
 
 
@@ -595,14 +615,14 @@ def uncontrolled(cfg: Config) -> Config:
 
 
 def _block(stats: dict, q: str | None, unit: str = "m") -> dict:
-    """One coordinate's max and RMS of q, q̇, q̈ in the paper's units (``SUMMARY_UNITS[unit]``:
-    cm, cm/s, cm/s² for a length; rad, rad/s, rad/s² for an angle)."""
+    """One coordinate's declared statistics of q, q̇, q̈ in the paper's units
+    (``SUMMARY_UNITS[unit]``: cm, cm/s, cm/s² for a length; rad, rad/s, rad/s² for an angle)."""
     keys, factor = SUMMARY_UNITS[unit]
     values = {}
     for short, kind, unit_name in keys:
-        for stat in ("max", "rms"):
+        for stat, name, fac in statistic_keys(short, unit_name, factor):
             key = f"{q}{kind}_{stat}"
-            values[f"{short}_{stat}_{unit_name}"] = factor * stats[key] if q and key in stats else 0.0
+            values[name] = fac * stats[key] if q and key in stats else 0.0
     return values
 
 
