@@ -60,6 +60,18 @@ def repository_copy(repo: Path, files: dict[str, str], timeout: float = 900):
     return run
 
 
+def sweep_column(repo: Path, run, base: str, axis: str, values: list, column: str) -> list:
+    """``sartmd sweep`` of ``base`` over ``axis`` = ``values`` in the copy ``repo`` (``run`` of
+    `repository_copy`): the results table's ``column``."""
+    axes = f'"{axis}" = {json.dumps(values)}'
+    (repo / "sweep.toml").write_text(f'base = "{base}"\n[axes]\n{axes}\n', encoding="utf-8")
+    run("-m", "sartmd_sym.cli", "sweep", "sweep.toml", "--out", "sweep_out")
+    out = run("-c", "import glob, json; from sartmd_sym.sweep import read_table; "
+                    "t = read_table(glob.glob('sweep_out/results.*')[0]); "
+                    f"print(json.dumps(t[{column!r}].tolist()))")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
 @pytest.fixture(scope="module")
 def walk(tmp_path_factory):
     readme = (ROOT / "README.md").read_text(encoding="utf-8")

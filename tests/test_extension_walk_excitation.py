@@ -18,7 +18,7 @@ import math
 import textwrap
 
 import pytest
-from test_extension_walk import ROOT, _block, repository_copy
+from test_extension_walk import ROOT, _block, repository_copy, sweep_column
 
 
 @pytest.fixture(scope="module")
@@ -95,14 +95,7 @@ def test_batch_sweep_and_cli_run_the_kind(walk, results):
     assert results["batch_d_max"][0] != results["batch_d_max"][1] and all(
         math.isfinite(v) and v > 0 for v in results["batch_d_max"])
     repo, run, _ = walk
-    (repo / "sweep.toml").write_text(textwrap.dedent('''
-        base = "walk_square.toml"
-        [axes]
-        "excitation.period" = [0.03, 0.035]
-    '''), encoding="utf-8")
-    run("-m", "sartmd_sym.cli", "sweep", "sweep.toml", "--out", "sweep_out")
-    out = run("-c", "import glob, json; from sartmd_sym.sweep import read_table; "
-                    "print(json.dumps(read_table(glob.glob('sweep_out/results.*')[0])['pi.d_max'].tolist()))")
-    assert json.loads(out.stdout.strip().splitlines()[-1]) == results["batch_d_max"]
+    assert sweep_column(repo, run, "walk_square.toml", "excitation.period", [0.03, 0.035],
+                        "pi.d_max") == results["batch_d_max"]
     cli = run("-m", "sartmd_sym.cli", "simulate", "walk_square.toml", "--json", "one.json")
     assert cli.returncode == 0 and json.loads((repo / "one.json").read_text())

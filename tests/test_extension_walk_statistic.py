@@ -8,7 +8,8 @@ the N + 1 samples over T = N dt (Euler–Maclaurin on x(t) = F/k (1 − e^(−ζ
 ζ/√(1 − ζ²) sin ω_d t)), whose ∫_0^∞ (x − F/k) dt = −(F/k) 2ζ/ω; the transient has decayed by T):
 
 - x_mean = (F/k)(T − 2ζ/ω + dt/2)/(T + dt);
-- x_dot_mean = ((F/k) + F dt²/(12 m))/(T + dt) (ẍ(0) = F/m).
+- x_dot_mean = (F/k − F dt²/(12 m))/(T + dt) (the end correction dt²/12 (ẍ(T) − ẍ(0)),
+  ẍ(0) = F/m).
 
 The batch's row of the configured damping is the single run bit for bit, the sweep's rows the
 batch's, and the statistics the step already had (max, RMS) are unchanged by the new entry.
@@ -23,7 +24,7 @@ import textwrap
 
 import numpy as np
 import pytest
-from test_extension_walk import ROOT, _block, repository_copy
+from test_extension_walk import ROOT, _block, repository_copy, sweep_column
 
 F, M, K, ZETAS, T_END, DT = 50.0, 100.0, 2467420.0, (0.04, 0.05), 2.0, 5e-4
 
@@ -50,7 +51,7 @@ CONFIG = textwrap.dedent(f'''
 def _closed_form(zeta: float) -> tuple[float, float]:
     w = math.sqrt(K / M)
     x = (F / K) * (T_END - 2.0 * zeta / w + DT / 2.0) / (T_END + DT)
-    v = (F / K + F * DT * DT / (12.0 * M)) / (T_END + DT)
+    v = (F / K - F * DT * DT / (12.0 * M)) / (T_END + DT)
     return x, v
 
 
@@ -123,16 +124,8 @@ def test_the_batch_reads_the_new_entry(results):
 
 def test_sweep_and_cli_read_the_new_entry(walk, results):
     repo, run = walk
-    (repo / "sweep.toml").write_text(textwrap.dedent('''
-        base = "walk_mean.toml"
-        [axes]
-        "primary.damping_ratio" = [0.04, 0.05]
-    '''), encoding="utf-8")
-    run("-m", "sartmd_sym.cli", "sweep", "sweep.toml", "--out", "sweep_out")
-    out = run("-c", "import glob, json; from sartmd_sym.sweep import read_table; "
-                    "t = read_table(glob.glob('sweep_out/results.*')[0]); "
-                    "print(json.dumps(t['primary.x_mean_cm'].tolist()))")
-    assert json.loads(out.stdout.strip().splitlines()[-1]) == results["batch"]["primary.x_mean_cm"]
+    assert sweep_column(repo, run, "walk_mean.toml", "primary.damping_ratio", list(ZETAS),
+                        "primary.x_mean_cm") == results["batch"]["primary.x_mean_cm"]
     cli = run("-m", "sartmd_sym.cli", "simulate", "walk_mean.toml", "--json", "one.json")
     assert cli.returncode == 0
     one = json.loads((repo / "one.json").read_text())

@@ -225,30 +225,23 @@ def finite_lanes(Z, K, m, chk):
     return finite
 
 
+def _over_slots(K: int, signature: str, value: str) -> list[str]:
+    """The source of ``def <signature>`` setting every accumulator of one run (entry k's slot
+    ``s``) to ``value.format(k=k, slot=s)``."""
+    resp = [f"        stats[{k} * n3 + j] = " + value.format(k=k, slot=f"stats[{k} * n3 + j]") for k in range(K)]
+    storey = [f"        stats[j + {k}] = " + value.format(k=k, slot=f"stats[j + {k}]") for k in range(K)]
+    return [f"def {signature}:", "    n3 = 3 * n", "    for j in range(n3):", *resp,
+            "    for c in range(floors):", f"        j = {K} * n3 + {K} * c", *storey, "", ""]
+
+
 def _lines(entries: tuple) -> list[str]:
     """The source of the kernels' statistics functions for ``entries`` (see `compile_statistics`)."""
     K = len(entries)
     every = range(K)
     refined = [k for k in every if entries[k].refined]
     out = [
-        "def start(stats, n, floors):",
-        "    n3 = 3 * n",
-        "    for j in range(n3):",
-        *[f"        stats[{k} * n3 + j] = _i{k}" for k in every],
-        "    for c in range(floors):",
-        f"        j = {K} * n3 + {K} * c",
-        *[f"        stats[j + {k}] = _i{k}" for k in every],
-        "",
-        "",
-        "def finish(stats, n, floors, n_samples):",
-        "    n3 = 3 * n",
-        "    for j in range(n3):",
-        *[f"        stats[{k} * n3 + j] = _f{k}(stats[{k} * n3 + j], n_samples)" for k in every],
-        "    for c in range(floors):",
-        f"        j = {K} * n3 + {K} * c",
-        *[f"        stats[j + {k}] = _f{k}(stats[j + {k}], n_samples)" for k in every],
-        "",
-        "",
+        *_over_slots(K, "start(stats, n, floors)", "_i{k}"),
+        *_over_slots(K, "finish(stats, n, floors, n_samples)", "_f{k}({slot}, n_samples)"),
         "def overflowed(stats, n, floors):",
         f"    for j in range({K} * (3 * n + floors)):",
         "        if not math.isfinite(stats[j]):",
