@@ -1,5 +1,6 @@
 """The README's extension walks, executed in ONE temporary copy of the repository: a new device
-("Extending with a new device") and a new excitation kind ("Extending with a new excitation").
+("Extending with a new device"), a new excitation kind ("Extending with a new excitation") and a
+new output statistic ("Extending with a new statistic", described at its section below).
 
 Each walk's module and configuration are read from the README's marked blocks, so the walk a user
 follows is the one tested, and each is written into the copy with no other edit. The copy is made
@@ -37,6 +38,7 @@ import sys
 import textwrap
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -74,6 +76,19 @@ def repository_copy(repo: Path, files: dict[str, str], timeout: float = 900):
     return run
 
 
+def sweep_column(repo: Path, run, base: str, axis: str, values: list, column: str, name: str) -> list:
+    """``sartmd sweep`` of ``base`` over ``axis`` = ``values`` in the copy ``repo`` (``run`` of
+    `repository_copy`), written to ``<name>.toml`` and ``<name>_out``: the results table's
+    ``column``."""
+    axes = f'"{axis}" = {json.dumps(values)}'
+    (repo / f"{name}.toml").write_text(f'base = "{base}"\n[axes]\n{axes}\n', encoding="utf-8")
+    run("-m", "sartmd_sym.cli", "sweep", f"{name}.toml", "--out", f"{name}_out")
+    out = run("-c", "import glob, json; from sartmd_sym.sweep import read_table; "
+                    f"t = read_table(glob.glob('{name}_out/results.*')[0]); "
+                    f"print(json.dumps(t[{column!r}].tolist()))")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
 @pytest.fixture(scope="module")
 def extended(tmp_path_factory):
     """The repository copied once with every walk's files; each walk's run before the derive,
@@ -83,7 +98,11 @@ def extended(tmp_path_factory):
     files = {"derivations/devices/walk_vstmd.py": _block(readme, "walk device", "python"),
              "walk.toml": _block(readme, "walk config", "toml"),
              "sartmd_sym/excitations/walk_square.py": _block(readme, "walk excitation", "python"),
-             "walk_square.toml": _block(readme, "walk excitation config", "toml")}
+             "walk_square.toml": _block(readme, "walk excitation config", "toml"),
+             "sartmd_sym/runtime/statistics.py": add_entry(
+                 (ROOT / "sartmd_sym/runtime/statistics.py").read_text(encoding="utf-8"),
+                 _block(readme, "walk statistic", "python")),
+             "walk_mean.toml": STATISTIC_CONFIG, "step.csv": "\n".join(["50.0"] * 4000) + "\n"}
     run = repository_copy(repo, files, timeout=1800)
     before = {"excitation": run("-m", "sartmd_sym.cli", "simulate", "walk_square.toml", check=False)}
     derive = run("-m", "sartmd_sym.cli", "derive", "--out", str(repo / "generated"))
@@ -126,7 +145,8 @@ DEVICE_CHECKS = textwrap.dedent(r'''
     tmd = simulate(with_overrides(cfg, {"absorber": {"kind": "tmd", "mass": m, "stiffness": k_star,
                                                      "damping": cfg.absorber.damping},
                                         "tuner": None, "actuator": None}), record=False)
-    out["fixed_vs_tmd"] = max(abs(fixed.stats[k] / tmd.stats[k] - 1.0) for k in tmd.stats)
+    out["fixed_vs_tmd"] = max(abs(fixed.stats[k] / tmd.stats[k] - 1.0) for k in tmd.stats
+                              if k.endswith(("_max", "_rms")))
     ideal = simulate(with_overrides(cfg, {"tuner": {"kind": "ideal"}}), record=False)
     stft = simulate(cfg, record=True)
     out["law"] = m * (2 * math.pi * f) ** 2
@@ -276,3 +296,117 @@ def test_batch_sweep_and_cli_run_the_kind(walk_excitation, square_results):
     assert json.loads(out.stdout.strip().splitlines()[-1]) == square_results["batch_d_max"]
     cli = run("-m", "sartmd_sym.cli", "simulate", "walk_square.toml", "--json", "one.json")
     assert cli.returncode == 0 and json.loads((repo / "one.json").read_text())
+
+
+# --------------------------------------------------------------------------- a new statistic
+# The README's "Extending with a new statistic" entry is added to ``STATISTICS`` in the copy's
+# ``sartmd_sym/runtime/statistics.py`` (the one edit); a step force F on an SDOF host (mass m,
+# stiffness k, damping ratio ζ, ω = √(k/m)) from rest runs through `simulate`, ``sartmd simulate
+# --json``, `simulate_batch` and ``sartmd sweep``, against the closed forms of the mean of the
+# N + 1 samples over T = N dt (Euler–Maclaurin on x(t) = F/k (1 − e^(−ζωt)(cos ω_d t +
+# ζ/√(1 − ζ²) sin ω_d t)), whose ∫_0^∞ (x − F/k) dt = −(F/k) 2ζ/ω; the transient has decayed by T):
+# x_mean = (F/k)(T − 2ζ/ω + dt/2)/(T + dt); x_dot_mean = (F/k − F dt²/(12 m))/(T + dt) (the end
+# correction dt²/12 (ẍ(T) − ẍ(0)), ẍ(0) = F/m). The batch's row of the configured damping is the
+# single run bit for bit, the sweep's rows the batch's, and the statistics the step already had
+# (max, RMS) are unchanged by the new entry.
+
+F, M, K, ZETAS, T_END, DT = 50.0, 100.0, 2467420.0, (0.04, 0.05), 2.0, 5e-4
+
+STATISTIC_CONFIG = textwrap.dedent(f'''
+    [primary]
+    mass = {M}
+    stiffness = {K}
+    damping_ratio = {ZETAS[1]}
+
+    [absorber]
+    kind = "none"
+
+    [excitation]
+    kind = "record"
+    file = "step.csv"
+    sample_rate = 1000.0
+
+    [simulation]
+    t_end = {T_END}
+    dt = {DT}
+''')
+
+
+def _closed_form(zeta: float) -> tuple[float, float]:
+    w = math.sqrt(K / M)
+    x = (F / K) * (T_END - 2.0 * zeta / w + DT / 2.0) / (T_END + DT)
+    v = (F / K - F * DT * DT / (12.0 * M)) / (T_END + DT)
+    return x, v
+
+
+def add_entry(source: str, entry: str) -> str:
+    """``source`` (statistics.py) with ``entry`` appended to the ``STATISTICS`` tuple."""
+    m = re.search(r"^STATISTICS = \(\n(?:    .*\n)+?\)\n", source, re.M)
+    assert m, "statistics.py has no STATISTICS tuple"
+    return source[:m.end() - 2] + entry + source[m.end() - 2:]
+
+
+@pytest.fixture(scope="module")
+def walk_statistic(extended):
+    repo, run, _, _, _ = extended
+    return repo, run
+
+
+STATISTIC_CHECKS = textwrap.dedent(r'''
+    import json, sys
+    import pandas as pd
+    from sartmd_sym.batch import simulate_batch
+    from sartmd_sym.config import load_config
+    from sartmd_sym.runtime import statistics
+    from sartmd_sym.runtime.simulate import simulate
+
+    cfg = load_config("walk_mean.toml")
+    res = simulate(cfg, record=False)
+    table = simulate_batch(pd.DataFrame({"primary.damping_ratio": [0.04, 0.05]}), cfg)
+    json.dump({"suffixes": statistics.SUFFIXES, "stats": res.stats, "summary": res.summary(),
+               "batch": {c: table[c].tolist() for c in table.columns if c.startswith("primary.")}},
+              sys.stdout)
+''')
+
+
+@pytest.fixture(scope="module")
+def stat_results(walk_statistic):
+    _, run = walk_statistic
+    return json.loads(run("-c", STATISTIC_CHECKS).stdout.strip().splitlines()[-1])
+
+
+def test_the_entry_is_declared(stat_results):
+    assert stat_results["suffixes"] == ["max", "rms", "mean"]
+    assert {"x_mean", "x_dot_mean", "x_ddot_mean"} <= set(stat_results["stats"])
+
+
+def test_simulate_gives_the_closed_form_mean(stat_results):
+    x, v = _closed_form(ZETAS[1])
+    assert stat_results["stats"]["x_mean"] == pytest.approx(x, rel=1e-6)
+    assert stat_results["stats"]["x_dot_mean"] == pytest.approx(v, rel=1e-5)
+    assert stat_results["summary"]["primary"]["x_mean_cm"] == 100.0 * stat_results["stats"]["x_mean"]
+    assert stat_results["summary"]["primary"]["v_mean_cm_s"] == 100.0 * stat_results["stats"]["x_dot_mean"]
+
+
+def test_the_batch_reads_the_new_entry(stat_results):
+    batch = stat_results["batch"]
+    for j, zeta in enumerate(ZETAS):
+        assert batch["primary.x_mean_cm"][j] == pytest.approx(100.0 * _closed_form(zeta)[0], rel=1e-6)
+    assert batch["primary.x_mean_cm"][1] == stat_results["summary"]["primary"]["x_mean_cm"]  # bit for bit
+    for key, value in stat_results["summary"]["primary"].items():  # the old ones too
+        assert batch[f"primary.{key}"][1] == value, key
+    # the step's peak: the static deflection overshot, (F/k)(1 + e^(−ζπ/√(1−ζ²)))
+    zeta = ZETAS[1]
+    peak = 100.0 * F / K * (1.0 + math.exp(-zeta * math.pi / math.sqrt(1.0 - zeta * zeta)))
+    assert stat_results["summary"]["primary"]["x_max_cm"] == pytest.approx(peak, rel=1e-3)
+
+
+def test_sweep_and_cli_read_the_new_entry(walk_statistic, stat_results):
+    repo, run = walk_statistic
+    assert sweep_column(repo, run, "walk_mean.toml", "primary.damping_ratio", list(ZETAS),
+                        "primary.x_mean_cm", "sweep_mean") == stat_results["batch"]["primary.x_mean_cm"]
+    cli = run("-m", "sartmd_sym.cli", "simulate", "walk_mean.toml", "--json", "one.json")
+    assert cli.returncode == 0
+    one = json.loads((repo / "one.json").read_text())
+    assert one["primary"]["x_mean_cm"] == stat_results["summary"]["primary"]["x_mean_cm"]
+    assert np.isfinite(one["primary"]["a_mean_cm_s2"])
