@@ -522,11 +522,13 @@ def _derivs(frame, model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits
     raise NotImplementedError("compiled code only")
 
 
-@overload(_derivs, inline="always", prefer_literal=True)
+@overload(_derivs, prefer_literal=True)
 def _derivs_pick(frame, model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits,
                  fmax, pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable, lane_args):
     """The typing-time choice of `_derivs` by the literal ``frame``, so a kernel without a frame
-    never compiles the frame path (nor a frame kernel the lane loop it does not run)."""
+    never compiles the frame path (nor a frame kernel the lane loop it does not run). Not inlined:
+    the four RK4 stages call one compiled stage (inlining it four times quadruples its compile
+    and trips Numba's IR scope checks on the inlined `_stage`)."""
     if not isinstance(frame, types.IntegerLiteral):
         raise TypingError("lanes._derivs: frame must be a literal")
     if frame.literal_value:
@@ -553,7 +555,7 @@ def _actuator_forces(frame, model_id, t, Z, U, p, K, lane_args, FA):
     raise NotImplementedError("compiled code only")
 
 
-@overload(_actuator_forces, inline="always", prefer_literal=True)
+@overload(_actuator_forces, prefer_literal=True)
 def _actuator_forces_pick(frame, model_id, t, Z, U, p, K, lane_args, FA):
     if not isinstance(frame, types.IntegerLiteral):
         raise TypingError("lanes._actuator_forces: frame must be a literal")
