@@ -39,6 +39,17 @@ def _safe_repr(value, limit: int = 200) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
+def _regular_file(path: Path) -> str:
+    """The lower-case suffix of ``path``, a regular file that exists, else a `RecordError`."""
+    try:
+        exists, is_file = path.exists(), path.is_file()
+    except (OSError, ValueError) as exc:
+        raise RecordError(f"cannot access record file {_safe_repr(str(path), 200)} ({exc})") from None
+    _require(exists, f"record file not found: {str(path)!r}")
+    _require(is_file, f"record path is not a regular file: {str(path)!r}")
+    return path.suffix.lower()
+
+
 def _num(x: float) -> str:
     return f"{float(x):.12g}"
 
@@ -51,13 +62,7 @@ def ground_record(path: Path) -> tuple[np.ndarray, float]:
     ``.AT2`` (PEER NGA): four header lines, the fourth giving NPTS and DT (``NPTS= 5000, DT= .005
     SEC`` or ``5000 .005 NPTS, DT``), then NPTS values in g (converted with ``constants.G``).
     """
-    try:
-        exists, is_file = path.exists(), path.is_file()
-    except (OSError, ValueError) as exc:
-        raise RecordError(f"cannot access record file {_safe_repr(str(path), 200)} ({exc})") from None
-    _require(exists, f"record file not found: {str(path)!r}")
-    _require(is_file, f"record path is not a regular file: {str(path)!r}")
-    suffix = path.suffix.lower()
+    suffix = _regular_file(path)
     _require(suffix in GROUND_SUFFIXES, f"unsupported ground-motion record format {suffix or '(no suffix)'!r} "
                                               "(expected .csv with columns t, a or a PEER .AT2 file)")
     try:
@@ -140,13 +145,7 @@ def force_record(path: Path) -> np.ndarray:
 
     ``.npy`` (one array), ``.csv`` or ``.txt`` (one column; ``#`` comments), at least two finite
     samples."""
-    try:
-        exists, is_file = path.exists(), path.is_file()
-    except (OSError, ValueError) as exc:
-        raise RecordError(f"cannot access record file {_safe_repr(str(path), 200)} ({exc})") from None
-    _require(exists, f"record file not found: {str(path)!r}")
-    _require(is_file, f"record path is not a regular file: {str(path)!r}")
-    suffix = path.suffix.lower()
+    suffix = _regular_file(path)
     _require(suffix in FORCE_SUFFIXES,
         f"unsupported record format {suffix or '(no suffix)'!r} (expected one of {', '.join(FORCE_SUFFIXES)})",
     )
