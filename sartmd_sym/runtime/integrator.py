@@ -321,9 +321,10 @@ def _deriv_follower(model_id, t, z, force, cmd, p, cp, u, dz, ws):
 
 @njit(cache=True, inline="always")
 def excitation_input(cp):
-    """The model's input the excitation value drives, -1 if none: the ground's acceleration under
-    base motion, else the force on the host (an SDOF run; a frame applies its force on the floor,
-    not through the device model). The lane kernel sets the same input of every lane."""
+    """The model's input the excitation value drives, by the control record ``cp``, -1 if none:
+    the ground's acceleration under base motion, else the force on the host (an SDOF run; a frame
+    applies its force on the floor, not through the device model). The lane kernel sets the same
+    input of every lane."""
     if cp.base > 0:
         return cp.ground_input
     return cp.force_input if cp.floors == 0 else -1
