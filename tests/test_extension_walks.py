@@ -99,8 +99,8 @@ def extended(tmp_path_factory):
              "walk.toml": _block(readme, "walk config", "toml"),
              "sartmd_sym/excitations/walk_square.py": _block(readme, "walk excitation", "python"),
              "walk_square.toml": _block(readme, "walk excitation config", "toml"),
-             "sartmd_sym/runtime/statistics.py": add_entry(
-                 (ROOT / "sartmd_sym/runtime/statistics.py").read_text(encoding="utf-8"),
+             "sartmd_sym/statistics.py": add_entry(
+                 (ROOT / "sartmd_sym/statistics.py").read_text(encoding="utf-8"),
                  _block(readme, "walk statistic", "python")),
              "walk_mean.toml": STATISTIC_CONFIG, "step.csv": "\n".join(["50.0"] * 4000) + "\n"}
     run = repository_copy(repo, files, timeout=1800)
@@ -300,7 +300,7 @@ def test_batch_sweep_and_cli_run_the_kind(walk_excitation, square_results):
 
 # --------------------------------------------------------------------------- a new statistic
 # The README's "Extending with a new statistic" entry is added to ``STATISTICS`` in the copy's
-# ``sartmd_sym/runtime/statistics.py`` (the one edit); a step force F on an SDOF host (mass m,
+# ``sartmd_sym/statistics.py`` (the one edit, then the derive); a step force F on an SDOF host (mass m,
 # stiffness k, damping ratio ζ, ω = √(k/m)) from rest runs through `simulate`, ``sartmd simulate
 # --json``, `simulate_batch` and ``sartmd sweep``, against the closed forms of the mean of the
 # N + 1 samples over T = N dt (Euler–Maclaurin on x(t) = F/k (1 − e^(−ζωt)(cos ω_d t +

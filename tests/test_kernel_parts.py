@@ -109,18 +109,20 @@ def test_an_unknown_tuner_code_is_refused_before_the_kernel_runs():
 
 LAWS = {"actuator.py": ("lag_rate", "lag_unlimited_rate", "follower_demand", "follower_accel",
                         "limited", "budget_step"),
-        "statistics.py": ("running_max", "sum_of_squares", "root_mean", "hermite_peak", "hermite_bound",
-                          "parabola_peak", "finite_state", "finite_lanes", "compile_statistics"),
+        "statistics.py": ("finite_state", "finite_lanes"),
+        "../statistics.py": ("running_max", "sum_of_squares", "root_mean", "hermite_peak", "hermite_bound",
+                             "parabola_peak"),
         "rk4.py": ("stage_state", "combine"),
         "tuners.py": ("stft_update", "ideal_update", "retune", "tune", "initial_command")}
 
 
 def test_each_law_is_defined_once_and_both_kernels_call_it():
     defined: dict[str, list[str]] = {}
-    for path in RUNTIME.glob("*.py"):
+    for path in (*RUNTIME.glob("*.py"), RUNTIME.parent / "statistics.py"):  # the kernels' parts, the declarations
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, ast.FunctionDef):
-                defined.setdefault(node.name.lstrip("_"), []).append(path.name)
+                defined.setdefault(node.name.lstrip("_"), []).append(
+                    path.name if path.parent == RUNTIME else f"../{path.name}")
     for module, names in LAWS.items():
         for name in names:
             assert defined[name] == [module], (name, defined[name])

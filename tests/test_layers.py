@@ -22,6 +22,7 @@ TREES = {"sartmd_sym": ROOT / "sartmd_sym", "sartmd_sym.generated": ROOT / "gene
 #: every layer before it.
 LAYERS = (
     ("declarations", ("sartmd_sym.constants", "sartmd_sym.schema", "sartmd_sym.rules", "sartmd_sym.records",
+                      "sartmd_sym.statistics",
                       "sartmd_sym.symbolic.model")),
     ("excitation kinds", ("sartmd_sym.excitations",)),
     ("derivations", ("sartmd_sym.derivations",)),

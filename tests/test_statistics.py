@@ -1,7 +1,8 @@
-"""The declared statistics and the code compiled from them (`runtime.statistics`).
+"""The declared statistics (`sartmd_sym.statistics`) and the code written from them
+(`codegen.statistics`, ``generated/statistics.py``, re-exported by `runtime.statistics`).
 
 A list of entries beyond the shipped two (a mean, a minimum with an init of +inf, a dimensionless
-crest-like entry) is compiled by `compile_statistics` and run over a signal: each accumulator is
+crest-like entry) is written by `statistics_source` into a module, imported and run over a signal: each accumulator is
 checked against NumPy, the interpolated peaks against the formulas they call, and the lanes' path
 (`sample_lanes`) against the one-run path (`sample`) lane by lane, bit for bit. Source checks: the
 kernels hold no per-statistic code, they call the compiled functions.
@@ -10,13 +11,19 @@ kernels hold no per-statistic code, they call the compiled functions.
 from __future__ import annotations
 
 import ast
+import importlib.util
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from sartmd_sym import generated
+from sartmd_sym.codegen.statistics import statistics_source
+from sartmd_sym.config import ConfigError, load_config
 from sartmd_sym.runtime import statistics
+from sartmd_sym.runtime.simulate import simulate
 from sartmd_sym.runtime.statistics import Statistic
 
 RUNTIME = Path(statistics.__file__).parent
@@ -35,8 +42,36 @@ ENTRIES = statistics.STATISTICS + (
 
 
 @pytest.fixture(scope="module")
-def compiled():
-    return statistics.compile_statistics(ENTRIES)
+def compiled(tmp_path_factory):
+    """The statistics code of ``ENTRIES`` (this module's), written and imported as a module."""
+    assert sys.modules[__name__].ENTRIES is ENTRIES
+    path = tmp_path_factory.mktemp("statistics") / "extended_statistics.py"
+    path.write_text(statistics_source(ENTRIES, f"{__name__}.ENTRIES", digest="0" * 64), encoding="utf-8")
+    spec = importlib.util.spec_from_file_location("extended_statistics", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert module.SUFFIXES == ("max", "rms", "mean", "min", "count")
+    return module
+
+
+def test_the_committed_code_is_written_from_the_declared_list():
+    """generated/statistics.py is `statistics_source` of ``STATISTICS`` (so `sartmd derive --check`
+    covers it), and the runtime's functions are its."""
+    text = (Path(generated.__file__).parent / "statistics.py").read_text(encoding="utf-8")
+    assert text == statistics_source()
+    statistics.check_generated()
+    assert statistics.sample is generated.statistics.sample and statistics.SUFFIXES == ("max", "rms")
+
+
+def test_an_edited_list_is_refused_until_derived(monkeypatch):
+    """A list edited since the last derive (its digest differs) is refused: the statistics would be
+    laid out under the wrong names. `simulate` says so on the field ``statistics``."""
+    cfg = load_config(Path(__file__).parents[1] / "sartmd_sym/experiments/paper_case.toml")
+    monkeypatch.setattr(statistics, "source_digest", lambda: "0" * 64)
+    with pytest.raises(statistics.StaleStatistics, match="run `sartmd derive`"):
+        statistics.check_generated()
+    with pytest.raises(ConfigError, match=r"^statistics: the declared statistics changed"):
+        simulate(cfg, record=False)
 
 
 def _signal(n, floors, steps, lanes, seed=3):
@@ -86,7 +121,7 @@ def test_declarations_are_checked():
     with pytest.raises(ValueError, match="init must be a float"):
         Statistic("s", upd, statistics.as_is, init=0)
     with pytest.raises(ValueError, match="repeat"):
-        statistics.compile_statistics(statistics.STATISTICS + statistics.STATISTICS[:1])
+        statistics_source(statistics.STATISTICS + statistics.STATISTICS[:1])
 
 
 @pytest.mark.parametrize("peaks", [False, True])

@@ -296,6 +296,10 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
         exc.check_generated()
     except exc.StaleExcitations as err:  # a kind added or edited since `sartmd derive`
         raise ConfigError("excitation.kind", str(err)) from None
+    try:
+        statistics.check_generated()
+    except statistics.StaleStatistics as err:  # an entry added or edited since `sartmd derive`
+        raise ConfigError("statistics", str(err)) from None
     rec, rate = ground_record(ex, sim.dt, sim.t_end)
     kind, e = exc.pack(ex, rate, sim.t_end)
     cp["exc"] = kind
