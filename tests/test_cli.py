@@ -102,6 +102,34 @@ def test_every_command_is_registered_once():
     assert list(sub.choices) == ["derive", "verify", "simulate", "reproduce", "design", "sweep", "optimize", "compare"]
 
 
+def test_the_command_table_is_the_parser():
+    """The lazy parser (one group in full, the others bare entries) lists the commands of the full
+    one in its order with their help; each command's own arguments are its group's."""
+    from sartmd_sym.cli import COMMANDS, build_parser
+
+    def commands(parser):
+        sub = next(a for a in parser._actions if a.dest == "command")
+        return {c.dest: c.help for c in sub._choices_actions}, sub.choices
+
+    full, choices = commands(build_parser())
+    assert full == {name: text for name, (_, text) in COMMANDS.items()}
+    for name in COMMANDS:
+        lazy, lazy_choices = commands(build_parser(name, every=False))
+        assert list(lazy.items()) == list(full.items())
+        assert lazy_choices[name].format_help() == choices[name].format_help()
+
+
+def test_help_imports_no_numerics():
+    """``sartmd --help`` and ``sartmd simulate --help`` build from the command table: no NumPy,
+    Numba, SciPy, pandas or SymPy is imported."""
+    code = ("import sys\nfrom sartmd_sym.cli import main\n"
+            "for argv in (['--help'], ['simulate', '--help']):\n"
+            "    try:\n        main(argv)\n    except SystemExit as e:\n        assert e.code == 0\n"
+            "print(sorted(m for m in ('numpy', 'numba', 'scipy', 'pandas', 'sympy') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip().splitlines()[-1] == "[]", out.stdout
+
+
 def test_exit_codes_come_from_one_table():
     from sartmd_sym.cli import UsageError, exit_code
     from sartmd_sym.config import ConfigError

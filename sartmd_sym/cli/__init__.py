@@ -30,9 +30,9 @@ from __future__ import annotations
 
 import sys
 
-from sartmd_sym.cli._common import Parser, UsageError, one_line
+from sartmd_sym.cli._common import COMMANDS, Parser, UsageError, command_parser, one_line
 
-__all__ = ["main", "build_parser", "exit_code", "UsageError", "EXIT_CODES"]
+__all__ = ["main", "build_parser", "exit_code", "UsageError", "EXIT_CODES", "COMMANDS"]
 
 #: (module, exception class, exit code), most specific first. A class is looked up only in a
 #: module already imported (one that is not cannot have raised it), so reporting an error never
@@ -57,15 +57,29 @@ def exit_code(err: BaseException) -> int | None:
     return None
 
 
-def build_parser() -> Parser:
-    """The ``sartmd`` parser with every subcommand; ``args.func(args)`` runs the one parsed."""
-    from sartmd_sym.cli import derive, design, optimize, simulate, sweep
+def build_parser(command: str | None = None, every: bool = True) -> Parser:
+    """The ``sartmd`` parser; ``args.func(args)`` runs the command parsed.
+
+    Parameters
+    ----------
+    command : str, optional
+        A command of `COMMANDS` whose group registers its commands in full.
+    every : bool
+        Every group registers its commands in full (the parser the docs are written from).
+        Otherwise the commands of the other groups are bare entries with their help (enough to
+        list and to refuse), so a command imports only its own group.
+    """
+    import importlib
 
     parser = Parser(prog="sartmd", description="Symbolic-to-numeric toolkit for the semiactive "
                                                 "rolling tuned mass damper (SARTMD).")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for group in (derive, simulate, design, sweep, optimize):
-        group.add_parser(sub)
+    full = {group for group, _ in COMMANDS.values()} if every else {COMMANDS[command][0]} if command else set()
+    for name, (group, _) in COMMANDS.items():
+        if group not in full:
+            command_parser(sub, name)
+        elif name == next(n for n, (g, _) in COMMANDS.items() if g == group):  # the group's first command
+            importlib.import_module(f"sartmd_sym.cli.{group}").add_parser(sub)
     return parser
 
 
@@ -80,7 +94,9 @@ def main(argv: list[str] | None = None) -> int:
     """
     args = None
     try:
-        args = build_parser().parse_args(argv)
+        argv = sys.argv[1:] if argv is None else list(argv)
+        command = next((a for a in argv if not a.startswith("-")), None)
+        args = build_parser(command if command in COMMANDS else None, every=False).parse_args(argv)
         return args.func(args)
     except KeyboardInterrupt:
         hint = getattr(args, "interrupted", None)

@@ -1,9 +1,32 @@
-"""What every command module shares: the parser class, `UsageError`, writing an output file."""
+"""What every command module shares: the command table, the parser class, `UsageError`, writing
+an output file."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+
+
+#: Every command: its group module (``sartmd_sym.cli.<group>``) and its one-line help, in the
+#: order ``sartmd --help`` lists them. The table alone builds the command list, so ``sartmd
+#: --help`` imports no group; a command imports only its own group.
+COMMANDS = {
+    "derive": ("derive", "regenerate generated/ from the energies"),
+    "verify": ("derive", "check the paper's hand equations against the derivation"),
+    "simulate": ("simulate", "run one configuration (TOML)"),
+    "reproduce": ("simulate", "the paper's case study beside Tables 3 and 4"),
+    "design": ("design", "propose a SARTMD (mass, r_g, beta range) for a primary and a band"),
+    "sweep": ("sweep", "run a design sweep (TOML) in resumable chunks"),
+    "optimize": ("optimize", "H-infinity or H2 optimal frequency and damping ratios of the configured "
+                             "(passive or frozen) device, or a time-domain PI over chosen fields (--vary)"),
+    "compare": ("optimize", "every device at equal physical mass and equal inertance, each at its optimum, "
+                            "semi-active ones beside their passive twins"),
+}
+
+
+def command_parser(subparsers, name: str, **kwargs) -> argparse.ArgumentParser:
+    """Register command ``name`` (a key of `COMMANDS`, with its help) on ``subparsers``."""
+    return subparsers.add_parser(name, help=COMMANDS[name][1], **kwargs)
 
 
 class UsageError(Exception):

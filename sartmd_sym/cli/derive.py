@@ -8,19 +8,19 @@ import sys
 import time
 from pathlib import Path
 
-from sartmd_sym.cli._common import UsageError, write_output
+from sartmd_sym.cli._common import UsageError, command_parser, write_output
 
 
 def add_parser(subparsers) -> None:
     """Register ``derive`` and ``verify`` on an ``argparse`` subparsers object."""
-    p = subparsers.add_parser("derive", help="regenerate generated/ from the energies")
+    p = command_parser(subparsers, "derive")
     p.add_argument("--check", action="store_true", help="exit 1 naming any stale file; write nothing")
     p.add_argument("--out", metavar="DIR",
                    help="output directory (default: the package's generated/, which only a "
                         "source checkout may rewrite; --check reads it in any install)")
     p.set_defaults(func=run_derive_command)
 
-    p = subparsers.add_parser("verify", help="check the paper's hand equations against the derivation")
+    p = command_parser(subparsers, "verify")
     p.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     p.add_argument("--md-dir", metavar="DIR",
                    help="where verification.md goes (default: the current directory)")

@@ -10,7 +10,7 @@ import inspect
 import json
 import re
 
-from sartmd_sym.cli._common import write_output
+from sartmd_sym.cli._common import command_parser, write_output
 from sartmd_sym.features import design as lib
 
 #: (flag, parameter of `design`, metavar): the options, in order. A parameter without a default
@@ -59,8 +59,8 @@ def _shown(value) -> str:
 
 def add_parser(subparsers):
     """Register ``design`` on an ``argparse`` subparsers object; return its parser."""
-    p = subparsers.add_parser(
-        "design", help="propose a SARTMD (mass, r_g, beta range) for a primary and a band",
+    p = command_parser(
+        subparsers, "design",
         description="Propose a SARTMD for a primary structure and a target frequency band "
                     "(the paper's design flowchart, Section 4). SI units.")
     params = inspect.signature(lib.design).parameters

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from sartmd_sym.cli._common import write_output
+from sartmd_sym.cli._common import command_parser, write_output
 
 
 def add_parser(subparsers) -> None:
@@ -12,9 +12,7 @@ def add_parser(subparsers) -> None:
     from sartmd_sym.experiments import time_domain
     from sartmd_sym.features.optimize import EXCITATIONS, OBJECTIVES
 
-    p = subparsers.add_parser("optimize", help="H-infinity or H2 optimal frequency and damping ratios "
-                                               "of the configured (passive or frozen) device, or a "
-                                               "time-domain PI over chosen fields (--vary)")
+    p = command_parser(subparsers, "optimize")
     p.add_argument("config", metavar="CONFIG.toml")
     p.add_argument("--objective", choices=OBJECTIVES + time_domain.OBJECTIVES, required=True,
                    help="hinf: peak of |s H_x|; h2: s^2 var(x) / omega_1 under unit-intensity white noise, "
@@ -34,8 +32,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--json", metavar="PATH", help="write the optimum as JSON")
     p.set_defaults(func=run_optimize_command)
 
-    p = subparsers.add_parser("compare", help="every device at equal physical mass and equal inertance, each at "
-                                              "its optimum, semi-active ones beside their passive twins")
+    p = command_parser(subparsers, "compare")
     p.add_argument("config", metavar="CONFIG.toml")
     p.add_argument("--mass", type=float, metavar="KG",
                    help="physical mass of every device (kg); default the configured device's (absorber.mass + m_case)")

@@ -6,19 +6,19 @@ import io
 import json
 from pathlib import Path
 
-from sartmd_sym.cli._common import write_output
+from sartmd_sym.cli._common import command_parser, write_output
 
 
 def add_parser(subparsers) -> None:
     """Register ``simulate`` and ``reproduce`` on an ``argparse`` subparsers object."""
-    p = subparsers.add_parser("simulate", help="run one configuration (TOML)")
+    p = command_parser(subparsers, "simulate")
     p.add_argument("config", metavar="CONFIG.toml")
     p.add_argument("--json", metavar="PATH", help="write max/RMS (paper units) and PIs as JSON")
     p.add_argument("--csv", metavar="PATH", help="write the time histories as CSV")
     p.add_argument("--plot", metavar="PATH", help="write a PNG of the responses")
     p.set_defaults(func=run_simulate_command)
 
-    p = subparsers.add_parser("reproduce", help="the paper's case study beside Tables 3 and 4")
+    p = command_parser(subparsers, "reproduce")
     p.add_argument("--json", metavar="PATH", help="write every case and the paper's values as JSON")
     p.add_argument("--figures", metavar="DIR", help="write figures like the paper's 9, 11-16")
     p.set_defaults(func=run_reproduce_command)

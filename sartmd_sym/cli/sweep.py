@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+from sartmd_sym.cli._common import command_parser
 from sartmd_sym.sweep import SweepError, load_sweep, run_sweep
 
 
 def add_parser(subparsers):
     """Register ``sweep`` on an ``argparse`` subparsers object; return its parser."""
-    p = subparsers.add_parser(
-        "sweep", help="run a design sweep (TOML) in resumable chunks",
+    p = command_parser(
+        subparsers, "sweep",
         description="Simulate every design of SWEEP.toml's axes; results in --out (resumable).")
     p.add_argument("sweep", metavar="SWEEP.toml", help="sweep file: base config, [axes], [sweep]")
     p.add_argument("--out", metavar="PATH", required=True,
