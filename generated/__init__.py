@@ -32,10 +32,10 @@ import importlib
 
 MODELS = ('rolling_sdof', 'primary_sdof', 'pendulum', 'pendulum_2dof', 'sartmd', 'sartmd_2dof_rack_on_primary', 'sartmd_2dof_inertial', 'sartmd_3dof_rack_on_floor', 'tmd', 'tmd_2dof', 'tmdi', 'tmdi_2dof_ground', 'tmdi_2dof_host', 'tmdi_3dof_floor', 'vs_tmd', 'vs_tmd_2dof')
 MODEL_IDS = {name: i for i, name in enumerate(MODELS)}
-STAMP = 137248013455359
+STAMP = 18778629328614
 
 
 def __getattr__(name):
-    if name in MODELS or name in ("dispatch", "registry", "excitations"):
+    if name in MODELS or name in ("dispatch", "registry", "excitations", "tuners"):
         return importlib.import_module(f"{__name__}.{name}")
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -39,11 +39,12 @@ import numpy as np
 
 from sartmd_sym import config as _config
 from sartmd_sym import generated, rules
-from sartmd_sym.config import Config, FixedTuner, StftTuner
+from sartmd_sym.config import Config
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import integrator as core
-from sartmd_sym.runtime.simulate import (Plan, frozen_inputs, ideal_first_command, model_info, n_tuner_updates,
-                                        off_tune_draws)
+from sartmd_sym.runtime import tuners
+from sartmd_sym.runtime.simulate import (Plan, frozen_inputs, held_field, ideal_first_command, model_info,
+                                        n_tuner_updates, off_tune_draws, tuner_period)
 
 __all__ = ["numeric_role", "ColumnPlan", "column_plan", "RESOURCE_COLUMNS", "resource_values"]
 
@@ -81,7 +82,8 @@ def numeric_role(name: str, tmpl: Config, tmpl_dict: dict) -> tuple | None:
             return None  # a non-default split: the total must equal its parts
         if rule is not None and f.name in (rule.ratio, rule.coefficient):
             return ("absorber", f.name, f)
-        if isinstance(tmpl.tuner, StftTuner) and "band" not in tmpl_dict.get("tuner", {}):
+        if (tmpl.tuner is not None and "band" in tuners.SPECS[tmpl.tuner.kind].derived
+                and "band" not in tmpl_dict.get("tuner", {})):
             return None  # the default band follows the device: structural
         if f.symbol is None and not (ms is not None and f.name == ms.total):
             return None
@@ -90,8 +92,9 @@ def numeric_role(name: str, tmpl: Config, tmpl_dict: dict) -> tuple | None:
         f = _config._lookup("tuner", key)
         if f is None:
             return None
-        if isinstance(tmpl.tuner, FixedTuner):
-            return ("tuner", "value", f) if f.name == "value" else None
+        held = held_field(tmpl.tuner)
+        if held is not None:
+            return ("tuner", held, f) if f.name == held else None
         return ("tuner", f.name, f) if f.name in _NOISE_KEYS else None
     if section == "actuator" and tmpl.actuator is not None:
         f = _config._lookup("actuator", key)
@@ -267,8 +270,9 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
                           else float(values[k] or 0.0)) for k in ("mass", "m_case") if k in values)
             if t is None:
                 s0 = 0.0
-            elif isinstance(tmpl.tuner, FixedTuner):
-                s0 = vals.get(("tuner", "value"), float(tmpl.tuner.value))
+            elif held_field(tmpl.tuner) is not None:
+                held = held_field(tmpl.tuner)
+                s0 = vals.get(("tuner", held), float(getattr(tmpl.tuner, held)))
             else:
                 s0 = float(ab.tunable_mid)
             ref = _config.reference_of(ab)
@@ -308,14 +312,15 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
                 x = vals[("actuator", key)]
                 CP[field] = rules.actuator_limit(x)
         tuner = tmpl.tuner
-        if isinstance(tuner, FixedTuner):
-            if ("tuner", "value") in vals:
-                x = vals[("tuner", "value")]
+        held = held_field(tuner)
+        if held is not None:
+            if ("tuner", held) in vals:
+                x = vals[("tuner", held)]
                 ok &= rules.in_range(x, lo, hi)
                 CP["s_fixed"] = x
                 if act.initial is None:
                     CP["s0"] = x
-        elif tuner.kind == "ideal":
+        elif tuners.SPECS[tuner.kind].needs_frequency:
             if vals and act.initial is None:
                 for i in range(rows):  # the tuning law at the first frequency, per design
                     CP["s0"][i] = ideal_first_command(CP[i], plan.e, P[i])
@@ -339,7 +344,7 @@ def column_plan(tmpl: Config, plan: Plan, cols: dict[str, tuple[tuple, np.ndarra
     if ("tuner", "off_tune") in vals or ("tuner", "seed") in vals:
         tuner = tmpl.tuner
         n_updates = n_tuner_updates(tuner, plan.n_steps, int(plan.cp["sample_every"]))
-        period = rules.tuner_period(tuner.kind, float(plan.cp["sample_every"]), sim.dt, int(plan.cp["hop"]))
+        period = tuner_period(tuner, float(plan.cp["sample_every"]), sim.dt)
         off = x_of("tuner", "off_tune", np.full(rows, tuner.off_tune))
         seed = x_of("tuner", "seed", np.full(rows, tuner.seed))
         draws = [None] * rows

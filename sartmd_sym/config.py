@@ -14,8 +14,9 @@ declarations. `load_config` / `config_from_dict` turn a document into a frozen, 
     absorber.beta_min: must be < absorber.beta_max (got 0.7 >= 0.3)
 
 Sections whose keys depend on a kind are tagged unions, one frozen dataclass per kind:
-``absorber`` is `NoAbsorber` or `DeviceConfig` (any device of the registry), ``tuner`` is
-`FixedTuner`, `StftTuner` or `IdealTuner`.
+``absorber`` is `NoAbsorber` or `DeviceConfig` (any device of the registry), ``tuner`` the
+dataclass of its kind (`TUNER_CLASSES`: `FixedTuner`, `StftTuner`, `IdealTuner`, and one built
+from the fields of every other kind of ``sartmd_sym/tuners/``).
 
 Rules that depend on the kinds:
 
@@ -66,6 +67,8 @@ import numpy as np
 
 from sartmd_sym import rules
 from sartmd_sym import excitations as excitation_kinds
+from sartmd_sym import tuners as tuner_kinds
+from sartmd_sym.tuners._shared import TUNABLE as _TUNABLE
 from sartmd_sym.constants import G
 from sartmd_sym.rules import RK4_REAL_AXIS_LIMIT, RK4_SAFETY
 from sartmd_sym import structures as _structures
@@ -81,7 +84,6 @@ from sartmd_sym.schema import (
     Field,
     MassSplit,
     SignalKind,
-    TunerKind,
     did_you_mean,
     render_doc,
 )
@@ -189,6 +191,16 @@ def _tunables_text() -> str:
                      if (t := s.tunable) is not None)
 
 
+def _tunable_field(f: Field) -> Field:
+    """A tuner kind's field; one holding a value of the device's tunable (unit ``TUNABLE``) in the
+    tunable's unit and spelled as the tunable too, for its device only."""
+    if f.unit != _TUNABLE:
+        return f
+    return dataclasses.replace(f, unit=_TUNABLE_UNIT, aliases=_TUNABLE_NAMES,
+                               doc=f"{f.doc.rstrip('.')}; the key may be spelled as the tunable, for its device "
+                                   f"only ({_tunables_text()}).")
+
+
 #: Every key of the sections ``primary``, ``tuner``, ``actuator``, ``excitation``,
 #: ``simulation`` and the keys common to all absorbers (``kind``, ``coupling``), declared once.
 #: A device's own ``[absorber]`` keys are ``registry.DEVICES[kind].fields``.
@@ -219,50 +231,11 @@ FIELDS: tuple[Field, ...] = (
           kinds=_REFERENCED),
     # [tuner]
     Field("tuner", "kind", "str", "-",
-          "Tuning law: 'fixed' holds the tunable, 'stft' tunes to the dominant frequency of "
-          "signal estimated by a short-time Fourier transform, 'ideal' to the true excitation frequency.",
-          choices=TunerKind.names(), default=REQUIRED),
-    Field("tuner", "value", "float", _TUNABLE_UNIT,
-          "Constant value of the tunable input commanded by the fixed tuner, "
-          f"within the device's tunable range; the key may be spelled as the tunable, for its device only ({_tunables_text()}).",
-          kinds=("fixed",), default=REQUIRED, aliases=_TUNABLE_NAMES, **_POS),
-    Field("tuner", "signal", "str", "-",
-          "Signal analysed by the stft tuner.",
-          choices=SignalKind.names(), kinds=("stft",), default=REQUIRED),
-    Field("tuner", "sample_rate", "float", "Hz",
-          "Controller sample rate; required for stft; for ideal, omitted means every integrator step.",
-          kinds=("stft", "ideal"), **_POS),
-    Field("tuner", "window", "int", "samples", "STFT window length.",
-          kinds=("stft",), default=REQUIRED, lo=8.0),
-    Field("tuner", "hop", "int", "samples", "Samples between STFT updates.",
-          kinds=("stft",), default=REQUIRED, lo=1.0),
-    Field("tuner", "nfft", "int", "samples",
-          "DFT length, zero padding included; >= window; omitted: window.",
-          kinds=("stft",), lo=1.0),
-    Field("tuner", "interpolate", "bool", "-",
-          "Refine the STFT peak by parabolic interpolation.",
-          kinds=("stft",), default=True),
-    Field("tuner", "band", "pair", "Hz",
-          "Frequency search band [f_lo, f_hi] of the stft tuner, 0 <= f_lo < f_hi <= sample_rate / 2; "
-          f"omitted: the device's achievable band widened by BAND_MARGIN = {BAND_MARGIN:g}: "
-          f"[f_lo / {1 + BAND_MARGIN:g}, f_hi * {1 + BAND_MARGIN:g}], f_hi clipped to sample_rate / 2.",
-          kinds=("stft",)),
-    Field("tuner", "off_tune", "float", "-",
-          "Relative amplitude of the tuning error injected into the frequency estimate.", kinds=("stft", "ideal"), default=0.0, lo=0.0, hi=1.0, hi_open=True),
-    Field("tuner", "seed", "int", "-", "Seed of the random tuning error.",
-          kinds=("stft", "ideal"), default=0, lo=0.0),
-    Field("tuner", "off_tune_model", "str", "-",
-          "How the tuning error enters (the paper does not say): 'white' a fresh draw off_tune x U(-1, 1) "
-          "at every tuner update (the paper case's numbers), 'held' one draw held for "
-          "off_tune_hold s, 'lowpass' first-order filtered white noise of correlation time off_tune_tau s "
-          "rescaled to the white draws' RMS off_tune/sqrt(3), 'bias' one draw for the whole run.",
-          kinds=("stft", "ideal"), default="white", choices=("white", "held", "lowpass", "bias")),
-    Field("tuner", "off_tune_hold", "float", "s",
-          "Time each draw of the 'held' tuning error is held (the default: ten STFT updates of the paper case).",
-          kinds=("stft", "ideal"), default=0.1, **_POS),
-    Field("tuner", "off_tune_tau", "float", "s",
-          "Correlation time of the 'lowpass' tuning error.",
-          kinds=("stft", "ideal"), default=0.1, **_POS),
+          "Tuning law: " + ", ".join(f"'{k.name}' {k.title}" for k in tuner_kinds.KINDS) + ".",
+          choices=tuner_kinds.KINDS.names(), default=REQUIRED),
+    # each tuner kind's keys are its module's (tuners/<kind>.py); a value of the device's tunable
+    # is spelled as the tunable too
+    *(_tunable_field(f) for f in tuner_kinds.KINDS.fields),
     # [actuator]
     Field("actuator", "order", "int", "-",
           "Order of the actuator's follower of the tuner's command. 1: the first-order "
@@ -756,8 +729,17 @@ class DeviceConfig:
         return 0.0 if rule is None else float(self.params[rule.symbol])
 
 
+class _TunerSection:
+    """What every ``[tuner]`` dataclass has: its kind's declaration."""
+
+    @property
+    def spec(self):
+        """The kind's :class:`~sartmd_sym.schema.TunerSpec`."""
+        return tuner_kinds.KINDS[self.kind]
+
+
 @_from_fields("tuner", "fixed")
-class FixedTuner:
+class FixedTuner(_TunerSection):
     """The fixed tuner (``tuner.kind = "fixed"``): holds the tunable input at ``value`` (TOML key
     tuner.<tunable> or tuner.value)."""
 
@@ -772,7 +754,7 @@ class FixedTuner:
 
 
 @_from_fields("tuner", "stft", required=("sample_rate", "nfft", "band"))
-class StftTuner:
+class StftTuner(_TunerSection):
     """The STFT tuner (``tuner.kind = "stft"``): tunes to the dominant frequency of ``signal``;
     ``nfft`` and ``band`` are as given or their defaults (``window``; the device's achievable band)."""
 
@@ -782,7 +764,7 @@ class StftTuner:
 
 
 @_from_fields("tuner", "ideal")
-class IdealTuner:
+class IdealTuner(_TunerSection):
     """The ideal tuner (``tuner.kind = "ideal"``): tunes to the true excitation frequency;
     ``sample_rate`` None means every integrator step."""
 
@@ -868,8 +850,22 @@ class SimulationSettings:
 
 #: The tagged union of the ``[absorber]`` section (by ``kind``).
 Absorber = NoAbsorber | DeviceConfig
+
+
+def _tuner_class(spec) -> type:
+    """The dataclass of a tuner kind's section (its fields), for a kind without its own class above."""
+    cls = type("".join(w.title() for w in spec.name.split("_")) + "Tuner", (_TunerSection,), {
+        "__doc__": f"The {spec.name} tuner (``tuner.kind = \"{spec.name}\"``): {spec.title}.",
+        "__module__": __name__})
+    return _from_fields("tuner", spec.name, required=spec.derived + (("sample_rate",) if spec.measures else ()))(cls)
+
+
+#: The dataclass of each tuner kind's ``[tuner]`` section, by kind.
+TUNER_CLASSES = types.MappingProxyType({
+    spec.name: {"fixed": FixedTuner, "stft": StftTuner, "ideal": IdealTuner}.get(spec.name) or _tuner_class(spec)
+    for spec in tuner_kinds.KINDS})
 #: The tagged union of the ``[tuner]`` section (by ``kind``).
-Tuner = FixedTuner | StftTuner | IdealTuner
+Tuner = Any
 
 
 @dataclass(frozen=True)
@@ -879,7 +875,7 @@ class Config:
     Attributes:
         primary: Primary structure (section [primary]).
         absorber: Absorber (section [absorber]): NoAbsorber or DeviceConfig.
-        tuner: Tuning law (section [tuner]): FixedTuner, StftTuner or IdealTuner; None if absent (allowed for a device without a tunable input).
+        tuner: Tuning law (section [tuner]): the kind's dataclass (``TUNER_CLASSES``); None if absent (allowed for a device without a tunable input).
         actuator: Actuator (section [actuator]); None if absent (allowed for a device without a tunable input).
         excitation: External force or ground motion (section [excitation]).
         simulation: Time integration (section [simulation]).
@@ -890,7 +886,7 @@ class Config:
 
     primary: PrimaryConfig
     absorber: NoAbsorber | DeviceConfig
-    tuner: FixedTuner | StftTuner | IdealTuner | None
+    tuner: Any
     actuator: ActuatorConfig | None
     excitation: ExcitationConfig
     simulation: SimulationSettings
@@ -913,7 +909,7 @@ class Config:
         tu = self.tuner
         if tu is None:
             return None
-        if isinstance(tu, FixedTuner) or tu.sample_rate is None:
+        if not tu.spec.updates or tu.sample_rate is None:
             return 1
         return int(round(1.0 / (tu.sample_rate * self.simulation.dt)))
 
@@ -1386,48 +1382,26 @@ def _mass_key(spec: DeviceSpec) -> str:
     return "mass" if "mass" in names else names[0]
 
 
-def _parse_tuner(s: _Section, absorber: NoAbsorber | DeviceConfig) -> FixedTuner | StftTuner | IdealTuner:
+def _parse_tuner(s: _Section, absorber: NoAbsorber | DeviceConfig):
     fs = _fields("tuner")
     kind = s.read(fs["kind"])
     s.only_kind(kind, tuple(fs.values()))
+    spec = tuner_kinds.KINDS[kind]
     tunable = absorber.spec.tunable if isinstance(absorber, DeviceConfig) else None
-    if kind == "fixed":
-        _own_alias(s, fs["value"], absorber)
-        key = s.spelling(fs["value"], tunable.name if tunable is not None else None)
-        value = s.read(fs["value"], preferred=key)
-        _in_range(s.f(key), value, absorber)
-        return FixedTuner(value=value)
-    sample_rate = s.read(fs["sample_rate"], required=kind == "stft")
-    off_tune, seed = s.read(fs["off_tune"]), s.read(fs["seed"])
-    noise = dict(off_tune=off_tune, seed=seed, off_tune_model=s.read(fs["off_tune_model"]),
-                 off_tune_hold=s.read(fs["off_tune_hold"]), off_tune_tau=s.read(fs["off_tune_tau"]))
-    if kind == "ideal":
-        return IdealTuner(sample_rate=sample_rate, **noise)
-    signal = s.read(fs["signal"])
-    window, hop = s.read(fs["window"]), s.read(fs["hop"])
-    nfft = s.read(fs["nfft"])
-    if nfft is None:
-        nfft = window
-    _require(nfft >= window, s.f("nfft"), f"must be >= tuner.window = {window} (got {nfft})")
-    interpolate = s.read(fs["interpolate"])
-    band = s.read(fs["band"])
-    if band is None:
-        band = _default_band(s, absorber, sample_rate)
-        given = f"the default band [{_num(band[0])}, {_num(band[1])}] Hz (from the absorber's achievable band)"
-    else:
-        given = f"[{_num(band[0])}, {_num(band[1])}] Hz"
-    f_lo, f_hi = band
-    _require(f_lo >= 0.0, s.f("band"), f"f_lo must be >= 0 Hz (got {_num(f_lo)})")
-    _require(f_lo < f_hi, s.f("band"), f"must satisfy f_lo < f_hi (got {given})")
-    nyquist = 0.5 * sample_rate
-    _require(f_hi <= nyquist, s.f("band"),
-             f"f_hi = {_num(f_hi)} Hz exceeds the Nyquist frequency tuner.sample_rate / 2 = {_num(nyquist)} Hz")
-    k_lo = _bin_index(f_lo * nfft / sample_rate, round_up=True)
-    k_hi = _bin_index(f_hi * nfft / sample_rate, round_up=False)
-    _require(k_lo <= k_hi, s.f("band"),
-             f"{given} contains no DFT bin (bin spacing sample_rate / nfft = {_num(sample_rate / nfft)} Hz)")
-    return StftTuner(signal=signal, sample_rate=sample_rate, window=window, hop=hop, nfft=nfft,
-                     interpolate=interpolate, band=(f_lo, f_hi), **noise)
+    values = {}
+    for name, f in fs.items():
+        if name == "kind" or not f.applies_to(kind):
+            continue
+        if f.aliases == _TUNABLE_NAMES:  # a value of the device's tunable (`_tunable_field`)
+            _own_alias(s, f, absorber)
+            key = s.spelling(f, tunable.name if tunable is not None else None)
+            values[name] = s.read(f, preferred=key)
+            _in_range(s.f(key), values[name], absorber)
+        else:
+            values[name] = s.read(f, required=True if name == "sample_rate" and spec.measures else None)
+    if spec.load is not None:
+        values = spec.load(values, _TunerContext(s, absorber))
+    return TUNER_CLASSES[kind](**values)
 
 
 def _default_band(s: _Section, absorber: NoAbsorber | DeviceConfig, sample_rate: float) -> tuple[float, float]:
@@ -1450,14 +1424,6 @@ def default_band_hz(absorber: DeviceConfig, sample_rate: float) -> tuple[float, 
     """
     f_lo, f_hi = absorber.achievable_band_hz
     return (f_lo / (1.0 + BAND_MARGIN), min(f_hi * (1.0 + BAND_MARGIN), 0.5 * sample_rate))
-
-
-def _bin_index(x: float, round_up: bool) -> int:
-    """Ceil/floor of ``x`` snapping within 1e-9 of an integer (as runtime.stft.band_bins)."""
-    k = round(x)
-    if abs(x - k) <= 1e-9 * max(1.0, abs(x)):
-        return int(k)
-    return int(math.ceil(x) if round_up else math.floor(x))
 
 
 def _in_range(fld: str, value: float | None, absorber: NoAbsorber | DeviceConfig) -> None:
@@ -1565,6 +1531,17 @@ class _KindContext:
 
     def load_ground_record(self, key: str, path: Path) -> tuple[np.ndarray, float]:
         return load_ground_record(self._s.f(key), path)
+
+
+class _TunerContext(_KindContext):
+    """What a tuner kind's ``load`` hook reads the section with (`sartmd_sym.schema.TunerSpec.load`)."""
+
+    def __init__(self, s: _Section, absorber: NoAbsorber | DeviceConfig) -> None:
+        super().__init__(s)
+        self._absorber = absorber
+
+    def default_band(self, sample_rate: float) -> tuple[float, float]:
+        return _default_band(self._s, self._absorber, sample_rate)
 
 
 def _parse_excitation(s: _Section) -> ExcitationConfig:
@@ -1730,16 +1707,16 @@ def _parse_simulation(s: _Section) -> SimulationSettings:
 def _cross_checks(cfg: Config) -> None:
     ab, tu, ac, ex, sim = cfg.absorber, cfg.tuner, cfg.actuator, cfg.excitation, cfg.simulation
     dt = sim.dt
-    if isinstance(tu, IdealTuner):
+    if tu is not None and tu.spec.needs_frequency:
         _require(
             ex.spec.frequency_known,
             "tuner.kind",
-            f"'ideal' needs the true excitation frequency, which is unknown for excitation.kind = '{ex.kind}'",
+            f"'{tu.kind}' needs the true excitation frequency, which is unknown for excitation.kind = '{ex.kind}'",
         )
-    if isinstance(tu, StftTuner) and tu.signal == "absorber_stroke":
+    if tu is not None and tu.spec.measures and tu.signal == "absorber_stroke":
         _require(isinstance(ab, DeviceConfig), "tuner.signal",
                  "'absorber_stroke' needs an absorber (absorber.kind is 'none')")
-    fs = None if tu is None or isinstance(tu, FixedTuner) else tu.sample_rate
+    fs = None if tu is None or not tu.spec.updates else tu.sample_rate
     if fs is not None:
         _require(
             fs * dt <= 1.0 + _REL_TOL,

@@ -208,10 +208,11 @@ def first_command(w_at_lo: Any, w_at_hi: Any, lo: Any, hi: Any) -> Any:
     return _scalar(np.where(np.less_equal(w_at_lo, w_at_hi), lo, hi))
 
 
-def tuner_period(kind: str, sample_every: Any, dt: Any, hop: Any) -> Any:
+def tuner_period(sample_every: Any, dt: Any, samples_per_update: Any) -> Any:
     """Seconds between two tuner updates: ``sample_every`` integrator steps of ``dt`` (s) per
-    controller sample, times ``hop`` samples for the STFT tuner (every sample for the others)."""
-    return _scalar(np.asarray(sample_every, dtype=float) * dt * (hop if kind == "stft" else 1))
+    controller sample, times the tuner kind's ``samples_per_update`` (``hop`` for stft and
+    zero_crossing, 1 for ideal)."""
+    return _scalar(np.asarray(sample_every, dtype=float) * dt * samples_per_update)
 
 
 def actuator_limit(x: Any) -> Any:

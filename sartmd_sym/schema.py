@@ -7,7 +7,7 @@ Each fact is declared once, here or in a device's module under ``derivations/dev
   default are rendered from the declaration (`Field.doc_suffix`, `render_doc`). The parser, the
   validation, ``config.FIELD_DOCS``, the did-you-mean hints and the README's field reference all
   read these declarations.
-- :class:`Kind` enums are named after their TOML strings (``TunerKind.STFT.toml == "stft"``); the
+- :class:`Kind` enums are named after their TOML strings (``SignalKind.EXCITATION.toml == "excitation"``); the
   runtime uses their integer values inside compiled code.
 - :class:`DeviceSpec` is what a device declares besides its energies: its TOML fields (each naming
   the model parameter it sets), its couplings to a host, its tunable input and range. ``make
@@ -27,7 +27,7 @@ import enum
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["REQUIRED", "Field", "render_doc", "dataclass_from_fields", "did_you_mean", "Kind", "TunerKind", "SignalKind",
+__all__ = ["REQUIRED", "Field", "render_doc", "dataclass_from_fields", "did_you_mean", "Kind", "SignalKind", "TunerSpec",
            "ExcitationSpec", "Tunable",
            "MassSplit", "DampingRule", "Coupling", "DeviceSpec"]
 
@@ -260,20 +260,120 @@ class Kind(enum.IntEnum):
         return cls[text.upper()]
 
 
-class TunerKind(Kind):
-    """How the tunable input is commanded: held, from an STFT estimate, or from the true frequency."""
-
-    FIXED = 0
-    STFT = 1
-    IDEAL = 2
-
-
 class SignalKind(Kind):
-    """The signal the STFT tuner analyses."""
+    """The signal a measuring tuner (stft, zero_crossing) analyses."""
 
     PRIMARY_DISPLACEMENT = 0
     EXCITATION = 1
     ABSORBER_STROKE = 2
+
+
+@dataclass(frozen=True)
+class TunerSpec:
+    """What a tuner kind declares (one per kind, a module of ``sartmd_sym/tuners/``).
+
+    A tuner is a sampled-data controller: at every controller sample it may produce a frequency
+    estimate (Hz; NaN: none this sample), and each estimate retunes the device. The kind's
+    integer code is not declared: ``sartmd derive`` assigns the codes (the kinds in name order)
+    and writes the compiled dispatch over the kinds into ``generated/tuners.py``.
+
+    Attributes
+    ----------
+    name : str
+        The ``tuner.kind`` TOML string (``"stft"``).
+    title : str
+        What it tunes to, one phrase (the ``tuner.kind`` doc lists the titles).
+    fields : tuple of Field
+        Its keys of ``[tuner]`` (section ``"tuner"``, ``kinds`` empty: the registry fills in every
+        kind declaring an equal field). A field of unit ``TUNABLE`` is a value of the device's
+        tunable input (the configuration spells it as the tunable too and checks its range).
+    updates : bool
+        It produces estimates at all (else the command stays at its first value, the
+        ``s_fixed`` of the control record).
+    needs_frequency : bool
+        Its update reads the excitation's true frequency (the excitation kind must know it).
+    measures : bool
+        Its update analyses a measured signal (its ``signal`` field: the control record's
+        ``signal_coord``).
+    control : tuple of (str, numpy dtype, str)
+        Its entries of the control record (name, dtype, meaning), beside the ones every run has
+        (``tuner``, ``s_fixed``, ``signal_coord``, ``sample_every``); an entry shared by kinds is
+        declared equally by each.
+    fill : callable or None
+        ``fill(tuner, ctx) -> dict``: the values of its ``control`` entries for the section
+        ``tuner`` (``ctx.signal_coord(name)`` the coordinate of a signal, ``ctx.error(key, msg)``
+        the ConfigError to raise).
+    samples_per_update : callable
+        ``samples_per_update(tuner) -> int``: controller samples between two estimates (the
+        off-tuning draws' period).
+    n_updates : callable
+        ``n_updates(tuner, n_samples) -> int``: at most how many estimates ``n_samples`` samples give.
+    size : function
+        ``size(cp) -> (n_float, n_int)``: the length of its float and integer state for the
+        control record ``cp``; Numba-compilable Python marked ``@jit``.
+    init : function
+        ``init(cp, x, k)``: fill the state ``x`` (float64[n_float]), ``k`` (int64[n_int]); ``@jit``.
+    update : function
+        ``update(cp, x, k, s, f_true) -> float``: one controller sample (``s`` the measured
+        signal, ``f_true`` the excitation's true frequency in Hz, NaN unless ``needs_frequency``)
+        into the state; the estimate (Hz) or NaN; ``@jit``.
+    load : callable or None
+        ``load(values, ctx) -> values``: checks across the kind's fields when the configuration
+        is read (``ctx.error(key, message)``, ``ctx.require(key)``, ``ctx.default_band(sample_rate)``).
+    derived : tuple of str
+        Field names ``load`` always fills (a derived default: the STFT's ``nfft``, ``band``).
+    """
+
+    name: str
+    title: str
+    fields: tuple
+    updates: bool
+    needs_frequency: bool
+    measures: bool
+    size: Any
+    init: Any
+    update: Any
+    samples_per_update: Any
+    n_updates: Any
+    control: tuple = ()
+    fill: Any = None
+    load: Any = None
+    derived: tuple = ()
+
+    def __post_init__(self) -> None:
+        where = f"TunerSpec {self.name!r}"
+        if not (self.name.isidentifier() and self.name == self.name.lower()):
+            raise ValueError(f"{where}: the name must be a lower-case identifier")
+        for f in self.fields:
+            if not isinstance(f, Field) or f.section != "tuner" or f.kinds:
+                raise ValueError(f"{where}: fields must be Field(section='tuner') without kinds, got {f!r}")
+            if f.name == "kind":
+                raise ValueError(f"{where}: field name 'kind' is the section's own")
+        names = [f.name for f in self.fields]
+        if len(set(names)) != len(names):
+            raise ValueError(f"{where}: a field declared twice")
+        if self.measures != ("signal" in names):
+            raise ValueError(f"{where}: a kind analysing a measured signal declares a 'signal' field, and only then")
+        if self.updates != ("off_tune" in names):
+            raise ValueError(f"{where}: a kind that updates declares the off-tuning fields, and only then")
+        for name in ("size", "init", "update", "samples_per_update", "n_updates"):
+            if not callable(getattr(self, name)):
+                raise ValueError(f"{where}: {name} must be callable")
+        for name in ("fill", "load"):
+            if getattr(self, name) is not None and not callable(getattr(self, name)):
+                raise ValueError(f"{where}: {name} must be callable or None")
+        for entry in self.control:
+            if not (isinstance(entry, tuple) and len(entry) == 3 and isinstance(entry[0], str)):
+                raise ValueError(f"{where}: control entries are (name, dtype, meaning), got {entry!r}")
+        if self.control and self.fill is None:
+            raise ValueError(f"{where}: control entries need a fill")
+        if set(self.derived) - set(names):
+            raise ValueError(f"{where}: derived names {sorted(set(self.derived) - set(names))} are not its fields")
+
+    @property
+    def toml(self) -> str:
+        """Its ``tuner.kind`` string (the name)."""
+        return self.name
 
 
 @dataclass(frozen=True)

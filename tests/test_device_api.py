@@ -12,7 +12,7 @@ from scipy.optimize import brentq
 
 from sartmd_sym import generated
 from sartmd_sym.generated import registry
-from sartmd_sym.schema import REQUIRED, DeviceSpec, Field, Kind, TunerKind
+from sartmd_sym.schema import REQUIRED, DeviceSpec, Field, Kind, SignalKind
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -91,9 +91,9 @@ def test_no_model_name_or_id_in_the_runtime():
 
 
 def test_kinds_are_enums_named_after_their_toml_strings():
-    assert TunerKind.from_toml("stft") is TunerKind.STFT and TunerKind.STFT.toml == "stft"
-    assert TunerKind.names() == ("fixed", "stft", "ideal")
-    assert issubclass(TunerKind, Kind)
+    assert SignalKind.from_toml("excitation") is SignalKind.EXCITATION and SignalKind.EXCITATION.toml == "excitation"
+    assert SignalKind.names() == ("primary_displacement", "excitation", "absorber_stroke")
+    assert issubclass(SignalKind, Kind)
 
 
 def test_field_declaration_checks_itself():

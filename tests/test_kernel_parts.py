@@ -15,7 +15,6 @@ import sartmd_sym
 from sartmd_sym.config import config_from_dict, paper_case_dict, with_overrides
 from sartmd_sym.runtime import actuator, statistics, tuners
 from sartmd_sym.runtime import integrator as core
-from sartmd_sym.schema import TunerKind
 
 RUNTIME = Path(sartmd_sym.__file__).parent / "runtime"
 
@@ -85,12 +84,17 @@ def test_finish_and_overflow_over_every_statistic():
 
 
 def test_every_tuner_kind_is_declared_and_unknown_codes_are_refused():
-    assert {s.name for s in tuners.TUNERS.values()} == set(TunerKind.names())
-    tuners.check_code(np.array([0, 1, 2]))
+    from sartmd_sym.generated import tuners as generated_tuners
+
+    assert generated_tuners.KINDS == tuners.SPECS.names() == ("fixed", "ideal", "stft", "zero_crossing")
+    assert dict(tuners.CODES) == {name: code for code, name in enumerate(tuners.SPECS.names())}
+    tuners.check_code(np.arange(len(tuners.CODES)))
     with pytest.raises(ValueError, match="tuner: unknown tuner kind code 7"):
         tuners.check_code(np.array([0, 7]))
-    assert tuners.initial_command(tuners.FIXED, 0.4, 0.5) == 0.4
-    assert tuners.initial_command(tuners.STFT, 0.4, 0.5) == 0.5
+    assert tuners.initial_command(tuners.CODES["fixed"], 0.4, 0.5) == 0.4
+    assert tuners.initial_command(tuners.CODES["stft"], 0.4, 0.5) == 0.5
+    with pytest.raises(ValueError, match="unknown tuner kind"):
+        tuners.updates(len(tuners.CODES))  # the compiled dispatch refuses it too
 
 
 def test_an_unknown_tuner_code_is_refused_before_the_kernel_runs():
@@ -112,7 +116,7 @@ LAWS = {"actuator.py": ("lag_rate", "lag_unlimited_rate", "follower_demand", "fo
         "statistics.py": ("peak", "squares", "hermite_peak", "hermite_bound", "parabola_peak",
                           "finish", "overflowed", "finite_state"),
         "rk4.py": ("stage_state", "combine"),
-        "tuners.py": ("stft_update", "ideal_update", "retune", "tune", "initial_command")}
+        "tuners.py": ("retune", "tune", "check_code")}
 
 
 def test_each_law_is_defined_once_and_both_kernels_call_it():
@@ -129,11 +133,23 @@ def test_each_law_is_defined_once_and_both_kernels_call_it():
     for name in ("actuator.lag_rate", "actuator.follower_demand", "actuator.limited",
                  "actuator.budget_step", "actuator.lag_unlimited_rate", "actuator.follower_accel",
                  "statistics.hermite_peak", "statistics.parabola_peak", "statistics.finish",
-                 "statistics.overflowed", "tuners.stft_update", "tuners.ideal_update",
+                 "statistics.overflowed", "tuners.size", "tuners.init", "tuners.update", "tuners.updates",
                  "tuners.retune", "tuners.initial_command", "statistics.finite_state", "rk4.stage_state",
                  "rk4.combine"):
         for kernel, src in text.items():
             assert name + "(" in src, (kernel, name)
+
+
+def test_the_kernels_name_no_tuner_kind():
+    """Both kernels hold a tuner's state as two arrays and call the generated dispatch: no kind's
+    name, code or update is written in either."""
+    import re
+
+    for kernel in ("integrator.py", "lanes.py"):
+        src = (RUNTIME / kernel).read_text(encoding="utf-8")
+        for spec in tuners.SPECS:
+            assert not re.search(rf"tuners\.{spec.name.upper()}\b|[\"']{spec.name}[\"']", src), (kernel, spec.name)
+        assert "stft." not in src and "stft_update" not in src and "ideal_update" not in src, kernel
 
 
 def test_the_runtime_imports_neither_codegen_nor_sympy():

@@ -1108,8 +1108,8 @@ ROBUST_RUN = textwrap.dedent("""
         # load one cached-kernel module of the read-only tree on its own (no package __init__,
         # hence no hook): Numba must find no cache location at all
         import importlib.util
-        src = os.path.join(os.environ["PYTHONPATH"], "sartmd_sym", "runtime", "stft.py")
-        spec = importlib.util.spec_from_file_location("ctl_stft", src)
+        src = os.path.join(os.environ["PYTHONPATH"], "sartmd_sym", "runtime", "gauss.py")
+        spec = importlib.util.spec_from_file_location("ctl_gauss", src)
         mod = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(mod)  # raises RuntimeError: cannot cache function ...
         raise SystemExit("control unexpectedly imported")

@@ -78,8 +78,8 @@ def test_comparisons_float_and_column():
 def test_first_command_period_limits_and_index():
     assert rules.first_command(1.0, 2.0, 0.3, 0.7) == 0.3 and rules.first_command(2.0, 1.0, 0.3, 0.7) == 0.7
     assert rules.first_command(np.array([1.0, 2.0]), np.array([2.0, 1.0]), 0.3, 0.7).tolist() == [0.3, 0.7]
-    assert rules.tuner_period("stft", 5.0, 2e-4, 10) == 5.0 * 2e-4 * 10
-    assert rules.tuner_period("ideal", 5.0, 2e-4, 10) == 5.0 * 2e-4
+    assert rules.tuner_period(5.0, 2e-4, 10) == 5.0 * 2e-4 * 10
+    assert rules.tuner_period(5.0, 2e-4, 1) == 5.0 * 2e-4
     assert rules.actuator_limit(math.inf) == NO_LIMIT and rules.actuator_limit(5.0) == 5.0
     assert rules.actuator_limit(np.array([5.0, np.inf])).tolist() == [5.0, NO_LIMIT]
     assert rules.performance_index(1.0, 4.0) == 0.25 and math.isnan(rules.performance_index(1.0, 0.0))

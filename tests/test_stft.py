@@ -67,7 +67,7 @@ def test_agrees_with_scipy_short_time_fft():
     win = st.hamming(window)
     k_lo, k_hi = st.band_bins(fs, nfft, 20.0, 180.0)
     sft = scipy.signal.ShortTimeFFT(win, hop, fs, mfft=nfft, scale_to=None)
-    spec = sft.spectrogram(x, detr="constant")  # same per-frame mean removal
+    spec = sft.spectrogram(sig, detr="constant")  # same per-frame mean removal
     # Slice p covers samples [p*hop - m_num_mid, p*hop - m_num_mid + window).
     p_first = -(-sft.m_num_mid // hop)
     p_last = (n - window + sft.m_num_mid) // hop
@@ -166,7 +166,7 @@ def test_sliding_dft_agrees_with_scipy_short_time_fft_on_every_frame(window, nff
     fs, n = 1000.0, 3000
     t = np.arange(n) / fs
     rng = np.random.default_rng(1)
-    x = (np.sin(2 * np.pi * (40.0 * t + 15.0 * t**2)) + 0.2 * rng.standard_normal(n) + 0.5)
+    sig = (np.sin(2 * np.pi * (40.0 * t + 15.0 * t**2)) + 0.2 * rng.standard_normal(n) + 0.5)
     win = st.hamming(window)
     k_lo, k_hi = st.band_bins(fs, nfft, 20.0, 180.0)
     sft = scipy.signal.ShortTimeFFT(win, hop, fs, mfft=nfft, scale_to=None)
@@ -174,9 +174,15 @@ def test_sliding_dft_agrees_with_scipy_short_time_fft_on_every_frame(window, nff
     rot, tail, E, idx = st.sliding_setup(window, nfft, k_lo, k_hi)
     assert rot.shape[1] == (k_hi - k_lo + 1 + 2 * (nfft // window) if nfft % window == 0
                             else 3 * (k_hi - k_lo + 1))  # the angles θ_k ± 2π/W, shared when on bins
-    Y, ph = np.zeros(rot.shape), np.zeros(rot.shape)
-    ph[0] = 1.0
-    buf, count, total = np.zeros(window), 0, 0.0
+    bins = k_hi - k_lo + 1
+    x, k = np.empty(1 + 30 * bins + window), np.empty(3 + 3 * bins, np.int64)
+    st.sliding_init(x, k, window, nfft, k_lo, k_hi)  # the tuner's flat state: the same tables
+    o_y, o_rot, o_tail, o_ph, o_e, o_buf, size = st.sliding_layout(rot.shape[1], window)
+    assert k[0] == rot.shape[1] and k[1] == bins and k[2] == 0 and x[0] == 0.0
+    np.testing.assert_array_equal(x[o_rot:o_tail], rot.ravel())
+    np.testing.assert_array_equal(x[o_e:o_buf], E.ravel())
+    np.testing.assert_array_equal(k[3:3 + 3 * bins], idx.ravel())
+    count = 0
     gbuf, gcount = np.zeros(window), 0
     out, gout = np.empty(k_hi - k_lo + 1), np.empty(k_hi - k_lo + 1)
     p_first = -(-sft.m_num_mid // hop)
@@ -185,14 +191,14 @@ def test_sliding_dft_agrees_with_scipy_short_time_fft_on_every_frame(window, nff
     for p in range(p_first, p_last + 1):
         end = p * hop - sft.m_num_mid + window
         while count < end:
-            count, total = st.sliding_push(Y, rot, tail, ph, buf, count, total, x[count])
-            gcount = st.push(gbuf, gcount, x[gcount])
+            count = st.sliding_push(x, k, window, sig[count])
+            gcount = st.push(gbuf, gcount, sig[gcount])
         col = spec[:, p - sft.p_min]
-        st.sliding_spectrum(Y, E, idx, total, window, out)
+        st.sliding_spectrum(x, k, window, out)
         np.testing.assert_allclose(out, col[k_lo:k_hi + 1], rtol=1e-8, atol=1e-10 * col.max())
         st.spectrum(gbuf, gcount, win, fs, nfft, k_lo, k_hi, gout)
         np.testing.assert_allclose(out, gout, rtol=1e-9, atol=1e-12 * gout.max())
-        f_s = st.sliding_dominant_frequency(Y, E, idx, count, total, window, fs, nfft, k_lo, True)
+        f_s = st.sliding_dominant_frequency(x, k, window, fs, nfft, k_lo, True)
         f_g = st.dominant_frequency(gbuf, gcount, win, fs, nfft, k_lo, k_hi, True)
         assert f_s == pytest.approx(f_g, rel=1e-12)
         frames += 1

@@ -21,15 +21,18 @@ from sartmd_sym.schema import REQUIRED, Field
 _MARK = "__sartmd_jit__"
 
 
-def jit(fn):
-    """Mark ``fn`` as compiled code of an excitation kind (`compiled` compiles it)."""
-    setattr(fn, _MARK, True)
-    return fn
+def jit(fn=None, **options):
+    """Mark ``fn`` as compiled code of a kind (`compiled` compiles it); ``@jit(inline="always")``
+    passes Numba options."""
+    def mark(f):
+        setattr(f, _MARK, options or True)
+        return f
+    return mark if fn is None else mark(fn)
 
 
 def is_jit(fn) -> bool:
     """Whether ``fn`` is marked with `jit`."""
-    return isinstance(fn, types.FunctionType) and getattr(fn, _MARK, False)
+    return isinstance(fn, types.FunctionType) and bool(getattr(fn, _MARK, False))
 
 
 def compiled(modules) -> types.MappingProxyType:
@@ -53,7 +56,8 @@ def compiled(modules) -> types.MappingProxyType:
                 continue
             fn = types.FunctionType(obj.__code__, ns, obj.__name__, obj.__defaults__, obj.__closure__)
             fn.__qualname__, fn.__doc__ = obj.__qualname__, obj.__doc__
-            ns[name] = out[modname, name] = numba.njit(cache=True)(fn)
+            options = getattr(obj, _MARK)
+            ns[name] = out[modname, name] = numba.njit(cache=True, **(options if isinstance(options, dict) else {}))(fn)
         return ns
 
     for mod in modules:

@@ -66,7 +66,7 @@ from sartmd_sym import generated
 from sartmd_sym.constants import NO_LIMIT
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import excitation as exc
-from sartmd_sym.runtime import actuator, gauss, rk4, statistics, stft, tuners, unowned
+from sartmd_sym.runtime import actuator, gauss, rk4, statistics, tuners, unowned
 from sartmd_sym.runtime.gauss import _gauss_solve
 from sartmd_sym.runtime.tuners import tune
 from sartmd_sym.runtime.unowned import keep_alive, view_unowned
@@ -97,15 +97,11 @@ CONTROL_FIELDS = (
     ("rate", np.float64, "actuator rate limit (tunable unit/s; NO_LIMIT = none)"),
     ("force_max", np.float64, "actuator force limit on the tunable's input (N; NO_LIMIT = none)"),
     ("power_max", np.float64, "actuator power limit (W; NO_LIMIT = none)"),
-    ("tuner", np.int64, "schema.TunerKind"),
-    ("s_fixed", np.float64, "command of the fixed tuner"),
-    ("signal_coord", np.int64, "coordinate the STFT analyses; -1 = the excitation force"),
+    ("tuner", np.int64, "tuner kind code (tuners.KINDS, assigned by name)"),
+    ("s_fixed", np.float64, "command of a tuner that never updates (fixed)"),
+    ("signal_coord", np.int64, "coordinate a measuring tuner analyses; -1 = the excitation force"),
     ("sample_every", np.int64, "integrator steps per controller sample"),
-    ("hop", np.int64, "samples between STFT estimates"),
-    ("nfft", np.int64, "DFT length (samples)"),
-    ("k_lo", np.int64, "first DFT bin of the band"),
-    ("k_hi", np.int64, "last DFT bin of the band"),
-    ("interpolate", np.int64, "1: parabolic peak interpolation"),
+    *tuners.SPECS.control,  # each tuner kind's own entries (its module's ``control``)
     ("exc", np.int64, "excitation kind code (excitations.KINDS, assigned by name)"),
     ("peaks", np.int64, "1: peaks interpolated within each step (cubic Hermite / parabola)"),
     ("base", np.int64, "1: the excitation is the ground's acceleration (m/s^2), not a force"),
@@ -215,7 +211,7 @@ def _source_stamp() -> int:
     that sees another value recompiles (:func:`recompile_stale`).
     """
     digest = hashlib.sha256(str(generated.STAMP).encode())
-    for module in (sys.modules[__name__], exc, stft, gauss, unowned, actuator, rk4, statistics, tuners):
+    for module in (sys.modules[__name__], exc, gauss, unowned, actuator, rk4, statistics, tuners):
         digest.update(Path(module.__file__).read_bytes())
     return int(digest.hexdigest()[:12], 16)
 
@@ -529,11 +525,7 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     tuner = cp.tuner
     sig = cp.signal_coord
     sample_every = cp.sample_every
-    hop = cp.hop
-    nfft, k_lo, k_hi = cp.nfft, cp.k_lo, cp.k_hi
-    interpolate = cp.interpolate > 0
     exc_kind = cp.exc
-    fs = 1.0 / (sample_every * dt)
 
     second = cp.has_tunable > 0 and cp.order == 2
     m = n2 + 2 if second else n2 + 1  # [x, s] or, with the second-order follower, [x, s, ṡ]
@@ -560,15 +552,12 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     base = cp.base > 0
     n_struct = cp.n_struct
     acc = np.zeros(n)  # q̈ of the statistics: absolute for the structure's floors under base motion
-    window = max(win.shape[0], 1)
-    buf = np.zeros(window)
-    # the STFT as a sliding DFT: O(bins) per sample (``stft.sliding_setup``)
-    rot, tail, E, idx = stft.sliding_setup(window, max(nfft, 1), k_lo, max(k_hi, k_lo))
-    Y = np.zeros(rot.shape)
-    ph = np.zeros(rot.shape)
-    ph[0, :] = 1.0
-    total = 0.0
-    count = 0
+    # the tuner's state (its kind's ``size`` and ``init``)
+    n_tx, n_tk = tuners.size(tuner, cp)
+    tx = np.empty(max(n_tx, 1))
+    tk = np.zeros(max(n_tk, 1), np.int64)
+    tuners.init(tuner, cp, tx, tk)
+    tuning = has_tunable and tuners.updates(tuner)
     n_upd = 0
     cmd = tuners.initial_command(tuner, cp.s_fixed, cp.s0)
     f_d = math.nan
@@ -594,14 +583,8 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     for step in range(n_steps + 1):
         t = step * dt
         # sampled-data tuner (zero-order hold between updates)
-        if has_tunable and tuner != tuners.FIXED and step % sample_every == 0:
-            f = math.nan
-            if tuner == tuners.STFT:
-                s = z[sig] if sig >= 0 else f0
-                count, total, f = tuners.stft_update(Y, rot, tail, ph, buf, E, idx, count, total, s,
-                                                     window, hop, fs, nfft, k_lo, interpolate)
-            elif tuner == tuners.IDEAL:  # the true forcing frequency at every sample instant
-                f = tuners.ideal_update(t, exc_kind, e)
+        if tuning and step % sample_every == 0:
+            f = tuners.update(tuner, cp, tx, tk, z[sig] if sig >= 0 else f0, t, exc_kind, e)
             if f == f:  # not NaN: an estimate
                 f_d = f
                 f_p, cmd = tuners.retune(model_id, f, noise, n_upd, p, cp)

@@ -9,10 +9,10 @@ right-hand side (``dispatch.rhs_out``, inlined) on lane ``l``'s column — strai
 LLVM's loop vectorizer turns into packed instructions, one lane per vector element
 (`vector_report` counts them in the assembly). ``numba.prange`` runs the lane groups in parallel.
 
-Each lane keeps its own tuner (fixed, STFT as a sliding DFT, or ideal, with its own off-tuning
-draws; when every lane of a group runs the same STFT of the excitation force, the group computes
-that one sliding DFT once and each lane applies its own draw and tuning law; the DFT's tables are
-built once per distinct window, length and band in the group), actuator state (lag, rate, force
+Each lane keeps its own tuner (any kind of ``sartmd_sym/tuners/``, its state built once per
+distinct tuner in the group, with its own off-tuning draws; when every lane of a group runs the
+same tuner with the same parameters on the excitation, the group makes that one update and each
+lane applies its own draw and tuning law), actuator state (lag, rate, force
 and power limits) and statistics (peaks, interpolated peaks, RMS, the actuator's budget, blow-up
 information). The actuator's force (the generated ``actuator_force_lanes``), its limits and
 budget, and the statistics of a group whose lanes are all alive are loops over the lanes written
@@ -48,7 +48,7 @@ from sartmd_sym.constants import NO_LIMIT
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import integrator as core
-from sartmd_sym.runtime import actuator, rk4, statistics, stft, tuners
+from sartmd_sym.runtime import actuator, rk4, statistics, tuners
 from sartmd_sym.runtime.unowned import keep_alive, view_unowned
 
 
@@ -215,64 +215,34 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
     FA, SD, p = view_unowned(FA), view_unowned(SD), view_unowned(p)
     SA, bw = view_unowned(SA), view_unowned(bw)
 
-    # the STFT tuners' sliding DFTs (lane by lane: their own window, band and length). The tables
-    # cost O(angles x window) sines and cosines: built once per distinct (window, nfft, band) in
-    # the group (``src[l]``: the lane whose tables lane l copies), not twice per lane
-    w_max = 1
+    # the tuners' states, lane by lane (each kind's ``size`` and ``init``). A kind's state
+    # depends on its control entries only: built once per distinct tuner in the group
+    # (``src[l]``: the lane whose state lane l copies), not once per lane
+    nx = np.empty(L, np.int64)
+    nk = np.empty(L, np.int64)
     for l in range(L):
-        w_max = max(w_max, n_win[l])
-    src = np.empty(L, np.int64)
+        nx[l], nk[l] = tuners.size(cps[l].tuner, cps[l])
+        nx[l], nk[l] = max(nx[l], 1), max(nk[l], 1)
+    TX = np.zeros((L, np.max(nx)))
+    TK = np.zeros((L, np.max(nk)), np.int64)
     for l in range(L):
         cp = cps[l]
-        src[l] = l
+        src = l
         for k in range(l):
-            if (src[k] == k and n_win[k] == n_win[l] and cps[k].nfft == cp.nfft
-                    and cps[k].k_lo == cp.k_lo and cps[k].k_hi == cp.k_hi):
-                src[l] = k
+            if tuners.same(cp.tuner, cps[k], cp):
+                src = k
                 break
-    tables = []
-    a_max = 1
-    b_max = 1
+        if src == l:
+            tuners.init(cp.tuner, cp, TX[l, :nx[l]], TK[l, :nk[l]])
+        else:
+            TX[l, :nx[l]] = TX[src, :nx[l]]
+            TK[l, :nk[l]] = TK[src, :nk[l]]
+    # one update for the whole group when every lane runs the same tuner on the excitation
+    tuning = False
+    shared = has_tunable and tuners.updates(c0.tuner) and c0.signal_coord < 0
     for l in range(L):
-        if src[l] != l:
-            continue
-        cp = cps[l]
-        rot, tail, E, idx = stft.sliding_setup(max(n_win[l], 1), max(cp.nfft, 1), cp.k_lo,
-                                               max(cp.k_hi, cp.k_lo))
-        tables.append((l, rot, tail, E, idx))
-        a_max = max(a_max, rot.shape[1])
-        b_max = max(b_max, idx.shape[0])
-    ROT = np.zeros((L, 2, a_max))
-    TAIL = np.zeros((L, 2, a_max))
-    EE = np.zeros((L, 2, a_max))
-    IDX = np.zeros((L, b_max, 3), np.int64)
-    n_ang = np.zeros(L, np.int64)
-    n_bin = np.zeros(L, np.int64)
-    for k, rot, tail, E, idx in tables:
-        for l in range(L):
-            if src[l] != k:
-                continue
-            n_ang[l] = rot.shape[1]
-            n_bin[l] = idx.shape[0]
-            ROT[l, :, :n_ang[l]] = rot
-            TAIL[l, :, :n_ang[l]] = tail
-            EE[l, :, :n_ang[l]] = E
-            IDX[l, :n_bin[l]] = idx
-    # one STFT for the whole group when every lane's is the same analysis of the excitation
-    shared = has_tunable
-    for l in range(L):
-        cp = cps[l]
-        shared = shared and (cp.tuner == tuners.STFT and cp.signal_coord < 0
-                             and n_win[l] == n_win[0] and cp.nfft == c0.nfft
-                             and cp.k_lo == c0.k_lo and cp.k_hi == c0.k_hi and cp.hop == c0.hop
-                             and cp.sample_every == c0.sample_every
-                             and cp.interpolate == c0.interpolate)
-    Y = np.zeros((L, 2, a_max))
-    PH = np.zeros((L, 2, a_max))
-    PH[:, 0, :] = 1.0
-    BUF = np.zeros((L, w_max))
-    count = np.zeros(L, np.int64)
-    total = np.zeros(L)
+        tuning = tuning or (has_tunable and tuners.updates(cps[l].tuner))
+        shared = shared and tuners.same(c0.tuner, c0, cps[l])
 
     for j in range(stats.shape[0]):
         for l in range(L):
@@ -291,15 +261,9 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
         t = step * dt
         # sampled-data tuners (as integrator._loop)
         if shared and step % c0.sample_every == 0:
-            # every lane analyses the same excitation force with the same STFT: one sliding DFT
-            # for the group (lane 0's), each lane its own off-tuning draw and tuning law
-            window = max(n_win[0], 1)
-            fs = 1.0 / (c0.sample_every * dt)
-            count[0], total[0], f = tuners.stft_update(
-                Y[0, :, :n_ang[0]], ROT[0, :, :n_ang[0]], TAIL[0, :, :n_ang[0]],
-                PH[0, :, :n_ang[0]], BUF[0, :window], EE[0, :, :n_ang[0]], IDX[0, :n_bin[0]],
-                count[0], total[0], f0, window, c0.hop, fs, max(c0.nfft, 1), c0.k_lo,
-                c0.interpolate > 0)
+            # every lane runs the same tuner on the excitation: one update for the group (lane
+            # 0's state), each lane its own off-tuning draw and tuning law
+            f = tuners.update(c0.tuner, c0, TX[0, :nx[0]], TK[0, :nk[0]], f0, t, exc_kind, e)
             if f == f:
                 for l in range(L):
                     if not alive[l]:
@@ -308,23 +272,13 @@ def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  
                     f_p, cmd[l] = tuners.retune(model_id, f, noises[l, :n_noise[l]], n_upd[l], PT[l],
                                                 cps[l])
                     n_upd[l] += 1
-        elif has_tunable and not shared:
+        elif tuning and not shared:
             for l in range(L):
                 cp = cps[l]
-                if cp.tuner == tuners.FIXED or step % cp.sample_every != 0 or not alive[l]:
+                if not tuners.updates(cp.tuner) or step % cp.sample_every != 0 or not alive[l]:
                     continue
-                f = math.nan
-                if cp.tuner == tuners.STFT:
-                    window = max(n_win[l], 1)
-                    s = Z[cp.signal_coord, l] if cp.signal_coord >= 0 else f0
-                    fs = 1.0 / (cp.sample_every * dt)
-                    count[l], total[l], f = tuners.stft_update(
-                        Y[l, :, :n_ang[l]], ROT[l, :, :n_ang[l]], TAIL[l, :, :n_ang[l]],
-                        PH[l, :, :n_ang[l]], BUF[l, :window], EE[l, :, :n_ang[l]], IDX[l, :n_bin[l]],
-                        count[l], total[l], s, window, cp.hop, fs, max(cp.nfft, 1), cp.k_lo,
-                        cp.interpolate > 0)
-                elif cp.tuner == tuners.IDEAL:
-                    f = tuners.ideal_update(t, exc_kind, e)
+                s = Z[cp.signal_coord, l] if cp.signal_coord >= 0 else f0
+                f = tuners.update(cp.tuner, cp, TX[l, :nx[l]], TK[l, :nk[l]], s, t, exc_kind, e)
                 if f == f:
                     f_d[l] = f
                     f_p, cmd[l] = tuners.retune(model_id, f, noises[l, :n_noise[l]], n_upd[l], PT[l], cp)

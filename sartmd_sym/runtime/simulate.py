@@ -19,12 +19,13 @@ from sartmd_sym.config import Config, ConfigError, NoAbsorber, check_time_step
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import frame as fr
 from sartmd_sym.runtime import integrator as core
-from sartmd_sym.runtime import stft
-from sartmd_sym.schema import SignalKind, TunerKind
+from sartmd_sym.runtime import tuners
+from sartmd_sym.schema import SignalKind
+from sartmd_sym.tuners._shared import TUNABLE
 from sartmd_sym.structures import spec_of
 
 EXCITATION_KINDS = exc.CODES
-TUNER_KINDS = {k.toml: int(k) for k in TunerKind}
+TUNER_KINDS = tuners.CODES
 
 
 class SimulationError(RuntimeError):
@@ -203,14 +204,67 @@ def _signal_coord(info: dict, signal: str) -> int:
 
 def n_tuner_updates(tuner, n_steps: int, sample_every: int) -> int:
     """How many updates the ``tuner`` section's tuner can make in ``n_steps`` steps, sampling
-    every ``sample_every`` steps: every sample (ideal), or every ``hop`` samples once the STFT
-    window is full. The off-tuning draws are this many (and one spare): the loop never indexes
-    past them, and a shorter draw is a prefix of a longer one, so the count changes no result.
+    every ``sample_every`` steps (its kind's ``n_updates``: every sample for ideal, every ``hop``
+    samples once the window is full for stft). The off-tuning draws are this many (and one
+    spare): the loop never indexes past them, and a shorter draw is a prefix of a longer one, so
+    the count changes no result.
     """
-    n_samples = n_steps // sample_every + 1
-    if tuner.kind == "stft":
-        n_samples = max(n_samples - tuner.window, -1) // tuner.hop + 1
+    n_samples = tuners.SPECS[tuner.kind].n_updates(tuner, n_steps // sample_every + 1)
     return max(n_samples, 0) + 1
+
+
+def tuner_period(tuner, sample_every: float, dt: float) -> float:
+    """Seconds between two updates of the ``tuner`` section's tuner (`rules.tuner_period` with
+    its kind's samples per update)."""
+    return rules.tuner_period(sample_every, dt, tuners.SPECS[tuner.kind].samples_per_update(tuner))
+
+
+def held_field(tuner) -> str | None:
+    """The field of a tuner that never updates holding its command (a value of the device's
+    tunable: fixed's ``value``); None for a tuner that updates."""
+    spec = tuners.SPECS[tuner.kind]
+    if spec.updates:
+        return None
+    return next(f.name for f in spec.fields if f.unit == TUNABLE)
+
+
+class _FillContext:
+    """What a tuner kind's ``fill`` reads the run with (`sartmd_sym.schema.TunerSpec.fill`)."""
+
+    def __init__(self, info: dict) -> None:
+        self._info = info
+
+    def signal_coord(self, signal: str) -> int:
+        return _signal_coord(self._info, signal)
+
+    @staticmethod
+    def error(key: str, message: str) -> ConfigError:
+        return ConfigError(f"tuner.{key}", message)
+
+
+def fill_tuner(cp, tuner, e: np.ndarray, p: np.ndarray, lo: float, hi: float, signal_info: dict) -> float:
+    """Write the ``tuner`` section's entries of the control record ``cp`` (its code, its kind's
+    ``control`` entries, the signal it measures) and return the first command before any
+    estimate: the held command of a tuner that never updates, the tuning law at the true
+    frequency at t = 0 for one that reads it, else `rules.first_command`."""
+    try:
+        tuners.check_generated()
+    except tuners.StaleTuners as err:  # a kind added or edited since `sartmd derive`
+        raise ConfigError("tuner.kind", str(err)) from None
+    spec = tuners.SPECS[tuner.kind]
+    cp["tuner"] = tuners.code_of(tuner.kind)
+    ctx = _FillContext(signal_info)
+    if spec.measures:
+        cp["signal_coord"] = ctx.signal_coord(tuner.signal)
+    if spec.fill is not None:
+        for name, value in spec.fill(tuner, ctx).items():
+            cp[name] = value
+    if not spec.updates:
+        cp["s_fixed"] = getattr(tuner, held_field(tuner))
+        return float(cp["s_fixed"])
+    if spec.needs_frequency:
+        return ideal_first_command(cp, e, p)
+    return rules.first_command(float(cp["w_at_lo"]), float(cp["w_at_hi"]), lo, hi)  # no estimate yet
 
 
 def off_tune_draws(tuner, n_updates: int, period: float) -> np.ndarray:
@@ -331,36 +385,15 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
         cp["rate"] = rules.actuator_limit(act.rate_max)
         cp["force_max"] = rules.actuator_limit(act.force_max)
         cp["power_max"] = rules.actuator_limit(act.power_max)
-        cp["tuner"] = TUNER_KINDS[tuner.kind]
         cp["sample_every"] = cfg.steps_per_sample or 1
-        if tuner.kind == "fixed":
-            cp["s_fixed"] = tuner.value
-            s0 = tuner.value
-        elif tuner.kind == "ideal":
-            s0 = ideal_first_command(cp, e, p)
-        else:
-            s0 = rules.first_command(float(cp["w_at_lo"]), float(cp["w_at_hi"]), lo, hi)  # no estimate yet
+        s0 = fill_tuner(cp, tuner, e, p, lo, hi, info if where is None else
+                        {"HOST": int(cp["host_floor"]), "STROKE": _stroke_of(info, where)})
         if act.initial is not None:
             s0 = act.initial
         cp["s0"] = s0
-        if tuner.kind == "stft":
-            window = tuner.window
-            nfft = tuner.nfft
-            win = stft.hamming(window)
-            try:
-                k_lo, k_hi = stft.band_bins(tuner.sample_rate, nfft, *tuner.band)
-            except ValueError as err:
-                raise ConfigError("tuner.band", str(err)) from None
-            cp["signal_coord"] = _signal_coord(info if where is None else
-                                               {"HOST": int(cp["host_floor"]), "STROKE": _stroke_of(info, where)},
-                                               tuner.signal)
-            cp["hop"] = tuner.hop
-            cp["nfft"], cp["k_lo"], cp["k_hi"] = nfft, k_lo, k_hi
-            cp["interpolate"] = 1 if tuner.interpolate else 0
-        if tuner.kind != "fixed" and tuner.off_tune:
+        if tuners.SPECS[tuner.kind].updates and tuner.off_tune:
             n_updates = n_tuner_updates(tuner, n_steps, int(cp["sample_every"]))
-            period = rules.tuner_period(tuner.kind, float(cp["sample_every"]), sim.dt, int(cp["hop"]))
-            noise = off_tune_draws(tuner, n_updates, period)
+            noise = off_tune_draws(tuner, n_updates, tuner_period(tuner, float(cp["sample_every"]), sim.dt))
         tunables = [lo, hi]
     if where is None:
         check_time_step(cfg, stiffest_mode(module, p, tunables))

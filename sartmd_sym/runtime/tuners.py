@@ -1,97 +1,70 @@
-"""The tuners, declared once: each kind's compiled init and update over explicit state, the
-tuning law they feed, and the load-time check of a run's tuner code.
+"""The tuners at run time: the compiled dispatch over the tuner kinds, the tuning law they
+feed, and the load-time check of a run's tuner code.
 
 A tuner is a sampled-data controller: at every ``sample_every``-th step it may produce a frequency
 estimate f (Hz; NaN: none this sample), and every estimate retunes the device (:func:`retune`:
-the off-tuning draw applied, then the tuning law :func:`tune`). The kinds (``schema.TunerKind``
-codes, ``TUNERS`` their declarations):
-
-- ``fixed``: no estimate; the command is ``s_fixed`` from the start (:func:`initial_command`);
-- ``stft``: the dominant frequency of a sliding DFT of the measured signal (:func:`stft_update`
-  over the state ``Y, ph, buf, count, total`` and the tables of ``stft.sliding_setup``), every
-  ``hop`` samples once the window is full;
-- ``ideal``: the excitation's true frequency at the sample instant (:func:`ideal_update`).
-
-Both compiled kernels (``integrator._loop`` one design, ``lanes._group`` a lane group) call these
-functions; a code not in ``TUNERS`` is refused by :func:`check_code` before any kernel runs.
+the off-tuning draw applied, then the tuning law :func:`tune`). Each kind is one module of
+``sartmd_sym/tuners/`` (``SPECS``); ``size``, ``init``, ``update``, ``same``, ``updates`` and
+``initial_command`` are the compiled dispatch over their codes, generated into
+``generated/tuners.py``: both compiled kernels (``integrator._loop`` one design, ``lanes._group``
+a lane group) hold a kind's state as one float64 and one int64 array and call these, so a new
+kind touches neither kernel. A code no kind has is refused by :func:`check_code` before any
+kernel runs.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 from numba import njit
 
+from sartmd_sym import tuners as _kinds
 from sartmd_sym.generated import dispatch
-from sartmd_sym.runtime import excitation as exc
-from sartmd_sym.runtime import stft
-from sartmd_sym.schema import TunerKind
+from sartmd_sym.generated import tuners as _generated
 
-FIXED, STFT, IDEAL = int(TunerKind.FIXED), int(TunerKind.STFT), int(TunerKind.IDEAL)
+#: The discovered kinds (`sartmd_sym.tuners.KINDS`).
+SPECS = _kinds.KINDS
+#: ``tuner.kind`` -> code of the compiled dispatch.
+CODES = _generated.CODES
 
-
-@dataclass(frozen=True)
-class TunerSpec:
-    """A declared tuner kind: its code (``schema.TunerKind``), its TOML name, whether it updates
-    the command at all (``updates``) and whether it needs the excitation's frequency to be known
-    (``needs_frequency``: the ideal tuner)."""
-
-    code: int
-    name: str
-    updates: bool
-    needs_frequency: bool
-    doc: str
-
-    def __post_init__(self) -> None:
-        if TunerKind(self.code).toml != self.name:
-            raise ValueError(f"tuner {self.name!r}: code {self.code} is TunerKind "
-                             f"{TunerKind(self.code).toml!r}")
+size = _generated.size
+init = _generated.init
+update = _generated.update
+same = _generated.same
+updates = _generated.updates
+initial_command = _generated.initial_command
 
 
-#: every tuner kind the kernels run, by code
-TUNERS = {spec.code: spec for spec in (
-    TunerSpec(FIXED, "fixed", False, False, "the command held at s_fixed"),
-    TunerSpec(STFT, "stft", True, False, "dominant frequency of a sliding DFT of the measured signal"),
-    TunerSpec(IDEAL, "ideal", True, True, "the excitation's true frequency at each sample instant"),
-)}
-if set(TUNERS) != {int(k) for k in TunerKind}:
-    raise ValueError("every schema.TunerKind needs a declared tuner (runtime.tuners.TUNERS)")
+class StaleTuners(RuntimeError):
+    """generated/tuners.py was not written from the kind modules present: run ``sartmd derive``."""
+
+
+def check_generated() -> None:
+    """Raise `StaleTuners` unless generated/tuners.py was written from the kinds and sources of
+    ``sartmd_sym/tuners/`` as they are."""
+    if _generated.KINDS != SPECS.names() or _generated.DIGEST != _kinds.source_digest():
+        raise StaleTuners("the tuner kinds changed since generated/tuners.py was written "
+                          f"(kinds {SPECS.names()}, generated for {_generated.KINDS}): run `sartmd derive`")
+
+
+def code_of(name: str) -> int:
+    """The code of ``tuner.kind = name`` (KeyError if unknown)."""
+    return CODES[name]
+
+
+def spec_of(code: int):
+    """The :class:`~sartmd_sym.schema.TunerSpec` of ``code`` (ValueError if unknown)."""
+    check_code(code)
+    return SPECS[_generated.KINDS[code]]
 
 
 def check_code(code) -> None:
     """Refuse a tuner code no declared tuner has (ValueError naming ``tuner``)."""
     values = [int(c) for c in (code.ravel() if hasattr(code, "ravel") else [code])]
     for c in values:
-        if c not in TUNERS:
+        if not 0 <= c < len(_generated.KINDS):
             raise ValueError(f"tuner: unknown tuner kind code {c} "
-                             f"(known: {', '.join(f'{k} {s.name}' for k, s in TUNERS.items())})")
-
-
-@njit(cache=True, inline="always")
-def initial_command(tuner, s_fixed, s0):
-    """The command at t = 0: the fixed tuner's ``s_fixed``, else the initial tunable ``s0``."""
-    return s_fixed if tuner == FIXED else s0
-
-
-@njit(cache=True, inline="always")
-def stft_update(Y, rot, tail, ph, buf, E, idx, count, total, s, window, hop, fs, nfft, k_lo,
-                interpolate):
-    """One sample ``s`` into the sliding DFT (state ``Y, ph, buf, count, total``); returns the new
-    ``count, total`` and the dominant frequency (Hz) when an estimate is due, else NaN."""
-    count, total = stft.sliding_push(Y, rot, tail, ph, buf, count, total, s)
-    f = math.nan
-    if count >= window and (count - window) % hop == 0:
-        f = stft.sliding_dominant_frequency(Y, E, idx, count, total, window, fs, nfft, k_lo,
-                                            interpolate)
-    return count, total, f
-
-
-@njit(cache=True, inline="always")
-def ideal_update(t, exc_kind, e):
-    """The excitation's frequency (Hz) at ``t`` when it is known and positive, else NaN."""
-    f = exc.frequency_hz(t, exc_kind, e)
-    return f if f > 0.0 else math.nan
+                             f"(known: {', '.join(f'{k} {n}' for k, n in enumerate(_generated.KINDS))})")
 
 
 @njit(cache=True, inline="always")
