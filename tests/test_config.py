@@ -240,7 +240,7 @@ BAD = [
         "fixed-given-window",
         lambda t: paper(tuner={"kind": "fixed", "beta": 0.5, "window": 256}),
         "tuner.window",
-        "only for kind = 'stft'",
+        "only for kind in ('stft', 'zero_crossing')",
     ),
     ("ideal-with-record", lambda t: record_dict(t, [1.0, 2.0], tuner={"kind": "ideal"}), "tuner.kind", "record"),
     ("time-constant-zero", lambda t: paper(**{"actuator.time_constant": 0.0}), "actuator.time_constant", "> 0"),
@@ -716,7 +716,7 @@ def test_every_field_has_a_doc_with_its_unit():
             assert repr(c) in suffix, (f.dotted, c)
     f = C._fields("primary")["damping_ratio"]
     assert render_doc(f).endswith(" (-); 0 <= damping_ratio < 1; optional."), render_doc(f)
-    assert FIELD_DOCS["tuner.window"] == "STFT window length. (samples); integer >= 8; required."
+    assert FIELD_DOCS["tuner.window"] == "Analysis window: the samples each estimate reads. (samples); integer >= 8; required."
     assert FIELD_DOCS["primary.damping"].endswith(" (N s/m); >= 0; optional.")
     assert FIELD_DOCS["actuator.rate_max"].endswith("((tunable unit)/s); > 0 or inf; default inf.")
     assert FIELD_DOCS["structure.masses"].endswith("(kg); each > 0; required.")

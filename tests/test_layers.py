@@ -23,6 +23,7 @@ TREES = {"sartmd_sym": ROOT / "sartmd_sym", "sartmd_sym.generated": ROOT / "gene
 LAYERS = (
     ("declarations", ("sartmd_sym.constants", "sartmd_sym.schema", "sartmd_sym.rules", "sartmd_sym.symbolic.model")),
     ("excitation kinds", ("sartmd_sym.excitations",)),
+    ("tuner kinds", ("sartmd_sym.tuners",)),
     ("derivations", ("sartmd_sym.derivations",)),
     ("symbolic", ("sartmd_sym.symbolic",)),
     ("codegen", ("sartmd_sym.codegen",)),

@@ -145,7 +145,6 @@ def new_control() -> np.ndarray:
     cp["force_max"] = NO_LIMIT
     cp["power_max"] = NO_LIMIT
     cp["sample_every"] = 1
-    cp["hop"] = 1
     cp["stride"] = 1
     cp["ground_input"] = -1
     cp["dev_ref"] = -1
@@ -448,8 +447,8 @@ def simulate_core(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     cp : CONTROL_DTYPE      control record (``CONTROL_FIELDS``)
     e : float64[E]          the excitation kind's parameters (its module's ``pack``, ``runtime.excitation.pack``)
     rec : float64[R]        sampled excitation record (N), empty when unused
-    win : float64[W]        STFT window (periodic Hamming, applied in the frequency domain by
-                            the sliding DFT); W is the tuner's window length (empty when unused)
+    win : float64[W]        unused (empty): a tuner's window and parameters are its kind's
+                            entries of ``cp``, its state is built in the loop
     noise : float64[U]      off-tuning draws, one per tuner update (off_tune folded in)
     hist : float64[H, C]    history rows every ``stride`` steps (H may be 0: no histories)
     stats : float64[6n]     out: max |.| of q, q̇, q̈ per coordinate, then their RMS

@@ -142,8 +142,8 @@ def _groups(model_id, X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO):  #
 def _group(model_id, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  # pragma: no cover
     """``integrator._loop`` for the ``GROUP`` designs of one group, lane ``l`` in column ``l`` of
     ``x0`` (2n, L), ``p`` (n_p, L), ``stats`` (6n, L), ``info`` (N_INFO, L); ``cps`` their control
-    records, ``n_win`` their STFT window lengths (the window itself is applied in the frequency
-    domain), ``noises`` their padded off-tuning draws (``n_noise`` each)."""
+    records (a lane's tuner reads its own: its kind's entries), ``n_win`` the lengths of their
+    ``win`` arrays (unused: a tuner's window is its control entry), ``noises`` their padded off-tuning draws (``n_noise`` each)."""
     model_id = literally(model_id)
     L = x0.shape[1]  # GROUP, as a run-time trip count: LLVM's loop vectorizer takes the lane loops
     c0 = cps[0]

@@ -136,7 +136,7 @@ class Plan:
     rec : ndarray
         Excitation record samples (N or m/s²); empty without a record.
     win : ndarray
-        STFT window (empty unless the tuner is stft).
+        Unused, empty (the kernels' ``win`` argument; a tuner's window is its control entry).
     noise : ndarray
         Off-tuning draws, off_tune × U(−1, 1), one per tuner update.
     n_steps, stride : int
