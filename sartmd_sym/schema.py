@@ -24,10 +24,14 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import enum
+import hashlib
+import importlib
+import pkgutil
+from pathlib import Path
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["REQUIRED", "Field", "render_doc", "dataclass_from_fields", "did_you_mean", "Kind", "SignalKind", "TunerSpec",
+__all__ = ["REQUIRED", "Field", "render_doc", "dataclass_from_fields", "did_you_mean", "Kind", "SignalKind", "TunerSpec", "KindRegistry", "kind_modules", "kind_digest",
            "ExcitationSpec", "Tunable",
            "MassSplit", "DampingRule", "Coupling", "DeviceSpec"]
 
@@ -268,6 +272,83 @@ class SignalKind(Kind):
     ABSORBER_STROKE = 2
 
 
+#: The unit of a tuner field holding a value of the device's tunable input: the configuration
+#: renders it as the tunable's unit, accepts the tunable's name as its spelling and checks the range.
+TUNABLE = "tunable"
+
+
+def kind_modules(package) -> tuple:
+    """Every kind module of the kind package ``package`` (a module object), in name order; a name
+    starting with ``_`` holds shared helpers, not a kind."""
+    names = sorted(m.name for m in pkgutil.iter_modules(package.__path__) if not m.name.startswith("_"))
+    return tuple(importlib.import_module(f"{package.__name__}.{name}") for name in names)
+
+
+def kind_digest(package) -> str:
+    """sha256 of every source of the kind package ``package`` (the shared helpers too): the stamp
+    its generated dispatch is written with, so a kind edited without ``sartmd derive`` is detected."""
+    h = hashlib.sha256()
+    for path in sorted(Path(package.__file__).parent.glob("*.py")):
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def merge_declared(section: str, specs, items, key) -> dict:
+    """``{name: (declaration, [kinds declaring it])}`` over ``items(spec)`` of every spec: the
+    declarations of one name must be equal (a key means one thing in every kind)."""
+    by_name: dict = {}
+    for spec in specs:
+        for item in items(spec):
+            name = key(item)
+            if name in by_name:
+                first, kinds = by_name[name]
+                if first != item:
+                    raise ValueError(f"{section}.{name}: declared differently by kinds "
+                                     f"{kinds[0]!r} and {spec.name!r} (one key, one meaning)")
+                kinds.append(spec.name)
+            else:
+                by_name[name] = (item, [spec.name])
+    return by_name
+
+
+class KindRegistry:
+    """Discovered kinds of one section, by name (read-only): ``KINDS["harmonic"]``,
+    ``KINDS.from_toml(s)``, iteration over the specs in name order (the order of the generated
+    codes); ``fields`` their Fields merged (one per name, ``kinds`` every kind declaring it)."""
+
+    def __init__(self, section: str, specs: tuple) -> None:
+        names = [s.name for s in specs]
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise ValueError(f"{section} kinds declared twice: {twice}")
+        self._specs = tuple(sorted(specs, key=lambda s: s.name))
+        self._by_name = {s.name: s for s in self._specs}
+        merged = merge_declared(section, self._specs, lambda s: s.fields, lambda f: f.name)
+        #: The kinds' fields of the section, merged.
+        self.fields: tuple = tuple(dataclasses.replace(f, kinds=tuple(k)) for f, k in merged.values())
+
+    def __getitem__(self, name: str):
+        return self._by_name[name]
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._by_name
+
+    def __iter__(self):
+        return iter(self._specs)
+
+    def __len__(self) -> int:
+        return len(self._specs)
+
+    def from_toml(self, name: str):
+        """The spec of ``kind = name`` (KeyError if none)."""
+        return self._by_name[name]
+
+    def names(self) -> tuple[str, ...]:
+        """Every kind's name, in name order (code order)."""
+        return tuple(self._by_name)
+
+
 @dataclass(frozen=True)
 class TunerSpec:
     """What a tuner kind declares (one per kind, a module of ``sartmd_sym/tuners/``).
@@ -354,6 +435,8 @@ class TunerSpec:
             raise ValueError(f"{where}: a field declared twice")
         if self.measures != ("signal" in names):
             raise ValueError(f"{where}: a kind analysing a measured signal declares a 'signal' field, and only then")
+        if not self.updates and sum(f.unit == TUNABLE for f in self.fields) != 1:
+            raise ValueError(f"{where}: a kind that never updates declares one field of unit TUNABLE (its command)")
         if self.updates != ("off_tune" in names):
             raise ValueError(f"{where}: a kind that updates declares the off-tuning fields, and only then")
         for name in ("size", "init", "update", "samples_per_update", "n_updates"):

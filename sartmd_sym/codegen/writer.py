@@ -344,41 +344,54 @@ def frequency_hz(t, kind, e):
 """
 
 
+class _Compiled:
+    """The compiled functions a generated kind dispatch names: ``ref(fn)`` is the module-level
+    name of ``fn`` (a function marked ``@jit``, its module's attribute), bound from ``COMPILED``;
+    ``imports``, ``modules`` and ``bindings`` are the dispatch's text for every one named."""
+
+    def __init__(self, what: str, modules: dict[str, str] | None = None) -> None:
+        self.what = what
+        self.names: dict[object, str] = {}
+        self.aliases: dict[str, str] = dict(modules or {})
+
+    def ref(self, fn) -> str:
+        from sartmd_sym.excitations._shared import is_jit
+
+        if not is_jit(fn):
+            raise ValueError(f"{self.what} {fn!r} must be a function marked @jit "
+                             "(sartmd_sym.excitations._shared.jit)")
+        module = importlib.import_module(fn.__module__)
+        if getattr(module, fn.__name__, None) is not fn:
+            raise ValueError(f"{self.what} {fn.__module__}.{fn.__name__} is not its module's attribute")
+        short = fn.__module__.rsplit(".", 1)[-1]
+        self.aliases[fn.__module__] = f"_{short}"
+        self.names.setdefault(fn, f"_{short.lstrip('_')}_{fn.__name__}")
+        return self.names[fn]
+
+    def text(self) -> dict[str, str]:
+        """``imports``, ``modules`` and ``bindings`` of the template."""
+        return dict(
+            imports="\n".join(f"from {m.rsplit('.', 1)[0]} import {m.rsplit('.', 1)[1]} as {alias}"
+                              for m, alias in sorted(self.aliases.items())),
+            modules=", ".join(sorted(self.aliases.values())),
+            bindings="\n".join(f"{alias} = COMPILED[{fn.__module__!r}, {fn.__name__!r}]"
+                               for fn, alias in sorted(self.names.items(), key=lambda kv: kv[1])))
+
+
 def excitation_source() -> str:
     """Text of generated/excitations.py: the kinds of ``sartmd_sym.excitations`` (codes in name
     order) and the compiled ``force`` / ``frequency_hz`` dispatch over their evaluators."""
     from sartmd_sym import excitations
-    from sartmd_sym.excitations._shared import is_jit
 
-    names: dict[object, str] = {}
-    modules: dict[str, str] = {}
-
-    def ref(fn) -> str:
-        if not is_jit(fn):
-            raise ValueError(f"excitation evaluator {fn!r} must be a function marked @jit "
-                             "(sartmd_sym.excitations._shared.jit)")
-        module = importlib.import_module(fn.__module__)
-        if getattr(module, fn.__name__, None) is not fn:
-            raise ValueError(f"excitation evaluator {fn.__module__}.{fn.__name__} is not its module's attribute")
-        short = fn.__module__.rsplit(".", 1)[-1]
-        modules[fn.__module__] = f"_{short}"
-        names.setdefault(fn, f"_{short}_{fn.__name__}")
-        return names[fn]
-
+    c = _Compiled("excitation evaluator")
     force, frequency = [], []
     specs = tuple(excitations.KINDS)
     for code, spec in enumerate(specs):
-        force += [f"    if kind == {code}:  # {spec.name}", f"        return {ref(spec.value)}(t, e, rec)"]
-        value = f"{ref(spec.frequency)}(t, e)" if spec.frequency is not None else "math.nan"
+        force += [f"    if kind == {code}:  # {spec.name}", f"        return {c.ref(spec.value)}(t, e, rec)"]
+        value = f"{c.ref(spec.frequency)}(t, e)" if spec.frequency is not None else "math.nan"
         frequency += [f"    if kind == {code}:  # {spec.name}", f"        return {value}"]
-    imports = "\n".join(f"from {m.rsplit('.', 1)[0]} import {m.rsplit('.', 1)[1]} as {alias}"
-                        for m, alias in sorted(modules.items()))
-    bindings = "\n".join(f"{alias} = COMPILED[{fn.__module__!r}, {fn.__name__!r}]"
-                         for fn, alias in sorted(names.items(), key=lambda kv: kv[1]))
-    return EXCITATIONS.format(digest=excitations.source_digest(), imports=imports,
-                              modules=", ".join(sorted(modules.values())), bindings=bindings,
-                              kinds=tuple(s.name for s in specs), force="\n".join(force),
-                              frequency="\n".join(frequency))
+    return EXCITATIONS.format(digest=excitations.source_digest(), kinds=tuple(s.name for s in specs),
+                              force="\n".join(force), frequency="\n".join(frequency), **c.text())
 
 
 TUNERS = """\
@@ -464,22 +477,8 @@ def tuner_source() -> str:
     from sartmd_sym import tuners
     from sartmd_sym.excitations._shared import is_jit
 
-    names: dict[object, str] = {}
-    modules: dict[str, str] = {m.__name__: f"_{m.__name__.rsplit('.', 1)[-1]}" for m in tuners.helper_modules()
-                               if any(is_jit(v) for v in vars(m).values())}
-
-    def ref(fn) -> str:
-        if not is_jit(fn):
-            raise ValueError(f"tuner function {fn!r} must be a function marked @jit "
-                             "(sartmd_sym.excitations._shared.jit)")
-        module = importlib.import_module(fn.__module__)
-        if getattr(module, fn.__name__, None) is not fn:
-            raise ValueError(f"tuner function {fn.__module__}.{fn.__name__} is not its module's attribute")
-        short = fn.__module__.rsplit(".", 1)[-1]
-        modules[fn.__module__] = f"_{short}"
-        names.setdefault(fn, f"_{short.lstrip('_')}_{fn.__name__}")
-        return names[fn]
-
+    c = _Compiled("tuner function", {m.__name__: f"_{m.__name__.rsplit('.', 1)[-1]}" for m in tuners.helper_modules()
+                                     if any(is_jit(v) for v in vars(m).values())})
     parts: dict[str, list[str]] = {k: [] for k in ("updates", "size", "init", "update", "same")}
     specs = tuple(tuners.KINDS)
     for code, spec in enumerate(specs):
@@ -487,17 +486,12 @@ def tuner_source() -> str:
         f_true = "frequency_hz(t, exc, e)" if spec.needs_frequency else "math.nan"
         equal = " and ".join(f"a.{n} == b.{n}" for n, _, _ in spec.control) or "True"
         parts["updates"] += [head, f"        return {spec.updates}"]
-        parts["size"] += [head, f"        return {ref(spec.size)}(cp)"]
-        parts["init"] += [head, f"        {ref(spec.init)}(cp, x, k)", "        return"]
-        parts["update"] += [head, f"        return {ref(spec.update)}(cp, x, k, s, {f_true})"]
+        parts["size"] += [head, f"        return {c.ref(spec.size)}(cp)"]
+        parts["init"] += [head, f"        {c.ref(spec.init)}(cp, x, k)", "        return"]
+        parts["update"] += [head, f"        return {c.ref(spec.update)}(cp, x, k, s, {f_true})"]
         parts["same"] += [head, f"        return {equal}"]
-    imports = "\n".join(f"from {m.rsplit('.', 1)[0]} import {m.rsplit('.', 1)[1]} as {alias}"
-                        for m, alias in sorted(modules.items()))
-    bindings = "\n".join(f"{alias} = COMPILED[{fn.__module__!r}, {fn.__name__!r}]"
-                         for fn, alias in sorted(names.items(), key=lambda kv: kv[1]))
-    return TUNERS.format(digest=tuners.source_digest(), imports=imports,
-                         modules=", ".join(sorted(modules.values())), bindings=bindings,
-                         kinds=tuple(s.name for s in specs), **{k: "\n".join(v) for k, v in parts.items()})
+    return TUNERS.format(digest=tuners.source_digest(), kinds=tuple(s.name for s in specs),
+                         **{k: "\n".join(v) for k, v in parts.items()}, **c.text())
 
 
 def default_dir() -> Path:

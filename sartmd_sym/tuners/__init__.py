@@ -17,24 +17,20 @@ for a new kind.
 
 from __future__ import annotations
 
-import dataclasses
-import hashlib
 import importlib
 import pkgutil
-from collections.abc import Iterator
-from pathlib import Path
+import sys
 
 import numpy as np
 
-from sartmd_sym.schema import Field, TunerSpec
+from sartmd_sym.schema import KindRegistry, TunerSpec, kind_digest, kind_modules, merge_declared
 
-__all__ = ["TunerKinds", "KINDS", "modules", "source_digest"]
+__all__ = ["TunerKinds", "KINDS", "modules", "helper_modules", "source_digest"]
 
 
 def modules() -> tuple:
     """Every kind module, in name order."""
-    names = sorted(m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))
-    return tuple(importlib.import_module(f"{__name__}.{name}") for name in names)
+    return kind_modules(sys.modules[__name__])
 
 
 def helper_modules() -> tuple:
@@ -46,64 +42,18 @@ def helper_modules() -> tuple:
 def source_digest() -> str:
     """sha256 of the sources of this package: the stamp ``generated/tuners.py`` is written with,
     so a kind edited without ``sartmd derive`` is detected (`sartmd_sym.runtime.tuners.check_generated`)."""
-    h = hashlib.sha256()
-    for path in sorted(Path(__file__).parent.glob("*.py")):
-        h.update(path.name.encode())
-        h.update(path.read_bytes())
-    return h.hexdigest()
+    return kind_digest(sys.modules[__name__])
 
 
-def _merged(specs, items, key, what):
-    """One entry per ``key``, the declarations of one name equal across kinds; with the kinds
-    declaring each."""
-    by_name: dict = {}
-    for spec in specs:
-        for item in items(spec):
-            name = key(item)
-            if name in by_name:
-                first, kinds = by_name[name]
-                if first != item:
-                    raise ValueError(f"tuner.{name}: {what} declared differently by kinds "
-                                     f"{kinds[0]!r} and {spec.name!r} (one key, one meaning)")
-                kinds.append(spec.name)
-            else:
-                by_name[name] = (item, [spec.name])
-    return by_name
-
-
-class TunerKinds:
-    """The discovered kinds, by name (read-only): ``KINDS["stft"]``, iteration over the specs in
-    name order (the order of the generated codes)."""
+class TunerKinds(KindRegistry):
+    """The discovered tuner kinds, by name (`sartmd_sym.schema.KindRegistry`), and their entries
+    of the control record merged."""
 
     def __init__(self, specs: tuple[TunerSpec, ...]) -> None:
-        names = [s.name for s in specs]
-        twice = sorted({n for n in names if names.count(n) > 1})
-        if twice:
-            raise ValueError(f"tuner kinds declared twice: {twice}")
-        self._specs = tuple(sorted(specs, key=lambda s: s.name))
-        self._by_name = {s.name: s for s in self._specs}
-        fields = _merged(self._specs, lambda s: s.fields, lambda f: f.name, "the field")
-        #: The kinds' fields of ``[tuner]``, merged: one Field per name, ``kinds`` every kind declaring it.
-        self.fields: tuple[Field, ...] = tuple(dataclasses.replace(f, kinds=tuple(k)) for f, k in fields.values())
-        control = _merged(self._specs, lambda s: s.control, lambda c: c[0], "the control entry")
+        super().__init__("tuner", specs)
+        control = merge_declared("tuner", self, lambda s: s.control, lambda c: c[0])
         #: The kinds' entries of the control record, merged: (name, dtype, meaning).
         self.control: tuple = tuple((n, np.dtype(d), doc) for (n, d, doc), _ in control.values())
-
-    def __getitem__(self, name: str) -> TunerSpec:
-        return self._by_name[name]
-
-    def __contains__(self, name: object) -> bool:
-        return name in self._by_name
-
-    def __iter__(self) -> Iterator[TunerSpec]:
-        return iter(self._specs)
-
-    def __len__(self) -> int:
-        return len(self._specs)
-
-    def names(self) -> tuple[str, ...]:
-        """Every kind's name, in name order (code order)."""
-        return tuple(self._by_name)
 
 
 def _discover() -> TunerKinds:

@@ -9,11 +9,7 @@ compiled by generated/tuners.py.
 from __future__ import annotations
 
 from sartmd_sym.excitations._shared import jit  # noqa: F401
-from sartmd_sym.schema import REQUIRED, Field, SignalKind
-
-#: The unit of a field holding a value of the device's tunable input: the configuration renders
-#: it as the tunable's unit, accepts the tunable's name as its spelling and checks the range.
-TUNABLE = "tunable"
+from sartmd_sym.schema import REQUIRED, TUNABLE, Field, SignalKind  # noqa: F401
 
 #: Positive, excluded zero (``lo = 0``, open).
 POSITIVE = {"lo": 0.0, "lo_open": True}
