@@ -40,13 +40,13 @@ _MODULES = (rolling_sdof, primary_sdof, pendulum, pendulum_2dof, sartmd, sartmd_
 #: ``HAS_LAW[model_id]``: the model has a device with a tuning law (its device functions exist).
 HAS_LAW = (False, False, True, True, True, True, True, True, True, True, True, True, True, True, True, True,)
 
-STAMP = 164979927676228
+STAMP = 4245368640215
 
 
 @njit(cache=True)
 def stamp():
     """The STAMP this code was compiled with."""
-    return 164979927676228
+    return 4245368640215
 
 
 def _function(model_id, fname, device_only):

@@ -68,6 +68,7 @@ import numpy as np
 from sartmd_sym import rules
 from sartmd_sym import excitations as excitation_kinds
 from sartmd_sym import tuners as tuner_kinds
+from sartmd_sym.tuners import stft as _stft_kind
 from sartmd_sym.tuners._shared import TUNABLE as _TUNABLE
 from sartmd_sym.constants import G
 from sartmd_sym.rules import RK4_REAL_AXIS_LIMIT, RK4_SAFETY
@@ -128,10 +129,9 @@ __all__ = [
     "actuator_for",
 ]
 
-#: Relative widening of the device's achievable band for the default ``tuner.band`` (-): the
-#: default is ``[f_lo / (1 + BAND_MARGIN), f_hi * (1 + BAND_MARGIN)]``, ``f_hi`` clipped to the
-#: controller's Nyquist frequency ``tuner.sample_rate / 2``.
-BAND_MARGIN = 0.25
+#: Relative widening of the device's achievable band for the default ``tuner.band`` (-), declared
+#: by the stft tuner (`sartmd_sym.tuners.stft.BAND_MARGIN`).
+BAND_MARGIN = _stft_kind.BAND_MARGIN
 
 _RECORD_SUFFIXES = (".npy", ".csv", ".txt")
 _GROUND_SUFFIXES = (".csv", ".at2")

@@ -5,8 +5,8 @@ A kind module imports neither SymPy nor Numba (the configuration layer reads its
 its evaluators are plain Python functions, written in the subset Numba compiles and marked with
 `jit`. `compiled` compiles every marked function of the kind modules, each in a copy of its own
 module's namespace where the marked names are the compiled functions (so an evaluator calls its
-helpers compiled); generated/excitations.py calls it once, at import, and dispatches to the
-result. The kind modules themselves are not changed: called from Python, their functions run as
+helpers compiled); generated/excitations.py (and generated/tuners.py, for the tuner kinds of
+``sartmd_sym/tuners/``) calls it once, at import, and dispatches to the result. The kind modules themselves are not changed: called from Python, their functions run as
 Python.
 """
 

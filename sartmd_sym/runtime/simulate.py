@@ -214,8 +214,8 @@ def n_tuner_updates(tuner, n_steps: int, sample_every: int) -> int:
 
 
 def tuner_period(tuner, sample_every: float, dt: float) -> float:
-    """Seconds between two updates of the ``tuner`` section's tuner (`rules.tuner_period` with
-    its kind's samples per update)."""
+    """Seconds between two updates of the ``tuner`` section's tuner sampling every
+    ``sample_every`` steps of ``dt`` (s): `rules.tuner_period` with its kind's samples per update."""
     return rules.tuner_period(sample_every, dt, tuners.SPECS[tuner.kind].samples_per_update(tuner))
 
 
@@ -244,9 +244,11 @@ class _FillContext:
 
 def fill_tuner(cp, tuner, e: np.ndarray, p: np.ndarray, lo: float, hi: float, signal_info: dict) -> float:
     """Write the ``tuner`` section's entries of the control record ``cp`` (its code, its kind's
-    ``control`` entries, the signal it measures) and return the first command before any
-    estimate: the held command of a tuner that never updates, the tuning law at the true
-    frequency at t = 0 for one that reads it, else `rules.first_command`."""
+    ``control`` entries, the signal it measures: ``signal_info`` the model's ``HOST`` and
+    ``STROKE`` coordinates) and return the first command before any estimate: the held command
+    of a tuner that never updates, the tuning law at the true frequency at t = 0 (packed
+    excitation ``e``, parameters ``p``) for one that reads it, else `rules.first_command` over
+    the tunable range [``lo``, ``hi``]."""
     try:
         tuners.check_generated()
     except tuners.StaleTuners as err:  # a kind added or edited since `sartmd derive`

@@ -18,6 +18,11 @@ from sartmd_sym.tuners._shared import (HOP, OFF_TUNE, SAMPLE_RATE, SIGNAL, WINDO
                                        jit)
 from sartmd_sym.tuners._stft import sliding_dominant_frequency, sliding_init, sliding_push
 
+#: Relative widening of the device's achievable band for the default ``band`` (-): the default is
+#: ``[f_lo / (1 + BAND_MARGIN), f_hi * (1 + BAND_MARGIN)]``, ``f_hi`` clipped to the controller's
+#: Nyquist frequency ``sample_rate / 2`` (`sartmd_sym.config.default_band_hz`).
+BAND_MARGIN = 0.25
+
 FIELDS = (
     SIGNAL, SAMPLE_RATE, WINDOW, HOP,
     Field("tuner", "nfft", "int", "samples", "DFT length, zero padding included; >= window; omitted: window.",
@@ -25,7 +30,8 @@ FIELDS = (
     Field("tuner", "interpolate", "bool", "-", "Refine the STFT peak by parabolic interpolation.", default=True),
     Field("tuner", "band", "pair", "Hz",
           "Frequency search band [f_lo, f_hi] of the stft tuner, 0 <= f_lo < f_hi <= sample_rate / 2; "
-          "omitted: the device's achievable band widened by config.BAND_MARGIN, f_hi clipped to sample_rate / 2."),
+          f"omitted: the device's achievable band widened by BAND_MARGIN = {BAND_MARGIN:g}: "
+          f"[f_lo / {1 + BAND_MARGIN:g}, f_hi * {1 + BAND_MARGIN:g}], f_hi clipped to sample_rate / 2."),
     *OFF_TUNE,
 )
 
