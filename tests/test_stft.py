@@ -67,7 +67,7 @@ def test_agrees_with_scipy_short_time_fft():
     win = st.hamming(window)
     k_lo, k_hi = st.band_bins(fs, nfft, 20.0, 180.0)
     sft = scipy.signal.ShortTimeFFT(win, hop, fs, mfft=nfft, scale_to=None)
-    spec = sft.spectrogram(sig, detr="constant")  # same per-frame mean removal
+    spec = sft.spectrogram(x, detr="constant")  # same per-frame mean removal
     # Slice p covers samples [p*hop - m_num_mid, p*hop - m_num_mid + window).
     p_first = -(-sft.m_num_mid // hop)
     p_last = (n - window + sft.m_num_mid) // hop
@@ -170,7 +170,7 @@ def test_sliding_dft_agrees_with_scipy_short_time_fft_on_every_frame(window, nff
     win = st.hamming(window)
     k_lo, k_hi = st.band_bins(fs, nfft, 20.0, 180.0)
     sft = scipy.signal.ShortTimeFFT(win, hop, fs, mfft=nfft, scale_to=None)
-    spec = sft.spectrogram(x, detr="constant")
+    spec = sft.spectrogram(sig, detr="constant")
     rot, tail, E, idx = st.sliding_setup(window, nfft, k_lo, k_hi)
     assert rot.shape[1] == (k_hi - k_lo + 1 + 2 * (nfft // window) if nfft % window == 0
                             else 3 * (k_hi - k_lo + 1))  # the angles θ_k ± 2π/W, shared when on bins
