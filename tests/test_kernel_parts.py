@@ -95,6 +95,36 @@ def test_every_tuner_kind_is_declared_and_unknown_codes_are_refused():
     assert tuners.initial_command(tuners.CODES["stft"], 0.4, 0.5) == 0.5
     with pytest.raises(ValueError, match="unknown tuner kind"):
         tuners.updates(len(tuners.CODES))  # the compiled dispatch refuses it too
+    tuners.check_generated()  # the committed generated/tuners.py is the kinds' own
+
+
+def test_a_tuner_spec_checks_itself():
+    import dataclasses
+
+    from sartmd_sym.tuners import TunerKinds, ideal, stft, zero_crossing
+
+    spec = zero_crossing.KIND
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        spec.name = "other"
+    with pytest.raises(ValueError, match="'signal' field"):
+        dataclasses.replace(spec, measures=False)
+    with pytest.raises(ValueError, match="off-tuning fields"):
+        dataclasses.replace(ideal.KIND, fields=ideal.KIND.fields[:1])
+    held = dataclasses.replace(ideal.KIND, updates=False, fields=ideal.KIND.fields[:1] + (
+        dataclasses.replace(ideal.KIND.fields[0], name="value", unit="tunable"),))
+    assert not held.updates  # a held command: valid
+    with pytest.raises(ValueError, match="one field of unit TUNABLE"):
+        dataclasses.replace(ideal.KIND, updates=False, fields=ideal.KIND.fields[:1])
+    with pytest.raises(ValueError, match="control entries need a fill"):
+        dataclasses.replace(spec, fill=None)
+    with pytest.raises(ValueError, match="tuner.window: declared differently"):
+        TunerKinds((stft.KIND, dataclasses.replace(spec, name="zc2", fields=tuple(
+            dataclasses.replace(f, lo=9.0) if f.name == "window" else f for f in spec.fields))))
+    with pytest.raises(ValueError, match="tuner.hop: declared differently"):  # a control entry too
+        TunerKinds((stft.KIND, dataclasses.replace(spec, name="zc2", control=(
+            ("window", "int64", "samples each estimate reads"), ("hop", "float64", "other")))))
+    assert [f.name for f in tuners.SPECS.fields if "zero_crossing" in f.kinds] == [
+        "sample_rate", "off_tune", "seed", "off_tune_model", "off_tune_hold", "off_tune_tau", "signal", "window", "hop"]
 
 
 def test_an_unknown_tuner_code_is_refused_before_the_kernel_runs():
