@@ -24,6 +24,7 @@ LAYERS = (
     ("declarations", ("sartmd_sym.constants", "sartmd_sym.schema", "sartmd_sym.rules", "sartmd_sym.records",
                       "sartmd_sym.symbolic.model")),
     ("excitation kinds", ("sartmd_sym.excitations",)),
+    ("tuner kinds", ("sartmd_sym.tuners",)),
     ("derivations", ("sartmd_sym.derivations",)),
     ("symbolic", ("sartmd_sym.symbolic",)),
     ("codegen", ("sartmd_sym.codegen",)),

@@ -5,8 +5,8 @@ A kind module imports neither SymPy nor Numba (the configuration layer reads its
 its evaluators are plain Python functions, written in the subset Numba compiles and marked with
 `jit`. `compiled` compiles every marked function of the kind modules, each in a copy of its own
 module's namespace where the marked names are the compiled functions (so an evaluator calls its
-helpers compiled); generated/excitations.py calls it once, at import, and dispatches to the
-result. The kind modules themselves are not changed: called from Python, their functions run as
+helpers compiled); generated/excitations.py (and generated/tuners.py, for the tuner kinds of
+``sartmd_sym/tuners/``) calls it once, at import, and dispatches to the result. The kind modules themselves are not changed: called from Python, their functions run as
 Python.
 """
 
@@ -21,15 +21,18 @@ from sartmd_sym.schema import REQUIRED, Field
 _MARK = "__sartmd_jit__"
 
 
-def jit(fn):
-    """Mark ``fn`` as compiled code of an excitation kind (`compiled` compiles it)."""
-    setattr(fn, _MARK, True)
-    return fn
+def jit(fn=None, **options):
+    """Mark ``fn`` as compiled code of a kind (`compiled` compiles it); ``@jit(inline="always")``
+    passes Numba options."""
+    def mark(f):
+        setattr(f, _MARK, options or True)
+        return f
+    return mark if fn is None else mark(fn)
 
 
 def is_jit(fn) -> bool:
     """Whether ``fn`` is marked with `jit`."""
-    return isinstance(fn, types.FunctionType) and getattr(fn, _MARK, False)
+    return isinstance(fn, types.FunctionType) and bool(getattr(fn, _MARK, False))
 
 
 def compiled(modules) -> types.MappingProxyType:
@@ -53,7 +56,8 @@ def compiled(modules) -> types.MappingProxyType:
                 continue
             fn = types.FunctionType(obj.__code__, ns, obj.__name__, obj.__defaults__, obj.__closure__)
             fn.__qualname__, fn.__doc__ = obj.__qualname__, obj.__doc__
-            ns[name] = out[modname, name] = numba.njit(cache=True)(fn)
+            options = getattr(obj, _MARK)
+            ns[name] = out[modname, name] = numba.njit(cache=True, **(options if isinstance(options, dict) else {}))(fn)
         return ns
 
     for mod in modules:

@@ -66,7 +66,7 @@ from sartmd_sym import generated
 from sartmd_sym.constants import NO_LIMIT
 from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import excitation as exc
-from sartmd_sym.runtime import actuator, gauss, rk4, statistics, stft, tuners, unowned
+from sartmd_sym.runtime import actuator, gauss, rk4, statistics, tuners, unowned
 from sartmd_sym.runtime.gauss import _gauss_solve
 from sartmd_sym.runtime.numba_cache import forget_compiled
 from sartmd_sym.runtime.tuners import tune
@@ -98,15 +98,11 @@ CONTROL_FIELDS = (
     ("rate", np.float64, "actuator rate limit (tunable unit/s; NO_LIMIT = none)"),
     ("force_max", np.float64, "actuator force limit on the tunable's input (N; NO_LIMIT = none)"),
     ("power_max", np.float64, "actuator power limit (W; NO_LIMIT = none)"),
-    ("tuner", np.int64, "schema.TunerKind"),
-    ("s_fixed", np.float64, "command of the fixed tuner"),
-    ("signal_coord", np.int64, "coordinate the STFT analyses; -1 = the excitation force"),
+    ("tuner", np.int64, "tuner kind code (tuners.KINDS, assigned by name)"),
+    ("s_fixed", np.float64, "command of a tuner that never updates (fixed)"),
+    ("signal_coord", np.int64, "coordinate a measuring tuner analyses; -1 = the excitation force"),
     ("sample_every", np.int64, "integrator steps per controller sample"),
-    ("hop", np.int64, "samples between STFT estimates"),
-    ("nfft", np.int64, "DFT length (samples)"),
-    ("k_lo", np.int64, "first DFT bin of the band"),
-    ("k_hi", np.int64, "last DFT bin of the band"),
-    ("interpolate", np.int64, "1: parabolic peak interpolation"),
+    *tuners.SPECS.control,  # each tuner kind's own entries (its module's ``control``)
     ("exc", np.int64, "excitation kind code (excitations.KINDS, assigned by name)"),
     ("peaks", np.int64, "1: peaks interpolated within each step (cubic Hermite / parabola)"),
     ("base", np.int64, "1: the excitation is the ground's acceleration (m/s^2), not a force"),
@@ -150,7 +146,6 @@ def new_control() -> np.ndarray:
     cp["force_max"] = NO_LIMIT
     cp["power_max"] = NO_LIMIT
     cp["sample_every"] = 1
-    cp["hop"] = 1
     cp["stride"] = 1
     cp["ground_input"] = -1
     cp["dev_ref"] = -1
@@ -217,7 +212,7 @@ def _source_stamp() -> int:
     that sees another value recompiles (:func:`recompile_stale`).
     """
     digest = hashlib.sha256(str(generated.STAMP).encode())
-    for module in (sys.modules[__name__], exc, stft, gauss, unowned, actuator, rk4, statistics, tuners):
+    for module in (sys.modules[__name__], exc, gauss, unowned, actuator, rk4, statistics, tuners):
         digest.update(Path(module.__file__).read_bytes())
     return int(digest.hexdigest()[:12], 16)
 
@@ -472,8 +467,8 @@ def simulate_core(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     cp : CONTROL_DTYPE      control record (``CONTROL_FIELDS``)
     e : float64[E]          the excitation kind's parameters (its module's ``pack``, ``runtime.excitation.pack``)
     rec : float64[R]        sampled excitation record (N), empty when unused
-    win : float64[W]        STFT window (periodic Hamming, applied in the frequency domain by
-                            the sliding DFT); W is the tuner's window length (empty when unused)
+    win : float64[W]        unused (empty): a tuner's window and parameters are its kind's
+                            entries of ``cp``, its state is built in the loop
     noise : float64[U]      off-tuning draws, one per tuner update (off_tune folded in)
     hist : float64[H, C]    history rows every ``stride`` steps (H may be 0: no histories)
     stats : float64[S]      out: the declared statistics (``stat_names``, S = ``statistics.count``)
@@ -551,11 +546,7 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     tuner = cp.tuner
     sig = cp.signal_coord
     sample_every = cp.sample_every
-    hop = cp.hop
-    nfft, k_lo, k_hi = cp.nfft, cp.k_lo, cp.k_hi
-    interpolate = cp.interpolate > 0
     exc_kind = cp.exc
-    fs = 1.0 / (sample_every * dt)
 
     second = cp.has_tunable > 0 and cp.order == 2
     m = n2 + 2 if second else n2 + 1  # [x, s] or, with the second-order follower, [x, s, ṡ]
@@ -582,15 +573,13 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     acc_own = np.zeros(n)  # q̈ of the statistics: absolute for the structure's floors under base motion
     hold_own = np.zeros((statistics.HOLD_ROWS, n))  # the statistics' previous samples
     acc, hold, stats = view_unowned(acc_own), view_unowned(hold_own), view_unowned(stats)
-    window = max(win.shape[0], 1)
-    buf = np.zeros(window)
-    # the STFT as a sliding DFT: O(bins) per sample (``stft.sliding_setup``)
-    rot, tail, E, idx = stft.sliding_setup(window, max(nfft, 1), k_lo, max(k_hi, k_lo))
-    Y = np.zeros(rot.shape)
-    ph = np.zeros(rot.shape)
-    ph[0, :] = 1.0
-    total = 0.0
-    count = 0
+    # the tuner's state (its kind's ``size`` and ``init``)
+    n_tx, n_tk = tuners.size(tuner, cp)
+    tx_own = np.empty(max(n_tx, 1))
+    tk_own = np.zeros(max(n_tk, 1), np.int64)
+    tx, tk = view_unowned(tx_own), view_unowned(tk_own)
+    tuners.init(tuner, cp, tx, tk)
+    tuning = has_tunable and tuners.updates(tuner)
     n_upd = 0
     cmd = tuners.initial_command(tuner, cp.s_fixed, cp.s0)
     f_d = math.nan
@@ -612,14 +601,8 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
     for step in range(n_steps + 1):
         t = step * dt
         # sampled-data tuner (zero-order hold between updates)
-        if has_tunable and tuner != tuners.FIXED and step % sample_every == 0:
-            f = math.nan
-            if tuner == tuners.STFT:
-                s = z[sig] if sig >= 0 else f0
-                count, total, f = tuners.stft_update(Y, rot, tail, ph, buf, E, idx, count, total, s,
-                                                     window, hop, fs, nfft, k_lo, interpolate)
-            elif tuner == tuners.IDEAL:  # the true forcing frequency at every sample instant
-                f = tuners.ideal_update(t, exc_kind, e)
+        if tuning and step % sample_every == 0:
+            f = tuners.update(tuner, cp, tx, tk, z[sig] if sig >= 0 else f0, t, exc_kind, e)
             if f == f:  # not NaN: an estimate
                 f_d = f
                 f_p, cmd = tuners.retune(model_id, f, noise, n_upd, p, cp)
@@ -693,7 +676,7 @@ def _loop(model_id, x0, p, cp, e, rec, win, noise, hist, stats, info):
         info[4] = INFO_STATISTICS
     info[2] = n_upd
     keep_alive(z_own, k_own, u_own, w_own[0], w_own[1], w_own[2], w_own[3], w_own[4], w_own[5], acc_own,
-               hold_own)
+               hold_own, tx_own, tk_own)
     return z_own
 
 
