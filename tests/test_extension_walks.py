@@ -1,6 +1,7 @@
 """The README's extension walks, executed in ONE temporary copy of the repository: a new device
 ("Extending with a new device"), a new excitation kind ("Extending with a new excitation") and a
-new output statistic ("Extending with a new statistic", described at its section below).
+new output statistic ("Extending with a new statistic", described at its section below) and a new
+tuner kind ("Extending with a new tuner").
 
 Each walk's module and configuration are read from the README's marked blocks, so the walk a user
 follows is the one tested, and each is written into the copy with no other edit. The copy is made
@@ -24,6 +25,16 @@ batch and the sweep, each against a closed form:
 - the ideal tuner settles on the derived law k_v = m (2π / period)² of the vs_tmd (the kind's
   known frequency is its fundamental);
 - the batch row of the configured period is the single run bit for bit, the sweep's rows the batch's.
+
+The tuner walk: write the module to ``sartmd_sym/tuners/``, see a run refused until ``sartmd
+derive``, derive, then simulate it (the library and ``sartmd simulate``), through the batch and the
+sweep, each against a closed form:
+
+- every estimate is ratio · f of the harmonic force (the history's f_d, and the frequency the
+  tuner aims at, omega_target = 2π ratio f), and the stiffness settles on the vs_tmd's law
+  k_v = m (2π ratio f)²;
+- one update per controller sample: tuner_updates = t_end · sample_rate + 1;
+- the batch row of the configured ratio is the single run bit for bit, the sweep's rows the batch's.
 """
 
 from __future__ import annotations
@@ -97,14 +108,20 @@ def extended(tmp_path_factory):
     repo = tmp_path_factory.mktemp("walks")
     files = {"derivations/devices/walk_vstmd.py": _block(readme, "walk device", "python"),
              "walk.toml": _block(readme, "walk config", "toml"),
-             "sartmd_sym/excitations/walk_square.py": _block(readme, "walk excitation", "python"),
              "walk_square.toml": _block(readme, "walk excitation config", "toml"),
+             "sartmd_sym/tuners/walk_scaled.py": _block(readme, "walk tuner", "python"),
+             "walk_scaled.toml": _block(readme, "walk tuner config", "toml"),
              "sartmd_sym/runtime/statistics.py": add_entry(
                  (ROOT / "sartmd_sym/runtime/statistics.py").read_text(encoding="utf-8"),
                  _block(readme, "walk statistic", "python")),
              "walk_mean.toml": STATISTIC_CONFIG, "step.csv": "\n".join(["50.0"] * 4000) + "\n"}
     run = repository_copy(repo, files, timeout=1800)
-    before = {"excitation": run("-m", "sartmd_sym.cli", "simulate", "walk_square.toml", check=False)}
+    # a run checks the excitation kinds before the tuner kinds: the tuner's refusal is seen before
+    # the new excitation kind is written
+    before = {"tuner": run("-m", "sartmd_sym.cli", "simulate", "walk_scaled.toml", check=False)}
+    (repo / "sartmd_sym/excitations/walk_square.py").write_text(
+        _block(readme, "walk excitation", "python"), encoding="utf-8")
+    before["excitation"] = run("-m", "sartmd_sym.cli", "simulate", "walk_square.toml", check=False)
     derive = run("-m", "sartmd_sym.cli", "derive", "--out", str(repo / "generated"))
     return repo, run, readme, derive, before
 
@@ -296,6 +313,79 @@ def test_batch_sweep_and_cli_run_the_kind(walk_excitation, square_results):
     assert json.loads(out.stdout.strip().splitlines()[-1]) == square_results["batch_d_max"]
     cli = run("-m", "sartmd_sym.cli", "simulate", "walk_square.toml", "--json", "one.json")
     assert cli.returncode == 0 and json.loads((repo / "one.json").read_text())
+
+
+# --------------------------------------------------------------------------- a new tuner kind
+
+
+@pytest.fixture(scope="module")
+def walk_tuner(extended):
+    repo, run, _, _, before = extended
+    return repo, run, before["tuner"]
+
+
+def test_a_tuner_kind_not_derived_yet_is_refused_in_one_line(walk_tuner):
+    _, _, before = walk_tuner
+    assert before.returncode == 2
+    assert before.stderr.startswith("error: tuner.kind:") and "sartmd derive" in before.stderr
+    assert "Traceback" not in before.stderr and len(before.stderr.strip().splitlines()) == 1
+
+
+def test_derive_assigns_the_new_tuner_kind_a_code(walk_tuner):
+    repo, run, _ = walk_tuner
+    text = (repo / "generated" / "tuners.py").read_text()
+    assert "'walk_scaled'" in text and "_walk_scaled_update" in text
+    out = run("-c", "import sartmd_sym.generated.tuners as g, sartmd_sym.tuners as k; "
+                    "print(g.CODES['walk_scaled'] == k.KINDS.names().index('walk_scaled'))")
+    assert out.stdout.split()[-1] == "True"
+
+
+TUNER_CHECKS = textwrap.dedent(r'''
+    import json, math, sys
+    import pandas as pd
+    from sartmd_sym.batch import simulate_batch
+    from sartmd_sym.config import load_config
+    from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
+
+    cfg = load_config("walk_scaled.toml")
+    f, ratio = cfg.excitation.frequency, cfg.tuner.ratio
+    res = simulate(cfg)
+    out = {"f_d": sorted(set(res.history["f_d"].tolist())), "aim": float(res.history["omega_target"][-1]),
+           "want_f": ratio * f, "updates": res.tuner_updates,
+           "want_updates": int(round(cfg.simulation.t_end * cfg.tuner.sample_rate)) + 1,
+           "k_final": float(res.final_state[-1]), "law": cfg.absorber.mass * (2 * math.pi * ratio * f) ** 2}
+    table = simulate_batch(pd.DataFrame({"tuner.ratio": [1.0, ratio]}), cfg)
+    out["batch_d_max"] = table["pi.d_max"].tolist()
+    out["single_d_max"] = performance_indices(res, simulate(uncontrolled(cfg), record=False))["d_max"]
+    json.dump(out, sys.stdout)
+''')
+
+
+@pytest.fixture(scope="module")
+def tuner_results(walk_tuner):
+    _, run, _ = walk_tuner
+    return json.loads(run("-c", TUNER_CHECKS).stdout.strip().splitlines()[-1])
+
+
+def test_every_tuner_estimate_is_ratio_times_the_true_frequency(tuner_results):
+    assert tuner_results["f_d"] == [tuner_results["want_f"]]  # one value, from the first sample on
+    assert tuner_results["aim"] == pytest.approx(2 * math.pi * tuner_results["want_f"], rel=1e-15)
+    assert tuner_results["updates"] == tuner_results["want_updates"]
+
+
+def test_the_stiffness_settles_on_the_law_at_the_tuners_aim(tuner_results):
+    assert tuner_results["k_final"] == pytest.approx(tuner_results["law"], rel=1e-9)
+
+
+def test_batch_sweep_and_cli_run_the_tuner_kind(walk_tuner, tuner_results):
+    assert tuner_results["batch_d_max"][1] == tuner_results["single_d_max"]  # the configured ratio, bit for bit
+    assert tuner_results["batch_d_max"][0] != tuner_results["batch_d_max"][1] and all(
+        math.isfinite(v) and v > 0 for v in tuner_results["batch_d_max"])
+    repo, run, _ = walk_tuner
+    assert sweep_column(repo, run, "walk_scaled.toml", "tuner.ratio", [1.0, 1.05], "pi.d_max",
+                        "sweep_scaled") == tuner_results["batch_d_max"]
+    cli = run("-m", "sartmd_sym.cli", "simulate", "walk_scaled.toml", "--json", "one_scaled.json")
+    assert cli.returncode == 0 and json.loads((repo / "one_scaled.json").read_text())
 
 
 # --------------------------------------------------------------------------- a new statistic
