@@ -235,26 +235,40 @@ def test_batch_and_sweep_run_the_device(results, walk):
 # --------------------------------------------------------------------------- a new excitation kind
 
 
-@pytest.fixture(scope="module")
-def walk_excitation(extended):
-    repo, run, _, _, before = extended
-    return repo, run, before["excitation"]
+#: each kind walk's section -> (its generated dispatch, the new kind, a compiled function it binds)
+KIND_WALKS = {"excitation": ("excitations", "walk_square", "_walk_square_value"),
+              "tuner": ("tuners", "walk_scaled", "_walk_scaled_update")}
 
 
-def test_a_kind_not_derived_yet_is_refused_in_one_line(walk_excitation):
-    _, _, before = walk_excitation
+@pytest.mark.parametrize("section", sorted(KIND_WALKS))
+def test_a_kind_not_derived_yet_is_refused_in_one_line(extended, section):
+    before = extended[4][section]
     assert before.returncode == 2
-    assert before.stderr.startswith("error: excitation.kind:") and "sartmd derive" in before.stderr
-    assert "Traceback" not in before.stderr
+    assert before.stderr.startswith(f"error: {section}.kind:") and "sartmd derive" in before.stderr
+    assert "Traceback" not in before.stderr and len(before.stderr.strip().splitlines()) == 1
 
 
-def test_derive_assigns_the_new_kind_a_code(walk_excitation):
-    repo, run, _ = walk_excitation
-    text = (repo / "generated" / "excitations.py").read_text()
-    assert "'walk_square'" in text and "_walk_square_value" in text
-    out = run("-c", "import sartmd_sym.generated.excitations as g, sartmd_sym.excitations as k; "
-                    "print(g.CODES['walk_square'] == k.KINDS.names().index('walk_square'))")
+@pytest.mark.parametrize("section", sorted(KIND_WALKS))
+def test_derive_assigns_the_new_kind_a_code(extended, section):
+    repo, run = extended[:2]
+    module, name, bound = KIND_WALKS[section]
+    text = (repo / "generated" / f"{module}.py").read_text()
+    assert f"'{name}'" in text and bound in text
+    out = run("-c", f"import sartmd_sym.generated.{module} as g, sartmd_sym.{module} as k; "
+                    f"print(g.CODES['{name}'] == k.KINDS.names().index('{name}'))")
     assert out.stdout.split()[-1] == "True"
+
+
+def check_batch_sweep_and_cli(repo, run, results: dict, base: str, axis: str, values: list, name: str) -> None:
+    """The batch over ``axis`` = ``values`` (row 1 the configuration of ``base``) in ``results``:
+    row 1 is the single run bit for bit, row 0 differs, both finite; ``sartmd sweep`` (written as
+    ``name``) gives the batch's rows and ``sartmd simulate --json`` runs ``base``."""
+    batch = results["batch_d_max"]
+    assert batch[1] == results["single_d_max"]  # the configured value, bit for bit
+    assert batch[0] != batch[1] and all(math.isfinite(v) and v > 0 for v in batch)
+    assert sweep_column(repo, run, base, axis, values, "pi.d_max", name) == batch
+    cli = run("-m", "sartmd_sym.cli", "simulate", base, "--json", f"{name}.json")
+    assert cli.returncode == 0 and json.loads((repo / f"{name}.json").read_text())
 
 
 EXCITATION_CHECKS = textwrap.dedent(r'''
@@ -283,8 +297,8 @@ EXCITATION_CHECKS = textwrap.dedent(r'''
 
 
 @pytest.fixture(scope="module")
-def square_results(walk_excitation):
-    _, run, _ = walk_excitation
+def square_results(extended):
+    run = extended[1]
     return json.loads(run("-c", EXCITATION_CHECKS).stdout.strip().splitlines()[-1])
 
 
@@ -297,47 +311,13 @@ def test_the_ideal_tuner_follows_the_fundamental(square_results):
     assert square_results["k_final"] == pytest.approx(square_results["law"], rel=1e-3)
 
 
-def test_batch_sweep_and_cli_run_the_kind(walk_excitation, square_results):
-    assert square_results["batch_d_max"][1] == square_results["single_d_max"]  # the configured period, bit for bit
-    assert square_results["batch_d_max"][0] != square_results["batch_d_max"][1] and all(
-        math.isfinite(v) and v > 0 for v in square_results["batch_d_max"])
-    repo, run, _ = walk_excitation
-    (repo / "sweep_square.toml").write_text(textwrap.dedent('''
-        base = "walk_square.toml"
-        [axes]
-        "excitation.period" = [0.03, 0.035]
-    '''), encoding="utf-8")
-    run("-m", "sartmd_sym.cli", "sweep", "sweep_square.toml", "--out", "sweep_square_out")
-    out = run("-c", "import glob, json; from sartmd_sym.sweep import read_table; "
-                    "print(json.dumps(read_table(glob.glob('sweep_square_out/results.*')[0])['pi.d_max'].tolist()))")
-    assert json.loads(out.stdout.strip().splitlines()[-1]) == square_results["batch_d_max"]
-    cli = run("-m", "sartmd_sym.cli", "simulate", "walk_square.toml", "--json", "one.json")
-    assert cli.returncode == 0 and json.loads((repo / "one.json").read_text())
+def test_batch_sweep_and_cli_run_the_kind(extended, square_results):
+    repo, run = extended[:2]
+    check_batch_sweep_and_cli(repo, run, square_results, "walk_square.toml", "excitation.period", [0.03, 0.035],
+                              "sweep_square")
 
 
 # --------------------------------------------------------------------------- a new tuner kind
-
-
-@pytest.fixture(scope="module")
-def walk_tuner(extended):
-    repo, run, _, _, before = extended
-    return repo, run, before["tuner"]
-
-
-def test_a_tuner_kind_not_derived_yet_is_refused_in_one_line(walk_tuner):
-    _, _, before = walk_tuner
-    assert before.returncode == 2
-    assert before.stderr.startswith("error: tuner.kind:") and "sartmd derive" in before.stderr
-    assert "Traceback" not in before.stderr and len(before.stderr.strip().splitlines()) == 1
-
-
-def test_derive_assigns_the_new_tuner_kind_a_code(walk_tuner):
-    repo, run, _ = walk_tuner
-    text = (repo / "generated" / "tuners.py").read_text()
-    assert "'walk_scaled'" in text and "_walk_scaled_update" in text
-    out = run("-c", "import sartmd_sym.generated.tuners as g, sartmd_sym.tuners as k; "
-                    "print(g.CODES['walk_scaled'] == k.KINDS.names().index('walk_scaled'))")
-    assert out.stdout.split()[-1] == "True"
 
 
 TUNER_CHECKS = textwrap.dedent(r'''
@@ -362,8 +342,8 @@ TUNER_CHECKS = textwrap.dedent(r'''
 
 
 @pytest.fixture(scope="module")
-def tuner_results(walk_tuner):
-    _, run, _ = walk_tuner
+def tuner_results(extended):
+    run = extended[1]
     return json.loads(run("-c", TUNER_CHECKS).stdout.strip().splitlines()[-1])
 
 
@@ -377,15 +357,10 @@ def test_the_stiffness_settles_on_the_law_at_the_tuners_aim(tuner_results):
     assert tuner_results["k_final"] == pytest.approx(tuner_results["law"], rel=1e-9)
 
 
-def test_batch_sweep_and_cli_run_the_tuner_kind(walk_tuner, tuner_results):
-    assert tuner_results["batch_d_max"][1] == tuner_results["single_d_max"]  # the configured ratio, bit for bit
-    assert tuner_results["batch_d_max"][0] != tuner_results["batch_d_max"][1] and all(
-        math.isfinite(v) and v > 0 for v in tuner_results["batch_d_max"])
-    repo, run, _ = walk_tuner
-    assert sweep_column(repo, run, "walk_scaled.toml", "tuner.ratio", [1.0, 1.05], "pi.d_max",
-                        "sweep_scaled") == tuner_results["batch_d_max"]
-    cli = run("-m", "sartmd_sym.cli", "simulate", "walk_scaled.toml", "--json", "one_scaled.json")
-    assert cli.returncode == 0 and json.loads((repo / "one_scaled.json").read_text())
+def test_batch_sweep_and_cli_run_the_tuner_kind(extended, tuner_results):
+    repo, run = extended[:2]
+    check_batch_sweep_and_cli(repo, run, tuner_results, "walk_scaled.toml", "tuner.ratio", [1.0, 1.05],
+                              "sweep_scaled")
 
 
 # --------------------------------------------------------------------------- a new statistic
