@@ -312,6 +312,21 @@ def merge_declared(section: str, specs, items, key) -> dict:
     return by_name
 
 
+def _check_kind(where: str, name: str, fields: tuple, section: str, reserved: tuple[str, ...]) -> None:
+    """Raise ValueError (prefixed ``where``) unless ``name`` is a lower-case identifier and
+    ``fields`` are ``Field(section=section)`` without kinds, each name once and none of the
+    section's own keys ``reserved``: the checks every kind spec makes."""
+    if not (name.isidentifier() and name == name.lower()):
+        raise ValueError(f"{where}: the name must be a lower-case identifier")
+    for f in fields:
+        if not isinstance(f, Field) or f.section != section or f.kinds:
+            raise ValueError(f"{where}: fields must be Field(section={section!r}) without kinds, got {f!r}")
+        if f.name in reserved:
+            raise ValueError(f"{where}: field name {f.name!r} is the section's own")
+    if len({f.name for f in fields}) != len(fields):
+        raise ValueError(f"{where}: a field declared twice")
+
+
 class KindRegistry:
     """Discovered kinds of one section, by name (read-only): ``KINDS["harmonic"]``,
     ``KINDS.from_toml(s)``, iteration over the specs in name order (the order of the generated
@@ -423,16 +438,8 @@ class TunerSpec:
 
     def __post_init__(self) -> None:
         where = f"TunerSpec {self.name!r}"
-        if not (self.name.isidentifier() and self.name == self.name.lower()):
-            raise ValueError(f"{where}: the name must be a lower-case identifier")
-        for f in self.fields:
-            if not isinstance(f, Field) or f.section != "tuner" or f.kinds:
-                raise ValueError(f"{where}: fields must be Field(section='tuner') without kinds, got {f!r}")
-            if f.name == "kind":
-                raise ValueError(f"{where}: field name 'kind' is the section's own")
+        _check_kind(where, self.name, self.fields, "tuner", ("kind",))
         names = [f.name for f in self.fields]
-        if len(set(names)) != len(names):
-            raise ValueError(f"{where}: a field declared twice")
         if self.measures != ("signal" in names):
             raise ValueError(f"{where}: a kind analysing a measured signal declares a 'signal' field, and only then")
         if not self.updates and sum(f.unit == TUNABLE for f in self.fields) != 1:
@@ -530,15 +537,7 @@ class ExcitationSpec:
 
     def __post_init__(self) -> None:
         where = f"ExcitationSpec {self.name!r}"
-        if not (self.name.isidentifier() and self.name == self.name.lower()):
-            raise ValueError(f"{where}: the name must be a lower-case identifier")
-        for f in self.fields:
-            if not isinstance(f, Field) or f.section != "excitation" or f.kinds:
-                raise ValueError(f"{where}: fields must be Field(section='excitation') without kinds, got {f!r}")
-            if f.name in ("kind", "floor", "samples"):
-                raise ValueError(f"{where}: field name {f.name!r} is the section's own")
-        if len({f.name for f in self.fields}) != len(self.fields):
-            raise ValueError(f"{where}: a field declared twice")
+        _check_kind(where, self.name, self.fields, "excitation", ("kind", "floor", "samples"))
         if self.frequency_known != (self.frequency is not None):
             raise ValueError(f"{where}: frequency_known needs a frequency evaluator, and only then")
         if self.is_broadband and self.frequency_known:
