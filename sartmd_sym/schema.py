@@ -337,6 +337,8 @@ class KindRegistry:
         twice = sorted({n for n in names if names.count(n) > 1})
         if twice:
             raise ValueError(f"{section} kinds declared twice: {twice}")
+        #: The section the kinds fill (``"excitation"``, ``"tuner"``).
+        self.section: str = section
         self._specs = tuple(sorted(specs, key=lambda s: s.name))
         self._by_name = {s.name: s for s in self._specs}
         merged = merge_declared(section, self._specs, lambda s: s.fields, lambda f: f.name)
@@ -362,6 +364,15 @@ class KindRegistry:
     def names(self) -> tuple[str, ...]:
         """Every kind's name, in name order (code order)."""
         return tuple(self._by_name)
+
+    def stale(self, generated, digest: str) -> str | None:
+        """Why the generated dispatch module ``generated`` (its ``KINDS`` and ``DIGEST``) was not
+        written from these kinds and their sources (sha256 ``digest``), or None if it was."""
+        if generated.KINDS == self.names() and generated.DIGEST == digest:
+            return None
+        file = generated.__name__.rsplit(".", 1)[-1]
+        return (f"the {self.section} kinds changed since generated/{file}.py was written "
+                f"(kinds {self.names()}, generated for {generated.KINDS}): run `sartmd derive`")
 
 
 @dataclass(frozen=True)

@@ -98,6 +98,22 @@ def test_every_tuner_kind_is_declared_and_unknown_codes_are_refused():
     tuners.check_generated()  # the committed generated/tuners.py is the kinds' own
 
 
+def test_a_generated_dispatch_of_other_kinds_or_sources_is_stale():
+    import types
+
+    from sartmd_sym import tuners as kinds
+    from sartmd_sym.generated import tuners as generated_tuners
+
+    digest = kinds.source_digest()
+    assert tuners.SPECS.stale(generated_tuners, digest) is None
+    fewer = types.SimpleNamespace(__name__=generated_tuners.__name__, KINDS=generated_tuners.KINDS[:-1],
+                                  DIGEST=digest)
+    assert tuners.SPECS.stale(fewer, digest) == (
+        "the tuner kinds changed since generated/tuners.py was written (kinds ('fixed', 'ideal', 'stft', "
+        "'zero_crossing'), generated for ('fixed', 'ideal', 'stft')): run `sartmd derive`")
+    assert tuners.SPECS.stale(generated_tuners, "0" * 64).startswith("the tuner kinds changed since")
+
+
 def test_a_tuner_spec_checks_itself():
     import dataclasses
 

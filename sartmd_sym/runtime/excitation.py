@@ -59,9 +59,9 @@ def check_generated() -> None:
     """Raise `StaleExcitations` unless generated/excitations.py was written from the kinds and
     sources of ``sartmd_sym/excitations/`` as they are (a kind added or edited since the last
     ``sartmd derive`` would otherwise run with old compiled code, or not at all)."""
-    if _generated.KINDS != SPECS.names() or _generated.DIGEST != _kinds.source_digest():
-        raise StaleExcitations("the excitation kinds changed since generated/excitations.py was written "
-                               f"(kinds {SPECS.names()}, generated for {_generated.KINDS}): run `sartmd derive`")
+    why = SPECS.stale(_generated, _kinds.source_digest())
+    if why is not None:
+        raise StaleExcitations(why)
 
 
 def code_of(name: str) -> int:

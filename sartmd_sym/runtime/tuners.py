@@ -42,9 +42,9 @@ class StaleTuners(RuntimeError):
 def check_generated() -> None:
     """Raise `StaleTuners` unless generated/tuners.py was written from the kinds and sources of
     ``sartmd_sym/tuners/`` as they are."""
-    if _generated.KINDS != SPECS.names() or _generated.DIGEST != _kinds.source_digest():
-        raise StaleTuners("the tuner kinds changed since generated/tuners.py was written "
-                          f"(kinds {SPECS.names()}, generated for {_generated.KINDS}): run `sartmd derive`")
+    why = SPECS.stale(_generated, _kinds.source_digest())
+    if why is not None:
+        raise StaleTuners(why)
 
 
 def code_of(name: str) -> int:
