@@ -259,6 +259,35 @@ def test_derive_assigns_the_new_kind_a_code(extended, section):
     assert out.stdout.split()[-1] == "True"
 
 
+KIND_CHECKS_HEAD = """\
+import json, math, sys
+import numpy as np
+import pandas as pd
+from sartmd_sym.batch import simulate_batch
+from sartmd_sym.config import load_config
+from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
+
+cfg = load_config({toml!r})
+res = simulate(cfg)
+"""
+KIND_CHECKS_TAIL = """\
+table = simulate_batch(pd.DataFrame({{{axis!r}: {values!r}}}), cfg)
+out["batch_d_max"] = table["pi.d_max"].tolist()
+out["single_d_max"] = performance_indices(res, simulate(uncontrolled(cfg), record=False))["d_max"]
+json.dump(out, sys.stdout)
+"""
+
+
+def kind_results(run, toml: str, body: str, axis: str, values: list) -> dict:
+    """Run in the copy (``run`` of `repository_copy`): ``cfg`` loaded from ``toml`` and simulated
+    (``res``), then ``body`` (which fills the dict ``out``), then the batch over ``axis`` =
+    ``values`` (``batch_d_max``, its pi.d_max) and the single run's d_max (``single_d_max``):
+    ``out``, read back from the script's JSON."""
+    script = (KIND_CHECKS_HEAD.format(toml=toml) + textwrap.dedent(body)
+              + KIND_CHECKS_TAIL.format(axis=axis, values=values))
+    return json.loads(run("-c", script).stdout.strip().splitlines()[-1])
+
+
 def check_batch_sweep_and_cli(repo, run, results: dict, base: str, axis: str, values: list, name: str) -> None:
     """The batch over ``axis`` = ``values`` (row 1 the configuration of ``base``) in ``results``:
     row 1 is the single run bit for bit, row 0 differs, both finite; ``sartmd sweep`` (written as
@@ -271,17 +300,9 @@ def check_batch_sweep_and_cli(repo, run, results: dict, base: str, axis: str, va
     assert cli.returncode == 0 and json.loads((repo / f"{name}.json").read_text())
 
 
-EXCITATION_CHECKS = textwrap.dedent(r'''
-    import json, math, sys
-    import numpy as np
-    import pandas as pd
-    from sartmd_sym.batch import simulate_batch
-    from sartmd_sym.config import load_config
-    from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
-
-    cfg = load_config("walk_square.toml")
+SQUARE_AXIS = ("excitation.period", [0.03, 0.035])  # the batch's and sweep's; 0.035 s is the config's
+SQUARE_CHECKS = r'''
     ex = cfg.excitation
-    res = simulate(cfg)
     t, P = res.history["t"], res.history["P"]
     frac = t / ex.period - np.floor(t / ex.period)
     away = (np.abs(frac - 0.5) > 1e-6) & (frac > 1e-6) & (frac < 1 - 1e-6)  # off the switching instants
@@ -289,17 +310,12 @@ EXCITATION_CHECKS = textwrap.dedent(r'''
            "n_away": int(away.sum()), "n": int(t.size),
            "k_final": float(res.final_state[-1]),
            "law": cfg.absorber.mass * (2 * math.pi / ex.period) ** 2}
-    table = simulate_batch(pd.DataFrame({"excitation.period": [0.03, 0.035]}), cfg)
-    out["batch_d_max"] = table["pi.d_max"].tolist()
-    out["single_d_max"] = performance_indices(res, simulate(uncontrolled(cfg), record=False))["d_max"]
-    json.dump(out, sys.stdout)
-''')
+'''
 
 
 @pytest.fixture(scope="module")
 def square_results(extended):
-    run = extended[1]
-    return json.loads(run("-c", EXCITATION_CHECKS).stdout.strip().splitlines()[-1])
+    return kind_results(extended[1], "walk_square.toml", SQUARE_CHECKS, *SQUARE_AXIS)
 
 
 def test_the_force_is_the_square_wave(square_results):
@@ -313,38 +329,25 @@ def test_the_ideal_tuner_follows_the_fundamental(square_results):
 
 def test_batch_sweep_and_cli_run_the_kind(extended, square_results):
     repo, run = extended[:2]
-    check_batch_sweep_and_cli(repo, run, square_results, "walk_square.toml", "excitation.period", [0.03, 0.035],
-                              "sweep_square")
+    check_batch_sweep_and_cli(repo, run, square_results, "walk_square.toml", *SQUARE_AXIS, "sweep_square")
 
 
 # --------------------------------------------------------------------------- a new tuner kind
 
 
-TUNER_CHECKS = textwrap.dedent(r'''
-    import json, math, sys
-    import pandas as pd
-    from sartmd_sym.batch import simulate_batch
-    from sartmd_sym.config import load_config
-    from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
-
-    cfg = load_config("walk_scaled.toml")
+SCALED_AXIS = ("tuner.ratio", [1.0, 1.05])  # the batch's and sweep's; 1.05 is the config's
+SCALED_CHECKS = r'''
     f, ratio = cfg.excitation.frequency, cfg.tuner.ratio
-    res = simulate(cfg)
     out = {"f_d": sorted(set(res.history["f_d"].tolist())), "aim": float(res.history["omega_target"][-1]),
            "want_f": ratio * f, "updates": res.tuner_updates,
            "want_updates": int(round(cfg.simulation.t_end * cfg.tuner.sample_rate)) + 1,
            "k_final": float(res.final_state[-1]), "law": cfg.absorber.mass * (2 * math.pi * ratio * f) ** 2}
-    table = simulate_batch(pd.DataFrame({"tuner.ratio": [1.0, ratio]}), cfg)
-    out["batch_d_max"] = table["pi.d_max"].tolist()
-    out["single_d_max"] = performance_indices(res, simulate(uncontrolled(cfg), record=False))["d_max"]
-    json.dump(out, sys.stdout)
-''')
+'''
 
 
 @pytest.fixture(scope="module")
 def tuner_results(extended):
-    run = extended[1]
-    return json.loads(run("-c", TUNER_CHECKS).stdout.strip().splitlines()[-1])
+    return kind_results(extended[1], "walk_scaled.toml", SCALED_CHECKS, *SCALED_AXIS)
 
 
 def test_every_tuner_estimate_is_ratio_times_the_true_frequency(tuner_results):
@@ -359,8 +362,7 @@ def test_the_stiffness_settles_on_the_law_at_the_tuners_aim(tuner_results):
 
 def test_batch_sweep_and_cli_run_the_tuner_kind(extended, tuner_results):
     repo, run = extended[:2]
-    check_batch_sweep_and_cli(repo, run, tuner_results, "walk_scaled.toml", "tuner.ratio", [1.0, 1.05],
-                              "sweep_scaled")
+    check_batch_sweep_and_cli(repo, run, tuner_results, "walk_scaled.toml", *SCALED_AXIS, "sweep_scaled")
 
 
 # --------------------------------------------------------------------------- a new statistic
