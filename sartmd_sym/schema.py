@@ -7,7 +7,7 @@ Each fact is declared once, here or in a device's module under ``derivations/dev
   default are rendered from the declaration (`Field.doc_suffix`, `render_doc`). The parser, the
   validation, ``config.FIELD_DOCS``, the did-you-mean hints and the README's field reference all
   read these declarations.
-- :class:`Kind` enums are named after their TOML strings (``TunerKind.STFT.toml == "stft"``); the
+- :class:`Kind` enums are named after their TOML strings (``SignalKind.EXCITATION.toml == "excitation"``); the
   runtime uses their integer values inside compiled code.
 - :class:`DeviceSpec` is what a device declares besides its energies: its TOML fields (each naming
   the model parameter it sets), its couplings to a host, its tunable input and range. ``make
@@ -24,10 +24,14 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import enum
+import hashlib
+import importlib
+import pkgutil
+from pathlib import Path
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["REQUIRED", "Field", "render_doc", "dataclass_from_fields", "did_you_mean", "Kind", "TunerKind", "SignalKind",
+__all__ = ["REQUIRED", "Field", "render_doc", "dataclass_from_fields", "did_you_mean", "Kind", "SignalKind", "TunerSpec", "KindRegistry", "kind_modules", "kind_digest",
            "ExcitationSpec", "Tunable",
            "MassSplit", "DampingRule", "Coupling", "DeviceSpec"]
 
@@ -260,20 +264,217 @@ class Kind(enum.IntEnum):
         return cls[text.upper()]
 
 
-class TunerKind(Kind):
-    """How the tunable input is commanded: held, from an STFT estimate, or from the true frequency."""
-
-    FIXED = 0
-    STFT = 1
-    IDEAL = 2
-
-
 class SignalKind(Kind):
-    """The signal the STFT tuner analyses."""
+    """The signal a measuring tuner (stft, zero_crossing) analyses."""
 
     PRIMARY_DISPLACEMENT = 0
     EXCITATION = 1
     ABSORBER_STROKE = 2
+
+
+#: The unit of a tuner field holding a value of the device's tunable input: the configuration
+#: renders it as the tunable's unit, accepts the tunable's name as its spelling and checks the range.
+TUNABLE = "tunable"
+
+
+def kind_modules(package) -> tuple:
+    """Every kind module of the kind package ``package`` (a module object), in name order; a name
+    starting with ``_`` holds shared helpers, not a kind."""
+    names = sorted(m.name for m in pkgutil.iter_modules(package.__path__) if not m.name.startswith("_"))
+    return tuple(importlib.import_module(f"{package.__name__}.{name}") for name in names)
+
+
+def kind_digest(package) -> str:
+    """sha256 of every source of the kind package ``package`` (the shared helpers too): the stamp
+    its generated dispatch is written with, so a kind edited without ``sartmd derive`` is detected."""
+    h = hashlib.sha256()
+    for path in sorted(Path(package.__file__).parent.glob("*.py")):
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def merge_declared(section: str, specs, items, key) -> dict:
+    """``{name: (declaration, [kinds declaring it])}`` over ``items(spec)`` of every spec: the
+    declarations of one name must be equal (a key means one thing in every kind)."""
+    by_name: dict = {}
+    for spec in specs:
+        for item in items(spec):
+            name = key(item)
+            if name in by_name:
+                first, kinds = by_name[name]
+                if first != item:
+                    raise ValueError(f"{section}.{name}: declared differently by kinds "
+                                     f"{kinds[0]!r} and {spec.name!r} (one key, one meaning)")
+                kinds.append(spec.name)
+            else:
+                by_name[name] = (item, [spec.name])
+    return by_name
+
+
+def _check_kind(where: str, name: str, fields: tuple, section: str, reserved: tuple[str, ...]) -> None:
+    """Raise ValueError (prefixed ``where``) unless ``name`` is a lower-case identifier and
+    ``fields`` are ``Field(section=section)`` without kinds, each name once and none of the
+    section's own keys ``reserved``: the checks every kind spec makes."""
+    if not (name.isidentifier() and name == name.lower()):
+        raise ValueError(f"{where}: the name must be a lower-case identifier")
+    for f in fields:
+        if not isinstance(f, Field) or f.section != section or f.kinds:
+            raise ValueError(f"{where}: fields must be Field(section={section!r}) without kinds, got {f!r}")
+        if f.name in reserved:
+            raise ValueError(f"{where}: field name {f.name!r} is the section's own")
+    if len({f.name for f in fields}) != len(fields):
+        raise ValueError(f"{where}: a field declared twice")
+
+
+class KindRegistry:
+    """Discovered kinds of one section, by name (read-only): ``KINDS["harmonic"]``,
+    ``KINDS.from_toml(s)``, iteration over the specs in name order (the order of the generated
+    codes); ``fields`` their Fields merged (one per name, ``kinds`` every kind declaring it)."""
+
+    def __init__(self, section: str, specs: tuple) -> None:
+        names = [s.name for s in specs]
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise ValueError(f"{section} kinds declared twice: {twice}")
+        #: The section the kinds fill (``"excitation"``, ``"tuner"``).
+        self.section: str = section
+        self._specs = tuple(sorted(specs, key=lambda s: s.name))
+        self._by_name = {s.name: s for s in self._specs}
+        merged = merge_declared(section, self._specs, lambda s: s.fields, lambda f: f.name)
+        #: The kinds' fields of the section, merged.
+        self.fields: tuple = tuple(dataclasses.replace(f, kinds=tuple(k)) for f, k in merged.values())
+
+    def __getitem__(self, name: str):
+        return self._by_name[name]
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._by_name
+
+    def __iter__(self):
+        return iter(self._specs)
+
+    def __len__(self) -> int:
+        return len(self._specs)
+
+    def from_toml(self, name: str):
+        """The spec of ``kind = name`` (KeyError if none)."""
+        return self._by_name[name]
+
+    def names(self) -> tuple[str, ...]:
+        """Every kind's name, in name order (code order)."""
+        return tuple(self._by_name)
+
+    def stale(self, generated, digest: str) -> str | None:
+        """Why the generated dispatch module ``generated`` (its ``KINDS`` and ``DIGEST``) was not
+        written from these kinds and their sources (sha256 ``digest``), or None if it was."""
+        if generated.KINDS == self.names() and generated.DIGEST == digest:
+            return None
+        file = generated.__name__.rsplit(".", 1)[-1]
+        return (f"the {self.section} kinds changed since generated/{file}.py was written "
+                f"(kinds {self.names()}, generated for {generated.KINDS}): run `sartmd derive`")
+
+
+@dataclass(frozen=True)
+class TunerSpec:
+    """What a tuner kind declares (one per kind, a module of ``sartmd_sym/tuners/``).
+
+    A tuner is a sampled-data controller: at every controller sample it may produce a frequency
+    estimate (Hz; NaN: none this sample), and each estimate retunes the device. The kind's
+    integer code is not declared: ``sartmd derive`` assigns the codes (the kinds in name order)
+    and writes the compiled dispatch over the kinds into ``generated/tuners.py``.
+
+    Attributes
+    ----------
+    name : str
+        The ``tuner.kind`` TOML string (``"stft"``).
+    title : str
+        What it tunes to, one phrase (the ``tuner.kind`` doc lists the titles).
+    fields : tuple of Field
+        Its keys of ``[tuner]`` (section ``"tuner"``, ``kinds`` empty: the registry fills in every
+        kind declaring an equal field). A field of unit ``TUNABLE`` is a value of the device's
+        tunable input (the configuration spells it as the tunable too and checks its range).
+    updates : bool
+        It produces estimates at all (else the command stays at its first value, the
+        ``s_fixed`` of the control record).
+    needs_frequency : bool
+        Its update reads the excitation's true frequency (the excitation kind must know it).
+    measures : bool
+        Its update analyses a measured signal (its ``signal`` field: the control record's
+        ``signal_coord``).
+    control : tuple of (str, numpy dtype, str)
+        Its entries of the control record (name, dtype, meaning), beside the ones every run has
+        (``tuner``, ``s_fixed``, ``signal_coord``, ``sample_every``); an entry shared by kinds is
+        declared equally by each.
+    fill : callable or None
+        ``fill(tuner, ctx) -> dict``: the values of its ``control`` entries for the section
+        ``tuner`` (``ctx.signal_coord(name)`` the coordinate of a signal, ``ctx.error(key, msg)``
+        the ConfigError to raise).
+    samples_per_update : callable
+        ``samples_per_update(tuner) -> int``: controller samples between two estimates (the
+        off-tuning draws' period).
+    n_updates : callable
+        ``n_updates(tuner, n_samples) -> int``: at most how many estimates ``n_samples`` samples give.
+    size : function
+        ``size(cp) -> (n_float, n_int)``: the length of its float and integer state for the
+        control record ``cp``; Numba-compilable Python marked ``@jit``.
+    init : function
+        ``init(cp, x, k)``: fill the state ``x`` (float64[n_float]), ``k`` (int64[n_int]); ``@jit``.
+    update : function
+        ``update(cp, x, k, s, f_true) -> float``: one controller sample (``s`` the measured
+        signal, ``f_true`` the excitation's true frequency in Hz, NaN unless ``needs_frequency``)
+        into the state; the estimate (Hz) or NaN; ``@jit``.
+    load : callable or None
+        ``load(values, ctx) -> values``: checks across the kind's fields when the configuration
+        is read (``ctx.error(key, message)``, ``ctx.require(key)``, ``ctx.default_band(sample_rate)``).
+    derived : tuple of str
+        Field names ``load`` always fills (a derived default: the STFT's ``nfft``, ``band``).
+    """
+
+    name: str
+    title: str
+    fields: tuple
+    updates: bool
+    needs_frequency: bool
+    measures: bool
+    size: Any
+    init: Any
+    update: Any
+    samples_per_update: Any
+    n_updates: Any
+    control: tuple = ()
+    fill: Any = None
+    load: Any = None
+    derived: tuple = ()
+
+    def __post_init__(self) -> None:
+        where = f"TunerSpec {self.name!r}"
+        _check_kind(where, self.name, self.fields, "tuner", ("kind",))
+        names = [f.name for f in self.fields]
+        if self.measures != ("signal" in names):
+            raise ValueError(f"{where}: a kind analysing a measured signal declares a 'signal' field, and only then")
+        if not self.updates and sum(f.unit == TUNABLE for f in self.fields) != 1:
+            raise ValueError(f"{where}: a kind that never updates declares one field of unit TUNABLE (its command)")
+        if self.updates != ("off_tune" in names):
+            raise ValueError(f"{where}: a kind that updates declares the off-tuning fields, and only then")
+        for name in ("size", "init", "update", "samples_per_update", "n_updates"):
+            if not callable(getattr(self, name)):
+                raise ValueError(f"{where}: {name} must be callable")
+        for name in ("fill", "load"):
+            if getattr(self, name) is not None and not callable(getattr(self, name)):
+                raise ValueError(f"{where}: {name} must be callable or None")
+        for entry in self.control:
+            if not (isinstance(entry, tuple) and len(entry) == 3 and isinstance(entry[0], str)):
+                raise ValueError(f"{where}: control entries are (name, dtype, meaning), got {entry!r}")
+        if self.control and self.fill is None:
+            raise ValueError(f"{where}: control entries need a fill")
+        if set(self.derived) - set(names):
+            raise ValueError(f"{where}: derived names {sorted(set(self.derived) - set(names))} are not its fields")
+
+    @property
+    def toml(self) -> str:
+        """Its ``tuner.kind`` string (the name)."""
+        return self.name
 
 
 @dataclass(frozen=True)
@@ -347,15 +548,7 @@ class ExcitationSpec:
 
     def __post_init__(self) -> None:
         where = f"ExcitationSpec {self.name!r}"
-        if not (self.name.isidentifier() and self.name == self.name.lower()):
-            raise ValueError(f"{where}: the name must be a lower-case identifier")
-        for f in self.fields:
-            if not isinstance(f, Field) or f.section != "excitation" or f.kinds:
-                raise ValueError(f"{where}: fields must be Field(section='excitation') without kinds, got {f!r}")
-            if f.name in ("kind", "floor", "samples"):
-                raise ValueError(f"{where}: field name {f.name!r} is the section's own")
-        if len({f.name for f in self.fields}) != len(self.fields):
-            raise ValueError(f"{where}: a field declared twice")
+        _check_kind(where, self.name, self.fields, "excitation", ("kind", "floor", "samples"))
         if self.frequency_known != (self.frequency is not None):
             raise ValueError(f"{where}: frequency_known needs a frequency evaluator, and only then")
         if self.is_broadband and self.frequency_known:

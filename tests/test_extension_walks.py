@@ -1,6 +1,7 @@
 """The README's extension walks, executed in ONE temporary copy of the repository: a new device
 ("Extending with a new device"), a new excitation kind ("Extending with a new excitation") and a
-new output statistic ("Extending with a new statistic", described at its section below).
+new output statistic ("Extending with a new statistic", described at its section below) and a new
+tuner kind ("Extending with a new tuner").
 
 Each walk's module and configuration are read from the README's marked blocks, so the walk a user
 follows is the one tested, and each is written into the copy with no other edit. The copy is made
@@ -24,6 +25,16 @@ batch and the sweep, each against a closed form:
 - the ideal tuner settles on the derived law k_v = m (2π / period)² of the vs_tmd (the kind's
   known frequency is its fundamental);
 - the batch row of the configured period is the single run bit for bit, the sweep's rows the batch's.
+
+The tuner walk: write the module to ``sartmd_sym/tuners/``, see a run refused until ``sartmd
+derive``, derive, then simulate it (the library and ``sartmd simulate``), through the batch and the
+sweep, each against a closed form:
+
+- every estimate is ratio · f of the harmonic force (the history's f_d, and the frequency the
+  tuner aims at, omega_target = 2π ratio f), and the stiffness settles on the vs_tmd's law
+  k_v = m (2π ratio f)²;
+- one update per controller sample: tuner_updates = t_end · sample_rate + 1;
+- the batch row of the configured ratio is the single run bit for bit, the sweep's rows the batch's.
 """
 
 from __future__ import annotations
@@ -97,14 +108,24 @@ def extended(tmp_path_factory):
     repo = tmp_path_factory.mktemp("walks")
     files = {"derivations/devices/walk_vstmd.py": _block(readme, "walk device", "python"),
              "walk.toml": _block(readme, "walk config", "toml"),
-             "sartmd_sym/excitations/walk_square.py": _block(readme, "walk excitation", "python"),
              "walk_square.toml": _block(readme, "walk excitation config", "toml"),
+             "sartmd_sym/tuners/walk_scaled.py": _block(readme, "walk tuner", "python"),
+             "walk_scaled.toml": _block(readme, "walk tuner config", "toml"),
              "sartmd_sym/statistics.py": add_entry(
                  (ROOT / "sartmd_sym/statistics.py").read_text(encoding="utf-8"),
                  _block(readme, "walk statistic", "python")),
              "walk_mean.toml": STATISTIC_CONFIG, "step.csv": "\n".join(["50.0"] * 4000) + "\n"}
+    tuner = files.pop("sartmd_sym/tuners/walk_scaled.py")
     run = repository_copy(repo, files, timeout=1800)
-    before = {"excitation": run("-m", "sartmd_sym.cli", "simulate", "walk_square.toml", check=False)}
+    # a run checks the tuner kinds, then the excitation kinds, then the statistics: each refusal is
+    # seen while the checks before it still pass (the statistic first, then the tuner, then the
+    # excitation kind written)
+    before = {"statistic": run("-m", "sartmd_sym.cli", "simulate", "walk_mean.toml", check=False)}
+    (repo / "sartmd_sym/tuners/walk_scaled.py").write_text(tuner, encoding="utf-8")
+    before["tuner"] = run("-m", "sartmd_sym.cli", "simulate", "walk_scaled.toml", check=False)
+    (repo / "sartmd_sym/excitations/walk_square.py").write_text(
+        _block(readme, "walk excitation", "python"), encoding="utf-8")
+    before["excitation"] = run("-m", "sartmd_sym.cli", "simulate", "walk_square.toml", check=False)
     derive = run("-m", "sartmd_sym.cli", "derive", "--out", str(repo / "generated"))
     return repo, run, readme, derive, before
 
@@ -218,39 +239,74 @@ def test_batch_and_sweep_run_the_device(results, walk):
 # --------------------------------------------------------------------------- a new excitation kind
 
 
-@pytest.fixture(scope="module")
-def walk_excitation(extended):
-    repo, run, _, _, before = extended
-    return repo, run, before["excitation"]
+#: each kind walk's section -> (its generated dispatch, the new kind, a compiled function it binds)
+KIND_WALKS = {"excitation": ("excitations", "walk_square", "_walk_square_value"),
+              "tuner": ("tuners", "walk_scaled", "_walk_scaled_update")}
 
 
-def test_a_kind_not_derived_yet_is_refused_in_one_line(walk_excitation):
-    _, _, before = walk_excitation
+@pytest.mark.parametrize("section", sorted(KIND_WALKS))
+def test_a_kind_not_derived_yet_is_refused_in_one_line(extended, section):
+    before = extended[4][section]
     assert before.returncode == 2
-    assert before.stderr.startswith("error: excitation.kind:") and "sartmd derive" in before.stderr
-    assert "Traceback" not in before.stderr
+    assert before.stderr.startswith(f"error: {section}.kind:") and "sartmd derive" in before.stderr
+    assert "Traceback" not in before.stderr and len(before.stderr.strip().splitlines()) == 1
 
 
-def test_derive_assigns_the_new_kind_a_code(walk_excitation):
-    repo, run, _ = walk_excitation
-    text = (repo / "generated" / "excitations.py").read_text()
-    assert "'walk_square'" in text and "_walk_square_value" in text
-    out = run("-c", "import sartmd_sym.generated.excitations as g, sartmd_sym.excitations as k; "
-                    "print(g.CODES['walk_square'] == k.KINDS.names().index('walk_square'))")
+@pytest.mark.parametrize("section", sorted(KIND_WALKS))
+def test_derive_assigns_the_new_kind_a_code(extended, section):
+    repo, run = extended[:2]
+    module, name, bound = KIND_WALKS[section]
+    text = (repo / "generated" / f"{module}.py").read_text()
+    assert f"'{name}'" in text and bound in text
+    out = run("-c", f"import sartmd_sym.generated.{module} as g, sartmd_sym.{module} as k; "
+                    f"print(g.CODES['{name}'] == k.KINDS.names().index('{name}'))")
     assert out.stdout.split()[-1] == "True"
 
 
-EXCITATION_CHECKS = textwrap.dedent(r'''
-    import json, math, sys
-    import numpy as np
-    import pandas as pd
-    from sartmd_sym.batch import simulate_batch
-    from sartmd_sym.config import load_config
-    from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
+KIND_CHECKS_HEAD = """\
+import json, math, sys
+import numpy as np
+import pandas as pd
+from sartmd_sym.batch import simulate_batch
+from sartmd_sym.config import load_config
+from sartmd_sym.runtime.simulate import performance_indices, simulate, uncontrolled
 
-    cfg = load_config("walk_square.toml")
+cfg = load_config({toml!r})
+res = simulate(cfg)
+"""
+KIND_CHECKS_TAIL = """\
+table = simulate_batch(pd.DataFrame({{{axis!r}: {values!r}}}), cfg)
+out["batch_d_max"] = table["pi.d_max"].tolist()
+out["single_d_max"] = performance_indices(res, simulate(uncontrolled(cfg), record=False))["d_max"]
+json.dump(out, sys.stdout)
+"""
+
+
+def kind_results(run, toml: str, body: str, axis: str, values: list) -> dict:
+    """Run in the copy (``run`` of `repository_copy`): ``cfg`` loaded from ``toml`` and simulated
+    (``res``), then ``body`` (which fills the dict ``out``), then the batch over ``axis`` =
+    ``values`` (``batch_d_max``, its pi.d_max) and the single run's d_max (``single_d_max``):
+    ``out``, read back from the script's JSON."""
+    script = (KIND_CHECKS_HEAD.format(toml=toml) + textwrap.dedent(body)
+              + KIND_CHECKS_TAIL.format(axis=axis, values=values))
+    return json.loads(run("-c", script).stdout.strip().splitlines()[-1])
+
+
+def check_batch_sweep_and_cli(repo, run, results: dict, base: str, axis: str, values: list, name: str) -> None:
+    """The batch over ``axis`` = ``values`` (row 1 the configuration of ``base``) in ``results``:
+    row 1 is the single run bit for bit, row 0 differs, both finite; ``sartmd sweep`` (written as
+    ``name``) gives the batch's rows and ``sartmd simulate --json`` runs ``base``."""
+    batch = results["batch_d_max"]
+    assert batch[1] == results["single_d_max"]  # the configured value, bit for bit
+    assert batch[0] != batch[1] and all(math.isfinite(v) and v > 0 for v in batch)
+    assert sweep_column(repo, run, base, axis, values, "pi.d_max", name) == batch
+    cli = run("-m", "sartmd_sym.cli", "simulate", base, "--json", f"{name}.json")
+    assert cli.returncode == 0 and json.loads((repo / f"{name}.json").read_text())
+
+
+SQUARE_AXIS = ("excitation.period", [0.03, 0.035])  # the batch's and sweep's; 0.035 s is the config's
+SQUARE_CHECKS = r'''
     ex = cfg.excitation
-    res = simulate(cfg)
     t, P = res.history["t"], res.history["P"]
     frac = t / ex.period - np.floor(t / ex.period)
     away = (np.abs(frac - 0.5) > 1e-6) & (frac > 1e-6) & (frac < 1 - 1e-6)  # off the switching instants
@@ -258,17 +314,12 @@ EXCITATION_CHECKS = textwrap.dedent(r'''
            "n_away": int(away.sum()), "n": int(t.size),
            "k_final": float(res.final_state[-1]),
            "law": cfg.absorber.mass * (2 * math.pi / ex.period) ** 2}
-    table = simulate_batch(pd.DataFrame({"excitation.period": [0.03, 0.035]}), cfg)
-    out["batch_d_max"] = table["pi.d_max"].tolist()
-    out["single_d_max"] = performance_indices(res, simulate(uncontrolled(cfg), record=False))["d_max"]
-    json.dump(out, sys.stdout)
-''')
+'''
 
 
 @pytest.fixture(scope="module")
-def square_results(walk_excitation):
-    _, run, _ = walk_excitation
-    return json.loads(run("-c", EXCITATION_CHECKS).stdout.strip().splitlines()[-1])
+def square_results(extended):
+    return kind_results(extended[1], "walk_square.toml", SQUARE_CHECKS, *SQUARE_AXIS)
 
 
 def test_the_force_is_the_square_wave(square_results):
@@ -280,22 +331,42 @@ def test_the_ideal_tuner_follows_the_fundamental(square_results):
     assert square_results["k_final"] == pytest.approx(square_results["law"], rel=1e-3)
 
 
-def test_batch_sweep_and_cli_run_the_kind(walk_excitation, square_results):
-    assert square_results["batch_d_max"][1] == square_results["single_d_max"]  # the configured period, bit for bit
-    assert square_results["batch_d_max"][0] != square_results["batch_d_max"][1] and all(
-        math.isfinite(v) and v > 0 for v in square_results["batch_d_max"])
-    repo, run, _ = walk_excitation
-    (repo / "sweep_square.toml").write_text(textwrap.dedent('''
-        base = "walk_square.toml"
-        [axes]
-        "excitation.period" = [0.03, 0.035]
-    '''), encoding="utf-8")
-    run("-m", "sartmd_sym.cli", "sweep", "sweep_square.toml", "--out", "sweep_square_out")
-    out = run("-c", "import glob, json; from sartmd_sym.sweep import read_table; "
-                    "print(json.dumps(read_table(glob.glob('sweep_square_out/results.*')[0])['pi.d_max'].tolist()))")
-    assert json.loads(out.stdout.strip().splitlines()[-1]) == square_results["batch_d_max"]
-    cli = run("-m", "sartmd_sym.cli", "simulate", "walk_square.toml", "--json", "one.json")
-    assert cli.returncode == 0 and json.loads((repo / "one.json").read_text())
+def test_batch_sweep_and_cli_run_the_kind(extended, square_results):
+    repo, run = extended[:2]
+    check_batch_sweep_and_cli(repo, run, square_results, "walk_square.toml", *SQUARE_AXIS, "sweep_square")
+
+
+# --------------------------------------------------------------------------- a new tuner kind
+
+
+SCALED_AXIS = ("tuner.ratio", [1.0, 1.05])  # the batch's and sweep's; 1.05 is the config's
+SCALED_CHECKS = r'''
+    f, ratio = cfg.excitation.frequency, cfg.tuner.ratio
+    out = {"f_d": sorted(set(res.history["f_d"].tolist())), "aim": float(res.history["omega_target"][-1]),
+           "want_f": ratio * f, "updates": res.tuner_updates,
+           "want_updates": int(round(cfg.simulation.t_end * cfg.tuner.sample_rate)) + 1,
+           "k_final": float(res.final_state[-1]), "law": cfg.absorber.mass * (2 * math.pi * ratio * f) ** 2}
+'''
+
+
+@pytest.fixture(scope="module")
+def tuner_results(extended):
+    return kind_results(extended[1], "walk_scaled.toml", SCALED_CHECKS, *SCALED_AXIS)
+
+
+def test_every_tuner_estimate_is_ratio_times_the_true_frequency(tuner_results):
+    assert tuner_results["f_d"] == [tuner_results["want_f"]]  # one value, from the first sample on
+    assert tuner_results["aim"] == pytest.approx(2 * math.pi * tuner_results["want_f"], rel=1e-15)
+    assert tuner_results["updates"] == tuner_results["want_updates"]
+
+
+def test_the_stiffness_settles_on_the_law_at_the_tuners_aim(tuner_results):
+    assert tuner_results["k_final"] == pytest.approx(tuner_results["law"], rel=1e-9)
+
+
+def test_batch_sweep_and_cli_run_the_tuner_kind(extended, tuner_results):
+    repo, run = extended[:2]
+    check_batch_sweep_and_cli(repo, run, tuner_results, "walk_scaled.toml", *SCALED_AXIS, "sweep_scaled")
 
 
 # --------------------------------------------------------------------------- a new statistic
@@ -373,6 +444,15 @@ STATISTIC_CHECKS = textwrap.dedent(r'''
 def stat_results(walk_statistic):
     _, run = walk_statistic
     return json.loads(run("-c", STATISTIC_CHECKS).stdout.strip().splitlines()[-1])
+
+
+def test_the_edited_list_is_refused_until_derived(extended):
+    """Before the derive, a run refuses the edited list in one line (exit 2): its compiled code
+    would lay the statistics out under the old names."""
+    before = extended[4]["statistic"]
+    assert before.returncode == 2 and "Traceback" not in before.stderr
+    assert before.stderr.startswith("error: statistics: the declared statistics changed") and \
+        "sartmd derive" in before.stderr and len(before.stderr.strip().splitlines()) == 1
 
 
 def test_the_entry_is_declared(stat_results):

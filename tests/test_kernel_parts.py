@@ -15,7 +15,6 @@ import sartmd_sym
 from sartmd_sym.config import config_from_dict, paper_case_dict, with_overrides
 from sartmd_sym.runtime import actuator, statistics, tuners
 from sartmd_sym.runtime import integrator as core
-from sartmd_sym.schema import TunerKind
 
 RUNTIME = Path(sartmd_sym.__file__).parent / "runtime"
 
@@ -85,12 +84,63 @@ def test_finish_and_overflow_over_every_statistic():
 
 
 def test_every_tuner_kind_is_declared_and_unknown_codes_are_refused():
-    assert {s.name for s in tuners.TUNERS.values()} == set(TunerKind.names())
-    tuners.check_code(np.array([0, 1, 2]))
+    from sartmd_sym.generated import tuners as generated_tuners
+
+    assert generated_tuners.KINDS == tuners.SPECS.names() == ("fixed", "ideal", "stft", "zero_crossing")
+    assert dict(tuners.CODES) == {name: code for code, name in enumerate(tuners.SPECS.names())}
+    tuners.check_code(np.arange(len(tuners.CODES)))
     with pytest.raises(ValueError, match="tuner: unknown tuner kind code 7"):
         tuners.check_code(np.array([0, 7]))
-    assert tuners.initial_command(tuners.FIXED, 0.4, 0.5) == 0.4
-    assert tuners.initial_command(tuners.STFT, 0.4, 0.5) == 0.5
+    assert tuners.initial_command(tuners.CODES["fixed"], 0.4, 0.5) == 0.4
+    assert tuners.initial_command(tuners.CODES["stft"], 0.4, 0.5) == 0.5
+    with pytest.raises(ValueError, match="unknown tuner kind"):
+        tuners.updates(len(tuners.CODES))  # the compiled dispatch refuses it too
+    tuners.check_generated()  # the committed generated/tuners.py is the kinds' own
+
+
+def test_a_generated_dispatch_of_other_kinds_or_sources_is_stale():
+    import types
+
+    from sartmd_sym import tuners as kinds
+    from sartmd_sym.generated import tuners as generated_tuners
+
+    digest = kinds.source_digest()
+    assert tuners.SPECS.stale(generated_tuners, digest) is None
+    fewer = types.SimpleNamespace(__name__=generated_tuners.__name__, KINDS=generated_tuners.KINDS[:-1],
+                                  DIGEST=digest)
+    assert tuners.SPECS.stale(fewer, digest) == (
+        "the tuner kinds changed since generated/tuners.py was written (kinds ('fixed', 'ideal', 'stft', "
+        "'zero_crossing'), generated for ('fixed', 'ideal', 'stft')): run `sartmd derive`")
+    assert tuners.SPECS.stale(generated_tuners, "0" * 64).startswith("the tuner kinds changed since")
+
+
+def test_a_tuner_spec_checks_itself():
+    import dataclasses
+
+    from sartmd_sym.tuners import TunerKinds, ideal, stft, zero_crossing
+
+    spec = zero_crossing.KIND
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        spec.name = "other"
+    with pytest.raises(ValueError, match="'signal' field"):
+        dataclasses.replace(spec, measures=False)
+    with pytest.raises(ValueError, match="off-tuning fields"):
+        dataclasses.replace(ideal.KIND, fields=ideal.KIND.fields[:1])
+    held = dataclasses.replace(ideal.KIND, updates=False, fields=ideal.KIND.fields[:1] + (
+        dataclasses.replace(ideal.KIND.fields[0], name="value", unit="tunable"),))
+    assert not held.updates  # a held command: valid
+    with pytest.raises(ValueError, match="one field of unit TUNABLE"):
+        dataclasses.replace(ideal.KIND, updates=False, fields=ideal.KIND.fields[:1])
+    with pytest.raises(ValueError, match="control entries need a fill"):
+        dataclasses.replace(spec, fill=None)
+    with pytest.raises(ValueError, match="tuner.window: declared differently"):
+        TunerKinds((stft.KIND, dataclasses.replace(spec, name="zc2", fields=tuple(
+            dataclasses.replace(f, lo=9.0) if f.name == "window" else f for f in spec.fields))))
+    with pytest.raises(ValueError, match="tuner.hop: declared differently"):  # a control entry too
+        TunerKinds((stft.KIND, dataclasses.replace(spec, name="zc2", control=(
+            ("window", "int64", "samples each estimate reads"), ("hop", "float64", "other")))))
+    assert [f.name for f in tuners.SPECS.fields if "zero_crossing" in f.kinds] == [
+        "sample_rate", "off_tune", "seed", "off_tune_model", "off_tune_hold", "off_tune_tau", "signal", "window", "hop"]
 
 
 def test_an_unknown_tuner_code_is_refused_before_the_kernel_runs():
@@ -113,7 +163,7 @@ LAWS = {"actuator.py": ("lag_rate", "lag_unlimited_rate", "follower_demand", "fo
         "../statistics.py": ("running_max", "sum_of_squares", "root_mean", "hermite_peak", "hermite_bound",
                              "parabola_peak"),
         "rk4.py": ("stage_state", "combine"),
-        "tuners.py": ("stft_update", "ideal_update", "retune", "tune", "initial_command")}
+        "tuners.py": ("retune", "tune", "check_code")}
 
 
 def test_each_law_is_defined_once_and_both_kernels_call_it():
@@ -131,11 +181,23 @@ def test_each_law_is_defined_once_and_both_kernels_call_it():
     for name in ("actuator.lag_rate", "actuator.follower_demand", "actuator.limited",
                  "actuator.budget_step", "actuator.lag_unlimited_rate", "actuator.follower_accel",
                  "statistics.start", "statistics.sample", "statistics.finish",
-                 "statistics.overflowed", "tuners.stft_update", "tuners.ideal_update",
+                 "statistics.overflowed", "tuners.size", "tuners.init", "tuners.update", "tuners.updates",
                  "tuners.retune", "tuners.initial_command", "statistics.finite_state", "rk4.stage_state",
                  "rk4.combine"):
         for kernel, src in text.items():
             assert name + "(" in src, (kernel, name)
+
+
+def test_the_kernels_name_no_tuner_kind():
+    """Both kernels hold a tuner's state as two arrays and call the generated dispatch: no kind's
+    name, code or update is written in either."""
+    import re
+
+    for kernel in ("integrator.py", "lanes.py"):
+        src = (RUNTIME / kernel).read_text(encoding="utf-8")
+        for spec in tuners.SPECS:
+            assert not re.search(rf"tuners\.{spec.name.upper()}\b|[\"']{spec.name}[\"']", src), (kernel, spec.name)
+        assert "stft." not in src and "stft_update" not in src and "ideal_update" not in src, kernel
 
 
 def test_the_runtime_imports_neither_codegen_nor_sympy():

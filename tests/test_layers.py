@@ -25,6 +25,7 @@ LAYERS = (
                       "sartmd_sym.statistics",
                       "sartmd_sym.symbolic.model")),
     ("excitation kinds", ("sartmd_sym.excitations",)),
+    ("tuner kinds", ("sartmd_sym.tuners",)),
     ("derivations", ("sartmd_sym.derivations",)),
     ("symbolic", ("sartmd_sym.symbolic",)),
     ("codegen", ("sartmd_sym.codegen",)),
