@@ -130,6 +130,19 @@ def test_help_imports_no_numerics():
     assert out.stdout.strip().splitlines()[-1] == "[]", out.stdout
 
 
+def test_the_simulate_command_path_imports_no_sympy():
+    """What ``sartmd simulate`` imports to load, run and print (config, the runtime, its table)
+    holds no SymPy: a warm run pays no symbolic import."""
+    code = ("import sys\nfrom sartmd_sym.cli import simulate as cli\nfrom sartmd_sym.config import load_config\n"
+            "import sartmd_sym.runtime.simulate\n"
+            "print(cli._stats_table({'primary': {'x_max_cm': 1.0}, 'absorber': {'x_max_cm': 2.0}, "
+            "'angle': {'theta_max_deg': 3.0}}))\nprint('sympy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    lines = out.splitlines()
+    assert lines[-1] == "False", out
+    assert [line.split()[0] for line in lines[:-1]] == ["x_max_cm", "primary", "absorber", "theta_max_deg", "angle"]
+
+
 def test_exit_codes_come_from_one_table():
     from sartmd_sym.cli import UsageError, exit_code
     from sartmd_sym.config import ConfigError

@@ -29,15 +29,14 @@ def _json_text(data) -> str:
 
 
 def _stats_table(summary: dict) -> str:
-    from sartmd_sym.experiments.paper_case import COLUMNS
-
-    rows = [f"{'':<10}" + "".join(f"{c:>14}" for c in COLUMNS)]
+    """The summary's blocks as rows, under a header line wherever a block's keys differ from the
+    row above (another unit, e.g. an angle stroke)."""
+    rows, header = [], None
     for block, values in summary.items():
-        if tuple(values) == COLUMNS:
-            rows.append(f"{block:<10}" + "".join(f"{values[c]:>14.5g}" for c in COLUMNS))
-        else:  # another unit (an angle stroke): its own header line
-            rows.append(f"{'':<10}" + "".join(f"{c:>14}" for c in values))
-            rows.append(f"{block:<10}" + "".join(f"{v:>14.5g}" for v in values.values()))
+        if tuple(values) != header:
+            header = tuple(values)
+            rows.append(f"{'':<10}" + "".join(f"{c:>14}" for c in header))
+        rows.append(f"{block:<10}" + "".join(f"{v:>14.5g}" for v in values.values()))
     return "\n".join(rows)
 
 
