@@ -40,13 +40,13 @@ _MODULES = (rolling_sdof, primary_sdof, pendulum, pendulum_2dof, sartmd, sartmd_
 #: ``HAS_LAW[model_id]``: the model has a device with a tuning law (its device functions exist).
 HAS_LAW = (False, False, True, True, True, True, True, True, True, True, True, True, True, True, True, True,)
 
-STAMP = 215443804412411
+STAMP = 139245320966422
 
 
 @njit(cache=True)
 def stamp():
     """The STAMP this code was compiled with."""
-    return 215443804412411
+    return 139245320966422
 
 
 def _function(model_id, fname, device_only):

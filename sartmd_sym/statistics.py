@@ -13,7 +13,7 @@ Every entry summarises every response and every storey drift of a run, laid out 
 
 The update and finish are plain Python in the subset Numba compiles (functions or lambdas of
 this module). ``sartmd derive`` writes the kernels' code from the list into
-``generated/statistics.py`` (`sartmd_sym.codegen.writer.statistics_source`), one function per
+``generated/statistics.py`` (`sartmd_sym.codegen.statistics.statistics_source`), one function per
 path with every entry unrolled into it: `start`, `sample` (one run's sample), `sample_lanes`
 (every lane of a group at once), `finish` and `overflowed`; `sartmd_sym.runtime.statistics`
 re-exports them and refuses a list edited since (`source_digest`). So a statistic added here
@@ -195,6 +195,14 @@ def parabola_peak(y0, y1, y2):
     curv = y0 - 2.0 * y1 + y2
     v = abs(y1 - (y2 - y0) * (y2 - y0) / (8.0 * (curv if curv != 0.0 else 1.0)))
     return v if (a1 >= abs(y0)) & (a1 >= abs(y2)) & (curv != 0.0) else a1
+
+
+def entry(entries: tuple, k: int) -> Statistic:
+    """Entry ``k`` of ``entries`` as the generated code binds it; where the list has lost
+    entries since the file was written, the first one in their place (so the stale file still
+    imports, and `sartmd_sym.runtime.statistics.check_generated` refuses the run, as the run
+    never compiles it)."""
+    return entries[k] if k < len(entries) else entries[0]
 
 
 def source_digest() -> str:

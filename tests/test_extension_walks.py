@@ -117,9 +117,9 @@ def extended(tmp_path_factory):
              "walk_mean.toml": STATISTIC_CONFIG, "step.csv": "\n".join(["50.0"] * 4000) + "\n"}
     tuner = files.pop("sartmd_sym/tuners/walk_scaled.py")
     run = repository_copy(repo, files, timeout=1800)
-    # a run checks the tuner kinds, then the excitation kinds, then the statistics: each refusal is
-    # seen while the checks before it still pass (the statistic first, then the tuner, then the
-    # excitation kind written)
+    # a run checks the excitation kinds, then the tuner kinds, then the statistics
+    # (`simulate.check_generated`): each refusal is seen while the checks before it still pass
+    # (the statistic first, then the tuner, then the excitation kind written)
     before = {"statistic": run("-m", "sartmd_sym.cli", "simulate", "walk_mean.toml", check=False)}
     (repo / "sartmd_sym/tuners/walk_scaled.py").write_text(tuner, encoding="utf-8")
     before["tuner"] = run("-m", "sartmd_sym.cli", "simulate", "walk_scaled.toml", check=False)

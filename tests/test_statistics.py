@@ -41,17 +41,39 @@ ENTRIES = statistics.STATISTICS + (
 )
 
 
-@pytest.fixture(scope="module")
-def compiled(tmp_path_factory):
-    """The statistics code of ``ENTRIES`` (this module's), written and imported as a module."""
+#: a list that lost entries since a file was written for ``ENTRIES``
+SHORT = ENTRIES[:2]
+
+
+def _load(directory: Path, origin: str):
+    """The statistics code of ``ENTRIES`` written to ``directory`` and imported, its list read
+    from ``origin`` (an attribute of this module)."""
     assert sys.modules[__name__].ENTRIES is ENTRIES
-    path = tmp_path_factory.mktemp("statistics") / "extended_statistics.py"
-    path.write_text(statistics_source(ENTRIES, f"{__name__}.ENTRIES", digest="0" * 64), encoding="utf-8")
+    path = directory / "extended_statistics.py"
+    path.write_text(statistics_source(ENTRIES, f"{__name__}.{origin}", digest="0" * 64), encoding="utf-8")
     spec = importlib.util.spec_from_file_location("extended_statistics", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def compiled(tmp_path_factory):
+    """The statistics code of ``ENTRIES`` (this module's), written and imported as a module."""
+    module = _load(tmp_path_factory.mktemp("statistics"), "ENTRIES")
     assert module.SUFFIXES == ("max", "rms", "mean", "min", "count")
     return module
+
+
+def test_a_file_written_for_more_entries_imports_and_is_refused(tmp_path, monkeypatch):
+    """Entries removed since the file was written: it still imports (no IndexError before the
+    check), and the check refuses it on its suffixes."""
+    module = _load(tmp_path, "SHORT")
+    assert module.SUFFIXES == ("max", "rms", "mean", "min", "count") and module._s4 is SHORT[0]
+    monkeypatch.setattr(statistics, "_generated", module)
+    monkeypatch.setattr(statistics, "source_digest", lambda: "0" * 64)  # only the suffixes differ
+    with pytest.raises(statistics.StaleStatistics, match=r"generated for \('max', 'rms', 'mean'"):
+        statistics.check_generated()
 
 
 def test_the_committed_code_is_written_from_the_declared_list():

@@ -26,7 +26,7 @@ import math
 from numba import njit
 
 from {module} import {name} as _ENTRIES
-from sartmd_sym.statistics import hermite_bound, hermite_peak, parabola_peak
+from sartmd_sym.statistics import entry, hermite_bound, hermite_peak, parabola_peak
 
 SUFFIXES = {suffixes!r}
 DIGEST = {digest!r}
@@ -170,9 +170,10 @@ def statistics_source(entries: tuple = declared.STATISTICS, origin: str = "sartm
     module, _, name = origin.rpartition(".")
     bindings = []
     for k in range(len(entries)):
-        bindings += [f"_u{k} = njit(inline=\"always\")(_ENTRIES[{k}].update)",
-                     f"_f{k} = njit(inline=\"always\")(_ENTRIES[{k}].finish)",
-                     f"_i{k} = _ENTRIES[{k}].init"]
+        bindings += [f"_s{k} = entry(_ENTRIES, {k})",
+                     f"_u{k} = njit(inline=\"always\")(_s{k}.update)",
+                     f"_f{k} = njit(inline=\"always\")(_s{k}.finish)",
+                     f"_i{k} = _s{k}.init"]
     text = HEADER.format(digest=digest or declared.source_digest(), origin=origin, module=module, name=name,
                          suffixes=tuple(s.suffix for s in entries), bindings="\n".join(bindings))
     body = _lines(entries)

@@ -36,8 +36,9 @@ __all__ = ["ensure_writable_cache", "package_cache_dirs", "is_writable_dir", "fo
 
 ENV = "NUMBA_CACHE_DIR"
 
-#: Subpackages holding ``@njit(cache=True)`` functions; Numba caches next to their sources.
-CACHED_PACKAGES = ("sartmd_sym.runtime", "sartmd_sym.excitations", "sartmd_sym.tuners", "sartmd_sym.generated")
+#: The package and subpackages holding ``@njit(cache=True)`` functions; Numba caches next to their sources.
+CACHED_PACKAGES = ("sartmd_sym", "sartmd_sym.runtime", "sartmd_sym.excitations", "sartmd_sym.tuners",
+                   "sartmd_sym.generated")
 
 
 def is_writable_dir(path: str | os.PathLike[str]) -> bool:

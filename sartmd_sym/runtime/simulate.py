@@ -242,6 +242,24 @@ class _FillContext:
         return ConfigError(f"tuner.{key}", message)
 
 
+#: The generated files a run compiles in, checked in this order (`check_generated`): (field its
+#: refusal names, the check, the error it raises).
+_GENERATED = (("excitation.kind", exc.check_generated, exc.StaleExcitations),
+              ("tuner.kind", tuners.check_generated, tuners.StaleTuners),
+              ("statistics", statistics.check_generated, statistics.StaleStatistics))
+
+
+def check_generated() -> None:
+    """Raise `ConfigError` (on the excitation kind, the tuner kind or ``statistics``) when a
+    generated file a run compiles in was not written from the declarations as they are (a kind
+    or a statistic added or edited since ``sartmd derive``); the first stale one in that order."""
+    for field, check, stale in _GENERATED:
+        try:
+            check()
+        except stale as err:
+            raise ConfigError(field, str(err)) from None
+
+
 def fill_tuner(cp, tuner, e: np.ndarray, p: np.ndarray, lo: float, hi: float, signal_info: dict) -> float:
     """Write the ``tuner`` section's entries of the control record ``cp`` (its code, its kind's
     ``control`` entries, the signal it measures: ``signal_info`` the model's ``HOST`` and
@@ -249,10 +267,6 @@ def fill_tuner(cp, tuner, e: np.ndarray, p: np.ndarray, lo: float, hi: float, si
     of a tuner that never updates, the tuning law at the true frequency at t = 0 (packed
     excitation ``e``, parameters ``p``) for one that reads it, else `rules.first_command` over
     the tunable range [``lo``, ``hi``]."""
-    try:
-        tuners.check_generated()
-    except tuners.StaleTuners as err:  # a kind added or edited since `sartmd derive`
-        raise ConfigError("tuner.kind", str(err)) from None
     spec = tuners.SPECS[tuner.kind]
     cp["tuner"] = tuners.code_of(tuner.kind)
     ctx = _FillContext(signal_info)
@@ -348,14 +362,7 @@ def prepare(cfg: Config, stride: int = 1) -> Plan:
     cp["stride"] = stride
     cp["peaks"] = 1 if sim.peaks == "interpolated" else 0
     ex = cfg.excitation
-    try:
-        exc.check_generated()
-    except exc.StaleExcitations as err:  # a kind added or edited since `sartmd derive`
-        raise ConfigError("excitation.kind", str(err)) from None
-    try:
-        statistics.check_generated()
-    except statistics.StaleStatistics as err:  # an entry added or edited since `sartmd derive`
-        raise ConfigError("statistics", str(err)) from None
+    check_generated()
     rec, rate = ground_record(ex, sim.dt, sim.t_end)
     kind, e = exc.pack(ex, rate, sim.t_end)
     cp["exc"] = kind
