@@ -4,10 +4,10 @@
 """Numba right-hand sides derived from the energies in derivations/ (one module per model).
 
 Importing this package is cheap (no Numba): the model modules load on first attribute access,
-``registry`` holds the models' and devices' declarations as plain data, and ``dispatch`` the
-compiled per-model dispatch the runtime's loop calls with a literal model id. ``STAMP`` changes
-with any model: compiled code returns the stamp it was built against, so a Numba cache left from
-older generated code is detected and recompiled.
+``registry`` holds the models' and devices' declarations as plain data, and ``dispatch`` which
+models the kernels can run. ``STAMP`` changes with any generated file's text. The compiled
+kernels call a model through its entry points' addresses (``sartmd_sym.runtime.models``), so a
+model's change recompiles only its own functions.
 
 Model sha256 digests:
     rolling_sdof: bc0cfa6a0557f34d15eaa5d449278cd14aaa8199e3d7ff677c324e296194e3e2
@@ -32,7 +32,7 @@ import importlib
 
 MODELS = ('rolling_sdof', 'primary_sdof', 'pendulum', 'pendulum_2dof', 'sartmd', 'sartmd_2dof_rack_on_primary', 'sartmd_2dof_inertial', 'sartmd_3dof_rack_on_floor', 'tmd', 'tmd_2dof', 'tmdi', 'tmdi_2dof_ground', 'tmdi_2dof_host', 'tmdi_3dof_floor', 'vs_tmd', 'vs_tmd_2dof')
 MODEL_IDS = {name: i for i, name in enumerate(MODELS)}
-STAMP = 139245320966422
+STAMP = 39595496726954
 
 
 def __getattr__(name):

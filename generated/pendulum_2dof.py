@@ -36,7 +36,7 @@ the loads' virtual work. Energy terms: dE/dt = P_ext + P_diss + P_act with E = T
 import math
 
 import numpy as np
-from numba import njit
+from numba import carray, njit
 
 MODEL = 'pendulum_2dof'
 SHA256 = 'e17f0db945488d08778e5ab7d4f8a5b2a3284765d53b466e79c57c591c59393f'
@@ -590,3 +590,46 @@ def tunable_for_frequency(omega, p, s_lo, s_hi):
     p_g = p[4]
     value = p_g/omega**2
     return value
+
+
+# C-callable entry points (sartmd_sym.entry_points), compiled by sartmd_sym.runtime.models
+
+
+def c_rhs_out(t, x, u, p, out):
+    rhs_out(t, carray(x, 4), carray(u, 6), carray(p, 6), carray(out, 4))
+
+
+def c_rhs_lanes(t, x, u, p, out, L):
+    rhs_lanes(t, carray(x, (4, L)), carray(u, (6, L)), carray(p, (6, L)), carray(out, (4, L)))
+
+
+def c_mass_forcing(t, x, u, p, Mo, Fo):
+    mass_forcing(t, carray(x, 4), carray(u, 6), carray(p, 6), carray(Mo, (2, 2)), carray(Fo, 2))
+
+
+def c_actuator_force(t, x, u, p):
+    return actuator_force(t, carray(x, 4), carray(u, 6), carray(p, 6))
+
+
+def c_actuator_force_at(t, x, u, p, a):
+    return actuator_force_at(t, carray(x, 4), carray(u, 6), carray(p, 6), carray(a, 2))
+
+
+def c_actuator_force_lanes(t, x, u, p, out, L):
+    actuator_force_lanes(t, carray(x, (4, L)), carray(u, (6, L)), carray(p, (6, L)), carray(out, L))
+
+
+def c_device_mass(s, p):
+    return device_mass(s, carray(p, 6))
+
+
+def c_device_damping(s, sdot, p):
+    return device_damping(s, sdot, carray(p, 6))
+
+
+def c_natural_frequency(s, p):
+    return natural_frequency(s, carray(p, 6))
+
+
+def c_tunable_for_frequency(omega, p, s_lo, s_hi):
+    return tunable_for_frequency(omega, carray(p, 6), s_lo, s_hi)

@@ -28,7 +28,7 @@ the loads' virtual work. Energy terms: dE/dt = P_ext + P_diss + P_act with E = T
 import math
 
 import numpy as np
-from numba import njit
+from numba import carray, njit
 
 MODEL = 'primary_sdof'
 SHA256 = '61fac9d9adfd67acf26ae2b7ec0d05d13897facf69ffdde1cd482fb0b616de2e'
@@ -247,3 +247,50 @@ def actuator_force_at(t, x, u, p, a):
         raise ValueError("x, u or p shorter than STATES (2), INPUTS (3), PARAMS (3)")
     value = 0
     return value
+
+
+# C-callable entry points (sartmd_sym.entry_points), compiled by sartmd_sym.runtime.models
+
+
+def c_rhs_out(t, x, u, p, out):
+    rhs_out(t, carray(x, 2), carray(u, 3), carray(p, 3), carray(out, 2))
+
+
+def c_rhs_lanes(t, x, u, p, out, L):
+    rhs_lanes(t, carray(x, (2, L)), carray(u, (3, L)), carray(p, (3, L)), carray(out, (2, L)))
+
+
+def c_mass_forcing(t, x, u, p, Mo, Fo):
+    mass_forcing(t, carray(x, 2), carray(u, 3), carray(p, 3), carray(Mo, (1, 1)), carray(Fo, 1))
+
+
+def c_actuator_force(t, x, u, p):
+    return actuator_force(t, carray(x, 2), carray(u, 3), carray(p, 3))
+
+
+def c_actuator_force_at(t, x, u, p, a):
+    return actuator_force_at(t, carray(x, 2), carray(u, 3), carray(p, 3), carray(a, 1))
+
+
+def c_actuator_force_lanes(t, x, u, p, out, L):
+    actuator_force_lanes(t, carray(x, (2, L)), carray(u, (3, L)), carray(p, (3, L)), carray(out, L))
+
+
+def c_device_mass(s, p):
+    """No device: NaN."""
+    return math.nan
+
+
+def c_device_damping(s, sdot, p):
+    """No device: NaN."""
+    return math.nan
+
+
+def c_natural_frequency(s, p):
+    """No device: NaN."""
+    return math.nan
+
+
+def c_tunable_for_frequency(omega, p, s_lo, s_hi):
+    """No device: NaN."""
+    return math.nan

@@ -45,7 +45,7 @@ the loads' virtual work. Energy terms: dE/dt = P_ext + P_diss + P_act with E = T
 import math
 
 import numpy as np
-from numba import njit
+from numba import carray, njit
 
 MODEL = 'sartmd_3dof_rack_on_floor'
 SHA256 = '731515a14ce510ffb51cdbe41da448cc8b2e0de1f91dcbd436c8a443ca6d6010'
@@ -599,3 +599,46 @@ def tunable_for_frequency(omega, p, s_lo, s_hi):
     w1 = 4.0*w0
     value = (0.5)*math.sqrt(4.0*p_K - 6.0*p_M1*w0 - p_M2*w1 - p_M_case*w1)/(omega*math.sqrt(p_M2)*abs(p_r_g))
     return value
+
+
+# C-callable entry points (sartmd_sym.entry_points), compiled by sartmd_sym.runtime.models
+
+
+def c_rhs_out(t, x, u, p, out):
+    rhs_out(t, carray(x, 6), carray(u, 6), carray(p, 13), carray(out, 6))
+
+
+def c_rhs_lanes(t, x, u, p, out, L):
+    rhs_lanes(t, carray(x, (6, L)), carray(u, (6, L)), carray(p, (13, L)), carray(out, (6, L)))
+
+
+def c_mass_forcing(t, x, u, p, Mo, Fo):
+    mass_forcing(t, carray(x, 6), carray(u, 6), carray(p, 13), carray(Mo, (3, 3)), carray(Fo, 3))
+
+
+def c_actuator_force(t, x, u, p):
+    return actuator_force(t, carray(x, 6), carray(u, 6), carray(p, 13))
+
+
+def c_actuator_force_at(t, x, u, p, a):
+    return actuator_force_at(t, carray(x, 6), carray(u, 6), carray(p, 13), carray(a, 3))
+
+
+def c_actuator_force_lanes(t, x, u, p, out, L):
+    actuator_force_lanes(t, carray(x, (6, L)), carray(u, (6, L)), carray(p, (13, L)), carray(out, L))
+
+
+def c_device_mass(s, p):
+    return device_mass(s, carray(p, 13))
+
+
+def c_device_damping(s, sdot, p):
+    return device_damping(s, sdot, carray(p, 13))
+
+
+def c_natural_frequency(s, p):
+    return natural_frequency(s, carray(p, 13))
+
+
+def c_tunable_for_frequency(omega, p, s_lo, s_hi):
+    return tunable_for_frequency(omega, carray(p, 13), s_lo, s_hi)

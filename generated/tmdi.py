@@ -27,7 +27,7 @@ the loads' virtual work. Energy terms: dE/dt = P_ext + P_diss + P_act with E = T
 import math
 
 import numpy as np
-from numba import njit
+from numba import carray, njit
 
 MODEL = 'tmdi'
 SHA256 = '679f5be77a6237dc70f788ed8ca59f6afb1797bf445b087c8651609bed569c3a'
@@ -289,3 +289,46 @@ def natural_frequency(s, p):
 def tunable_for_frequency(omega, p, s_lo, s_hi):
     """A passive device has no tunable input: NaN."""
     return math.nan
+
+
+# C-callable entry points (sartmd_sym.entry_points), compiled by sartmd_sym.runtime.models
+
+
+def c_rhs_out(t, x, u, p, out):
+    rhs_out(t, carray(x, 2), carray(u, 1), carray(p, 4), carray(out, 2))
+
+
+def c_rhs_lanes(t, x, u, p, out, L):
+    rhs_lanes(t, carray(x, (2, L)), carray(u, (1, L)), carray(p, (4, L)), carray(out, (2, L)))
+
+
+def c_mass_forcing(t, x, u, p, Mo, Fo):
+    mass_forcing(t, carray(x, 2), carray(u, 1), carray(p, 4), carray(Mo, (1, 1)), carray(Fo, 1))
+
+
+def c_actuator_force(t, x, u, p):
+    return actuator_force(t, carray(x, 2), carray(u, 1), carray(p, 4))
+
+
+def c_actuator_force_at(t, x, u, p, a):
+    return actuator_force_at(t, carray(x, 2), carray(u, 1), carray(p, 4), carray(a, 1))
+
+
+def c_actuator_force_lanes(t, x, u, p, out, L):
+    actuator_force_lanes(t, carray(x, (2, L)), carray(u, (1, L)), carray(p, (4, L)), carray(out, L))
+
+
+def c_device_mass(s, p):
+    return device_mass(s, carray(p, 4))
+
+
+def c_device_damping(s, sdot, p):
+    return device_damping(s, sdot, carray(p, 4))
+
+
+def c_natural_frequency(s, p):
+    return natural_frequency(s, carray(p, 4))
+
+
+def c_tunable_for_frequency(omega, p, s_lo, s_hi):
+    return tunable_for_frequency(omega, carray(p, 4), s_lo, s_hi)

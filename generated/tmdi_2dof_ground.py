@@ -34,7 +34,7 @@ the loads' virtual work. Energy terms: dE/dt = P_ext + P_diss + P_act with E = T
 import math
 
 import numpy as np
-from numba import njit
+from numba import carray, njit
 
 MODEL = 'tmdi_2dof_ground'
 SHA256 = '6c593ccf6b2e5ae1b71d07b4c291597d5f7c820b46ec2b411bd75a7a7ec57e17'
@@ -380,3 +380,46 @@ def natural_frequency(s, p):
 def tunable_for_frequency(omega, p, s_lo, s_hi):
     """A passive device has no tunable input: NaN."""
     return math.nan
+
+
+# C-callable entry points (sartmd_sym.entry_points), compiled by sartmd_sym.runtime.models
+
+
+def c_rhs_out(t, x, u, p, out):
+    rhs_out(t, carray(x, 4), carray(u, 3), carray(p, 7), carray(out, 4))
+
+
+def c_rhs_lanes(t, x, u, p, out, L):
+    rhs_lanes(t, carray(x, (4, L)), carray(u, (3, L)), carray(p, (7, L)), carray(out, (4, L)))
+
+
+def c_mass_forcing(t, x, u, p, Mo, Fo):
+    mass_forcing(t, carray(x, 4), carray(u, 3), carray(p, 7), carray(Mo, (2, 2)), carray(Fo, 2))
+
+
+def c_actuator_force(t, x, u, p):
+    return actuator_force(t, carray(x, 4), carray(u, 3), carray(p, 7))
+
+
+def c_actuator_force_at(t, x, u, p, a):
+    return actuator_force_at(t, carray(x, 4), carray(u, 3), carray(p, 7), carray(a, 2))
+
+
+def c_actuator_force_lanes(t, x, u, p, out, L):
+    actuator_force_lanes(t, carray(x, (4, L)), carray(u, (3, L)), carray(p, (7, L)), carray(out, L))
+
+
+def c_device_mass(s, p):
+    return device_mass(s, carray(p, 7))
+
+
+def c_device_damping(s, sdot, p):
+    return device_damping(s, sdot, carray(p, 7))
+
+
+def c_natural_frequency(s, p):
+    return natural_frequency(s, carray(p, 7))
+
+
+def c_tunable_for_frequency(omega, p, s_lo, s_hi):
+    return tunable_for_frequency(omega, carray(p, 7), s_lo, s_hi)

@@ -27,7 +27,7 @@ the loads' virtual work. Energy terms: dE/dt = P_ext + P_diss + P_act with E = T
 import math
 
 import numpy as np
-from numba import njit
+from numba import carray, njit
 
 MODEL = 'vs_tmd'
 SHA256 = '2ef5588bca924ddc81002601b801e2f05e0487ef5ae59e88b24cefeac1b18267'
@@ -284,3 +284,46 @@ def tunable_for_frequency(omega, p, s_lo, s_hi):
     p_m = p[0]
     value = omega**2*p_m
     return value
+
+
+# C-callable entry points (sartmd_sym.entry_points), compiled by sartmd_sym.runtime.models
+
+
+def c_rhs_out(t, x, u, p, out):
+    rhs_out(t, carray(x, 2), carray(u, 3), carray(p, 2), carray(out, 2))
+
+
+def c_rhs_lanes(t, x, u, p, out, L):
+    rhs_lanes(t, carray(x, (2, L)), carray(u, (3, L)), carray(p, (2, L)), carray(out, (2, L)))
+
+
+def c_mass_forcing(t, x, u, p, Mo, Fo):
+    mass_forcing(t, carray(x, 2), carray(u, 3), carray(p, 2), carray(Mo, (1, 1)), carray(Fo, 1))
+
+
+def c_actuator_force(t, x, u, p):
+    return actuator_force(t, carray(x, 2), carray(u, 3), carray(p, 2))
+
+
+def c_actuator_force_at(t, x, u, p, a):
+    return actuator_force_at(t, carray(x, 2), carray(u, 3), carray(p, 2), carray(a, 1))
+
+
+def c_actuator_force_lanes(t, x, u, p, out, L):
+    actuator_force_lanes(t, carray(x, (2, L)), carray(u, (3, L)), carray(p, (2, L)), carray(out, L))
+
+
+def c_device_mass(s, p):
+    return device_mass(s, carray(p, 2))
+
+
+def c_device_damping(s, sdot, p):
+    return device_damping(s, sdot, carray(p, 2))
+
+
+def c_natural_frequency(s, p):
+    return natural_frequency(s, carray(p, 2))
+
+
+def c_tunable_for_frequency(omega, p, s_lo, s_hi):
+    return tunable_for_frequency(omega, carray(p, 2), s_lo, s_hi)

@@ -46,7 +46,6 @@ from sartmd_sym import columns, rules
 from sartmd_sym.columns import RESOURCE_COLUMNS
 from sartmd_sym import config as _config
 from sartmd_sym.config import Config, ConfigError, with_overrides
-from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import lanes, tuners
 from sartmd_sym.runtime.numba_cache import forget_compiled
@@ -117,30 +116,28 @@ def _batch_kernel(model_id, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE
     Row ``i`` uses ``X0[i, :nx[i]]``, ``P[i, :n_p[i]]``, the control record ``CP[i]``, ``E[i]``,
     ``REC[i, :n_rec[i]]``, ``WIN[i, :n_win[i]]``, ``NOISE[i, :n_noise[i]]`` and writes
     ``STATS[i, :n_stats]`` and ``INFO[i]``; ``hist`` is shared and has 0 rows (no histories).
-    ``integrator.for_model`` forwards to the rows loop compiled for that model alone (compiled,
-    or loaded from the cache, the first time the model runs).
+    ``integrator.for_model`` passes the model's table to the rows loop (one compiled loop for
+    every model).
     """
     args = (X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS, n_stats,
             INFO)
-    core.for_model(_rows_args, model_id, args)(model_id, args)
+    core.for_model(_rows_args, model_id, args)(args)
 
 
 @numba.njit(cache=True, nogil=True)
-def _rows_args(model_id, args):  # pragma: no cover - compiled
+def _rows_args(mt, args):  # pragma: no cover - compiled
     """``_rows`` with its arguments in a tuple (a parallel loop takes them one by one)."""
-    model_id = numba.literally(model_id)
     X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS, n_stats, INFO = args
-    _rows(model_id, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS,
+    _rows(mt, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS,
           n_stats, INFO)
 
 
 @numba.njit(parallel=True, cache=True, nogil=True)
-def _rows(model_id, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS,
+def _rows(mt, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS,
           n_stats, INFO):  # pragma: no cover - compiled
-    """The rows in parallel for one model (``model_id`` a literal)."""
-    model_id = numba.literally(model_id)
+    """The rows in parallel, ``mt`` the model's table (``runtime.models.Model``)."""
     for i in numba.prange(X0.shape[0]):
-        core._loop(model_id, X0[i, :nx[i]], P[i, :n_p[i]], CP[i], E[i], REC[i, :n_rec[i]],
+        core._loop(mt, X0[i, :nx[i]], P[i, :n_p[i]], CP[i], E[i], REC[i, :n_rec[i]],
                    WIN[i, :n_win[i]], NOISE[i, :n_noise[i]], hist, STATS[i, :n_stats], INFO[i])
 
 

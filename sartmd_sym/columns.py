@@ -40,7 +40,7 @@ import numpy as np
 from sartmd_sym import config as _config
 from sartmd_sym import generated, rules
 from sartmd_sym.config import Config
-from sartmd_sym.generated import dispatch
+from sartmd_sym.runtime import models
 from sartmd_sym.runtime import integrator as core
 from sartmd_sym.runtime import tuners
 from sartmd_sym.runtime.simulate import (Plan, frozen_inputs, held_field, ideal_first_command, model_info,
@@ -123,21 +123,19 @@ def _field_ok(f, raw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @numba.njit(cache=True)
-def _frequencies(model_id, args):  # pragma: no cover - compiled
-    """The device's natural frequency at ``s`` for every parameter row P[i] (``model_id`` a
-    literal, see ``integrator.for_model``)."""
-    model_id = numba.literally(model_id)
+def _frequencies(mt, args):  # pragma: no cover - compiled
+    """The device's natural frequency at ``s`` for every parameter row P[i] (``mt`` the model's
+    table, see ``integrator.for_model``)."""
     s, P = args
     out = np.empty(P.shape[0])
     for i in range(P.shape[0]):
-        out[i] = dispatch.natural_frequency(model_id, s, P[i])
+        out[i] = models.natural_frequency(mt, s, P[i])
     return out
 
 
 @numba.njit(cache=True)
-def _rhs_columns(model_id, args):  # pragma: no cover - compiled
+def _rhs_columns(mt, args):  # pragma: no cover - compiled
     """A[i] of ``runtime.simulate.state_matrix`` for every parameter row P[i], inputs U[i]."""
-    model_id = numba.literally(model_id)
     P, U, n2 = args
     A = np.empty((P.shape[0], n2, n2))
     col = np.empty(n2)
@@ -145,13 +143,13 @@ def _rhs_columns(model_id, args):  # pragma: no cover - compiled
         for j in range(n2):
             e = np.zeros(n2)
             e[j] = 1.0
-            dispatch.rhs_out(model_id, 0.0, e, U[i], P[i], col)
+            models.rhs_out(mt, 0.0, e, U[i], P[i], col)
             A[i, :, j] = col
     return A
 
 
 def _compiled(kernel, model_id: int, args: tuple):
-    return core.for_model(kernel, model_id, args)(model_id, args)
+    return core.for_model(kernel, model_id, args)(args)
 
 
 @dataclass

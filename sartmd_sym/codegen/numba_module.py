@@ -24,6 +24,7 @@ from sympy.physics.mechanics import dynamicsymbols, msubs
 from sympy.printing.pycode import PythonCodePrinter
 
 from sartmd_sym.derivations.symbols import glossary, unit_of
+from sartmd_sym.entry_points import ENTRY_POINTS, PREFIX
 from sartmd_sym.symbolic.lagrange import DerivedModel, actuator_force
 
 #: the text of `runtime.gauss` (codegen emits it; the file is read, not imported: no Numba here)
@@ -199,7 +200,7 @@ the loads' virtual work. Energy terms: dE/dt = P_ext + P_diss + P_act with E = T
 import math
 
 import numpy as np
-from numba import njit
+from numba import carray, njit
 
 MODEL = {name!r}
 SHA256 = {digest!r}
@@ -494,4 +495,32 @@ def module_source(derived: DerivedModel, device=None, law=None) -> str:
                            lay, given + _emit([("value", expr)]), "value", extra_args=", a"))
     if law_text:
         parts.append(law_text)
+    parts.append(entry_points_source(n, len(lay.inputs), len(lay.params), bool(law_text)))
     return "\n".join(parts) + "\n"
+
+
+def entry_points_source(n: int, n_inputs: int, n_params: int, has_device: bool) -> str:
+    """The model's C-callable wrappers of `sartmd_sym.entry_points.ENTRY_POINTS` (plain functions:
+    `sartmd_sym.runtime.models` compiles them as cfuncs when a kernel first runs the model),
+    each viewing its pointers as arrays of the model's sizes; a device function of a model without
+    a device returns NaN."""
+    sizes = {"NX": str(2 * n), "NU": str(n_inputs), "NP": str(n_params), "N": str(n), "L": "L"}
+    lines = ["", "", "# C-callable entry points (sartmd_sym.entry_points), compiled by sartmd_sym.runtime.models"]
+    for ep in ENTRY_POINTS:
+        args = ep.arguments()
+        lines += ["", "", f"def {PREFIX}{ep.name}({', '.join(a for a, _ in args)}):"]
+        if ep.device and not has_device:
+            lines += ['    """No device: NaN."""', "    return math.nan"]
+            continue
+        call = []
+        for name, kind in args:
+            dims = ep.shape(kind)
+            if dims is None:
+                if name != "L":
+                    call.append(name)
+                continue
+            shape = sizes[dims[0]] if len(dims) == 1 else "(" + ", ".join(sizes[d] for d in dims) + ")"
+            call.append(f"carray({name}, {shape})")
+        body = f"{ep.name}({', '.join(call)})"
+        lines.append(f"    return {body}" if ep.returns == "f8" else f"    {body}")
+    return "\n".join(lines)

@@ -4,10 +4,12 @@ The batch's rows are taken ``GROUP`` = 4 ``LANES`` at a time (``LANES`` = the CP
 lanes: 8 with AVX-512, 4 with AVX2, 2 otherwise), a *lane group*, and one loop advances the whole
 group: the
 extended state, the RK4 stages, the model's inputs and parameters are structure-of-arrays
-``(entry, lane)`` arrays, and every stage is a loop over the lanes whose body is the generated
-right-hand side (``dispatch.rhs_out``, inlined) on lane ``l``'s column — straight-line code that
-LLVM's loop vectorizer turns into packed instructions, one lane per vector element
-(`vector_report` counts them in the assembly). ``numba.prange`` runs the lane groups in parallel.
+``(entry, lane)`` arrays, and every stage calls the generated right-hand side over the lanes
+(``models.rhs_lanes``: the model's ``rhs_lanes``, a loop over the lanes whose body is
+straight-line code that LLVM's loop vectorizer turns into packed instructions, one lane per
+vector element; `vector_report` counts them in the assembly). The kernel is compiled once for
+every model (the model's functions reach it by address, ``runtime.models``). ``numba.prange``
+runs the lane groups in parallel.
 
 Each lane keeps its own tuner (any kind of ``sartmd_sym/tuners/``, its state built once per
 distinct tuner in the group, with its own off-tuning draws; when every lane of a group runs the
@@ -57,10 +59,9 @@ from numba.core.errors import TypingError
 from numba.extending import overload
 
 from sartmd_sym.constants import NO_LIMIT
-from sartmd_sym.generated import dispatch
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import integrator as core
-from sartmd_sym.runtime import actuator, rk4, statistics, tuners
+from sartmd_sym.runtime import actuator, models, rk4, statistics, tuners
 from sartmd_sym.runtime.numba_cache import forget_compiled
 from sartmd_sym.runtime.unowned import keep_alive, view_unowned
 
@@ -126,40 +127,37 @@ def run(model_id: int, X0, P, CP, E, REC, n_rec, n_win, NOISE, n_noise, n_stats:
             np.ascontiguousarray(REC[0, :n_rec[0]]), np.ascontiguousarray(n_win[take]),
             noise, np.ascontiguousarray(n_noise[take]), stats, info)
     frame = int(CP[0]["floors"] > 0)  # `supports`: one number of storeys in the call
-    core.for_model(_groups_args, model_id, args, frame)(model_id, frame, args)
+    core.for_model(_groups_args, model_id, args, frame)(args)
     out_stats = stats.transpose(0, 2, 1).reshape(padded, n_stats)[:rows]
     out_info = info.transpose(0, 2, 1).reshape(padded, core.N_INFO)[:rows]
     return np.ascontiguousarray(out_stats), np.ascontiguousarray(out_info)
 
 
 @njit(cache=True, nogil=True)
-def _groups_args(model_id, frame, args):  # pragma: no cover - compiled
-    model_id = literally(model_id)
+def _groups_args(mt, frame, args):  # pragma: no cover - compiled
     frame = literally(frame)
     X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO = args
-    _groups(model_id, frame, X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO)
+    _groups(mt, frame, X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO)
 
 
 @njit(parallel=True, cache=True, nogil=True)
-def _groups(model_id, frame, X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO):  # pragma: no cover
+def _groups(mt, frame, X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO):  # pragma: no cover
     """The lane groups in parallel (arrays passed one by one: see batch._rows)."""
-    model_id = literally(model_id)
     frame = literally(frame)
     G = X0.shape[2]
     for g in numba.prange(X0.shape[0]):
-        _group(model_id, frame, X0[g], P[g], CP[g * G:(g + 1) * G], e, rec,
+        _group(mt, frame, X0[g], P[g], CP[g * G:(g + 1) * G], e, rec,
                n_win[g * G:(g + 1) * G],
                NOISE[g * G:(g + 1) * G], n_noise[g * G:(g + 1) * G], STATS[g],
                INFO[g])
 
 
 @njit(cache=True, error_model="numpy")
-def _group(model_id, frame, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  # pragma: no cover
+def _group(mt, frame, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info):  # pragma: no cover
     """``integrator._loop`` for the ``GROUP`` designs of one group, lane ``l`` in column ``l`` of
     ``x0`` (2n, L), ``p`` (n_p, L), ``stats`` (``statistics.count``, L), ``info`` (N_INFO, L); ``cps`` their control
     records (a lane's tuner reads its own: its kind's entries), ``n_win`` the lengths of their
     ``win`` arrays (unused: a tuner's window is its control entry), ``noises`` their padded off-tuning draws (``n_noise`` each)."""
-    model_id = literally(model_id)
     frame = literally(frame)  # 1: a shear frame's lanes (`_derivs`); a compile-time switch
     L = x0.shape[1]  # GROUP, as a run-time trip count: LLVM's loop vectorizer takes the lane loops
     c0 = cps[0]
@@ -296,7 +294,7 @@ def _group(model_id, frame, x0, p, cps, e, rec, n_win, noises, n_noise, stats, i
                     if not alive[l]:
                         continue
                     f_d[l] = f
-                    f_p, cmd[l] = tuners.retune(model_id, f, noises[l, :n_noise[l]], n_upd[l], PT[l],
+                    f_p, cmd[l] = tuners.retune(mt, f, noises[l, :n_noise[l]], n_upd[l], PT[l],
                                                 cps[l])
                     n_upd[l] += 1
         elif tuning and not shared:
@@ -308,10 +306,10 @@ def _group(model_id, frame, x0, p, cps, e, rec, n_win, noises, n_noise, stats, i
                 f = tuners.update(cp.tuner, cp, TX[l, :nx[l]], TK[l, :nk[l]], s, t, exc_kind, e)
                 if f == f:
                     f_d[l] = f
-                    f_p, cmd[l] = tuners.retune(model_id, f, noises[l, :n_noise[l]], n_upd[l], PT[l], cp)
+                    f_p, cmd[l] = tuners.retune(mt, f, noises[l, :n_noise[l]], n_upd[l], PT[l], cp)
                     n_upd[l] += 1
 
-        _derivs(frame, model_id, t, Z, f0, cmd, p, U, K1, tau, rate, scale, limits,
+        _derivs(frame, mt, t, Z, f0, cmd, p, U, K1, tau, rate, scale, limits,
                 any_limits, fmax, pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable,
                 lane_args)
         for c in range(n):
@@ -341,7 +339,7 @@ def _group(model_id, frame, x0, p, cps, e, rec, n_win, noises, n_noise, stats, i
                                   n, floors, dt, step, cps[l].peaks > 0)
         if has_tunable and step < n_steps:  # U holds the inputs at (t, z) from the k1 stage
             # the actuator's budget of the live lanes, every lane at once (selects)
-            _actuator_forces(frame, model_id, t, Z, U, p, K1, lane_args, FA)
+            _actuator_forces(frame, mt, t, Z, U, p, K1, lane_args, FA)
             b = core.INFO_BUDGET
             for l in range(L):
                 live = alive[l]
@@ -372,19 +370,19 @@ def _group(model_id, frame, x0, p, cps, e, rec, n_win, noises, n_noise, stats, i
         for j in range(m):
             for l in range(L):
                 ZT[j, l] = rk4.stage_state(Z[j, l], h2, K1[j, l])
-        _derivs(frame, model_id, t + h2, ZT, fh, cmd, p, U, K2, tau, rate, scale, limits,
+        _derivs(frame, mt, t + h2, ZT, fh, cmd, p, U, K2, tau, rate, scale, limits,
                 any_limits, fmax, pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable,
                 lane_args)
         for j in range(m):
             for l in range(L):
                 ZT[j, l] = rk4.stage_state(Z[j, l], h2, K2[j, l])
-        _derivs(frame, model_id, t + h2, ZT, fh, cmd, p, U, K3, tau, rate, scale, limits,
+        _derivs(frame, mt, t + h2, ZT, fh, cmd, p, U, K3, tau, rate, scale, limits,
                 any_limits, fmax, pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable,
                 lane_args)
         for j in range(m):
             for l in range(L):
                 ZT[j, l] = rk4.stage_state(Z[j, l], dt, K3[j, l])
-        _derivs(frame, model_id, t + dt, ZT, f1, cmd, p, U, K4, tau, rate, scale, limits,
+        _derivs(frame, mt, t + dt, ZT, f1, cmd, p, U, K4, tau, rate, scale, limits,
                 any_limits, fmax, pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable,
                 lane_args)
         f0 = f1
@@ -404,7 +402,7 @@ def _group(model_id, frame, x0, p, cps, e, rec, n_win, noises, n_noise, stats, i
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits, fmax, pmax,
+def _stage(mt, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits, fmax, pmax,
            FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable):  # pragma: no cover - compiled
     """dz/dt of every lane (``integrator._deriv``): the actuator's rate and the model's inputs,
     then the generated right-hand side on each lane's column — the loop LLVM vectorizes. With
@@ -423,7 +421,7 @@ def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_li
                 U[ai, l] = sddot * scale[l]
             SA[l] = sddot
         if any_limits:  # the limits cap the velocity demand (integrator._limited_rate), as selects
-            dispatch.actuator_force_lanes(model_id, t, Z, U, p, FA)
+            models.actuator_force_lanes(mt, t, Z, U, p, FA)
             for l in range(L):
                 demand = actuator.follower_demand(Z[n2, l], cmd[l], bw[l], rate[l])
                 limited = actuator.limited(FA[l], demand, scale[l], fmax[l], pmax[l])
@@ -442,7 +440,7 @@ def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_li
                 U[ai, l] = sddot * scale[l]
             SD[l] = sdot
         if any_limits:  # force/power limits (integrator._limited_rate) as selects, every lane
-            dispatch.actuator_force_lanes(model_id, t, Z, U, p, FA)
+            models.actuator_force_lanes(mt, t, Z, U, p, FA)
             for l in range(L):
                 sdot = SD[l]
                 limited = actuator.limited(FA[l], sdot, scale[l], fmax[l], pmax[l])
@@ -459,7 +457,7 @@ def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_li
     if ei >= 0:
         for l in range(L):
             U[ei, l] = force
-    dispatch.rhs_lanes(model_id, t, Z, U, p, K)  # the generated lane loop (vectorized)
+    models.rhs_lanes(mt, t, Z, U, p, K)  # the generated lane loop (vectorized)
     for l in range(L):
         K[n2, l] = SD[l]
     if second:
@@ -467,7 +465,7 @@ def _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_li
             K[n2 + 1, l] = SA[l]
 
 
-def _derivs(frame, model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits, fmax,
+def _derivs(frame, mt, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits, fmax,
             pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable, lane_args):
     """dz/dt of every lane: `_stage` (the generated right-hand side over the lanes), or with
     ``frame`` = 1 the single run's right-hand side lane by lane (`_lanes_deriv`; ``lane_args`` =
@@ -477,7 +475,7 @@ def _derivs(frame, model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits
 
 
 @overload(_derivs, prefer_literal=True)
-def _derivs_pick(frame, model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits,
+def _derivs_pick(frame, mt, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits,
                  fmax, pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable, lane_args):
     """The typing-time choice of `_derivs` by the literal ``frame``, so a kernel without a frame
     never compiles the frame path (nor a frame kernel the lane loop it does not run). Not inlined:
@@ -486,22 +484,22 @@ def _derivs_pick(frame, model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, l
     if not isinstance(frame, types.IntegerLiteral):
         raise TypingError("lanes._derivs: frame must be a literal")
     if frame.literal_value:
-        def frame_lanes(frame, model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits,
+        def frame_lanes(frame, mt, t, Z, force, cmd, p, U, K, tau, rate, scale, limits,
                         any_limits, fmax, pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei,
                         has_tunable, lane_args):  # pragma: no cover - compiled
             cps, PT, alive, one = lane_args
-            _lanes_deriv(model_id, t, Z, force, cmd, PT, cps, U, K, alive, one)
+            _lanes_deriv(mt, t, Z, force, cmd, PT, cps, U, K, alive, one)
         return frame_lanes
 
-    def lanes(frame, model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits,
+    def lanes(frame, mt, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits,
               fmax, pmax, FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable,
               lane_args):  # pragma: no cover - compiled
-        _stage(model_id, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits, fmax, pmax,
+        _stage(mt, t, Z, force, cmd, p, U, K, tau, rate, scale, limits, any_limits, fmax, pmax,
                FA, SD, SA, bw, second, n2, ti, ri, ai, ei, has_tunable)
     return lanes
 
 
-def _actuator_forces(frame, model_id, t, Z, U, p, K, lane_args, FA):
+def _actuator_forces(frame, mt, t, Z, U, p, K, lane_args, FA):
     """The load on every lane's tunable input into ``FA`` (N): the generated lane loop, or with
     ``frame`` = 1 the single run's ``integrator._actuator_force`` lane by lane
     (`_lanes_actuator_force`, at the frame's accelerations ``K``); ``frame`` a literal, as in
@@ -510,17 +508,17 @@ def _actuator_forces(frame, model_id, t, Z, U, p, K, lane_args, FA):
 
 
 @overload(_actuator_forces, prefer_literal=True)
-def _actuator_forces_pick(frame, model_id, t, Z, U, p, K, lane_args, FA):
+def _actuator_forces_pick(frame, mt, t, Z, U, p, K, lane_args, FA):
     if not isinstance(frame, types.IntegerLiteral):
         raise TypingError("lanes._actuator_forces: frame must be a literal")
     if frame.literal_value:
-        def frame_lanes(frame, model_id, t, Z, U, p, K, lane_args, FA):  # pragma: no cover
+        def frame_lanes(frame, mt, t, Z, U, p, K, lane_args, FA):  # pragma: no cover
             cps, PT, alive, one = lane_args
-            _lanes_actuator_force(model_id, t, Z, U, PT, cps, K, alive, one, FA)
+            _lanes_actuator_force(mt, t, Z, U, PT, cps, K, alive, one, FA)
         return frame_lanes
 
-    def lanes(frame, model_id, t, Z, U, p, K, lane_args, FA):  # pragma: no cover - compiled
-        dispatch.actuator_force_lanes(model_id, t, Z, U, p, FA)
+    def lanes(frame, mt, t, Z, U, p, K, lane_args, FA):  # pragma: no cover - compiled
+        models.actuator_force_lanes(mt, t, Z, U, p, FA)
     return lanes
 
 
@@ -532,21 +530,20 @@ def _gather(A, l, out):  # pragma: no cover - compiled
 
 
 @njit(cache=True, error_model="numpy")
-def _lanes_deriv(model_id, t, Z, force, cmd, PT, cps, U, K, alive, one):  # pragma: no cover
+def _lanes_deriv(mt, t, Z, force, cmd, PT, cps, U, K, alive, one):  # pragma: no cover
     """dz/dt of every live lane by the single run's own right-hand side: lane l's state and
     inputs gathered into the contiguous scratch ``one`` = (z, u, dz, frame work arrays),
     ``integrator._deriv`` (actuator, limits, the frame's assembly and block solve) called on
     them, its rate and inputs written back to column l of ``K`` and ``U``. A blown-up lane is
     skipped (its statistics stopped at that step, as the single run stops). Not inlined: one
     copy of the single run's right-hand side, not four."""
-    model_id = literally(model_id)
     z, u, dz, ws = one
     for l in range(Z.shape[1]):
         if not alive[l]:
             continue
         _gather(Z, l, z)
         _gather(U, l, u)
-        core._deriv(model_id, t, z, force, cmd[l], PT[l], cps[l], u, dz, ws)
+        core._deriv(mt, t, z, force, cmd[l], PT[l], cps[l], u, dz, ws)
         for j in range(Z.shape[0]):
             K[j, l] = dz[j]
         for j in range(U.shape[0]):
@@ -554,11 +551,10 @@ def _lanes_deriv(model_id, t, Z, force, cmd, PT, cps, U, K, alive, one):  # prag
 
 
 @njit(cache=True, error_model="numpy")
-def _lanes_actuator_force(model_id, t, Z, U, PT, cps, K, alive, one, FA):  # pragma: no cover
+def _lanes_actuator_force(mt, t, Z, U, PT, cps, K, alive, one, FA):  # pragma: no cover
     """The load on every live lane's tunable input (N) by the single run's
     ``integrator._actuator_force`` at lane l's state, inputs and rate ``K`` (a frame's, at the
     frame's accelerations); 0 for a blown-up lane."""
-    model_id = literally(model_id)
     z, u, dz, ws = one
     for l in range(Z.shape[1]):
         FA[l] = 0.0
@@ -567,7 +563,7 @@ def _lanes_actuator_force(model_id, t, Z, U, PT, cps, K, alive, one, FA):  # pra
         _gather(Z, l, z)
         _gather(U, l, u)
         _gather(K, l, dz)
-        FA[l] = core._actuator_force(model_id, t, z, u, PT[l], cps[l], dz, ws)
+        FA[l] = core._actuator_force(mt, t, z, u, PT[l], cps[l], dz, ws)
 
 
 # --------------------------------------------------------------------------- vectorization report
@@ -581,7 +577,8 @@ def vector_report(model_id: int, args: tuple) -> dict:
     types: counts by kind and register width (zmm 512, ymm 256, xmm 128 bit), from Numba's
     ``inspect_asm`` of ``_group`` (compiled afresh: Numba cannot inspect cached code)."""
     fresh = njit(error_model="numpy")(_group.py_func)
-    sig = (numba.types.literal(model_id), numba.types.literal(0)) + tuple(numba.typeof(a) for a in args)
+    sig = ((numba.typeof(models.table(model_id)), numba.types.literal(0))
+           + tuple(numba.typeof(a) for a in args))
     fresh.compile(sig)
     asm = fresh.inspect_asm(sig)
     counts: dict[str, int] = {}

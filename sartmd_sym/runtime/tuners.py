@@ -19,8 +19,8 @@ import math
 from numba import njit
 
 from sartmd_sym import tuners as _kinds
-from sartmd_sym.generated import dispatch
 from sartmd_sym.generated import tuners as _generated
+from sartmd_sym.runtime import models
 
 #: The discovered kinds (`sartmd_sym.tuners.KINDS`).
 SPECS = _kinds.KINDS
@@ -68,16 +68,16 @@ def check_code(code) -> None:
 
 
 @njit(cache=True, inline="always")
-def retune(model_id, f, noise, n_upd, p, cp):
+def retune(mt, f, noise, n_upd, p, cp):
     """The estimate ``f`` (Hz) off-tuned by the run's ``n_upd``-th draw of ``noise`` (cycled), and
     the command :func:`tune` gives for it: (f_p in Hz, command)."""
     f_p = f * (1.0 + noise[n_upd % noise.shape[0]]) if noise.shape[0] else f
-    return f_p, tune(model_id, f_p, p, cp)
+    return f_p, tune(mt, f_p, p, cp)
 
 
 @njit(cache=True, inline="always")
-def tune(model_id, f_hz, p, cp):
-    """The tuning law of model ``model_id`` (parameters ``p``, control record ``cp``): the
+def tune(mt, f_hz, p, cp):
+    """The tuning law of the model of table ``mt`` (``models.Model``; parameters ``p``, control record ``cp``): the
     tunable value whose derived natural frequency is 2π ``f_hz``.
 
     Outside the achievable band [ω(s_lo), ω(s_hi)] (either order) the nearer end of the range;
@@ -95,7 +95,7 @@ def tune(model_id, f_hz, p, cp):
         return s_wmin
     if omega >= wmax:
         return s_wmax
-    s = dispatch.tunable_for_frequency(model_id, omega, p, lo, hi)
+    s = models.tunable_for_frequency(mt, omega, p, lo, hi)
     if s != s:
         return s_wmin
     return min(max(s, lo), hi)
