@@ -72,14 +72,19 @@ def _fake_inputs(heyoka: dict | None) -> dict:
     return dict(base_err=1e-4, t_base=10.0, chosen=5e-4, t_single=2e-3, t_batch=4.0,
                 t_batch_scalar=6.0, vec=vec, fl=fl,
                 peaks=(2**20, 2**21), rss=300.0, t_threads={1: 2.0, 2: 1.2}, t_sweep=8.0,
-                fixed=fixed, simd=simd, scalar=8.0, t_derive=3.0, t_first=1.0, share=0.6)
+                fixed=fixed, simd=simd, scalar=8.0, t_derive=3.0, t_first=1.0, share=0.6,
+                cold={"simulate": 80.0, "model": 5.0, "warm": 2.0, "sweep": 200.0})
 
 
 def test_table_without_heyoka_says_how_to_install(capsys):
     bench._table(**_fake_inputs(None))
     out = capsys.readouterr().out
     assert "heyoka not installed: pip install '.[bench]'" in out
-    assert "Targets:" in out and out.count("NOT met") == 3
+    assert "Targets:" in out and out.count("NOT met") == 5
+    assert "| first `sartmd simulate` of the paper case, empty Numba cache | 80.0 s (target 10 s: NOT met) |" in out
+    assert "| then a model's first run (its own entry points only; the kernels are compiled) | 5.0 s " \
+           "(target 15 s: met) |" in out
+    assert "| first `sartmd sweep` of 2000 designs, empty Numba cache | 200.0 s (target 20 s: NOT met) |" in out
     assert "vfmadd on zmm registers: yes" in out
     assert "lane kernel (32 designs per group, 8 float64 SIMD lanes) / scalar kernel (one design per thread) | " \
            "500 / 333 sims/s = 1.50x |" in out

@@ -639,7 +639,8 @@ def main() -> int:
            t_batch_scalar=t_batch_scalar, vec=vec,
            fl=flops_per_simulation(cfg), peaks=(peak_small, peak_big), rss=rss,
            t_threads=t_threads, t_sweep=t_sweep, fixed=fixed, simd=simd, scalar=scalar,
-           t_derive=_derive_time(), t_first=_import_and_first_sim(), share=share)
+           t_derive=_derive_time(), t_first=_import_and_first_sim(), share=share,
+           cold=_cold_runs(chosen))
     return 0
 
 
@@ -673,8 +674,9 @@ def _thread_scaling(fn) -> dict:
     return out
 
 
-def _sweep_command(dt: float) -> float:
-    """Wall time of ``sartmd sweep`` over SWEEP_ROWS paper-case designs, process start included."""
+def _sweep_command(dt: float, env: dict | None = None) -> float:
+    """Wall time of ``sartmd sweep`` over SWEEP_ROWS paper-case designs, process start included
+    (``env``: the subprocess's environment)."""
     from pathlib import Path
 
     base = Path(__file__).with_name("paper_case.toml")
@@ -687,8 +689,38 @@ def _sweep_command(dt: float) -> float:
                          f"\"tuner.seed\" = {list(range(SWEEP_ROWS // 200))}\n")
         t0 = time.perf_counter()
         subprocess.run([sys.executable, "-m", "sartmd_sym.cli", "sweep", str(sweep), "--out",
-                        str(Path(tmp) / "out")], check=True, capture_output=True)
+                        str(Path(tmp) / "out")], check=True, capture_output=True, env=env)
         return time.perf_counter() - t0
+
+
+#: issue "Fast from the first command": targets with an empty Numba cache (s)
+COLD_TARGETS = {"simulate": 10.0, "model": 15.0, "sweep": 20.0}
+
+
+def _cold_runs(dt: float) -> dict:
+    """Wall times (s) a new user meets, each a subprocess on an empty Numba cache of its own
+    (``NUMBA_CACHE_DIR``): the first ``sartmd simulate`` of the paper case; then, on that cache,
+    the first run of another model (the uncontrolled host: the kernels are compiled, the model's
+    own entry points are not) and the same ``sartmd simulate`` warm; and, on a fresh cache, the
+    first ``sartmd sweep`` of SWEEP_ROWS designs."""
+    from pathlib import Path
+
+    toml = str(Path(__file__).with_name("paper_case.toml"))
+    other = ("from sartmd_sym.config import load_config\n"
+             "from sartmd_sym.runtime.simulate import simulate, uncontrolled\n"
+             f"simulate(uncontrolled(load_config({toml!r})), record=False)")
+    out = {}
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        for key, cmd in (("simulate", [sys.executable, "-m", "sartmd_sym.cli", "simulate", toml]),
+                         ("model", [sys.executable, "-c", other]),
+                         ("warm", [sys.executable, "-m", "sartmd_sym.cli", "simulate", toml])):
+            t0 = time.perf_counter()
+            subprocess.run(cmd, check=True, capture_output=True, env=env)
+            out[key] = time.perf_counter() - t0
+    with tempfile.TemporaryDirectory() as cache:
+        out["sweep"] = _sweep_command(dt, {**os.environ, "NUMBA_CACHE_DIR": cache})
+    return out
 
 
 def _met(ok: bool) -> str:
@@ -696,7 +728,7 @@ def _met(ok: bool) -> str:
 
 
 def _table(*, base_err, t_base, chosen, t_single, t_batch, t_batch_scalar, vec, fl, peaks, rss, t_threads, t_sweep,
-           fixed, simd, scalar, t_derive, t_first, share) -> None:
+           fixed, simd, scalar, t_derive, t_first, share, cold) -> None:
     sims_batch = BATCH_ROWS / t_batch
     zmm = simd["zmm"]
     peak1 = max(zmm["gflops"], simd["default"]["gflops"])  # one thread's SIMD FMA peak
@@ -728,7 +760,7 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, t_batch_scalar, vec, 
           f"SIMD lanes) / scalar "
           f"kernel (one design per thread) | {sims_batch:.0f} / {BATCH_ROWS / t_batch_scalar:.0f} sims/s "
           f"= {t_batch_scalar / t_batch:.2f}x |")
-    print(f"| lane kernel's compiled group loop (inspect_asm of runtime.lanes._group): packed float64 "
+    print(f"| lane kernel's compiled group loop (inspect_asm of runtime.lanes._group and the model's rhs_lanes, actuator_force_lanes): packed float64 "
           f"instructions | {_vec_text(vec)} |")
     print(f"| ours vs SciPy per simulation, paper case: single / batch | {t_base / t_single:.0f}x / "
           f"{t_base * sims_batch:.0f}x |")
@@ -773,6 +805,14 @@ def _table(*, base_err, t_base, chosen, t_single, t_batch, t_batch_scalar, vec, 
           f"{peaks[0] / 2**20:.2f} / {peaks[1] / 2**20:.2f} MiB; {rss:.0f} MiB |")
     print(f"| `make derive` (subprocess, from energies to generated/) | {t_derive:.2f} s |")
     print(f"| import + first simulation, warm Numba cache (subprocess) | {t_first:.2f} s |")
+    print(f"| first `sartmd simulate` of the paper case, empty Numba cache | {cold['simulate']:.1f} s "
+          f"(target {COLD_TARGETS['simulate']:.0f} s: {_met(cold['simulate'] <= COLD_TARGETS['simulate'])}) |")
+    print(f"| then a model's first run (its own entry points only; the kernels are compiled) | "
+          f"{cold['model']:.1f} s (target {COLD_TARGETS['model']:.0f} s: "
+          f"{_met(cold['model'] <= COLD_TARGETS['model'])}) |")
+    print(f"| then the same `sartmd simulate`, warm | {cold['warm']:.2f} s |")
+    print(f"| first `sartmd sweep` of {SWEEP_ROWS} designs, empty Numba cache | {cold['sweep']:.1f} s "
+          f"(target {COLD_TARGETS['sweep']:.0f} s: {_met(cold['sweep'] <= COLD_TARGETS['sweep'])}) |")
 
     # --- the issue's targets
     need = 5000 * fl["total"] / 1e9

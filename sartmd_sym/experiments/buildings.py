@@ -23,9 +23,8 @@ as ``excitation.files``. Every performance index and drift is reported as `ensem
 Runs: `run_ensemble` loops `simulate` over each case's `ensemble.members`, the uncontrolled run
 once per member. Measured (5-storey frame, 20 s at dt = 5 ms, 30 seeds, warm Numba caches):
 `batch.simulate_batch` takes 0.6-0.8 s per case (its own uncontrolled reference included), this
-loop 0.9 s with an uncontrolled run per case (about 0.5 s sharing it); but the batch compiles its
-kernel once per model (60-95 s each, four models here, on the 2 shared cores) where `simulate`'s
-scalar kernels are shared with every other run. The loop is used.
+loop 0.9 s with an uncontrolled run per case (about 0.5 s sharing it). The loop is used: a
+single run equals a batch row bit for bit, and its kernel is the one every other run shares.
 """
 
 from __future__ import annotations

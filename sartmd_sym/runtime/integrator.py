@@ -681,11 +681,11 @@ def _loop(mt, x0, p, cp, e, rec, win, noise, hist, stats, info):
 
 def recompile_stale() -> None:
     """Drop the compiled loop and its Numba caches built from older sources; the next run
-    compiles the one model it runs (`numba_cache.forget_compiled`).
+    compiles it afresh (`numba_cache.forget_compiled`).
 
     Numba invalidates a cached function only when its own source file changes, not when a callee
     does; every compiled loop therefore reports the ``SOURCE_STAMP`` it was built with, and a
     caller seeing a different stamp calls this.
     """
-    forget_compiled(tune, _tune_args, _loop, _loop_args, compiled_stamp)
+    forget_compiled(tune, _tune_args, _frame_rhs, _loop, _loop_args, compiled_stamp)
 

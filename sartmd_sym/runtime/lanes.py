@@ -58,6 +58,7 @@ from numba import literally, njit, types
 from numba.core.errors import TypingError
 from numba.extending import overload
 
+from sartmd_sym import generated
 from sartmd_sym.constants import NO_LIMIT
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import integrator as core
@@ -575,14 +576,22 @@ _PACKED = re.compile(r"^\s*(v(?:fmadd|fmsub|fnmadd|fnmsub)\w*pd|vmulpd|vaddpd|vs
 def vector_report(model_id: int, args: tuple) -> dict:
     """Packed float64 instructions in the compiled lane group of ``model_id`` for these argument
     types: counts by kind and register width (zmm 512, ymm 256, xmm 128 bit), from Numba's
-    ``inspect_asm`` of ``_group`` (compiled afresh: Numba cannot inspect cached code)."""
+    ``inspect_asm`` of ``_group`` and of the model's ``rhs_lanes`` and ``actuator_force_lanes``
+    (the code its entry points run), each compiled afresh (Numba cannot inspect cached code)."""
     fresh = njit(error_model="numpy")(_group.py_func)
     sig = ((numba.typeof(models.table(model_id)), numba.types.literal(0))
            + tuple(numba.typeof(a) for a in args))
     fresh.compile(sig)
-    asm = fresh.inspect_asm(sig)
+    asms = [fresh.inspect_asm(sig)]
+    module = getattr(generated, generated.MODELS[model_id])
+    lanes2d = numba.types.float64[:, ::1]
+    for name, out in (("rhs_lanes", lanes2d), ("actuator_force_lanes", numba.types.float64[::1])):
+        fn = njit(error_model="numpy")(getattr(module, name).py_func)
+        fsig = (numba.types.float64, lanes2d, lanes2d, lanes2d, out)
+        fn.compile(fsig)
+        asms.append(fn.inspect_asm(fsig))
     counts: dict[str, int] = {}
-    for op, reg in _PACKED.findall(asm):
+    for op, reg in _PACKED.findall("\n".join(asms)):
         kind = "fma" if op.startswith("vf") else op[1:4]
         counts[f"{kind}/{reg}"] = counts.get(f"{kind}/{reg}", 0) + 1
     return counts
@@ -590,5 +599,5 @@ def vector_report(model_id: int, args: tuple) -> dict:
 
 def recompile() -> None:
     """Drop the compiled lane kernels and their caches (built from older sources, see
-    integrator.recompile_stale); the next batch compiles the model it runs."""
+    integrator.recompile_stale); the next batch compiles them afresh."""
     forget_compiled(_lanes_deriv, _lanes_actuator_force, _group, _groups, _groups_args)
