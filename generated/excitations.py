@@ -15,10 +15,16 @@ import types
 from numba import njit
 
 from sartmd_sym.excitations._shared import compiled
-from sartmd_sym.excitations import chirp as _chirp
-from sartmd_sym.excitations import harmonic as _harmonic
-from sartmd_sym.excitations import machine_startup as _machine_startup
-from sartmd_sym.excitations import record as _record
+from sartmd_sym.schema import StaleGenerated
+
+try:
+    import sartmd_sym.excitations.chirp as _chirp
+    import sartmd_sym.excitations.harmonic as _harmonic
+    import sartmd_sym.excitations.machine_startup as _machine_startup
+    import sartmd_sym.excitations.record as _record
+except ModuleNotFoundError as err:  # a kind's module removed since this file was written
+    raise StaleGenerated(f"excitation.kind: the kind module {err.name} this generated dispatch was written "
+                         "for cannot be imported: run `sartmd derive`") from err
 
 KINDS = ('base_chirp', 'base_harmonic', 'base_record', 'chirp', 'harmonic', 'kanai_tajimi', 'machine_startup', 'record')
 CODES = types.MappingProxyType({name: code for code, name in enumerate(KINDS)})

@@ -16,13 +16,19 @@ import types
 from numba import njit
 
 from sartmd_sym.excitations._shared import compiled
+from sartmd_sym.schema import StaleGenerated
+
+try:
+    import sartmd_sym.tuners._shared as __shared
+    import sartmd_sym.tuners._stft as __stft
+    import sartmd_sym.tuners.fixed as _fixed
+    import sartmd_sym.tuners.ideal as _ideal
+    import sartmd_sym.tuners.stft as _stft
+    import sartmd_sym.tuners.zero_crossing as _zero_crossing
+except ModuleNotFoundError as err:  # a kind's module removed since this file was written
+    raise StaleGenerated(f"tuner.kind: the kind module {err.name} this generated dispatch was written "
+                         "for cannot be imported: run `sartmd derive`") from err
 from sartmd_sym.generated.excitations import frequency_hz
-from sartmd_sym.tuners import _shared as __shared
-from sartmd_sym.tuners import _stft as __stft
-from sartmd_sym.tuners import fixed as _fixed
-from sartmd_sym.tuners import ideal as _ideal
-from sartmd_sym.tuners import stft as _stft
-from sartmd_sym.tuners import zero_crossing as _zero_crossing
 
 KINDS = ('fixed', 'ideal', 'stft', 'zero_crossing')
 CODES = types.MappingProxyType({name: code for code, name in enumerate(KINDS)})

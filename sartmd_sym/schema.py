@@ -327,6 +327,11 @@ def _check_kind(where: str, name: str, fields: tuple, section: str, reserved: tu
         raise ValueError(f"{where}: a field declared twice")
 
 
+class StaleGenerated(RuntimeError):
+    """A generated file names a kind module that cannot be imported (removed since the last
+    ``sartmd derive``): ``str`` is one line naming the field and the module (the CLI exits 2)."""
+
+
 class KindRegistry:
     """Discovered kinds of one section, by name (read-only): ``KINDS["harmonic"]``,
     ``KINDS.from_toml(s)``, iteration over the specs in name order (the order of the generated

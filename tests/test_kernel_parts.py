@@ -114,6 +114,32 @@ def test_a_generated_dispatch_of_other_kinds_or_sources_is_stale():
     assert tuners.SPECS.stale(generated_tuners, "0" * 64).startswith("the tuner kinds changed since")
 
 
+@pytest.mark.parametrize("which, kind, field", [("tuners", "zero_crossing", "tuner.kind"),
+                                                 ("excitations", "record", "excitation.kind")])
+def test_a_generated_dispatch_naming_a_removed_kind_module_is_one_line_exit_2(tmp_path, which, kind, field):
+    """A kind's module deleted without `sartmd derive`: importing the generated dispatch raises
+    `schema.StaleGenerated` naming the field and the module, which the CLI reports as one line
+    with exit 2 (not an ImportError's traceback)."""
+    import importlib
+    import importlib.util
+
+    from sartmd_sym import cli
+    from sartmd_sym.schema import StaleGenerated
+
+    text = Path(importlib.import_module(f"sartmd_sym.generated.{which}").__file__).read_text()
+    package = "tuners" if which == "tuners" else "excitations"
+    line = f"import sartmd_sym.{package}.{kind} as _{kind}"
+    assert line in text
+    path = tmp_path / f"stale_{which}.py"
+    path.write_text(text.replace(line, f"import sartmd_sym.{package}.gone_kind as _{kind}"))
+    spec = importlib.util.spec_from_file_location(f"stale_{which}", path)
+    with pytest.raises(StaleGenerated) as err:
+        spec.loader.exec_module(importlib.util.module_from_spec(spec))
+    assert str(err.value) == (f"{field}: the kind module sartmd_sym.{package}.gone_kind this generated "
+                              "dispatch was written for cannot be imported: run `sartmd derive`")
+    assert "\n" not in str(err.value) and cli.exit_code(err.value) == 2
+
+
 def test_a_tuner_spec_checks_itself():
     import dataclasses
 

@@ -235,8 +235,14 @@ import types
 from numba import njit
 
 from sartmd_sym.excitations._shared import compiled
-{extra}{imports}
+from sartmd_sym.schema import StaleGenerated
 
+try:
+{imports}
+except ModuleNotFoundError as err:  # a kind's module removed since this file was written
+    raise StaleGenerated(f"{field}: the kind module {{err.name}} this generated dispatch was written "
+                         "for cannot be imported: run `sartmd derive`") from err
+{extra}
 KINDS = {kinds!r}
 CODES = types.MappingProxyType({{name: code for code, name in enumerate(KINDS)}})
 DIGEST = {digest!r}
@@ -299,14 +305,15 @@ class _Compiled:
         self.names.setdefault(fn, f"_{short.lstrip('_')}_{fn.__name__}")
         return self.names[fn]
 
-    def preamble(self, digest: str, kinds: tuple, extra: str = "") -> str:
-        """`KIND_PREAMBLE` for the kinds ``kinds`` (names in code order) and their digest."""
-        return KIND_PREAMBLE.format(digest=digest, kinds=kinds, extra=extra, **self.text())
+    def preamble(self, digest: str, kinds: tuple, field: str, extra: str = "") -> str:
+        """`KIND_PREAMBLE` for the kinds ``kinds`` (names in code order) and their digest;
+        ``field`` the configuration field a missing kind module is reported under."""
+        return KIND_PREAMBLE.format(digest=digest, kinds=kinds, field=field, extra=extra, **self.text())
 
     def text(self) -> dict[str, str]:
         """``imports``, ``modules`` and ``bindings`` of the template."""
         return dict(
-            imports="\n".join(f"from {m.rsplit('.', 1)[0]} import {m.rsplit('.', 1)[1]} as {alias}"
+            imports="\n".join(f"    import {m} as {alias}"
                               for m, alias in sorted(self.aliases.items())),
             modules=", ".join(sorted(self.aliases.values())),
             bindings="\n".join(f"{alias} = COMPILED[{fn.__module__!r}, {fn.__name__!r}]"
@@ -326,7 +333,7 @@ def excitation_source() -> str:
         value = f"{c.ref(spec.frequency)}(t, e)" if spec.frequency is not None else "math.nan"
         frequency += [f"    if kind == {code}:  # {spec.name}", f"        return {value}"]
     digest = excitations.source_digest()
-    return EXCITATIONS.format(digest=digest, preamble=c.preamble(digest, tuple(s.name for s in specs)),
+    return EXCITATIONS.format(digest=digest, preamble=c.preamble(digest, tuple(s.name for s in specs), "excitation.kind"),
                               force="\n".join(force), frequency="\n".join(frequency))
 
 
@@ -412,7 +419,7 @@ def tuner_source() -> str:
         parts["update"] += [head, f"        return {c.ref(spec.update)}(cp, x, k, s, {f_true})"]
         parts["same"] += [head, f"        return {equal}"]
     digest = tuners.source_digest()
-    preamble = c.preamble(digest, tuple(s.name for s in specs),
+    preamble = c.preamble(digest, tuple(s.name for s in specs), "tuner.kind",
                           "from sartmd_sym.generated.excitations import frequency_hz\n")
     return TUNERS.format(digest=digest, preamble=preamble, **{k: "\n".join(v) for k, v in parts.items()})
 
