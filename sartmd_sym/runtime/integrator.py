@@ -597,6 +597,7 @@ def _loop(mt, x0, p, cp, e, rec, win, noise, hist, stats, info):
 
     h2 = 0.5 * dt
     f0 = exc.force(0.0, exc_kind, e, rec)  # P at the start of the step; carried between steps
+    fh = f1 = 0.0
     for step in range(n_steps + 1):
         t = step * dt
         # sampled-data tuner (zero-order hold between updates)
@@ -608,62 +609,77 @@ def _loop(mt, x0, p, cp, e, rec, win, noise, hist, stats, info):
                 omega_p = 2.0 * math.pi * f_p
                 n_upd += 1
 
-        _deriv(mt, t, z, f0, cmd, p, cp, u, k1, ws)
-        # statistics at t (accelerations from k1: no extra evaluation)
-        if not statistics.finite_state(z, k1, m):
-            info[1] = step
-            info[3] = t
-            info[4] = INFO_STATE
-            break
-        for c in range(n):
-            acc[c] = k1[n + c]
-            if base and c < n_struct:
-                acc[c] += f0  # the ground's acceleration: the floor's absolute acceleration
-        # every declared statistic of q, q̇, q̈ (q̈ absolute: acc) and of the storey drifts; q̇'s
-        # slope for its interpolated peak is k1's, relative as q̇ is
-        statistics.sample(stats, z, acc, 0, k1, n, hold, n, floors, dt, step, interpolate_peaks)
-        f_act = 0.0
-        p_act = 0.0
-        if has_tunable:  # u holds the inputs at (t, z) from the k1 evaluation
-            f_act = _actuator_force(mt, t, z, u, p, cp, k1, ws)
-            p_act = f_act * (u[rate_in] if rate_in >= 0 else k1[n2] * cp.scale)
-            if step < n_steps:
-                b = INFO_BUDGET
-                info[b], info[b + 1], info[b + 2], info[b + 3] = actuator.budget_step(
-                    info[b], info[b + 1], info[b + 2], info[b + 3], f_act, p_act, dt)
-                if limits and _rate_was_limited(z, k1, cmd, cp, second):
-                    info[b + 4] += dt
-        if step % stride == 0 and step // stride < h_rows:
-            row = step // stride
-            s_now = z[n2]
-            hist[row, 0] = t
+        # classical RK4, its four stages one loop over a single copy of the right-hand side (four
+        # inlined copies would quadruple the loop's compile): stage 0 is k1 at (t, z) and the
+        # statistics, histories and budget at t; the force at t + h/2 serves two stages, the one
+        # at t + h the next step
+        done = False
+        for stage in range(4):
+            ts, src, fs, kout = t, z, f0, k1
+            if stage == 1:
+                fh = exc.force(t + h2, exc_kind, e, rec)
+                f1 = exc.force(t + dt, exc_kind, e, rec)
+                for j in range(m):
+                    zt[j] = rk4.stage_state(z[j], h2, k1[j])
+                ts, src, fs, kout = t + h2, zt, fh, k2
+            elif stage == 2:
+                for j in range(m):
+                    zt[j] = rk4.stage_state(z[j], h2, k2[j])
+                ts, src, fs, kout = t + h2, zt, fh, k3
+            elif stage == 3:
+                for j in range(m):
+                    zt[j] = rk4.stage_state(z[j], dt, k3[j])
+                ts, src, fs, kout = t + dt, zt, f1, k4
+            _deriv(mt, ts, src, fs, cmd, p, cp, u, kout, ws)
+            if stage > 0:
+                continue
+            # statistics at t (accelerations from k1: no extra evaluation)
+            if not statistics.finite_state(z, k1, m):
+                info[1] = step
+                info[3] = t
+                info[4] = INFO_STATE
+                done = True
+                break
             for c in range(n):
-                hist[row, 1 + 3 * c] = z[c]
-                hist[row, 2 + 3 * c] = z[n + c]
-                hist[row, 3 + 3 * c] = acc[c]
-            col = 1 + n3
-            hist[row, col] = s_now if has_tunable else math.nan
-            hist[row, col + 1] = f_d
-            hist[row, col + 2] = omega_p
-            hist[row, col + 3] = models.device_mass(mt, s_now, p)
-            hist[row, col + 4] = models.device_damping(mt, s_now, k1[n2], p)
-            hist[row, col + 5] = f0
-            hist[row, col + 6] = f_act if has_tunable else math.nan
-            hist[row, col + 7] = p_act if has_tunable else math.nan
-        if step == n_steps:
+                acc[c] = k1[n + c]
+                if base and c < n_struct:
+                    acc[c] += f0  # the ground's acceleration: the floor's absolute acceleration
+            # every declared statistic of q, q̇, q̈ (q̈ absolute: acc) and of the storey drifts; q̇'s
+            # slope for its interpolated peak is k1's, relative as q̇ is
+            statistics.sample(stats, z, acc, 0, k1, n, hold, n, floors, dt, step, interpolate_peaks)
+            f_act = 0.0
+            p_act = 0.0
+            if has_tunable:  # u holds the inputs at (t, z) from the k1 evaluation
+                f_act = _actuator_force(mt, t, z, u, p, cp, k1, ws)
+                p_act = f_act * (u[rate_in] if rate_in >= 0 else k1[n2] * cp.scale)
+                if step < n_steps:
+                    b = INFO_BUDGET
+                    info[b], info[b + 1], info[b + 2], info[b + 3] = actuator.budget_step(
+                        info[b], info[b + 1], info[b + 2], info[b + 3], f_act, p_act, dt)
+                    if limits and _rate_was_limited(z, k1, cmd, cp, second):
+                        info[b + 4] += dt
+            if step % stride == 0 and step // stride < h_rows:
+                row = step // stride
+                s_now = z[n2]
+                hist[row, 0] = t
+                for c in range(n):
+                    hist[row, 1 + 3 * c] = z[c]
+                    hist[row, 2 + 3 * c] = z[n + c]
+                    hist[row, 3 + 3 * c] = acc[c]
+                col = 1 + n3
+                hist[row, col] = s_now if has_tunable else math.nan
+                hist[row, col + 1] = f_d
+                hist[row, col + 2] = omega_p
+                hist[row, col + 3] = models.device_mass(mt, s_now, p)
+                hist[row, col + 4] = models.device_damping(mt, s_now, k1[n2], p)
+                hist[row, col + 5] = f0
+                hist[row, col + 6] = f_act if has_tunable else math.nan
+                hist[row, col + 7] = p_act if has_tunable else math.nan
+            if step == n_steps:
+                done = True
+                break
+        if done:
             break
-        # classical RK4 (the force at t + h/2 serves two stages, the one at t + h the next step)
-        fh = exc.force(t + h2, exc_kind, e, rec)
-        f1 = exc.force(t + dt, exc_kind, e, rec)
-        for j in range(m):
-            zt[j] = rk4.stage_state(z[j], h2, k1[j])
-        _deriv(mt, t + h2, zt, fh, cmd, p, cp, u, k2, ws)
-        for j in range(m):
-            zt[j] = rk4.stage_state(z[j], h2, k2[j])
-        _deriv(mt, t + h2, zt, fh, cmd, p, cp, u, k3, ws)
-        for j in range(m):
-            zt[j] = rk4.stage_state(z[j], dt, k3[j])
-        _deriv(mt, t + dt, zt, f1, cmd, p, cp, u, k4, ws)
         f0 = f1
         for j in range(m):
             z[j] = rk4.combine(z[j], dt, k1[j], k2[j], k3[j], k4[j])
