@@ -3,9 +3,9 @@
 ``simulate_batch(designs, base)`` overrides ``base`` with each row of ``designs`` (columns are
 dotted configuration names, e.g. ``absorber.gear_ratio``), validates every row as a single
 configuration is validated (``with_overrides`` then ``prepare``, which also checks the time step),
-and runs the rows ``chunk_rows`` at a time through ``_batch_kernel``: a ``numba.prange`` loop over
-the rows of padded 2-D arrays that calls ``integrator.simulate_core`` on each row's slices, with
-no histories kept. There is no configuration per row: the rows are grouped by their structural
+and runs the rows ``chunk_rows`` at a time through ``_batch_kernel``: spans of the rows of padded
+2-D arrays on every Numba thread (``runtime.parallel``), each row the single run's loop on its
+slices, with no histories kept. There is no configuration per row: the rows are grouped by their structural
 columns, one template per group goes through ``with_overrides`` and ``prepare``, and the numeric
 columns are applied to the template's packed arrays and validated column-wise (`columns`); a row
 those checks do not clear takes the scalar path, which names its error. The uncontrolled
@@ -47,7 +47,7 @@ from sartmd_sym.columns import RESOURCE_COLUMNS
 from sartmd_sym import config as _config
 from sartmd_sym.config import Config, ConfigError, with_overrides
 from sartmd_sym.runtime import integrator as core
-from sartmd_sym.runtime import lanes, tuners
+from sartmd_sym.runtime import lanes, parallel, tuners
 from sartmd_sym.runtime.numba_cache import forget_compiled
 from sartmd_sym.runtime.simulate import (
     PI_KEYS,
@@ -110,8 +110,9 @@ class BatchError(ValueError):
 
 
 def _batch_kernel(model_id, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist,
-                  STATS, n_stats, INFO):  # pragma: no cover - compiled
-    """Run ``simulate_core`` on every row of padded 2-D arrays of one model, rows in parallel.
+                  STATS, n_stats, INFO):
+    """Run ``simulate_core`` on every row of padded 2-D arrays of one model, spans of rows on
+    every Numba thread (``runtime.parallel``).
 
     Row ``i`` uses ``X0[i, :nx[i]]``, ``P[i, :n_p[i]]``, the control record ``CP[i]``, ``E[i]``,
     ``REC[i, :n_rec[i]]``, ``WIN[i, :n_win[i]]``, ``NOISE[i, :n_noise[i]]`` and writes
@@ -121,22 +122,16 @@ def _batch_kernel(model_id, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE
     """
     args = (X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS, n_stats,
             INFO)
-    core.for_model(_rows_args, model_id, args)(args)
+    kernel = core.for_model(_rows_args, model_id, args + (0, 0))
+    parallel.run_spans(lambda lo, hi: kernel(args + (lo, hi)), X0.shape[0])
 
 
 @numba.njit(cache=True, nogil=True)
 def _rows_args(mt, args):  # pragma: no cover - compiled
-    """``_rows`` with its arguments in a tuple (a parallel loop takes them one by one)."""
-    X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS, n_stats, INFO = args
-    _rows(mt, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS,
-          n_stats, INFO)
-
-
-@numba.njit(parallel=True, cache=True, nogil=True)
-def _rows(mt, X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS,
-          n_stats, INFO):  # pragma: no cover - compiled
-    """The rows in parallel, ``mt`` the model's table (``runtime.models.Model``)."""
-    for i in numba.prange(X0.shape[0]):
+    """The rows ``lo`` to ``hi``, one after another (a thread's span, `parallel.run_spans`), ``mt``
+    the model's table (``runtime.models.Model``)."""
+    X0, nx, P, n_p, CP, E, REC, n_rec, WIN, n_win, NOISE, n_noise, hist, STATS, n_stats, INFO, lo, hi = args
+    for i in range(lo, hi):
         core._loop(mt, X0[i, :nx[i]], P[i, :n_p[i]], CP[i], E[i], REC[i, :n_rec[i]],
                    WIN[i, :n_win[i]], NOISE[i, :n_noise[i]], hist, STATS[i, :n_stats], INFO[i])
 
@@ -145,7 +140,7 @@ def _recompile_kernels() -> None:
     """Drop the kernels and Numba caches compiled from older sources (the next call compiles the
     model it runs)."""
     core.recompile_stale()
-    forget_compiled(_rows, _rows_args)
+    forget_compiled(_rows_args)
     lanes.recompile()
 
 

@@ -483,7 +483,7 @@ def test_recompile_stale_forgets_the_compiled_code_and_the_next_call_sees_the_ne
         assert core.compiled_stamp() == real + 1 and not core.is_stale()  # compiled afresh
         assert len(core._loop_args.overloads) == 0  # nothing else was compiled
         lanes.recompile()
-        assert all(len(k.overloads) == 0 for k in (lanes._group, lanes._groups, lanes._groups_args))
+        assert all(len(k.overloads) == 0 for k in (lanes._group, lanes._groups_args))
         print("ok")
     """)
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}

@@ -8,8 +8,8 @@ extended state, the RK4 stages, the model's inputs and parameters are structure-
 (``models.rhs_lanes``: the model's ``rhs_lanes``, a loop over the lanes whose body is
 straight-line code that LLVM's loop vectorizer turns into packed instructions, one lane per
 vector element; `vector_report` counts them in the assembly). The kernel is compiled once for
-every model (the model's functions reach it by address, ``runtime.models``). ``numba.prange``
-runs the lane groups in parallel.
+every model (the model's functions reach it by address, ``runtime.models``). The lane groups run
+on every Numba thread, a contiguous span each (``runtime.parallel``).
 
 Each lane keeps its own tuner (any kind of ``sartmd_sym/tuners/``, its state built once per
 distinct tuner in the group, with its own off-tuning draws; when every lane of a group runs the
@@ -62,7 +62,7 @@ from sartmd_sym import generated
 from sartmd_sym.constants import NO_LIMIT
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import integrator as core
-from sartmd_sym.runtime import actuator, models, rk4, statistics, tuners
+from sartmd_sym.runtime import actuator, models, parallel, rk4, statistics, tuners
 from sartmd_sym.runtime.numba_cache import forget_compiled
 from sartmd_sym.runtime.unowned import keep_alive, view_unowned
 
@@ -128,7 +128,8 @@ def run(model_id: int, X0, P, CP, E, REC, n_rec, n_win, NOISE, n_noise, n_stats:
             np.ascontiguousarray(REC[0, :n_rec[0]]), np.ascontiguousarray(n_win[take]),
             noise, np.ascontiguousarray(n_noise[take]), stats, info)
     frame = int(CP[0]["floors"] > 0)  # `supports`: one number of storeys in the call
-    core.for_model(_groups_args, model_id, args, frame)(args)
+    kernel = core.for_model(_groups_args, model_id, args + (0, 0), frame)
+    parallel.run_spans(lambda lo, hi: kernel(args + (lo, hi)), groups)
     out_stats = stats.transpose(0, 2, 1).reshape(padded, n_stats)[:rows]
     out_info = info.transpose(0, 2, 1).reshape(padded, core.N_INFO)[:rows]
     return np.ascontiguousarray(out_stats), np.ascontiguousarray(out_info)
@@ -136,21 +137,14 @@ def run(model_id: int, X0, P, CP, E, REC, n_rec, n_win, NOISE, n_noise, n_stats:
 
 @njit(cache=True, nogil=True)
 def _groups_args(mt, frame, args):  # pragma: no cover - compiled
+    """The lane groups ``lo`` to ``hi`` of the packed arrays, one after another (a thread's span,
+    `parallel.run_spans`)."""
     frame = literally(frame)
-    X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO = args
-    _groups(mt, frame, X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO)
-
-
-@njit(parallel=True, cache=True, nogil=True)
-def _groups(mt, frame, X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO):  # pragma: no cover
-    """The lane groups in parallel (arrays passed one by one: see batch._rows)."""
-    frame = literally(frame)
+    X0, P, CP, e, rec, n_win, NOISE, n_noise, STATS, INFO, lo, hi = args
     G = X0.shape[2]
-    for g in numba.prange(X0.shape[0]):
-        _group(mt, frame, X0[g], P[g], CP[g * G:(g + 1) * G], e, rec,
-               n_win[g * G:(g + 1) * G],
-               NOISE[g * G:(g + 1) * G], n_noise[g * G:(g + 1) * G], STATS[g],
-               INFO[g])
+    for g in range(lo, hi):
+        _group(mt, frame, X0[g], P[g], CP[g * G:(g + 1) * G], e, rec, n_win[g * G:(g + 1) * G],
+               NOISE[g * G:(g + 1) * G], n_noise[g * G:(g + 1) * G], STATS[g], INFO[g])
 
 
 @njit(cache=True, error_model="numpy")
@@ -600,4 +594,4 @@ def vector_report(model_id: int, args: tuple) -> dict:
 def recompile() -> None:
     """Drop the compiled lane kernels and their caches (built from older sources, see
     integrator.recompile_stale); the next batch compiles them afresh."""
-    forget_compiled(_lanes_deriv, _lanes_actuator_force, _group, _groups, _groups_args)
+    forget_compiled(_lanes_deriv, _lanes_actuator_force, _group, _groups_args)
