@@ -550,7 +550,8 @@ def _loop(mt, x0, p, cp, e, rec, win, noise, hist, stats, info):
     second = cp.has_tunable > 0 and cp.order == 2
     m = n2 + 2 if second else n2 + 1  # [x, s] or, with the second-order follower, [x, s, ṡ]
     z_own = np.empty(m)
-    z_own[:n2] = x0
+    for j in range(n2):  # a loop, not a slice assignment: its broadcast checks cost 3 s of compile
+        z_own[j] = x0[j]
     z_own[n2] = cp.s0
     if second:
         z_own[n2 + 1] = 0.0  # the tunable starts at rest

@@ -180,7 +180,6 @@ def _group(mt, frame, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info): 
     pmax = np.empty(L)
     cmd = np.empty(L)
     limits = np.zeros(L, np.bool_)
-    any_limits = False
     for l in range(L):
         cp = cps[l]
         tau[l], rate[l], scale[l] = cp.tau, cp.rate, cp.scale
@@ -188,7 +187,7 @@ def _group(mt, frame, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info): 
         fmax[l], pmax[l] = cp.force_max, cp.power_max
         cmd[l] = tuners.initial_command(cp.tuner, cp.s_fixed, cp.s0)
         limits[l] = cp.force_max < NO_LIMIT or cp.power_max < NO_LIMIT
-        any_limits = any_limits or limits[l]
+    any_limits = np.any(limits)  # a bool (an accumulated literal False gave the stage two signatures)
 
     Z = np.empty((m, L))
     for j in range(n2):
@@ -204,7 +203,10 @@ def _group(mt, frame, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info): 
     FA = np.empty(L)  # the lanes' actuator forces
     SD = np.empty(L)  # the lanes' actuator rates in a stage
     SA = np.empty(L)  # and accelerations (the second-order follower)
-    PT = np.ascontiguousarray(p.T)  # each lane's parameters as a row (the scalar calls take them)
+    PT = np.empty((L, p.shape[0]))  # each lane's parameters as a row (the scalar calls take them)
+    for j in range(p.shape[0]):  # a loop, not a copy of p.T: its broadcast checks' compile
+        for l in range(L):
+            PT[l, j] = p[j, l]
     ACC = np.empty((n, L))  # q̈ of the statistics: absolute for the structure's floors under base motion
     # one lane's state, inputs, rate and the frame's work arrays (`_lanes_deriv`)
     one_own = (np.empty(m), np.zeros(n_in), np.empty(m)) + core.frame_workspace(c0.dev_n)
@@ -257,8 +259,10 @@ def _group(mt, frame, x0, p, cps, e, rec, n_win, noises, n_noise, stats, info): 
         if src == l:
             tuners.init(cp.tuner, cp, TX[l, :nx[l]], TK[l, :nk[l]])
         else:
-            TX[l, :nx[l]] = TX[src, :nx[l]]
-            TK[l, :nk[l]] = TK[src, :nk[l]]
+            for j in range(nx[l]):  # loops, not slice assignments (their broadcast checks' compile)
+                TX[l, j] = TX[src, j]
+            for j in range(nk[l]):
+                TK[l, j] = TK[src, j]
     # one update for the whole group when every lane runs the same tuner on the excitation
     tuning = False
     shared = has_tunable and tuners.updates(c0.tuner) and c0.signal_coord < 0
