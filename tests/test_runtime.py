@@ -10,6 +10,7 @@ determinism and for running without SymPy.
 from __future__ import annotations
 
 import dataclasses
+import io
 import math
 import os
 import subprocess
@@ -571,3 +572,31 @@ def test_interpolated_peaks_keep_the_error_at_a_larger_step():
     assert err["interpolated"] < 1e-3 < err["samples"], err
     rms = [k for k in fine if k.endswith("_rms")]
     assert all(coarse["interpolated"][k] == coarse["samples"][k] for k in rms)  # RMS unchanged
+
+
+# --------------------------------------------------------------------------- 11. compile notice
+
+
+class _Terminal(io.StringIO):
+    def __init__(self, tty: bool):
+        super().__init__()
+        self.tty = tty
+
+    def isatty(self):
+        return self.tty
+
+
+@pytest.mark.parametrize("tty, seconds, said", [(True, 0.4, True), (True, 0.0, False), (False, 0.4, False)])
+def test_a_long_compile_says_so_once_on_a_terminal_only(tty, seconds, said):
+    """`numba_cache.noting_compile`: a compile (or cache load) longer than its delay prints one
+    line naming what compiles, on a terminal only (a pipe or a test's capture sees nothing), and
+    returns the compile's result either way."""
+    import time
+
+    from sartmd_sym.runtime.numba_cache import noting_compile
+
+    stream = _Terminal(tty)
+    assert noting_compile("the kernels", lambda: (time.sleep(seconds), 7)[1], after=0.1, stream=stream) == 7
+    time.sleep(0.2)  # a timer that was not cancelled would have printed by now
+    expected = "sartmd: compiling the kernels (once: cached for the next runs) ...\n"
+    assert stream.getvalue() == (expected if said else "")

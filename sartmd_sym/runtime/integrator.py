@@ -70,7 +70,7 @@ from sartmd_sym.runtime import models
 from sartmd_sym.runtime import excitation as exc
 from sartmd_sym.runtime import actuator, gauss, rk4, statistics, tuners, unowned
 from sartmd_sym.runtime.gauss import _gauss_solve
-from sartmd_sym.runtime.numba_cache import forget_compiled
+from sartmd_sym.runtime.numba_cache import forget_compiled, noting_compile
 from sartmd_sym.runtime.tuners import tune
 from sartmd_sym.runtime.unowned import keep_alive, view_unowned
 
@@ -513,7 +513,8 @@ def for_model(kernel, model_id, args, *flags):
     mt = models.table(model_id)
     sig = (numba.typeof(mt), *(types.literal(int(f)) for f in flags), numba.typeof(args))
     compiled = kernel.overloads.get(sig)
-    entry = compiled.entry_point if compiled is not None else kernel.compile(sig)
+    entry = (compiled.entry_point if compiled is not None else
+             noting_compile("the simulation kernels", lambda: kernel.compile(sig)))
     literal = tuple(int(f) for f in flags)
     return lambda a: entry(mt, *literal, a)
 

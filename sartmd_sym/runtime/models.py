@@ -27,6 +27,7 @@ from numba.extending import intrinsic
 
 from sartmd_sym import generated
 from sartmd_sym.entry_points import ENTRY_POINTS, PREFIX
+from sartmd_sym.runtime.numba_cache import noting_compile
 
 #: A model's entry points: the address (int64) of each compiled ``c_<name>``, by name.
 Model = namedtuple("Model", [ep.name for ep in ENTRY_POINTS])
@@ -46,8 +47,9 @@ def _compiled(model: str) -> tuple:
     """The compiled C callbacks of ``model``'s entry points (kept for the process: the code a
     table's addresses point at must outlive every call)."""
     module = getattr(generated, model)
-    return tuple(numba.cfunc(signature(ep), cache=True, error_model="numpy")(getattr(module, PREFIX + ep.name))
-                 for ep in ENTRY_POINTS)
+    return noting_compile(f"model {model}", lambda: tuple(
+        numba.cfunc(signature(ep), cache=True, error_model="numpy")(getattr(module, PREFIX + ep.name))
+        for ep in ENTRY_POINTS))
 
 
 def table(model_id: int) -> Model:

@@ -29,10 +29,11 @@ import os
 import stat
 import sys
 import tempfile
+import threading
 from collections.abc import Callable, Iterable, MutableMapping
 from pathlib import Path
 
-__all__ = ["ensure_writable_cache", "package_cache_dirs", "is_writable_dir", "forget_compiled"]
+__all__ = ["ensure_writable_cache", "package_cache_dirs", "is_writable_dir", "forget_compiled", "noting_compile"]
 
 ENV = "NUMBA_CACHE_DIR"
 
@@ -199,3 +200,28 @@ def forget_compiled(*dispatchers) -> None:
         d._reset_overloads()
         d._cache.flush()
 
+
+
+#: Seconds a compile (or cache load) may take before `noting_compile` says what the wait is.
+NOTICE_AFTER_S = 2.0
+
+
+def noting_compile(what: str, compile_fn: Callable, *, after: float = NOTICE_AFTER_S, stream=None):
+    """``compile_fn()``, and when it takes longer than ``after`` seconds one line on ``stream``
+    (stderr) saying that ``what`` is being compiled and cached for the next runs — only when the
+    stream is a terminal (a pipe, a log or a test sees nothing). Loading from the cache takes
+    well under a second, so the line appears on a first run only."""
+    stream = sys.stderr if stream is None else stream
+    if not getattr(stream, "isatty", lambda: False)():
+        return compile_fn()
+
+    def say():
+        print(f"sartmd: compiling {what} (once: cached for the next runs) ...", file=stream, flush=True)
+
+    timer = threading.Timer(after, say)
+    timer.daemon = True
+    timer.start()
+    try:
+        return compile_fn()
+    finally:
+        timer.cancel()
