@@ -37,8 +37,9 @@ OPTIONS = {"numba": "njit(cache=True)", "rhs_out": "inline always", "cse": "per 
            "solve": "closed-form on M, F (n <= 2), else Gaussian elimination", "template": 3,
            "rhs_lanes": "structure of arrays (entry, lane), a loop over the lanes",
            "actuator_force_lanes": "as rhs_lanes"}
-#: rhs_out is inlined into its callers at Numba IR level: the integrator calls it four times a
-#: step, and an out-of-line call with array arguments costs more than the arithmetic.
+#: rhs_out (and rhs_lanes, mass_forcing) is inlined at Numba IR level into the model's C-callable
+#: wrapper (``c_rhs_out``, the one call a kernel makes by address): the model's code is one
+#: function, not a wrapper calling an out-of-line function with exploded array arguments.
 RHS_DECORATOR = '@njit(cache=True, inline="always")'
 
 
@@ -241,7 +242,7 @@ def _function(name: str, doc: str, lay: Layout, body: list[str], ret: str, extra
 def _shape_check(lay: Layout) -> list[str]:
     """The lines that refuse arguments too short for the model (Numba does not check bounds, so a
     short ``u`` would be read past its end, silently): every public function of a generated module
-    has them; the inlined ones the compiled loops call (``rhs_out``, ``rhs_lanes``,
+    has them; the inlined ones the entry-point wrappers call (``rhs_out``, ``rhs_lanes``,
     ``mass_forcing``) do not. Longer is allowed: the runtime's state carries the tunable after
     the model's 2n entries."""
     nx, nu, np_ = len(lay.states), len(lay.inputs), len(lay.params)
